@@ -1,0 +1,155 @@
+//! The composition that runs one control period (Section 4.1, steps a-c).
+//!
+//! ```text
+//! y(k) -> Estimator.update(u(k-1), y(k)) -> x_hat, d_hat          (eq 13)
+//! r(k), d_hat -> TargetSolver -> x_T, u_T                        (eq 17)
+//! x_hat, d_hat, x_T, u_T -> MpcBackend -> u(k) = u_0*            (eq 15-16)
+//! ```
+
+use nalgebra::DVector;
+
+use crate::error::{CoreError, Result};
+use crate::traits::{
+    Estimator, EstimatorStatus, MpcBackend, SolveStatus, Target, TargetSolver, TargetStatus,
+};
+
+/// What happened in one control period.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PeriodStatus {
+    /// Whether the measurement was used.
+    pub estimator: EstimatorStatus,
+    /// How the target was found.
+    pub target: TargetStatus,
+    /// How the MPC solve ended.
+    pub solve: SolveStatus,
+    /// `true` when the backend gave no usable (finite) input and the previous
+    /// input was held instead.
+    pub held_previous_input: bool,
+}
+
+/// An offset-free controller composed of an estimator, a target solver and
+/// an MPC backend. Owns every buffer it needs: [`step`](Controller::step)
+/// does not allocate (provided the plug-ins do not).
+#[derive(Debug, Clone)]
+pub struct Controller<E, T, M> {
+    estimator: E,
+    targets: T,
+    backend: M,
+    target: Target,
+    u: DVector<f64>,
+    u_candidate: DVector<f64>,
+}
+
+impl<E: Estimator, T: TargetSolver, M: MpcBackend> Controller<E, T, M> {
+    /// Composes the three plug-ins; their dimensions must agree.
+    pub fn new(estimator: E, targets: T, backend: M) -> Result<Self> {
+        let dims = estimator.dims();
+        if targets.dims() != dims {
+            return Err(CoreError::IncompatibleDims {
+                what: "target solver",
+                expected: dims,
+                got: targets.dims(),
+            });
+        }
+        if backend.dims() != dims {
+            return Err(CoreError::IncompatibleDims {
+                what: "MPC backend",
+                expected: dims,
+                got: backend.dims(),
+            });
+        }
+        Ok(Self {
+            estimator,
+            targets,
+            backend,
+            target: Target::zeros(dims.nx, dims.nu),
+            u: DVector::zeros(dims.nu),
+            u_candidate: DVector::zeros(dims.nu),
+        })
+    }
+
+    /// One control period: estimate with the input applied during the last
+    /// period and the new measurement `y` (`ny`), compute targets for the
+    /// reference `r` (`ny`), solve the MPC, and write `u(k)` (`nu`) into `u`.
+    ///
+    /// If the backend reports [`Failed`](crate::traits::SolveOutcome::Failed)
+    /// or returns a non-finite input, the previous input is held and
+    /// [`PeriodStatus::held_previous_input`] is set.
+    ///
+    /// # Panics
+    /// If `r`, `y` or `u` has the wrong length.
+    #[track_caller]
+    pub fn step(
+        &mut self,
+        r: &DVector<f64>,
+        y: &DVector<f64>,
+        u: &mut DVector<f64>,
+    ) -> PeriodStatus {
+        let dims = self.estimator.dims();
+        assert!(
+            r.len() == dims.ny && y.len() == dims.ny && u.len() == dims.nu,
+            "Controller::step: r, y must have length ny = {}, u length nu = {}",
+            dims.ny,
+            dims.nu
+        );
+        let estimator = self.estimator.update(&self.u, y);
+        let target = self
+            .targets
+            .solve(r, self.estimator.d_hat(), &mut self.target);
+        let solve = self.backend.solve(
+            self.estimator.x_hat(),
+            self.estimator.d_hat(),
+            &self.target,
+            &mut self.u_candidate,
+        );
+        let usable = solve.is_usable() && self.u_candidate.iter().all(|v| v.is_finite());
+        if usable {
+            self.u.copy_from(&self.u_candidate);
+        }
+        u.copy_from(&self.u);
+        PeriodStatus {
+            estimator,
+            target,
+            solve,
+            held_previous_input: !usable,
+        }
+    }
+
+    /// The estimator.
+    pub fn estimator(&self) -> &E {
+        &self.estimator
+    }
+    /// The estimator, mutably (e.g. to reset it).
+    pub fn estimator_mut(&mut self) -> &mut E {
+        &mut self.estimator
+    }
+    /// The target solver.
+    pub fn target_solver(&self) -> &T {
+        &self.targets
+    }
+    /// The MPC backend.
+    pub fn backend(&self) -> &M {
+        &self.backend
+    }
+    /// The targets of the last period.
+    pub fn target(&self) -> &Target {
+        &self.target
+    }
+    /// The input of the last period (`u(k-1)` for the next call).
+    pub fn last_input(&self) -> &DVector<f64> {
+        &self.u
+    }
+    /// Sets the input the estimator will be told was applied last.
+    pub fn set_last_input(&mut self, u: &DVector<f64>) -> Result<()> {
+        crate::validate::length("last input u", u, self.u.len())?;
+        if u.iter().any(|v| !v.is_finite()) {
+            return Err(CoreError::InvalidParameter {
+                what: "last input u",
+                value: f64::NAN,
+                rule: "must be finite",
+            });
+        }
+        self.u.copy_from(u);
+        Ok(())
+    }
+}
