@@ -135,7 +135,7 @@ impl AugmentedModel {
     pub fn dims(&self) -> Dims {
         self.plant.dims()
     }
-    /// Sample time [s].
+    /// Sample time \[s\].
     pub fn ts(&self) -> f64 {
         self.plant.ts()
     }

@@ -19,7 +19,7 @@ use crate::error::Result;
 use crate::model::{ContinuousLti, DiscreteLti, StateSpace};
 use crate::validate;
 
-/// Discretises `model` with a zero-order hold at sample time `ts` [s].
+/// Discretises `model` with a zero-order hold at sample time `ts` \[s\].
 ///
 /// Returns [`CoreError::InvalidParameter`](crate::CoreError::InvalidParameter)
 /// if `ts` is not finite and positive.

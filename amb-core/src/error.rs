@@ -56,7 +56,9 @@ pub enum CoreError {
         rule: &'static str,
     },
     /// A weight or covariance matrix is not symmetric.
-    #[error("{what} is not symmetric: |{what}[{row},{col}] - {what}[{col},{row}]| = {asymmetry:e}")]
+    #[error(
+        "{what} is not symmetric: |{what}[{row},{col}] - {what}[{col},{row}]| = {asymmetry:e}"
+    )]
     NotSymmetric {
         /// Name of the matrix.
         what: &'static str,
@@ -134,7 +136,9 @@ pub enum CoreError {
         what: &'static str,
     },
     /// An iterative design-time algorithm did not converge.
-    #[error("{what} did not converge in {iterations} iterations (last relative change {change:e})")]
+    #[error(
+        "{what} did not converge in {iterations} iterations (last relative change {change:e})"
+    )]
     NoConvergence {
         /// Name of the algorithm.
         what: &'static str,

@@ -67,7 +67,7 @@ pub mod prelude {
     pub use crate::model::{ContinuousLti, DiscreteLti, StateSpace};
     pub use crate::riccati::{kalman_gains, solve_dare, DareSolution, KalmanGains};
     pub use crate::traits::{
-        Estimator, EstimatorStatus, MeasurementFault, MpcBackend, Plant, PlantStatus,
-        SolveOutcome, SolveStatus, Target, TargetSolver, TargetStatus,
+        Estimator, EstimatorStatus, MeasurementFault, MpcBackend, Plant, PlantStatus, SolveOutcome,
+        SolveStatus, Target, TargetSolver, TargetStatus,
     };
 }

@@ -165,7 +165,12 @@ mod tests {
         let asym = DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0]);
         assert!(matches!(
             psd("Q", &asym, 2),
-            Err(CoreError::NotSymmetric { what: "Q", row: 1, col: 0, .. })
+            Err(CoreError::NotSymmetric {
+                what: "Q",
+                row: 1,
+                col: 0,
+                ..
+            })
         ));
         let singular = DMatrix::from_row_slice(2, 2, &[1.0, 1.0, 1.0, 1.0]);
         assert!(psd("Q", &singular, 2).is_ok());

@@ -14,17 +14,17 @@ use crate::reference::ReferenceDesign;
 /// Matrices are nested arrays, row-major, in SI units.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DesignReport {
-    /// Controller sample time [s].
+    /// Controller sample time \[s\].
     pub ts_s: f64,
     /// Discrete state matrix `A` (eq 9).
     pub a: Vec<Vec<f64>>,
-    /// Discrete input matrix `B` [m/A, m/(s A)].
+    /// Discrete input matrix `B` \[m/A, m/(s A)\].
     pub b: Vec<Vec<f64>>,
-    /// Discrete disturbance matrix `B_d` [m/N, m/(s N)].
+    /// Discrete disturbance matrix `B_d` \[m/N, m/(s N)\].
     pub bd: Vec<Vec<f64>>,
     /// Terminal cost `P` from eq (18) (Table 3 at `Ts = 1 ms`).
     pub p: Vec<Vec<f64>>,
-    /// LQ gain `K = (R + B'PB)^-1 B'PA`, `u = -K x` [A/m, A s/m].
+    /// LQ gain `K = (R + B'PB)^-1 B'PA`, `u = -K x` \[A/m, A s/m\].
     pub k: Vec<Vec<f64>>,
     /// Magnitudes of the eigenvalues of `A - B K`.
     pub closed_loop_pole_abs: Vec<f64>,
@@ -104,7 +104,10 @@ pub fn render_table(r: &DesignReport) -> String {
         r.ts_s,
         1.0 / r.ts_s
     );
-    let _ = writeln!(s, "\nDiscrete model (ZOH, eq 9), x = [q m, v m/s], u = i_c A, d = N:");
+    let _ = writeln!(
+        s,
+        "\nDiscrete model (ZOH, eq 9), x = [q m, v m/s], u = i_c A, d = N:"
+    );
     fmt_matrix(&mut s, "A", &r.a);
     fmt_matrix(&mut s, "B", &r.b);
     fmt_matrix(&mut s, "B_d", &r.bd);
@@ -113,7 +116,11 @@ pub fn render_table(r: &DesignReport) -> String {
     fmt_matrix(&mut s, "K", &r.k);
     let _ = writeln!(s, "  |eig(A - B K)| = {:?}", r.closed_loop_pole_abs);
     let _ = writeln!(s, "  relative residual = {:e}", r.riccati_residual);
-    let _ = writeln!(s, "\nInput-disturbance model: rank eq (12) = {} (needs 3)", r.rank_eq12);
+    let _ = writeln!(
+        s,
+        "\nInput-disturbance model: rank eq (12) = {} (needs 3)",
+        r.rank_eq12
+    );
     let _ = writeln!(
         s,
         "\nKalman predictor (eq 13), W = diag(4e-10, 4e-10, 1), V = 4e-10:"

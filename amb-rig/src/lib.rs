@@ -3,7 +3,7 @@
 //! The paper's single-axis AMB rig as the reference configuration of `amb`.
 //!
 //! Holds now: the reference design parameters (Tables 1-3, Section 4.1) in
-//! [`reference`], and the design report of the `amb-rig design` command in
+//! [`reference`](mod@reference), and the design report of the `amb-rig design` command in
 //! [`design`]: discrete model, Riccati terminal cost and LQ gain (eq 18), the
 //! rank of eq (12) and the Kalman predictor gain (eq 13, Table 2).
 //!

@@ -7,7 +7,11 @@ use amb_rig::reference::{ReferenceDesign, PAPER_TS};
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "amb-rig", version, about = "The paper's 1-DOF AMB rig: design, simulate, reproduce")]
+#[command(
+    name = "amb-rig",
+    version,
+    about = "The paper's 1-DOF AMB rig: design, simulate, reproduce"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -18,7 +22,7 @@ enum Command {
     /// Print the design of the reference configuration: discrete model,
     /// Riccati P and LQ gain K (eq 18), rank of eq (12), Kalman gain L.
     Design {
-        /// Controller sample time [s] (default: the paper's 5 kHz).
+        /// Controller sample time \[s\] (default: the paper's 5 kHz).
         #[arg(long, default_value_t = PAPER_TS, value_parser = parse_ts, allow_negative_numbers = true)]
         ts: f64,
         /// Print one JSON object instead of a table.

@@ -8,7 +8,7 @@ use nalgebra::DMatrix;
 pub struct ReferenceDesign {
     /// Plant parameters (Table 1).
     pub plant: OneDofParams,
-    /// Controller sample time `Ts` [s]; the paper runs the MPC at 5 kHz.
+    /// Controller sample time `Ts` \[s\]; the paper runs the MPC at 5 kHz.
     pub ts: f64,
     /// Prediction and control horizon `N` (Table 3).
     pub horizon: usize,
@@ -16,12 +16,12 @@ pub struct ReferenceDesign {
     pub q: DMatrix<f64>,
     /// Input weight `R` on `i_c [A]` (Table 3).
     pub r: DMatrix<f64>,
-    /// Input bound `|u| <= u_max` [A] (eq 16).
+    /// Input bound `|u| <= u_max` \[A\] (eq 16).
     pub u_max: f64,
     /// Process-noise covariance of the augmented state `[w_x; w_d]` (Table 2):
     /// `diag(4e-10, 4e-10, 1)` in `[m^2, (m/s)^2, N^2]`.
     pub w: DMatrix<f64>,
-    /// Measurement-noise covariance `V` [m^2] (Table 2).
+    /// Measurement-noise covariance `V` \[m^2\] (Table 2).
     pub v: DMatrix<f64>,
 }
 

@@ -5,7 +5,7 @@ use crate::error::Result;
 use crate::validate;
 
 /// Discrete-time model `x(k+1) = A x(k) + B u(k) + B_d d(k)`,
-/// `y(k) = C x(k) + C_d d(k)` at sample time `ts` [s] (eq 9).
+/// `y(k) = C x(k) + C_d d(k)` at sample time `ts` \[s\] (eq 9).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DiscreteLti {
     ss: StateSpace,
@@ -14,12 +14,12 @@ pub struct DiscreteLti {
 
 impl DiscreteLti {
     /// Wraps validated matrices as a discrete-time model with sample time
-    /// `ts` [s], which must be finite and positive.
+    /// `ts` \[s\], which must be finite and positive.
     pub fn new(ss: StateSpace, ts: f64) -> Result<Self> {
         validate::positive("sample time Ts [s]", ts)?;
         Ok(Self { ss, ts })
     }
-    /// Sample time [s].
+    /// Sample time \[s\].
     pub fn ts(&self) -> f64 {
         self.ts
     }

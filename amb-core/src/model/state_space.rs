@@ -123,14 +123,20 @@ mod tests {
             DMatrix::zeros(2, 1),
         )
         .unwrap_err();
-        assert!(matches!(err, CoreError::DimensionMismatch { what: "C_d", .. }));
+        assert!(matches!(
+            err,
+            CoreError::DimensionMismatch { what: "C_d", .. }
+        ));
         let err = StateSpace::without_disturbance(
             DMatrix::zeros(2, 3),
             DMatrix::zeros(2, 1),
             DMatrix::zeros(1, 2),
         )
         .unwrap_err();
-        assert!(matches!(err, CoreError::DimensionMismatch { what: "A", .. }));
+        assert!(matches!(
+            err,
+            CoreError::DimensionMismatch { what: "A", .. }
+        ));
     }
 
     #[test]

@@ -92,19 +92,20 @@ pub fn solve_dare_with_cross(
 
     let btp = b.transpose() * &p;
     let s = r + &btp * b;
-    let s_chol = s.clone().cholesky().ok_or(CoreError::Singular {
-        what: "R + B'PB",
-    })?;
+    let s_chol = s
+        .clone()
+        .cholesky()
+        .ok_or(CoreError::Singular { what: "R + B'PB" })?;
     let k = s_chol.solve(&(&btp * a + n_cross.transpose()));
     let residual = relative_residual(a, b, q, r, n_cross, &p, &k);
     let closed_loop_radius = spectral_radius(&(a - b * &k));
-    if !(residual <= RESIDUAL_LIMIT) {
+    if residual.is_nan() || residual > RESIDUAL_LIMIT {
         return Err(CoreError::Verification {
             what: "Riccati solution",
             detail: format!("relative residual {residual:e} exceeds {RESIDUAL_LIMIT:e}"),
         });
     }
-    if !(closed_loop_radius < 1.0) {
+    if closed_loop_radius.is_nan() || closed_loop_radius >= 1.0 {
         return Err(CoreError::Verification {
             what: "Riccati solution",
             detail: format!("closed-loop spectral radius {closed_loop_radius} is not < 1"),
@@ -143,11 +144,11 @@ mod tests {
     #[test]
     fn scalar_closed_form() {
         // x+ = a x + b u, P solves b^2 P^2 + (r - a^2 r - q b^2) P - q r = 0
-        let (a, b, q, r) = (1.5, 0.5, 2.0, 3.0);
+        let (a, b, q, r): (f64, f64, f64, f64) = (1.5, 0.5, 2.0, 3.0);
         let qa = b * b;
         let qb = r - a * a * r - q * b * b;
         let qc = -q * r;
-        let expect = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
+        let expect: f64 = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
         let s = solve_dare(&dmatrix![a], &dmatrix![b], &dmatrix![q], &dmatrix![r]).unwrap();
         assert!((s.p[(0, 0)] - expect).abs() <= 1e-12 * expect);
     }

@@ -87,7 +87,7 @@ mod tests {
     #[test]
     fn scalar_random_walk_closed_form() {
         // x+ = x + w, y = x + v: S = (W + sqrt(W^2 + 4 W V)) / 2
-        let (w, v) = (0.5, 2.0);
+        let (w, v): (f64, f64) = (0.5, 2.0);
         let g = kalman_gains(
             &dmatrix![1.0],
             &dmatrix![1.0],

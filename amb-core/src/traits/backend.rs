@@ -65,7 +65,7 @@ pub trait MpcBackend {
     /// Dimensions of the model it was designed for.
     fn dims(&self) -> Dims;
     /// Solves for the first input of the optimal sequence and writes it to `u`
-    /// (`nu`, e.g. control current [A]).
+    /// (`nu`, e.g. control current \[A\]).
     fn solve(
         &mut self,
         x_hat: &DVector<f64>,

@@ -68,12 +68,12 @@ pub enum EstimatorStatus {
 pub trait Estimator {
     /// Dimensions of the model it estimates.
     fn dims(&self) -> Dims;
-    /// One estimator period with the previous input `u_prev` (`nu`, e.g. [A])
-    /// and the new measurement `y` (`ny`, e.g. [m]).
+    /// One estimator period with the previous input `u_prev` (`nu`, e.g. \[A\])
+    /// and the new measurement `y` (`ny`, e.g. \[m\]).
     fn update(&mut self, u_prev: &DVector<f64>, y: &DVector<f64>) -> EstimatorStatus;
     /// State estimate `x_hat` (`nx`, e.g. `[q [m], v [m/s]]`).
     fn x_hat(&self) -> &DVector<f64>;
-    /// Disturbance estimate `d_hat` (`nd`, e.g. a force [N]).
+    /// Disturbance estimate `d_hat` (`nd`, e.g. a force \[N\]).
     fn d_hat(&self) -> &DVector<f64>;
     /// Sets the estimate (bumpless start). Errors on wrong lengths or
     /// non-finite values.

@@ -56,13 +56,13 @@ pub trait Plant {
     fn nu(&self) -> usize;
     /// Number of measured outputs (length of `y` in [`measure`](Plant::measure)).
     fn ny(&self) -> usize;
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     fn time(&self) -> f64;
-    /// Advances the plant by `dt` [s] with the input `u` (SI units, e.g.
-    /// control current [A]) held constant. Must not allocate; must not panic
+    /// Advances the plant by `dt` \[s\] with the input `u` (SI units, e.g.
+    /// control current \[A\]) held constant. Must not allocate; must not panic
     /// on a non-finite `u` (report it in the status).
     fn step(&mut self, u: &DVector<f64>, dt: f64) -> PlantStatus;
-    /// Writes the current measurement (e.g. displacement [m]) into `y`.
+    /// Writes the current measurement (e.g. displacement \[m\]) into `y`.
     fn measure(&mut self, y: &mut DVector<f64>);
     /// The nominal continuous-time linear model used for design (design
     /// time: may allocate).

@@ -7,7 +7,7 @@ use crate::dims::Dims;
 pub struct Target {
     /// State target `x_T` (`nx`, SI units of the state).
     pub x: DVector<f64>,
-    /// Input target `u_T` (`nu`, e.g. [A]).
+    /// Input target `u_T` (`nu`, e.g. \[A\]).
     pub u: DVector<f64>,
 }
 
@@ -60,10 +60,14 @@ pub enum TargetStatus {
 pub trait TargetSolver {
     /// Dimensions of the model it was designed for.
     fn dims(&self) -> Dims;
-    /// Computes targets for reference `r` (`ny`, e.g. [m]) and disturbance
+    /// Computes targets for reference `r` (`ny`, e.g. \[m\]) and disturbance
     /// estimate `d_hat` (`nd`) into `target`.
-    fn solve(&mut self, r: &DVector<f64>, d_hat: &DVector<f64>, target: &mut Target)
-        -> TargetStatus;
+    fn solve(
+        &mut self,
+        r: &DVector<f64>,
+        d_hat: &DVector<f64>,
+        target: &mut Target,
+    ) -> TargetStatus;
 }
 
 impl<T: TargetSolver + ?Sized> TargetSolver for Box<T> {

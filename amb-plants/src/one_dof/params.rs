@@ -7,29 +7,29 @@ use nalgebra::DMatrix;
 /// units; bias current and pole angle from Sections 3 and 5).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OneDofParams {
-    /// Equivalent moving mass `m` [kg].
+    /// Equivalent moving mass `m` \[kg\].
     pub mass: f64,
-    /// Pole cross-section area at the air gap `S` [m^2].
+    /// Pole cross-section area at the air gap `S` \[m^2\].
     pub pole_area: f64,
-    /// Nominal air gap `q_0` [m].
+    /// Nominal air gap `q_0` \[m\].
     pub nominal_gap: f64,
-    /// Number of turns per electromagnet `n` [-].
+    /// Number of turns per electromagnet `n` \[-\].
     pub turns: f64,
-    /// Coil resistance `R` [Ohm].
+    /// Coil resistance `R` \[Ohm\].
     pub coil_resistance: f64,
-    /// Coil nominal inductance `L_0` [H].
+    /// Coil nominal inductance `L_0` \[H\].
     pub coil_inductance: f64,
-    /// Current-force factor `k_i` of eq (3) used by the nominal model [N/A].
+    /// Current-force factor `k_i` of eq (3) used by the nominal model \[N/A\].
     pub force_current_factor: f64,
-    /// Negative stiffness `k_q` of eq (3) used by the nominal model [N/m].
+    /// Negative stiffness `k_q` of eq (3) used by the nominal model \[N/m\].
     pub negative_stiffness: f64,
-    /// Back-electromotive-force factor `k_m` [V s/m].
+    /// Back-electromotive-force factor `k_m` \[V s/m\].
     pub back_emf_factor: f64,
-    /// Bias current `i_0` [A].
+    /// Bias current `i_0` \[A\].
     pub bias_current: f64,
-    /// Angle of each pole to the centre line between the poles `alpha` [rad].
+    /// Angle of each pole to the centre line between the poles `alpha` \[rad\].
     pub pole_angle: f64,
-    /// Magnetic permeability of vacuum `mu_0` [N/A^2] (the paper's 1.26e-6).
+    /// Magnetic permeability of vacuum `mu_0` \[N/A^2\] (the paper's 1.26e-6).
     pub mu0: f64,
 }
 
@@ -79,7 +79,7 @@ impl OneDofParams {
         Ok(())
     }
 
-    /// Force coefficient `Gamma = mu0 n^2 S / 4` [N m^2/A^2] of eq (2).
+    /// Force coefficient `Gamma = mu0 n^2 S / 4` \[N m^2/A^2\] of eq (2).
     ///
     /// The paper prints `Gamma = mu0 n^2 S`, which is four times too strong
     /// for its own Table 1: with the quarter, the linearisation of eq (2)
@@ -90,7 +90,7 @@ impl OneDofParams {
     }
 
     /// `(k_i [N/A], k_q [N/m])` from linearising eq (2) at `q = 0, i_c = 0`
-    /// with bias `i0` [A]: `k_i = 4 Gamma cos(alpha) i0 / q0^2`,
+    /// with bias `i0` \[A\]: `k_i = 4 Gamma cos(alpha) i0 / q0^2`,
     /// `k_q = 4 Gamma cos(alpha) i0^2 / q0^3`.
     pub fn linearised_factors(&self, i0: f64) -> (f64, f64) {
         let g = 4.0 * self.gamma() * self.pole_angle.cos();
@@ -99,7 +99,7 @@ impl OneDofParams {
     }
 
     /// The continuous-time model of eq (7) with the input-disturbance model:
-    /// `x = [q [m], v [m/s]]`, `u = i_c [A]`, `d` a force [N], `y = q [m]`:
+    /// `x = [q [m], v [m/s]]`, `u = i_c [A]`, `d` a force \[N\], `y = q [m]`:
     ///
     /// ```text
     /// A = [0 1; k_q/m 0],  B = [0; k_i/m],  B_d = [0; 1/m],  C = [1 0],  C_d = 0
