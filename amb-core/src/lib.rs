@@ -16,6 +16,7 @@
 //! | [`structure`] | PBH stabilisability / detectability, rank, spectral radius | |
 //! | [`augment`] | the augmented model and its rank condition | eq 10, 12 |
 //! | [`traits`] | `Plant`, `Estimator`, `TargetSolver`, `MpcBackend` | Fig. 2 |
+//! | [`linalg`] | allocation-free Cholesky kernels for run-time code | |
 //! | [`controller`] | one control period composed from the three controller plug-ins | Sec. 4.1 |
 //!
 //! ## One control period
@@ -48,6 +49,7 @@ pub mod controller;
 pub mod dims;
 pub mod discretise;
 pub mod error;
+pub mod linalg;
 pub mod model;
 pub mod riccati;
 pub mod structure;

@@ -135,6 +135,14 @@ pub fn pd(what: &'static str, m: &DMatrix<f64>, n: usize) -> Result<()> {
     Ok(())
 }
 
+/// Symmetric square root `U sqrt(max(L, 0)) U'` of a symmetric PSD matrix
+/// `m = U L U'` (negative rounding-level eigenvalues clamped to zero).
+pub fn psd_sqrt(m: &DMatrix<f64>) -> DMatrix<f64> {
+    let eig = symmetrise(m).symmetric_eigen();
+    let sqrt_l = eig.eigenvalues.map(|l| l.max(0.0).sqrt());
+    &eig.eigenvectors * DMatrix::from_diagonal(&sqrt_l) * eig.eigenvectors.transpose()
+}
+
 /// `(m + m') / 2`.
 pub fn symmetrise(m: &DMatrix<f64>) -> DMatrix<f64> {
     (m + m.transpose()) * 0.5

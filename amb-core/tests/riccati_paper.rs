@@ -55,3 +55,22 @@ fn kalman_predictor_gain_matches_table_2() {
     assert!((&l_from_m - &g.l_predictor).norm() < 1e-9 * g.l_predictor.norm());
     assert!(g.error_radius < 1.0);
 }
+
+#[test]
+fn badly_scaled_filter_equation_is_refined_to_a_small_residual() {
+    // Output-disturbance model with Table 2's W: the disturbance variance (1)
+    // is 1e10 times the state variances, which costs the doubling iteration
+    // accuracy; the Newton refinement must restore it.
+    let plant = zoh(&paper_model::eq7_output_disturbance(), 200e-6).unwrap();
+    let aug = AugmentedModel::new(plant).unwrap();
+    let w = DMatrix::from_diagonal(&nalgebra::dvector![4e-10, 4e-10, 1.0]);
+    let v = dmatrix![4e-10];
+    let g = kalman_gains(aug.a(), aug.c(), &w, &v, &DMatrix::zeros(3, 1)).unwrap();
+    // independent residual of the filter equation
+    let (a, c, s) = (aug.a(), aug.c(), &g.s);
+    let inn = (c * s * c.transpose())[(0, 0)] + 4e-10;
+    let ric = a * s * a.transpose() - a * s * c.transpose() * (c * s * a.transpose()) / inn + &w;
+    let res = (s - ric).norm() / s.norm();
+    assert!(res <= 1e-10, "residual {res:e}");
+    assert!(g.error_radius < 1.0);
+}

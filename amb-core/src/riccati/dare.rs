@@ -1,6 +1,6 @@
 use nalgebra::DMatrix;
 
-use super::sda;
+use super::{refine, sda};
 use crate::error::{CoreError, Result};
 use crate::structure::{check_detectable, check_stabilisable, spectral_radius};
 use crate::validate::{self, symmetrise};
@@ -85,19 +85,27 @@ pub fn solve_dare_with_cross(
         validate::psd("Q - N R^-1 N'", &q_t, nx)?;
     }
     check_stabilisable(a, b)?;
-    check_detectable("Q^1/2, A", &q_t, &a_t)?;
+    // PBH on Q^1/2 (not Q): its entries scale like the square roots, so a
+    // weight spanning many decades is not mistaken for a zero.
+    check_detectable("Q^1/2, A", &validate::psd_sqrt(&q_t), &a_t)?;
 
     let g = symmetrise(&(b * r_chol.solve(&b.transpose())));
-    let (p, iterations) = sda::doubling(&a_t, &g, &q_t)?;
-
-    let btp = b.transpose() * &p;
-    let s = r + &btp * b;
-    let s_chol = s
-        .clone()
-        .cholesky()
-        .ok_or(CoreError::Singular { what: "R + B'PB" })?;
-    let k = s_chol.solve(&(&btp * a + n_cross.transpose()));
-    let residual = relative_residual(a, b, q, r, n_cross, &p, &k);
+    let (mut p, iterations) = sda::doubling(&a_t, &g, &q_t)?;
+    let (mut k, mut residual) = gain_and_residual(a, b, q, r, n_cross, &p)?;
+    if residual > 1e-13 && nx <= refine::MAX_REFINE_DIM {
+        for _ in 0..3 {
+            let Some(p_next) = refine::newton_step(a, b, q, r, n_cross, &p) else {
+                break;
+            };
+            let Ok((k_next, res_next)) = gain_and_residual(a, b, q, r, n_cross, &p_next) else {
+                break;
+            };
+            if res_next >= residual {
+                break;
+            }
+            (p, k, residual) = (p_next, k_next, res_next);
+        }
+    }
     let closed_loop_radius = spectral_radius(&(a - b * &k));
     if residual.is_nan() || residual > RESIDUAL_LIMIT {
         return Err(CoreError::Verification {
@@ -120,20 +128,25 @@ pub fn solve_dare_with_cross(
     })
 }
 
-/// `||P - (A'PA - (A'PB + N) K + Q)||_F / ||P||_F` with `K` the gain from `P`.
-fn relative_residual(
+/// The gain `K = (R + B'PB)^-1 (B'PA + N')` of `P` and the relative residual
+/// `||P - (A'PA - (A'PB + N) K + Q)||_F / ||P||_F`.
+fn gain_and_residual(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
     q: &DMatrix<f64>,
-    _r: &DMatrix<f64>,
+    r: &DMatrix<f64>,
     n_cross: &DMatrix<f64>,
     p: &DMatrix<f64>,
-    k: &DMatrix<f64>,
-) -> f64 {
+) -> Result<(DMatrix<f64>, f64)> {
+    let btp = b.transpose() * p;
+    let s_chol = (r + &btp * b)
+        .cholesky()
+        .ok_or(CoreError::Singular { what: "R + B'PB" })?;
+    let k = s_chol.solve(&(&btp * a + n_cross.transpose()));
     let atp = a.transpose() * p;
-    let ric = &atp * a - (&atp * b + n_cross) * k + q;
+    let ric = &atp * a - (&atp * b + n_cross) * &k + q;
     let scale = p.norm().max(f64::MIN_POSITIVE);
-    (p - ric).norm() / scale
+    Ok((k, (p - ric).norm() / scale))
 }
 
 #[cfg(test)]

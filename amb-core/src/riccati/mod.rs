@@ -13,10 +13,13 @@
 //! converges quadratically whenever `(A, B)` is stabilisable and `(Q^1/2, A)`
 //! is detectable; both are checked beforehand (PBH), so a structurally
 //! unsolvable problem returns a typed error, and the result is verified
-//! (residual, closed-loop spectral radius) before it is returned.
+//! (residual, closed-loop spectral radius) before it is returned. Where the
+//! doubling result's residual is above 1e-13 (badly scaled weights), up to
+//! three Newton steps refine it, keeping the best iterate.
 
 mod dare;
 mod kalman;
+mod refine;
 mod sda;
 
 pub use dare::{solve_dare, solve_dare_with_cross, DareSolution, RESIDUAL_LIMIT};

@@ -20,6 +20,9 @@ pub enum EstimatorStatus {
     /// The measurement was rejected; the estimate was only predicted
     /// forward with the model (the state stays finite).
     PredictedOnly(MeasurementFault),
+    /// The previous input `u_prev` was not finite: its contribution to the
+    /// prediction was dropped for this period (the measurement was used).
+    InputRejected,
 }
 
 /// A state and disturbance estimator (the Kalman filter of eq 13, or any

@@ -1,0 +1,120 @@
+//! Small allocation-free dense kernels for run-time code.
+//!
+//! nalgebra's factorisations take their matrix by value, which costs an
+//! allocation per call when the input must be kept; these work in caller
+//! buffers instead. Sizes are the small ones of a control period
+//! (`ny`, `N nu`), where a straightforward loop is the fast choice.
+
+use nalgebra::{DMatrix, DVector};
+
+/// Overwrites the lower triangle of the symmetric matrix `m` with its
+/// Cholesky factor `L` (`m = L L'`); the strict upper triangle is not read
+/// and is left as it was.
+///
+/// Returns `Err(index)` with the first pivot that is not positive (or not
+/// finite); `m` is then partly overwritten.
+pub fn cholesky_in_place(m: &mut DMatrix<f64>) -> Result<(), usize> {
+    let n = m.nrows();
+    debug_assert_eq!(n, m.ncols());
+    for j in 0..n {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= m[(j, k)] * m[(j, k)];
+        }
+        if !(d.is_finite() && d > 0.0) {
+            return Err(j);
+        }
+        let d = d.sqrt();
+        m[(j, j)] = d;
+        for i in (j + 1)..n {
+            let mut s = m[(i, j)];
+            for k in 0..j {
+                s -= m[(i, k)] * m[(j, k)];
+            }
+            m[(i, j)] = s / d;
+        }
+    }
+    Ok(())
+}
+
+/// Solves `L L' x = b` in place (`b` becomes `x`) with the factor from
+/// [`cholesky_in_place`].
+pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut DVector<f64>) {
+    let n = l.nrows();
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
+
+/// Solves `L L' X = B` in place for every column of `b`.
+pub fn cholesky_solve_columns_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
+    let n = l.nrows();
+    for c in 0..b.ncols() {
+        for i in 0..n {
+            let mut s = b[(i, c)];
+            for k in 0..i {
+                s -= l[(i, k)] * b[(k, c)];
+            }
+            b[(i, c)] = s / l[(i, i)];
+        }
+        for i in (0..n).rev() {
+            let mut s = b[(i, c)];
+            for k in (i + 1)..n {
+                s -= l[(k, i)] * b[(k, c)];
+            }
+            b[(i, c)] = s / l[(i, i)];
+        }
+    }
+}
+
+/// `true` when every entry is finite.
+pub fn all_finite(v: &DVector<f64>) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::dmatrix;
+
+    #[test]
+    fn factor_and_solve_match_nalgebra() {
+        let a = dmatrix![4.0, 2.0, 0.4; 2.0, 5.0, 1.0; 0.4, 1.0, 3.0];
+        let mut l = a.clone();
+        cholesky_in_place(&mut l).unwrap();
+        let reference = a.clone().cholesky().unwrap();
+        let lr = reference.l();
+        for i in 0..3 {
+            for j in 0..=i {
+                assert!((l[(i, j)] - lr[(i, j)]).abs() < 1e-14);
+            }
+        }
+        let mut b = nalgebra::dvector![1.0, -2.0, 0.5];
+        let x = reference.solve(&b);
+        cholesky_solve_in_place(&l, &mut b);
+        assert!((b - &x).norm() < 1e-14);
+        let mut bm = dmatrix![1.0, 0.0; -2.0, 1.0; 0.5, 0.0];
+        let xm = reference.solve(&bm);
+        cholesky_solve_columns_in_place(&l, &mut bm);
+        assert!((bm - xm).norm() < 1e-14);
+    }
+
+    #[test]
+    fn reports_the_failing_pivot() {
+        let mut m = dmatrix![1.0, 2.0; 2.0, 1.0];
+        assert_eq!(cholesky_in_place(&mut m), Err(1));
+        let mut m = dmatrix![f64::NAN];
+        assert_eq!(cholesky_in_place(&mut m), Err(0));
+    }
+}
