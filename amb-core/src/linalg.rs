@@ -78,6 +78,39 @@ pub fn cholesky_solve_columns_in_place(l: &DMatrix<f64>, b: &mut DMatrix<f64>) {
     }
 }
 
+/// `out += alpha * m * x` over raw column-major slices: for the small
+/// matrices of a control period this is several times faster than a general
+/// `gemv`, and allocation-free.
+///
+/// # Panics
+/// On inconsistent shapes (a programming error).
+#[inline]
+#[track_caller]
+pub fn mat_vec_acc(out: &mut DVector<f64>, alpha: f64, m: &DMatrix<f64>, x: &DVector<f64>) {
+    let (rows, cols) = m.shape();
+    assert!(
+        out.len() == rows && x.len() == cols,
+        "mat_vec_acc: shape mismatch"
+    );
+    let o = out.as_mut_slice();
+    let data = m.as_slice();
+    for (j, &xj) in x.iter().enumerate() {
+        let f = alpha * xj;
+        let col = &data[j * rows..(j + 1) * rows];
+        for (oi, &mij) in o.iter_mut().zip(col) {
+            *oi += mij * f;
+        }
+    }
+}
+
+/// `out = m * x` (see [`mat_vec_acc`]).
+#[inline]
+#[track_caller]
+pub fn mat_vec(out: &mut DVector<f64>, m: &DMatrix<f64>, x: &DVector<f64>) {
+    out.fill(0.0);
+    mat_vec_acc(out, 1.0, m, x);
+}
+
 /// `true` when every entry is finite.
 pub fn all_finite(v: &DVector<f64>) -> bool {
     v.iter().all(|x| x.is_finite())
@@ -108,6 +141,17 @@ mod tests {
         let xm = reference.solve(&bm);
         cholesky_solve_columns_in_place(&l, &mut bm);
         assert!((bm - xm).norm() < 1e-14);
+    }
+
+    #[test]
+    fn mat_vec_matches_nalgebra() {
+        let m = dmatrix![1.0, 2.0, 3.0; 4.0, 5.0, 6.0];
+        let x = nalgebra::dvector![1.0, -1.0, 0.5];
+        let mut out = nalgebra::dvector![1.0, 1.0];
+        mat_vec_acc(&mut out, 2.0, &m, &x);
+        assert_eq!(out, nalgebra::dvector![1.0, 1.0] + (&m * &x) * 2.0);
+        mat_vec(&mut out, &m, &x);
+        assert_eq!(out, &m * &x);
     }
 
     #[test]

@@ -52,17 +52,7 @@ impl AugmentedEstimate {
 
     /// Sets `z = [x; d]` after checking lengths and finiteness.
     pub fn set(&mut self, x: &DVector<f64>, d: &DVector<f64>) -> Result<(), CoreError> {
-        validate::length("x_hat", x, self.x.len())?;
-        validate::length("d_hat", d, self.d.len())?;
-        for (what, v) in [("x_hat", x), ("d_hat", d)] {
-            if let Some(bad) = v.iter().find(|e| !e.is_finite()) {
-                return Err(CoreError::InvalidParameter {
-                    what,
-                    value: *bad,
-                    rule: "every entry must be finite",
-                });
-            }
-        }
+        check_estimate(x, d, self.x.len(), self.d.len())?;
         let nx = self.x.len();
         self.z.rows_mut(0, nx).copy_from(x);
         self.z.rows_mut(nx, self.d.len()).copy_from(d);
@@ -70,4 +60,25 @@ impl AugmentedEstimate {
         self.publish();
         Ok(())
     }
+}
+
+/// Checks a user-supplied estimate `(x, d)`: lengths `nx`, `nd`, finite entries.
+pub(crate) fn check_estimate(
+    x: &DVector<f64>,
+    d: &DVector<f64>,
+    nx: usize,
+    nd: usize,
+) -> Result<(), CoreError> {
+    validate::length("x_hat", x, nx)?;
+    validate::length("d_hat", d, nd)?;
+    for (what, v) in [("x_hat", x), ("d_hat", d)] {
+        if let Some(bad) = v.iter().find(|e| !e.is_finite()) {
+            return Err(CoreError::InvalidParameter {
+                what,
+                value: *bad,
+                rule: "every entry must be finite",
+            });
+        }
+    }
+    Ok(())
 }

@@ -23,6 +23,7 @@
 mod design;
 mod error;
 mod estimate;
+mod kernel;
 mod measurement;
 mod settings;
 mod steady_state;

@@ -1,14 +1,14 @@
 //! The steady-state Kalman estimator (eq 13 with constant gains).
 
 use amb_core::augment::AugmentedModel;
-use amb_core::linalg::all_finite;
 use amb_core::traits::{Estimator, EstimatorStatus, MeasurementFault};
 use amb_core::{CoreError, Dims};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, DVectorView};
 
 use crate::design::KalmanDesign;
 use crate::error::Result;
-use crate::estimate::AugmentedEstimate;
+use crate::estimate::check_estimate;
+use crate::kernel::{blocks, stack, Fused, Layout};
 use crate::measurement::classify;
 use crate::settings::{EstimatorForm, KalmanSettings};
 
@@ -29,18 +29,24 @@ use crate::settings::{EstimatorForm, KalmanSettings};
 /// ```
 ///
 /// (`G = 0` without cross-covariance; then `z(k+1|k) = A z(k|k) + B u(k)`).
-/// One `update` costs two or three matrix-vector products: `O(n^2)`, no
-/// allocation.
+/// All forms are fused into one product per period (see the `kernel`
+/// module): `O(n^2)`, no allocation.
 #[derive(Debug, Clone)]
 pub struct SteadyStateKalman {
     design: KalmanDesign,
-    est: AugmentedEstimate,
-    prior: DVector<f64>,
-    /// Innovation of the last used measurement.
-    innovation: DVector<f64>,
-    /// Predictor form: the measurement of the last period, used in this one.
-    pending_y: DVector<f64>,
-    /// Whether `pending_y` (predictor) or `innovation` (filter) is usable.
+    /// Published halves of `z` (`z` itself lives in `w[..n]`).
+    x: DVector<f64>,
+    d: DVector<f64>,
+    layout: Layout,
+    /// `Psi` for a period that uses a measurement.
+    corrected: Fused,
+    /// `Psi` for a period without one (pure prediction).
+    open_loop: Fused,
+    /// `w = [z; u; y; e_prev]`; `w[..n]` is the estimate `z`.
+    w: Vec<f64>,
+    /// `o = [z_next; e_next]`.
+    o: Vec<f64>,
+    /// Predictor: `y(k-1)` in `w` is usable. Filter: `e(k-1)` in `w` is usable.
     pending_valid: bool,
 }
 
@@ -73,11 +79,20 @@ impl SteadyStateKalman {
     /// Wraps an existing design.
     pub fn from_design(design: KalmanDesign) -> Self {
         let dims = design.dims();
+        let layout = Layout {
+            n: dims.n_aug(),
+            nu: dims.nu,
+            ny: dims.ny,
+        };
+        let (corrected, open_loop) = fused_matrices(&design, layout);
         Self {
-            est: AugmentedEstimate::zeros(dims),
-            prior: DVector::zeros(dims.n_aug()),
-            innovation: DVector::zeros(dims.ny),
-            pending_y: DVector::zeros(dims.ny),
+            x: DVector::zeros(dims.nx),
+            d: DVector::zeros(dims.nd),
+            layout,
+            corrected: Fused::from_matrix(&corrected),
+            open_loop: Fused::from_matrix(&open_loop),
+            w: vec![0.0; layout.width()],
+            o: vec![0.0; layout.height()],
             pending_valid: false,
             design,
         }
@@ -97,27 +112,49 @@ impl SteadyStateKalman {
     }
 
     /// The full augmented estimate `[x_hat; d_hat]`.
-    pub fn augmented_state(&self) -> &DVector<f64> {
-        &self.est.z
+    pub fn augmented_state(&self) -> DVectorView<'_, f64> {
+        DVectorView::from_slice(&self.w[..self.layout.n], self.layout.n)
     }
+}
 
-    /// `prior = A z + B u` (the input term dropped when `u` is not finite).
-    fn predict(&mut self, u: &DVector<f64>, u_ok: bool) {
-        self.prior.gemv(1.0, &self.design.a, &self.est.z, 0.0);
-        if u_ok {
-            self.prior.gemv(1.0, &self.design.b, u, 1.0);
+/// Builds `Psi` (measurement used) and `Psi_0` (not used) for the form.
+///
+/// Predictor, `w = [z(k-1|k-2); u(k-1); y(k-1); -]`:
+/// `z_next = (A - L C) z + B u + L y`, or `A z + B u` without `y`.
+///
+/// Filter, `w = [z(k-1|k-1); u(k-1); y(k); e(k-1)]` with `F = I - M C`:
+/// `e_next = y - C (A z + B u + G e)`, `z_next = F (A z + B u + G e) + M y`,
+/// or `z_next = A z + B u + G e` without `y`.
+fn fused_matrices(d: &KalmanDesign, l: Layout) -> (DMatrix<f64>, DMatrix<f64>) {
+    let (n, ny) = (l.n, l.ny);
+    let zero_e = DMatrix::zeros(n, ny);
+    let zero_y = DMatrix::zeros(n, ny);
+    let no_e_rows = DMatrix::zeros(ny, l.width());
+    match d.settings.form {
+        EstimatorForm::Predictor => {
+            let lp = &d.gains.l_predictor;
+            let a_lc = &d.a - lp * &d.c;
+            let corrected = blocks(l, n, &a_lc, &d.b, lp, &zero_e);
+            let open = blocks(l, n, &d.a, &d.b, &zero_y, &zero_e);
+            (stack(&corrected, &no_e_rows), stack(&open, &no_e_rows))
         }
-    }
-
-    /// `innovation = y - C prior_like`.
-    fn innovate(
-        innovation: &mut DVector<f64>,
-        c: &DMatrix<f64>,
-        y: &DVector<f64>,
-        z: &DVector<f64>,
-    ) {
-        innovation.copy_from(y);
-        innovation.gemv(-1.0, c, z, 1.0);
+        EstimatorForm::Filter => {
+            let g = &d.g_innovation;
+            let m = &d.gains.m_filter;
+            let f = DMatrix::identity(n, n) - m * &d.c;
+            let eye_y = DMatrix::identity(ny, ny);
+            let e_rows = blocks(
+                l,
+                ny,
+                &(-&d.c * &d.a),
+                &(-&d.c * &d.b),
+                &eye_y,
+                &(-&d.c * g),
+            );
+            let z_rows = blocks(l, n, &(&f * &d.a), &(&f * &d.b), m, &(&f * g));
+            let open = blocks(l, n, &d.a, &d.b, &zero_y, g);
+            (stack(&z_rows, &e_rows), stack(&open, &no_e_rows))
+        }
     }
 }
 
@@ -135,50 +172,62 @@ impl Estimator for SteadyStateKalman {
             dims.nu,
             dims.ny
         );
+        let l = self.layout;
         let fault = classify(y, self.design.settings.max_abs_measurement);
-        let u_ok = all_finite(u_prev);
-        self.est.save();
-        match self.design.settings.form {
-            EstimatorForm::Predictor => {
-                // z(k|k-1) from z(k-1|k-2), u(k-1) and y(k-1)
-                self.predict(u_prev, u_ok);
-                if self.pending_valid {
-                    Self::innovate(
-                        &mut self.innovation,
-                        &self.design.c,
-                        &self.pending_y,
-                        &self.est.z,
-                    );
-                    self.prior
-                        .gemv(1.0, &self.design.gains.l_predictor, &self.innovation, 1.0);
-                }
-                self.est.z.copy_from(&self.prior);
-                self.pending_valid = fault.is_none();
-                if self.pending_valid {
-                    self.pending_y.copy_from(y);
-                }
-            }
-            EstimatorForm::Filter => {
-                self.predict(u_prev, u_ok);
-                if self.pending_valid {
-                    self.prior
-                        .gemv(1.0, &self.design.g_innovation, &self.innovation, 1.0);
-                }
-                self.est.z.copy_from(&self.prior);
-                self.pending_valid = fault.is_none();
-                if self.pending_valid {
-                    Self::innovate(&mut self.innovation, &self.design.c, y, &self.prior);
-                    self.est
-                        .z
-                        .gemv(1.0, &self.design.gains.m_filter, &self.innovation, 1.0);
-                }
+        let use_y = fault.is_none();
+        // w = [z; u; y; e]: z is already in place
+        let mut u_ok = true;
+        for (slot, &v) in self.w[l.u()].iter_mut().zip(u_prev.iter()) {
+            u_ok &= v.is_finite();
+            *slot = v;
+        }
+        if !u_ok {
+            self.w[l.u()].fill(0.0);
+        }
+        let filter = self.design.settings.form == EstimatorForm::Filter;
+        if filter && !self.pending_valid {
+            self.w[l.e()].fill(0.0);
+        }
+        if filter && use_y {
+            for (slot, &v) in self.w[l.y()].iter_mut().zip(y.iter()) {
+                *slot = v;
             }
         }
-        if !self.est.publish() {
-            // overflow from an absurd (but finite and in-range) measurement
+        // Predictor: w holds y(k-1), usable if it was valid. Filter: y(k).
+        let corrected = if filter { use_y } else { self.pending_valid };
+        let psi = if corrected {
+            &self.corrected
+        } else {
+            &self.open_loop
+        };
+        if !psi.apply(&self.w, &mut self.o) {
+            // overflow from an absurd (but finite and in-range) measurement:
+            // keep the last estimate and forget the measurement
             self.pending_valid = false;
             return EstimatorStatus::PredictedOnly(MeasurementFault::OutOfRange);
         }
+        // commit z and publish x_hat, d_hat in one pass
+        let nx = self.x.len();
+        for (i, &v) in self.o[..l.n].iter().enumerate() {
+            self.w[i] = v;
+            if i < nx {
+                self.x[i] = v;
+            } else {
+                self.d[i - nx] = v;
+            }
+        }
+        if use_y {
+            if filter {
+                for (e, &v) in self.w[l.e()].iter_mut().zip(&self.o[l.n..]) {
+                    *e = v;
+                }
+            } else {
+                for (slot, &v) in self.w[l.y()].iter_mut().zip(y.iter()) {
+                    *slot = v;
+                }
+            }
+        }
+        self.pending_valid = use_y;
         match (fault, u_ok) {
             (Some(f), _) => EstimatorStatus::PredictedOnly(f),
             (None, false) => EstimatorStatus::InputRejected,
@@ -187,15 +236,20 @@ impl Estimator for SteadyStateKalman {
     }
 
     fn x_hat(&self) -> &DVector<f64> {
-        self.est.x()
+        &self.x
     }
 
     fn d_hat(&self) -> &DVector<f64> {
-        self.est.d()
+        &self.d
     }
 
     fn reset(&mut self, x: &DVector<f64>, d: &DVector<f64>) -> Result<(), CoreError> {
-        self.est.set(x, d)?;
+        check_estimate(x, d, self.x.len(), self.d.len())?;
+        self.x.copy_from(x);
+        self.d.copy_from(d);
+        let nx = self.x.len();
+        self.w[..nx].copy_from_slice(x.as_slice());
+        self.w[nx..self.layout.n].copy_from_slice(d.as_slice());
         self.pending_valid = false;
         Ok(())
     }

@@ -4,7 +4,7 @@ use amb_core::augment::AugmentedModel;
 use amb_core::linalg::{all_finite, cholesky_in_place, cholesky_solve_columns_in_place};
 use amb_core::traits::{Estimator, EstimatorStatus, MeasurementFault};
 use amb_core::{CoreError, Dims};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, DVectorView};
 
 use crate::design::KalmanDesign;
 use crate::error::Result;
@@ -122,8 +122,8 @@ impl TimeVaryingKalman {
         &self.design.a_decorrelated * &self.gain + &self.design.g_measurement
     }
     /// The full augmented estimate `[x_hat; d_hat]`.
-    pub fn augmented_state(&self) -> &DVector<f64> {
-        &self.est.z
+    pub fn augmented_state(&self) -> DVectorView<'_, f64> {
+        self.est.z.as_view()
     }
 
     /// Measurement update with `y` (valid). Returns `false` (state and

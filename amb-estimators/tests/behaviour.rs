@@ -239,7 +239,7 @@ fn a_rejected_measurement_is_pure_model_prediction() {
         SteadyStateKalman::new(&model, common::table2().with_form(EstimatorForm::Filter)).unwrap();
     let u = DVector::from_element(1, 0.2);
     kf.update(&u, &DVector::from_element(1, 1e-5));
-    let z0 = kf.augmented_state().clone();
+    let z0 = kf.augmented_state().clone_owned();
     kf.update(&u, &DVector::from_element(1, f64::NAN));
     let expect = model.a() * &z0 + model.b() * &u;
     assert!((kf.augmented_state() - expect).norm() <= 1e-15 * z0.norm().max(1.0));
