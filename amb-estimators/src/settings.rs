@@ -33,7 +33,7 @@ pub struct KalmanSettings {
     /// Predictor (eq 13) or filter form.
     pub form: EstimatorForm,
     /// A measurement with any `|y_i|` above this bound (units of `y`, e.g.
-    /// [m]) is rejected as out of range, like a non-finite one. Default: no bound.
+    /// \[m\]) is rejected as out of range, like a non-finite one. Default: no bound.
     pub max_abs_measurement: f64,
     /// Initial covariance of the time-varying filter (`(nx+nd)^2`); `None`
     /// starts it at the steady-state covariance. Ignored by the steady-state
