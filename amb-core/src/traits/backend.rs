@@ -12,6 +12,9 @@ pub enum SolveOutcome {
     Unconstrained,
     /// The iteration cap was reached; `u` is the best feasible iterate.
     IterationLimit,
+    /// A closed-form law (e.g. LQ) was clipped to the input bounds: feasible,
+    /// but not the constrained optimum.
+    Saturated,
     /// No usable solution (bad data, numerical failure); `u` is not
     /// meaningful and the caller must apply its fallback.
     Failed,

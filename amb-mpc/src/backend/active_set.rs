@@ -1,0 +1,107 @@
+use amb_core::traits::{MpcBackend, SolveOutcome, SolveStatus, Target};
+use amb_core::Dims;
+use nalgebra::DVector;
+
+use crate::error::{MpcError, Result};
+use crate::problem::{CondensedMpc, QpData};
+use crate::qp::{BoxQp, BoxQpOutcome};
+
+/// The fast backend: the condensed QP of eq (15)-(16) solved exactly by the
+/// primal active-set method of [`BoxQp`], allocation-free.
+///
+/// A period costs `O(N nu nx)` for the linear term and `O((N nu)^2)` for the
+/// unconstrained check; only when a bound is active does the active set run
+/// (each iteration at most `(N nu)^3 / 6` flops). The iteration cap defaults
+/// to `4 N nu`; if it is hit, the best feasible iterate is applied and the
+/// status says [`SolveOutcome::IterationLimit`].
+#[derive(Debug, Clone)]
+pub struct ActiveSetBackend {
+    problem: CondensedMpc,
+    qp: BoxQp,
+    data: QpData,
+}
+
+impl ActiveSetBackend {
+    /// Builds the backend for `problem` with the default iteration cap.
+    pub fn new(problem: CondensedMpc) -> Result<Self> {
+        let cap = 4 * (problem.horizon() * problem.dims().nu) as u32;
+        Self::with_iteration_cap(problem, cap)
+    }
+
+    /// Builds the backend with an explicit iteration cap (>= 1).
+    pub fn with_iteration_cap(problem: CondensedMpc, cap: u32) -> Result<Self> {
+        if cap == 0 {
+            return Err(amb_core::CoreError::InvalidParameter {
+                what: "active-set iteration cap",
+                value: 0.0,
+                rule: "must be >= 1",
+            }
+            .into());
+        }
+        let qp = BoxQp::new(problem.hessian().clone(), cap).ok_or(MpcError::Core(
+            amb_core::CoreError::Singular {
+                what: "condensed Hessian H",
+            },
+        ))?;
+        let data = QpData::new(&problem);
+        Ok(Self { problem, qp, data })
+    }
+
+    /// The condensed problem.
+    pub fn problem(&self) -> &CondensedMpc {
+        &self.problem
+    }
+
+    /// The whole optimal input sequence of the last solve, as deviations
+    /// `du_j = u_j - u_T` (`N nu`).
+    pub fn last_deviation_sequence(&self) -> &DVector<f64> {
+        &self.data.z
+    }
+
+    /// The QP vectors of the last solve `(q, lb, ub)` (for checks).
+    pub fn last_qp(&self) -> (&DVector<f64>, &DVector<f64>, &DVector<f64>) {
+        (&self.data.q, &self.data.lb, &self.data.ub)
+    }
+}
+
+impl MpcBackend for ActiveSetBackend {
+    fn dims(&self) -> Dims {
+        self.problem.dims()
+    }
+
+    #[track_caller]
+    fn solve(
+        &mut self,
+        x_hat: &DVector<f64>,
+        d_hat: &DVector<f64>,
+        target: &Target,
+        u: &mut DVector<f64>,
+    ) -> SolveStatus {
+        let nu = self.problem.dims().nu;
+        assert_eq!(u.len(), nu, "ActiveSetBackend::solve: u must have length nu");
+        if !self.data.fill(&self.problem, x_hat, d_hat, &target.x, &target.u) {
+            return SolveStatus {
+                outcome: SolveOutcome::Failed,
+                iterations: 0,
+            };
+        }
+        let st = self
+            .qp
+            .solve(&self.data.q, &self.data.lb, &self.data.ub, &mut self.data.z);
+        let outcome = match st.outcome {
+            BoxQpOutcome::Unconstrained => SolveOutcome::Unconstrained,
+            BoxQpOutcome::Optimal => SolveOutcome::Optimal,
+            BoxQpOutcome::IterationLimit => SolveOutcome::IterationLimit,
+            BoxQpOutcome::Failed => SolveOutcome::Failed,
+        };
+        if outcome != SolveOutcome::Failed {
+            for i in 0..nu {
+                u[i] = target.u[i] + self.data.z[i];
+            }
+        }
+        SolveStatus {
+            outcome,
+            iterations: st.iterations,
+        }
+    }
+}

@@ -1,0 +1,40 @@
+//! The error type of `amb-mpc`.
+//!
+//! Policy: design-time constructors validate every number and return an
+//! [`MpcError`] naming the bad value and the rule it broke. Run-time solves
+//! never return errors: they report a [`SolveStatus`](amb_core::traits::SolveStatus)
+//! or [`TargetStatus`](amb_core::traits::TargetStatus).
+
+use amb_core::CoreError;
+use thiserror::Error;
+
+/// Errors raised when an MPC problem, target calculator or backend is built.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum MpcError {
+    /// A model, weight or bound check failed.
+    #[error(transparent)]
+    Core(#[from] CoreError),
+    /// A bound pair is empty: `u_min[index] >= u_max[index]`.
+    #[error("input bounds: u_min[{index}] = {min} must be < u_max[{index}] = {max}")]
+    EmptyBounds {
+        /// Input index.
+        index: usize,
+        /// Lower bound [A].
+        min: f64,
+        /// Upper bound [A].
+        max: f64,
+    },
+    /// The horizon is zero.
+    #[error("horizon N = {0} must be >= 1")]
+    Horizon(usize),
+    /// The target problem is not solvable as posed.
+    #[error("target calculation: {0}")]
+    Target(&'static str),
+    /// clarabel refused the problem data.
+    #[error("clarabel: {0}")]
+    Clarabel(String),
+}
+
+/// Result alias for `amb-mpc`.
+pub type Result<T, E = MpcError> = core::result::Result<T, E>;

@@ -1,0 +1,210 @@
+//! The condensed MPC problem of eq (15)-(16), built once at design time.
+//!
+//! With deviations `dx_j = x_j - x_T`, `du_j = u_j - u_T` and the
+//! prediction `x_{j+1} = A x_j + B u_j + B_d d` (`d` held over the horizon),
+//!
+//! ```text
+//! dx_{j+1} = A dx_j + B du_j + c,     c = A x_T + B u_T + B_d d - x_T
+//! ```
+//!
+//! (`c = 0` when the target solves eq 17 exactly). Stacking `z = [du_0; ...;
+//! du_{N-1}]`, eq (15) becomes
+//!
+//! ```text
+//! min 1/2 z'Hz + q'z   s.t.  u_min - u_T <= du_j <= u_max - u_T
+//! H = G' Qb G + Rb,   q = F dx_0 + F_c c,   F = G' Qb Phi,   F_c = G' Qb Lambda
+//! ```
+//!
+//! with `Phi = [A; A^2; ...; A^N]`, `G` the block lower-triangular matrix of
+//! `A^(j-1-i) B`, `Lambda = [I; I + A; ...; sum_{i<N} A^i]`,
+//! `Qb = diag(Q, ..., Q, P)` and `Rb = diag(R, ..., R)`. With `P` from eq (18)
+//! the unconstrained minimiser's first move is the LQ law `du_0 = -K dx_0`.
+
+use amb_core::augment::AugmentedModel;
+use amb_core::riccati::solve_dare;
+use amb_core::{CoreError, Dims};
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::Result;
+use crate::settings::MpcSettings;
+
+/// The condensed QP data and the model it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CondensedMpc {
+    pub(crate) dims: Dims,
+    pub(crate) horizon: usize,
+    pub(crate) a: DMatrix<f64>,
+    pub(crate) b: DMatrix<f64>,
+    pub(crate) bd: DMatrix<f64>,
+    pub(crate) h: DMatrix<f64>,
+    pub(crate) f: DMatrix<f64>,
+    pub(crate) f_c: DMatrix<f64>,
+    pub(crate) p: DMatrix<f64>,
+    pub(crate) k: DMatrix<f64>,
+    pub(crate) settings: MpcSettings,
+}
+
+impl CondensedMpc {
+    /// Builds the QP for the plant model inside `model` (its `A`, `B`, `B_d`).
+    pub fn new(model: &AugmentedModel, settings: MpcSettings) -> Result<Self> {
+        let plant = model.plant();
+        let dims = plant.dims();
+        settings.validate(dims)?;
+        let (a, b, bd) = (plant.a(), plant.b(), plant.bd());
+        let lq = solve_dare(a, b, &settings.q, &settings.r)?;
+        let p = settings.p.clone().unwrap_or_else(|| lq.p.clone());
+        let (nx, nu, n) = (dims.nx, dims.nu, settings.horizon);
+
+        // powers A^0..A^N
+        let mut pows = Vec::with_capacity(n + 1);
+        pows.push(DMatrix::<f64>::identity(nx, nx));
+        for j in 1..=n {
+            pows.push(a * &pows[j - 1]);
+        }
+        let mut phi = DMatrix::zeros(n * nx, nx);
+        let mut lambda = DMatrix::zeros(n * nx, nx);
+        let mut gam = DMatrix::zeros(n * nx, n * nu);
+        let mut acc = DMatrix::<f64>::zeros(nx, nx);
+        for j in 1..=n {
+            phi.view_mut(((j - 1) * nx, 0), (nx, nx)).copy_from(&pows[j]);
+            acc += &pows[j - 1];
+            lambda.view_mut(((j - 1) * nx, 0), (nx, nx)).copy_from(&acc);
+            for i in 0..j {
+                gam.view_mut(((j - 1) * nx, i * nu), (nx, nu))
+                    .copy_from(&(&pows[j - 1 - i] * b));
+            }
+        }
+        let mut qb = DMatrix::zeros(n * nx, n * nx);
+        for j in 0..n {
+            let w = if j + 1 == n { &p } else { &settings.q };
+            qb.view_mut((j * nx, j * nx), (nx, nx)).copy_from(w);
+        }
+        let mut rb = DMatrix::zeros(n * nu, n * nu);
+        for j in 0..n {
+            rb.view_mut((j * nu, j * nu), (nu, nu)).copy_from(&settings.r);
+        }
+        let gq = gam.transpose() * &qb;
+        let h = amb_core::validate::symmetrise(&(&gq * &gam + rb));
+        if h.clone().cholesky().is_none() {
+            return Err(CoreError::NotPositiveDefinite {
+                what: "condensed Hessian H",
+                min_eigenvalue: amb_core::validate::min_eigenvalue(&h),
+            }
+            .into());
+        }
+        let f = &gq * phi;
+        let f_c = &gq * lambda;
+        Ok(Self {
+            dims,
+            horizon: n,
+            a: a.clone(),
+            b: b.clone(),
+            bd: bd.clone(),
+            h,
+            f,
+            f_c,
+            p,
+            k: lq.k,
+            settings,
+        })
+    }
+
+    /// Dimensions of the model.
+    pub fn dims(&self) -> Dims {
+        self.dims
+    }
+    /// Horizon `N`.
+    pub fn horizon(&self) -> usize {
+        self.horizon
+    }
+    /// Condensed Hessian `H` (`N nu x N nu`).
+    pub fn hessian(&self) -> &DMatrix<f64> {
+        &self.h
+    }
+    /// `F` with `q = F dx_0 + F_c c` (`N nu x nx`).
+    pub fn f(&self) -> &DMatrix<f64> {
+        &self.f
+    }
+    /// `F_c` with `q = F dx_0 + F_c c` (`N nu x nx`).
+    pub fn f_c(&self) -> &DMatrix<f64> {
+        &self.f_c
+    }
+    /// Terminal weight `P` (eq 18 unless given).
+    pub fn terminal_weight(&self) -> &DMatrix<f64> {
+        &self.p
+    }
+    /// LQ gain `K` of `(A, B, Q, R)`: `u = u_T - K (x - x_T)`.
+    pub fn lq_gain(&self) -> &DMatrix<f64> {
+        &self.k
+    }
+    /// The settings.
+    pub fn settings(&self) -> &MpcSettings {
+        &self.settings
+    }
+
+    /// Stacked bounds on `z` for input target `u_T`.
+    pub fn bounds(&self, u_target: &DVector<f64>) -> (DVector<f64>, DVector<f64>) {
+        let (nu, n) = (self.dims.nu, self.horizon);
+        let lb = DVector::from_fn(n * nu, |i, _| self.settings.u_min[i % nu] - u_target[i % nu]);
+        let ub = DVector::from_fn(n * nu, |i, _| self.settings.u_max[i % nu] - u_target[i % nu]);
+        (lb, ub)
+    }
+}
+
+/// The run-time data of one solve, filled without allocation.
+#[derive(Debug, Clone)]
+pub(crate) struct QpData {
+    pub dx0: DVector<f64>,
+    pub c: DVector<f64>,
+    pub q: DVector<f64>,
+    pub lb: DVector<f64>,
+    pub ub: DVector<f64>,
+    pub z: DVector<f64>,
+}
+
+impl QpData {
+    pub fn new(problem: &CondensedMpc) -> Self {
+        let (nx, m) = (problem.dims.nx, problem.horizon * problem.dims.nu);
+        Self {
+            dx0: DVector::zeros(nx),
+            c: DVector::zeros(nx),
+            q: DVector::zeros(m),
+            lb: DVector::zeros(m),
+            ub: DVector::zeros(m),
+            z: DVector::zeros(m),
+        }
+    }
+
+    /// Fills `dx0`, `c`, `q`, `lb`, `ub` from the estimate and the target.
+    /// Returns `false` on non-finite data.
+    pub fn fill(
+        &mut self,
+        p: &CondensedMpc,
+        x_hat: &DVector<f64>,
+        d_hat: &DVector<f64>,
+        x_t: &DVector<f64>,
+        u_t: &DVector<f64>,
+    ) -> bool {
+        let finite = |v: &DVector<f64>| v.iter().all(|e| e.is_finite());
+        if !(finite(x_hat) && finite(d_hat) && finite(x_t) && finite(u_t)) {
+            return false;
+        }
+        self.dx0.copy_from(x_hat);
+        self.dx0 -= x_t;
+        // c = A x_T + B u_T + B_d d - x_T
+        self.c.gemv(1.0, &p.a, x_t, 0.0);
+        self.c.gemv(1.0, &p.b, u_t, 1.0);
+        if p.settings.disturbance_in_prediction {
+            self.c.gemv(1.0, &p.bd, d_hat, 1.0);
+        }
+        self.c -= x_t;
+        self.q.gemv(1.0, &p.f, &self.dx0, 0.0);
+        self.q.gemv(1.0, &p.f_c, &self.c, 1.0);
+        let nu = p.dims.nu;
+        for i in 0..self.lb.len() {
+            self.lb[i] = p.settings.u_min[i % nu] - u_t[i % nu];
+            self.ub[i] = p.settings.u_max[i % nu] - u_t[i % nu];
+        }
+        finite(&self.q)
+    }
+}

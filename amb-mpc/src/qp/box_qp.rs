@@ -1,0 +1,326 @@
+//! An exact primal active-set method for small dense box-constrained QPs,
+//! with every buffer preallocated.
+//!
+//! The iterate is always feasible. Each iteration solves the
+//! equality-constrained problem on the free set (a Cholesky factorisation of
+//! `H_FF`, at most `n^3/6` flops), then either steps to it, stopping at the
+//! first bound it would cross (that bound joins the working set), or, when
+//! it is feasible, checks the multipliers of the fixed variables and
+//! releases the one with the most negative multiplier. With a positive
+//! definite `H` the method terminates in finitely many iterations at the
+//! exact optimum; an iteration cap bounds the run time, and if it is hit the
+//! current (feasible) iterate is returned with
+//! [`BoxQpOutcome::IterationLimit`].
+//!
+//! Memory: `2 n^2 + 7 n` floats and `n` flags, allocated in [`BoxQp::new`].
+
+use nalgebra::{DMatrix, DVector};
+
+/// How a box-QP solve ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoxQpOutcome {
+    /// The unconstrained minimiser was feasible.
+    Unconstrained,
+    /// Optimal with at least one bound active.
+    Optimal,
+    /// The iteration cap was hit; the returned point is feasible.
+    IterationLimit,
+    /// Non-finite data, or `H_FF` not positive definite.
+    Failed,
+}
+
+/// Outcome and iteration count of a box-QP solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BoxQpStatus {
+    /// How the solve ended.
+    pub outcome: BoxQpOutcome,
+    /// Active-set iterations (0 when unconstrained).
+    pub iterations: u32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Bound {
+    Free,
+    Lower,
+    Upper,
+}
+
+/// Solver for `min 1/2 z'Hz + q'z` s.t. `lb <= z <= ub` with a fixed
+/// positive definite `H`.
+#[derive(Debug, Clone)]
+pub struct BoxQp {
+    n: usize,
+    h: DMatrix<f64>,
+    h_inv: DMatrix<f64>,
+    max_iterations: u32,
+    // scratch
+    chol: Vec<f64>,
+    free: Vec<usize>,
+    state: Vec<Bound>,
+    rhs: Vec<f64>,
+    cand: Vec<f64>,
+    grad: Vec<f64>,
+}
+
+impl BoxQp {
+    /// Prepares the solver for `H` (`n x n`, symmetric positive definite,
+    /// checked by the caller) and an iteration cap.
+    ///
+    /// Returns `None` if `H` cannot be inverted.
+    pub fn new(h: DMatrix<f64>, max_iterations: u32) -> Option<Self> {
+        let n = h.nrows();
+        let h_inv = h.clone().cholesky()?.inverse();
+        Some(Self {
+            n,
+            h,
+            h_inv,
+            max_iterations,
+            chol: vec![0.0; n * n],
+            free: Vec::with_capacity(n),
+            state: vec![Bound::Free; n],
+            rhs: vec![0.0; n],
+            cand: vec![0.0; n],
+            grad: vec![0.0; n],
+        })
+    }
+
+    /// The Hessian `H`.
+    pub fn hessian(&self) -> &DMatrix<f64> {
+        &self.h
+    }
+
+    /// The iteration cap.
+    pub fn max_iterations(&self) -> u32 {
+        self.max_iterations
+    }
+
+    /// Solves for `z` (written in place). Allocation-free.
+    ///
+    /// # Panics
+    /// If a vector length differs from `n`.
+    #[track_caller]
+    pub fn solve(
+        &mut self,
+        q: &DVector<f64>,
+        lb: &DVector<f64>,
+        ub: &DVector<f64>,
+        z: &mut DVector<f64>,
+    ) -> BoxQpStatus {
+        let n = self.n;
+        assert!(q.len() == n && lb.len() == n && ub.len() == n && z.len() == n);
+        let failed = BoxQpStatus {
+            outcome: BoxQpOutcome::Failed,
+            iterations: 0,
+        };
+        if q.iter().any(|v| !v.is_finite())
+            || lb
+                .iter()
+                .zip(ub.iter())
+                .any(|(l, u)| l.is_nan() || u.is_nan() || l > u)
+        {
+            return failed;
+        }
+        // unconstrained minimiser z = -H^-1 q
+        z.gemv(-1.0, &self.h_inv, q, 0.0);
+        let mut clamped = false;
+        for i in 0..n {
+            if z[i] < lb[i] {
+                z[i] = lb[i];
+                self.state[i] = Bound::Lower;
+                clamped = true;
+            } else if z[i] > ub[i] {
+                z[i] = ub[i];
+                self.state[i] = Bound::Upper;
+                clamped = true;
+            } else {
+                self.state[i] = Bound::Free;
+            }
+        }
+        if !clamped {
+            return BoxQpStatus {
+                outcome: BoxQpOutcome::Unconstrained,
+                iterations: 0,
+            };
+        }
+        let mut it = 0;
+        while it < self.max_iterations {
+            it += 1;
+            if !self.free_subproblem(q, z) {
+                return BoxQpStatus {
+                    outcome: BoxQpOutcome::Failed,
+                    iterations: it,
+                };
+            }
+            // step length towards the candidate, limited by the first bound
+            let mut alpha = 1.0f64;
+            let mut blocking: Option<(usize, Bound)> = None;
+            for (k, &i) in self.free.iter().enumerate() {
+                let d = self.cand[k] - z[i];
+                if d < 0.0 && self.cand[k] < lb[i] {
+                    let a = (lb[i] - z[i]) / d;
+                    if a < alpha {
+                        alpha = a.max(0.0);
+                        blocking = Some((i, Bound::Lower));
+                    }
+                } else if d > 0.0 && self.cand[k] > ub[i] {
+                    let a = (ub[i] - z[i]) / d;
+                    if a < alpha {
+                        alpha = a.max(0.0);
+                        blocking = Some((i, Bound::Upper));
+                    }
+                }
+            }
+            for (k, &i) in self.free.iter().enumerate() {
+                z[i] += alpha * (self.cand[k] - z[i]);
+                z[i] = z[i].clamp(lb[i], ub[i]);
+            }
+            if let Some((i, b)) = blocking {
+                z[i] = if b == Bound::Lower { lb[i] } else { ub[i] };
+                self.state[i] = b;
+                continue;
+            }
+            // at the subproblem optimum: check multipliers g = H z + q
+            for i in 0..n {
+                let mut g = q[i];
+                for j in 0..n {
+                    g += self.h[(i, j)] * z[j];
+                }
+                self.grad[i] = g;
+            }
+            let mut release: Option<usize> = None;
+            let mut worst = 0.0;
+            for i in 0..n {
+                let violation = match self.state[i] {
+                    Bound::Lower => -self.grad[i],
+                    Bound::Upper => self.grad[i],
+                    Bound::Free => 0.0,
+                };
+                if violation > worst {
+                    worst = violation;
+                    release = Some(i);
+                }
+            }
+            match release {
+                // tolerance: multipliers this small are rounding noise
+                Some(i) if worst > 1e-14 * (1.0 + self.grad_scale(q)) => {
+                    self.state[i] = Bound::Free;
+                }
+                _ => {
+                    return BoxQpStatus {
+                        outcome: BoxQpOutcome::Optimal,
+                        iterations: it,
+                    }
+                }
+            }
+        }
+        BoxQpStatus {
+            outcome: BoxQpOutcome::IterationLimit,
+            iterations: it,
+        }
+    }
+
+    fn grad_scale(&self, q: &DVector<f64>) -> f64 {
+        q.amax()
+    }
+
+    /// Solves `H_FF z_F = -(q_F + H_FB z_B)` into `cand` (indexed like
+    /// `free`). Returns `false` if `H_FF` is not positive definite.
+    fn free_subproblem(&mut self, q: &DVector<f64>, z: &DVector<f64>) -> bool {
+        let n = self.n;
+        self.free.clear();
+        for i in 0..n {
+            if self.state[i] == Bound::Free {
+                self.free.push(i);
+            }
+        }
+        let k = self.free.len();
+        // rhs and H_FF (column-major k x k in chol)
+        for (a, &i) in self.free.iter().enumerate() {
+            let mut r = -q[i];
+            for j in 0..n {
+                if self.state[j] != Bound::Free {
+                    r -= self.h[(i, j)] * z[j];
+                }
+            }
+            self.rhs[a] = r;
+            for (b, &j) in self.free.iter().enumerate() {
+                self.chol[b * k + a] = self.h[(i, j)];
+            }
+        }
+        // Cholesky of the leading k x k block, lower triangle
+        for j in 0..k {
+            let mut d = self.chol[j * k + j];
+            for p in 0..j {
+                d -= self.chol[p * k + j] * self.chol[p * k + j];
+            }
+            if !(d > 0.0 && d.is_finite()) {
+                return false;
+            }
+            let d = d.sqrt();
+            self.chol[j * k + j] = d;
+            for i in (j + 1)..k {
+                let mut s = self.chol[j * k + i];
+                for p in 0..j {
+                    s -= self.chol[p * k + i] * self.chol[p * k + j];
+                }
+                self.chol[j * k + i] = s / d;
+            }
+        }
+        // forward and back substitution
+        for i in 0..k {
+            let mut s = self.rhs[i];
+            for p in 0..i {
+                s -= self.chol[p * k + i] * self.cand[p];
+            }
+            self.cand[i] = s / self.chol[i * k + i];
+        }
+        for i in (0..k).rev() {
+            let mut s = self.cand[i];
+            for p in (i + 1)..k {
+                s -= self.chol[i * k + p] * self.cand[p];
+            }
+            self.cand[i] = s / self.chol[i * k + i];
+        }
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::qp::kkt_residual;
+    use nalgebra::{dmatrix, dvector};
+
+    #[test]
+    fn two_dimensional_cases_with_known_answers() {
+        let h = dmatrix![2.0, 0.5; 0.5, 1.0];
+        let mut qp = BoxQp::new(h.clone(), 20).unwrap();
+        let mut z = DVector::zeros(2);
+        // unconstrained optimum inside the box
+        let q = dvector![-1.0, -1.0];
+        let (lb, ub) = (dvector![-10.0, -10.0], dvector![10.0, 10.0]);
+        let st = qp.solve(&q, &lb, &ub, &mut z);
+        assert_eq!(st.outcome, BoxQpOutcome::Unconstrained);
+        let exact = -h.clone().try_inverse().unwrap() * &q;
+        assert!((&z - exact).norm() < 1e-14);
+        // z1 capped at 0.1: then z2 = (1 - 0.5*0.1)/1 = 0.95
+        let ub = dvector![0.1, 10.0];
+        let st = qp.solve(&q, &lb, &ub, &mut z);
+        assert_eq!(st.outcome, BoxQpOutcome::Optimal);
+        assert!((z[0] - 0.1).abs() < 1e-15 && (z[1] - 0.95).abs() < 1e-14, "{z}");
+        assert!(kkt_residual(&h, &q, &lb, &ub, &z, 1e-12) < 1e-14);
+    }
+
+    #[test]
+    fn non_finite_data_fails_cleanly() {
+        let mut qp = BoxQp::new(DMatrix::identity(2, 2), 20).unwrap();
+        let mut z = DVector::zeros(2);
+        let st = qp.solve(
+            &dvector![f64::NAN, 0.0],
+            &dvector![-1.0, -1.0],
+            &dvector![1.0, 1.0],
+            &mut z,
+        );
+        assert_eq!(st.outcome, BoxQpOutcome::Failed);
+    }
+}

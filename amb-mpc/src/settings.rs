@@ -1,0 +1,105 @@
+//! Settings of the MPC problem (eq 15-16) and its target calculation (eq 17).
+
+use amb_core::{validate, Dims};
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::{MpcError, Result};
+
+/// Where the MPC's targets come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TargetMode {
+    /// Offset-free: targets from eq (17), shifted by the disturbance estimate.
+    #[default]
+    OffsetFree,
+    /// The paper's plain MPC of Fig. 5b: `x_T = 0`, `u_T = 0`.
+    Origin,
+}
+
+/// Settings of the constrained MPC of eq (15)-(16).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MpcSettings {
+    /// Prediction and control horizon `N` (Table 3: 12).
+    pub horizon: usize,
+    /// State weight `Q` (`nx x nx`, symmetric PSD; Table 3: `diag(5e6, 0.1)`).
+    pub q: DMatrix<f64>,
+    /// Input weight `R` (`nu x nu`, symmetric PD; Table 3: 1).
+    pub r: DMatrix<f64>,
+    /// Terminal weight `P`; `None` solves eq (18) for it.
+    pub p: Option<DMatrix<f64>>,
+    /// Lower input bound `u_min` (`nu`, [A]; eq 16: -5 A).
+    pub u_min: DVector<f64>,
+    /// Upper input bound `u_max` (`nu`, [A]; eq 16: +5 A).
+    pub u_max: DVector<f64>,
+    /// Offset-free targets or the origin.
+    pub target: TargetMode,
+    /// Keep `d_hat` in the prediction model. `true` is the offset-free
+    /// formulation (eq 16: `d_{j+1} = d_j`, `d_0 = d_hat`); the paper's plain
+    /// MPC is `target = Origin` with `false` ("no knowledge about ...
+    /// disturbance forces"); `Origin` with `true` is the alternative reading.
+    pub disturbance_in_prediction: bool,
+    /// Output weight `Q_s` of the least-squares target (`ny x ny`, used when
+    /// there are more outputs than inputs or the bounds are active).
+    pub target_output_weight: Option<DMatrix<f64>>,
+    /// Input weight `R_s` of the minimum-norm target (`nu x nu`, used when
+    /// there are more inputs than outputs).
+    pub target_input_weight: Option<DMatrix<f64>>,
+}
+
+impl MpcSettings {
+    /// Settings with horizon `n`, weights `q`, `r`, symmetric bounds
+    /// `|u_i| <= u_abs_max` [A], the Riccati terminal cost and offset-free targets.
+    pub fn new(horizon: usize, q: DMatrix<f64>, r: DMatrix<f64>, u_abs_max: f64) -> Self {
+        let nu = r.nrows();
+        Self {
+            horizon,
+            q,
+            r,
+            p: None,
+            u_min: DVector::from_element(nu, -u_abs_max),
+            u_max: DVector::from_element(nu, u_abs_max),
+            target: TargetMode::OffsetFree,
+            disturbance_in_prediction: true,
+            target_output_weight: None,
+            target_input_weight: None,
+        }
+    }
+
+    /// The paper's plain MPC (Fig. 5b): targets at the origin, no
+    /// disturbance in the prediction.
+    pub fn plain(mut self) -> Self {
+        self.target = TargetMode::Origin;
+        self.disturbance_in_prediction = false;
+        self
+    }
+
+    /// Checks every field against the model dimensions.
+    pub fn validate(&self, dims: Dims) -> Result<()> {
+        if self.horizon == 0 {
+            return Err(MpcError::Horizon(0));
+        }
+        validate::psd("Q", &self.q, dims.nx)?;
+        validate::pd("R", &self.r, dims.nu)?;
+        if let Some(p) = &self.p {
+            validate::psd("P", p, dims.nx)?;
+        }
+        validate::length("u_min", &self.u_min, dims.nu)?;
+        validate::length("u_max", &self.u_max, dims.nu)?;
+        for i in 0..dims.nu {
+            let (lo, hi) = (self.u_min[i], self.u_max[i]);
+            if lo.is_nan() || hi.is_nan() || lo >= hi {
+                return Err(MpcError::EmptyBounds {
+                    index: i,
+                    min: lo,
+                    max: hi,
+                });
+            }
+        }
+        if let Some(qs) = &self.target_output_weight {
+            validate::pd("target output weight Q_s", qs, dims.ny)?;
+        }
+        if let Some(rs) = &self.target_input_weight {
+            validate::pd("target input weight R_s", rs, dims.nu)?;
+        }
+        Ok(())
+    }
+}
