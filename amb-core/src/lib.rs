@@ -17,6 +17,7 @@
 //! | [`augment`] | the augmented model and its rank condition | eq 10, 12 |
 //! | [`traits`] | `Plant`, `Estimator`, `TargetSolver`, `MpcBackend` | Fig. 2 |
 //! | [`linalg`] | allocation-free Cholesky kernels for run-time code | |
+//! | [`alloc_count`] | a counting global allocator for no-allocation tests | |
 //! | [`controller`] | one control period composed from the three controller plug-ins | Sec. 4.1 |
 //!
 //! ## One control period
@@ -44,6 +45,7 @@
 
 #![warn(missing_docs)]
 
+pub mod alloc_count;
 pub mod augment;
 pub mod controller;
 pub mod dims;

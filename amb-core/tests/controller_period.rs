@@ -1,25 +1,13 @@
 //! The composition of one control period: data flow, dimension checks,
 //! failure handling, and no allocation after construction.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use amb_core::alloc_count::{allocations, CountingAllocator};
 
 use amb_core::prelude::*;
 use nalgebra::DVector;
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 const DIMS: Dims = Dims {
     nx: 2,
@@ -197,7 +185,7 @@ fn step_does_not_allocate() {
     let mut y = DVector::from_element(1, 1e-6);
     let mut u = DVector::zeros(1);
     c.step(&r, &y, &mut u);
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     for k in 0..1000 {
         y[0] = if k % 7 == 0 {
             f64::NAN
@@ -206,5 +194,5 @@ fn step_does_not_allocate() {
         };
         c.step(&r, &y, &mut u);
     }
-    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0);
+    assert_eq!(allocations() - before, 0);
 }

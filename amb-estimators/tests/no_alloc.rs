@@ -3,32 +3,20 @@
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use amb_core::alloc_count::{allocations, CountingAllocator};
 
 use amb_core::prelude::*;
 use amb_estimators::{EstimatorForm, SteadyStateKalman, TimeVaryingKalman};
 use nalgebra::{DMatrix, DVector};
 
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn exercise(est: &mut dyn Estimator) -> usize {
     let mut u = DVector::zeros(1);
     let mut y = DVector::zeros(1);
     est.update(&u, &y);
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     for k in 0..2000 {
         y[0] = match k % 11 {
             3 => f64::NAN,
@@ -38,7 +26,7 @@ fn exercise(est: &mut dyn Estimator) -> usize {
         u[0] = if k % 13 == 5 { f64::INFINITY } else { 0.1 };
         est.update(&u, &y);
     }
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    allocations() - before
 }
 
 #[test]

@@ -63,6 +63,10 @@ impl MpcDesign {
         estimator: E,
         backend: B,
     ) -> Result<OffsetFreeMpc<E, B>> {
-        Ok(Controller::new(estimator, self.target_calculator(), backend)?)
+        Ok(Controller::new(
+            estimator,
+            self.target_calculator(),
+            backend,
+        )?)
     }
 }

@@ -66,7 +66,8 @@ impl CondensedMpc {
         let mut gam = DMatrix::zeros(n * nx, n * nu);
         let mut acc = DMatrix::<f64>::zeros(nx, nx);
         for j in 1..=n {
-            phi.view_mut(((j - 1) * nx, 0), (nx, nx)).copy_from(&pows[j]);
+            phi.view_mut(((j - 1) * nx, 0), (nx, nx))
+                .copy_from(&pows[j]);
             acc += &pows[j - 1];
             lambda.view_mut(((j - 1) * nx, 0), (nx, nx)).copy_from(&acc);
             for i in 0..j {
@@ -81,7 +82,8 @@ impl CondensedMpc {
         }
         let mut rb = DMatrix::zeros(n * nu, n * nu);
         for j in 0..n {
-            rb.view_mut((j * nu, j * nu), (nu, nu)).copy_from(&settings.r);
+            rb.view_mut((j * nu, j * nu), (nu, nu))
+                .copy_from(&settings.r);
         }
         let gq = gam.transpose() * &qb;
         let h = amb_core::validate::symmetrise(&(&gq * &gam + rb));
@@ -145,8 +147,12 @@ impl CondensedMpc {
     /// Stacked bounds on `z` for input target `u_T`.
     pub fn bounds(&self, u_target: &DVector<f64>) -> (DVector<f64>, DVector<f64>) {
         let (nu, n) = (self.dims.nu, self.horizon);
-        let lb = DVector::from_fn(n * nu, |i, _| self.settings.u_min[i % nu] - u_target[i % nu]);
-        let ub = DVector::from_fn(n * nu, |i, _| self.settings.u_max[i % nu] - u_target[i % nu]);
+        let lb = DVector::from_fn(n * nu, |i, _| {
+            self.settings.u_min[i % nu] - u_target[i % nu]
+        });
+        let ub = DVector::from_fn(n * nu, |i, _| {
+            self.settings.u_max[i % nu] - u_target[i % nu]
+        });
         (lb, ub)
     }
 }

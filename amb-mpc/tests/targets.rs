@@ -19,7 +19,11 @@ fn one_dof_targets_match_the_closed_form() {
         let u = -(common::KQ * r + d) / common::KI;
         assert!((t.x[0] - r).abs() <= 1e-15 + 1e-9 * r.abs());
         assert!(t.x[1].abs() < 1e-12);
-        assert!((t.u[0] - u).abs() <= 1e-9 * u.abs().max(1e-3), "u_T {} vs {u}", t.u[0]);
+        assert!(
+            (t.u[0] - u).abs() <= 1e-9 * u.abs().max(1e-3),
+            "u_T {} vs {u}",
+            t.u[0]
+        );
     }
 }
 
@@ -37,7 +41,10 @@ fn infeasible_target_is_saturated_and_reported() {
     assert!((t.x[0] - q).abs() < 1e-12, "{} vs {q}", t.x[0]);
     // a non-finite request keeps the previous target
     let prev = t.clone();
-    assert_eq!(tc.solve(&dvector![f64::NAN], &dvector![0.0], &mut t), TargetStatus::Rejected);
+    assert_eq!(
+        tc.solve(&dvector![f64::NAN], &dvector![0.0], &mut t),
+        TargetStatus::Rejected
+    );
     assert_eq!(t, prev);
 }
 
@@ -55,8 +62,16 @@ fn plain_mpc_targets_are_the_origin() {
 /// input and two outputs (ny > nu).
 fn non_square(nu: usize, ny: usize) -> AugmentedModel {
     let a = dmatrix![0.9, 0.1; 0.0, 0.8];
-    let b = if nu == 2 { dmatrix![1.0, 0.0; 0.0, 1.0] } else { dmatrix![1.0; 0.5] };
-    let c = if ny == 2 { dmatrix![1.0, 0.0; 0.0, 1.0] } else { dmatrix![1.0, 1.0] };
+    let b = if nu == 2 {
+        dmatrix![1.0, 0.0; 0.0, 1.0]
+    } else {
+        dmatrix![1.0; 0.5]
+    };
+    let c = if ny == 2 {
+        dmatrix![1.0, 0.0; 0.0, 1.0]
+    } else {
+        dmatrix![1.0, 1.0]
+    };
     let ss = StateSpace::new(a, b, dmatrix![0.0; 1.0], c, DMatrix::zeros(ny, 1)).unwrap();
     AugmentedModel::new(DiscreteLti::new(ss, 1e-3).unwrap()).unwrap()
 }
@@ -115,6 +130,9 @@ fn bad_target_settings_are_errors() {
     ));
     let mut s = common::table3(5.0);
     s.horizon = 0;
-    assert!(matches!(TargetCalculator::new(&model, &s), Err(amb_mpc::MpcError::Horizon(0))));
+    assert!(matches!(
+        TargetCalculator::new(&model, &s),
+        Err(amb_mpc::MpcError::Horizon(0))
+    ));
     let _ = TargetMode::OffsetFree;
 }

@@ -78,8 +78,15 @@ impl MpcBackend for ActiveSetBackend {
         u: &mut DVector<f64>,
     ) -> SolveStatus {
         let nu = self.problem.dims().nu;
-        assert_eq!(u.len(), nu, "ActiveSetBackend::solve: u must have length nu");
-        if !self.data.fill(&self.problem, x_hat, d_hat, &target.x, &target.u) {
+        assert_eq!(
+            u.len(),
+            nu,
+            "ActiveSetBackend::solve: u must have length nu"
+        );
+        if !self
+            .data
+            .fill(&self.problem, x_hat, d_hat, &target.x, &target.u)
+        {
             return SolveStatus {
                 outcome: SolveOutcome::Failed,
                 iterations: 0,

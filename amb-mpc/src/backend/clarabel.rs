@@ -35,7 +35,12 @@ impl ClarabelBackend {
     /// Builds the clarabel problem; the input bounds must be finite.
     pub fn new(problem: CondensedMpc) -> Result<Self> {
         let s = problem.settings();
-        if let Some(v) = s.u_min.iter().chain(s.u_max.iter()).find(|v| !v.is_finite()) {
+        if let Some(v) = s
+            .u_min
+            .iter()
+            .chain(s.u_max.iter())
+            .find(|v| !v.is_finite())
+        {
             return Err(amb_core::CoreError::InvalidParameter {
                 what: "input bound for the clarabel backend",
                 value: *v,
@@ -66,7 +71,13 @@ impl ClarabelBackend {
         let mut data = QpData::new(&problem);
         let zero = DVector::zeros(problem.dims().nx);
         let u0 = DVector::zeros(problem.dims().nu);
-        data.fill(&problem, &zero, &DVector::zeros(problem.dims().nd), &zero, &u0);
+        data.fill(
+            &problem,
+            &zero,
+            &DVector::zeros(problem.dims().nd),
+            &zero,
+            &u0,
+        );
         let mut b = vec![0.0; 2 * m];
         fill_b(&mut b, &data.lb, &data.ub);
         let settings = DefaultSettingsBuilder::default()
@@ -124,11 +135,17 @@ impl MpcBackend for ClarabelBackend {
             outcome: SolveOutcome::Failed,
             iterations: 0,
         };
-        if !self.data.fill(&self.problem, x_hat, d_hat, &target.x, &target.u) {
+        if !self
+            .data
+            .fill(&self.problem, x_hat, d_hat, &target.x, &target.u)
+        {
             return failed;
         }
         fill_b(&mut self.b, &self.data.lb, &self.data.ub);
-        if self.solver.update_q(&self.data.q.as_slice().to_vec()).is_err()
+        if self
+            .solver
+            .update_q(&self.data.q.as_slice().to_vec())
+            .is_err()
             || self.solver.update_b(&self.b).is_err()
         {
             return failed;

@@ -307,7 +307,10 @@ mod tests {
         let ub = dvector![0.1, 10.0];
         let st = qp.solve(&q, &lb, &ub, &mut z);
         assert_eq!(st.outcome, BoxQpOutcome::Optimal);
-        assert!((z[0] - 0.1).abs() < 1e-15 && (z[1] - 0.95).abs() < 1e-14, "{z}");
+        assert!(
+            (z[0] - 0.1).abs() < 1e-15 && (z[1] - 0.95).abs() < 1e-14,
+            "{z}"
+        );
         assert!(kkt_residual(&h, &q, &lb, &ub, &z, 1e-12) < 1e-14);
     }
 

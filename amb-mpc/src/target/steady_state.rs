@@ -119,7 +119,10 @@ impl TargetCalculator {
             let g_d = c * s_d + cd;
             // u_T = T (r - G_d d)
             let t = if nu > ny {
-                let rs_inv = rs.clone().try_inverse().ok_or(CoreError::Singular { what: "R_s" })?;
+                let rs_inv = rs
+                    .clone()
+                    .try_inverse()
+                    .ok_or(CoreError::Singular { what: "R_s" })?;
                 let ggt = &g * &rs_inv * g.transpose();
                 let inner = ggt.try_inverse().ok_or(MpcError::Target(
                     "the steady-state gain C (I - A)^-1 B has rank < ny: outputs cannot all be tracked",
@@ -206,9 +209,17 @@ impl TargetSolver for TargetCalculator {
     }
 
     #[track_caller]
-    fn solve(&mut self, r: &DVector<f64>, d_hat: &DVector<f64>, target: &mut Target) -> TargetStatus {
+    fn solve(
+        &mut self,
+        r: &DVector<f64>,
+        d_hat: &DVector<f64>,
+        target: &mut Target,
+    ) -> TargetStatus {
         let Dims { nx, nu, ny, nd } = self.dims;
-        assert!(r.len() == ny && d_hat.len() == nd, "TargetCalculator::solve: r must have length {ny}, d_hat {nd}");
+        assert!(
+            r.len() == ny && d_hat.len() == nd,
+            "TargetCalculator::solve: r must have length {ny}, d_hat {nd}"
+        );
         if r.iter().chain(d_hat.iter()).any(|v| !v.is_finite()) {
             target.x.copy_from(&self.last.x);
             target.u.copy_from(&self.last.u);
