@@ -39,6 +39,9 @@ pub struct CondensedMpc {
     pub(crate) h: DMatrix<f64>,
     pub(crate) f: DMatrix<f64>,
     pub(crate) f_c: DMatrix<f64>,
+    /// `H^-1 F` and `H^-1 F_c`: the unconstrained minimiser without `H^-1 q`.
+    pub(crate) hinv_f: DMatrix<f64>,
+    pub(crate) hinv_f_c: DMatrix<f64>,
     pub(crate) p: DMatrix<f64>,
     pub(crate) k: DMatrix<f64>,
     pub(crate) settings: MpcSettings,
@@ -87,15 +90,17 @@ impl CondensedMpc {
         }
         let gq = gam.transpose() * &qb;
         let h = amb_core::validate::symmetrise(&(&gq * &gam + rb));
-        if h.clone().cholesky().is_none() {
+        let Some(h_chol) = h.clone().cholesky() else {
             return Err(CoreError::NotPositiveDefinite {
                 what: "condensed Hessian H",
                 min_eigenvalue: amb_core::validate::min_eigenvalue(&h),
             }
             .into());
-        }
+        };
         let f = &gq * phi;
         let f_c = &gq * lambda;
+        let hinv_f = h_chol.solve(&f);
+        let hinv_f_c = h_chol.solve(&f_c);
         Ok(Self {
             dims,
             horizon: n,
@@ -105,6 +110,8 @@ impl CondensedMpc {
             h,
             f,
             f_c,
+            hinv_f,
+            hinv_f_c,
             p,
             k: lq.k,
             settings,
@@ -138,6 +145,18 @@ impl CondensedMpc {
     /// LQ gain `K` of `(A, B, Q, R)`: `u = u_T - K (x - x_T)`.
     pub fn lq_gain(&self) -> &DMatrix<f64> {
         &self.k
+    }
+    /// Prediction model `A` (`nx x nx`).
+    pub fn model_a(&self) -> &DMatrix<f64> {
+        &self.a
+    }
+    /// Prediction model `B` (`nx x nu`).
+    pub fn model_b(&self) -> &DMatrix<f64> {
+        &self.b
+    }
+    /// Prediction model `B_d` (`nx x nd`).
+    pub fn model_bd(&self) -> &DMatrix<f64> {
+        &self.bd
     }
     /// The settings.
     pub fn settings(&self) -> &MpcSettings {
@@ -181,9 +200,10 @@ impl QpData {
         }
     }
 
-    /// Fills `dx0`, `c`, `q`, `lb`, `ub` from the estimate and the target.
+    /// Fills `dx0`, `c`, `lb`, `ub` and the unconstrained minimiser
+    /// `z = -(H^-1 F dx0 + H^-1 F_c c)` (not `q`: see [`QpData::fill_q`]).
     /// Returns `false` on non-finite data.
-    pub fn fill(
+    pub fn fill_unconstrained(
         &mut self,
         p: &CondensedMpc,
         x_hat: &DVector<f64>,
@@ -204,13 +224,43 @@ impl QpData {
             self.c.gemv(1.0, &p.bd, d_hat, 1.0);
         }
         self.c -= x_t;
-        self.q.gemv(1.0, &p.f, &self.dx0, 0.0);
-        self.q.gemv(1.0, &p.f_c, &self.c, 1.0);
+        self.z.gemv(-1.0, &p.hinv_f, &self.dx0, 0.0);
+        self.z.gemv(-1.0, &p.hinv_f_c, &self.c, 1.0);
         let nu = p.dims.nu;
         for i in 0..self.lb.len() {
             self.lb[i] = p.settings.u_min[i % nu] - u_t[i % nu];
             self.ub[i] = p.settings.u_max[i % nu] - u_t[i % nu];
         }
-        finite(&self.q)
+        finite(&self.z)
+    }
+
+    /// `true` when the unconstrained minimiser in `z` is within the bounds.
+    pub fn unconstrained_feasible(&self) -> bool {
+        self.z
+            .iter()
+            .zip(self.lb.iter().zip(self.ub.iter()))
+            .all(|(z, (l, u))| z >= l && z <= u)
+    }
+
+    /// `q = F dx0 + F_c c` (after [`fill_unconstrained`](Self::fill_unconstrained)).
+    pub fn fill_q(&mut self, p: &CondensedMpc) {
+        self.q.gemv(1.0, &p.f, &self.dx0, 0.0);
+        self.q.gemv(1.0, &p.f_c, &self.c, 1.0);
+    }
+
+    /// All of the QP data: [`fill_unconstrained`](Self::fill_unconstrained) and [`fill_q`](Self::fill_q).
+    pub fn fill(
+        &mut self,
+        p: &CondensedMpc,
+        x_hat: &DVector<f64>,
+        d_hat: &DVector<f64>,
+        x_t: &DVector<f64>,
+        u_t: &DVector<f64>,
+    ) -> bool {
+        let ok = self.fill_unconstrained(p, x_hat, d_hat, x_t, u_t);
+        if ok {
+            self.fill_q(p);
+        }
+        ok
     }
 }

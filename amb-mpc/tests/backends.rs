@@ -66,8 +66,13 @@ fn fast_matches_clarabel_and_satisfies_kkt_on_10000_random_states() {
         }
         max_iter = max_iter.max(sf.iterations);
         max_diff = max_diff.max((u_fast[0] - u_ref[0]).abs());
-        let (q, lb, ub) = fast.last_qp();
-        let kkt = kkt_residual(&h, q, lb, ub, fast.last_deviation_sequence(), 1e-12);
+        // the QP of eq (15)-(16) formed here from the problem's matrices
+        let pr = design.problem();
+        let c = pr.model_a() * &t.x + pr.model_b() * &t.u + pr.model_bd() * &d - &t.x;
+        let q = pr.f() * (&x - &t.x) + pr.f_c() * c;
+        let (lb, ub) = pr.bounds(&t.u);
+        let kkt = kkt_residual(&h, &q, &lb, &ub, fast.last_deviation_sequence(), 1e-12);
+        assert!(kkt.is_finite());
         max_kkt = max_kkt.max(kkt);
     }
     eprintln!(

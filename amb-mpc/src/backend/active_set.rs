@@ -58,7 +58,9 @@ impl ActiveSetBackend {
         &self.data.z
     }
 
-    /// The QP vectors of the last solve `(q, lb, ub)` (for checks).
+    /// The QP vectors `(q, lb, ub)` of the last solve (for checks). `q` is
+    /// only formed when a bound was active; after an unconstrained solve it
+    /// is NaN.
     pub fn last_qp(&self) -> (&DVector<f64>, &DVector<f64>, &DVector<f64>) {
         (&self.data.q, &self.data.lb, &self.data.ub)
     }
@@ -85,16 +87,31 @@ impl MpcBackend for ActiveSetBackend {
         );
         if !self
             .data
-            .fill(&self.problem, x_hat, d_hat, &target.x, &target.u)
+            .fill_unconstrained(&self.problem, x_hat, d_hat, &target.x, &target.u)
         {
             return SolveStatus {
                 outcome: SolveOutcome::Failed,
                 iterations: 0,
             };
         }
-        let st = self
-            .qp
-            .solve(&self.data.q, &self.data.lb, &self.data.ub, &mut self.data.z);
+        if self.data.unconstrained_feasible() {
+            // no bound active: the first move is the LQ law (cheap path)
+            for i in 0..nu {
+                u[i] = target.u[i] + self.data.z[i];
+            }
+            self.data.q.fill(f64::NAN); // not formed on this path
+            return SolveStatus {
+                outcome: SolveOutcome::Unconstrained,
+                iterations: 0,
+            };
+        }
+        self.data.fill_q(&self.problem);
+        let st = self.qp.solve_from_unconstrained(
+            &self.data.q,
+            &self.data.lb,
+            &self.data.ub,
+            &mut self.data.z,
+        );
         let outcome = match st.outcome {
             BoxQpOutcome::Unconstrained => SolveOutcome::Unconstrained,
             BoxQpOutcome::Optimal => SolveOutcome::Optimal,

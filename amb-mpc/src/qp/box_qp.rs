@@ -51,6 +51,8 @@ enum Bound {
 pub struct BoxQp {
     n: usize,
     h: DMatrix<f64>,
+    /// `H` column-major as a flat slice (symmetric: column j is row j).
+    h_flat: Vec<f64>,
     h_inv: DMatrix<f64>,
     max_iterations: u32,
     // scratch
@@ -70,9 +72,11 @@ impl BoxQp {
     pub fn new(h: DMatrix<f64>, max_iterations: u32) -> Option<Self> {
         let n = h.nrows();
         let h_inv = h.clone().cholesky()?.inverse();
+        let h_flat = h.as_slice().to_vec();
         Some(Self {
             n,
             h,
+            h_flat,
             h_inv,
             max_iterations,
             chol: vec![0.0; n * n],
@@ -106,13 +110,36 @@ impl BoxQp {
         ub: &DVector<f64>,
         z: &mut DVector<f64>,
     ) -> BoxQpStatus {
+        assert!(q.len() == self.n && z.len() == self.n);
+        if q.iter().any(|v| !v.is_finite()) {
+            return BoxQpStatus {
+                outcome: BoxQpOutcome::Failed,
+                iterations: 0,
+            };
+        }
+        // unconstrained minimiser z = -H^-1 q
+        z.gemv(-1.0, &self.h_inv, q, 0.0);
+        self.solve_from_unconstrained(q, lb, ub, z)
+    }
+
+    /// As [`solve`](Self::solve), with `z` already holding the unconstrained
+    /// minimiser `-H^-1 q` (callers that can form it more cheaply than
+    /// `H^-1 q` do so, e.g. the MPC backend from precomputed `H^-1 F`).
+    #[track_caller]
+    pub fn solve_from_unconstrained(
+        &mut self,
+        q: &DVector<f64>,
+        lb: &DVector<f64>,
+        ub: &DVector<f64>,
+        z: &mut DVector<f64>,
+    ) -> BoxQpStatus {
         let n = self.n;
         assert!(q.len() == n && lb.len() == n && ub.len() == n && z.len() == n);
         let failed = BoxQpStatus {
             outcome: BoxQpOutcome::Failed,
             iterations: 0,
         };
-        if q.iter().any(|v| !v.is_finite())
+        if z.iter().chain(q.iter()).any(|v| !v.is_finite())
             || lb
                 .iter()
                 .zip(ub.iter())
@@ -120,8 +147,6 @@ impl BoxQp {
         {
             return failed;
         }
-        // unconstrained minimiser z = -H^-1 q
-        z.gemv(-1.0, &self.h_inv, q, 0.0);
         let mut clamped = false;
         for i in 0..n {
             if z[i] < lb[i] {
@@ -179,22 +204,21 @@ impl BoxQp {
                 self.state[i] = b;
                 continue;
             }
-            // at the subproblem optimum: check multipliers g = H z + q
-            for i in 0..n {
-                let mut g = q[i];
-                for j in 0..n {
-                    g += self.h[(i, j)] * z[j];
-                }
-                self.grad[i] = g;
-            }
+            // at the subproblem optimum: multipliers g_i = (H z + q)_i of
+            // the fixed variables
+            let zs = z.as_slice();
             let mut release: Option<usize> = None;
             let mut worst = 0.0;
             for i in 0..n {
-                let violation = match self.state[i] {
-                    Bound::Lower => -self.grad[i],
-                    Bound::Upper => self.grad[i],
-                    Bound::Free => 0.0,
+                let sign = match self.state[i] {
+                    Bound::Lower => -1.0,
+                    Bound::Upper => 1.0,
+                    Bound::Free => continue,
                 };
+                let row = &self.h_flat[i * n..(i + 1) * n];
+                let g = q[i] + row.iter().zip(zs).map(|(h, z)| h * z).sum::<f64>();
+                self.grad[i] = g;
+                let violation = sign * g;
                 if violation > worst {
                     worst = violation;
                     release = Some(i);
@@ -234,17 +258,20 @@ impl BoxQp {
             }
         }
         let k = self.free.len();
-        // rhs and H_FF (column-major k x k in chol)
+        // rhs = -(q_F + H_FB z_B) and H_FF (column-major k x k in chol)
+        let zs = z.as_slice();
         for (a, &i) in self.free.iter().enumerate() {
+            let row = &self.h_flat[i * n..(i + 1) * n];
             let mut r = -q[i];
-            for j in 0..n {
-                if self.state[j] != Bound::Free {
-                    r -= self.h[(i, j)] * z[j];
+            for ((hij, zj), st) in row.iter().zip(zs).zip(&self.state) {
+                if *st != Bound::Free {
+                    r -= hij * zj;
                 }
             }
             self.rhs[a] = r;
-            for (b, &j) in self.free.iter().enumerate() {
-                self.chol[b * k + a] = self.h[(i, j)];
+            let col = &mut self.chol[a * k..(a + 1) * k];
+            for (c, &j) in col.iter_mut().zip(&self.free) {
+                *c = row[j];
             }
         }
         // Cholesky of the leading k x k block, lower triangle

@@ -1,0 +1,294 @@
+//! One full control period (estimator update + target + MPC solve) on the
+//! paper's 1-DOF configuration (5 kHz, N = 12, Table 3), per backend, for an
+//! unconstrained and a constrained state; then the distribution of the
+//! solve time alone over 10,000 seeded random states (median, p99, max).
+//!
+//! Run: `cargo bench -p amb-mpc --bench period`
+//! With OSQP as a peer (needs cmake): `cargo bench -p amb-mpc --bench period --features osqp-peer`
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use amb_core::prelude::*;
+use amb_estimators::{KalmanSettings, SteadyStateKalman};
+use amb_mpc::{MpcDesign, MpcSettings, TargetCalculator};
+use criterion::Criterion;
+use nalgebra::{dmatrix, dvector, DMatrix, DVector};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+
+fn model() -> AugmentedModel {
+    let (m, ki, kq) = (3.41, 13.65, 11400.0);
+    let ss = StateSpace::new(
+        dmatrix![0.0, 1.0; kq / m, 0.0],
+        dmatrix![0.0; ki / m],
+        dmatrix![0.0; 1.0 / m],
+        dmatrix![1.0, 0.0],
+        dmatrix![0.0],
+    )
+    .unwrap();
+    AugmentedModel::new(zoh(&ContinuousLti::new(ss), 200e-6).unwrap()).unwrap()
+}
+
+fn settings() -> MpcSettings {
+    MpcSettings::new(
+        12,
+        DMatrix::from_diagonal(&dvector![5e6, 0.1]),
+        dmatrix![1.0],
+        5.0,
+    )
+}
+
+fn kalman(m: &AugmentedModel) -> SteadyStateKalman {
+    let w = DMatrix::from_diagonal(&dvector![4e-10, 4e-10, 1.0]);
+    SteadyStateKalman::new(m, KalmanSettings::new(w, dmatrix![4e-10])).unwrap()
+}
+
+/// Benchmarks one period from the estimate `x0` (reset before each period).
+fn period<B: MpcBackend>(
+    c: &mut Criterion,
+    name: &str,
+    design: &MpcDesign,
+    backend: B,
+    x0: [f64; 2],
+) {
+    let m = model();
+    let mut ctl = design.controller(kalman(&m), backend).unwrap();
+    let (x0, d0) = (dvector![x0[0], x0[1]], dvector![0.0]);
+    let (r, y) = (dvector![0.0], dvector![x0[0]]);
+    let mut u = DVector::zeros(1);
+    ctl.estimator_mut().reset(&x0, &d0).unwrap();
+    let st = ctl.step(&r, &y, &mut u);
+    println!(
+        "{name}: solve outcome {:?}, {} iterations",
+        st.solve.outcome, st.solve.iterations
+    );
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            ctl.estimator_mut().reset(&x0, &d0).unwrap();
+            black_box(ctl.step(black_box(&r), black_box(&y), &mut u))
+        })
+    });
+}
+
+/// Solve-time distribution of `solve` over seeded random states.
+fn distribution(
+    name: &str,
+    design: &MpcDesign,
+    mut solve: impl FnMut(&DVector<f64>, &DVector<f64>, &Target, &mut DVector<f64>),
+) {
+    let mut tc: TargetCalculator = design.target_calculator();
+    let mut rng = StdRng::seed_from_u64(42);
+    let (mut t, mut u) = (Target::zeros(2, 1), DVector::zeros(1));
+    // first: one timing per state (includes the machine's interruptions);
+    // second: the fastest of 5 repeats per state (the computation's own cost)
+    let mut times = Vec::with_capacity(10_000);
+    let mut best = Vec::with_capacity(10_000);
+    for _ in 0..10_000 {
+        let x = dvector![rng.random_range(-6e-4..6e-4), rng.random_range(-0.1..0.1)];
+        let d = dvector![rng.random_range(-20.0..20.0)];
+        tc.solve(&dvector![0.0], &d, &mut t);
+        let mut fastest = f64::INFINITY;
+        for rep in 0..5 {
+            let start = Instant::now();
+            solve(&x, &d, &t, &mut u);
+            let ns = start.elapsed().as_nanos() as f64;
+            if rep == 0 {
+                times.push(ns);
+            }
+            fastest = fastest.min(ns);
+            black_box(&u);
+        }
+        best.push(fastest);
+    }
+    for v in [&mut times, &mut best] {
+        v.sort_by(|a, b| a.total_cmp(b));
+    }
+    let pct = |v: &[f64], p: f64| v[((v.len() - 1) as f64 * p) as usize];
+    println!(
+        "| {name} | {:.0} ns | {:.0} ns | {:.0} ns | {:.0} ns |",
+        pct(&times, 0.5),
+        pct(&times, 0.99),
+        times[times.len() - 1],
+        best[best.len() - 1]
+    );
+}
+
+fn main() {
+    let design = MpcDesign::new(&model(), settings()).unwrap();
+    let mut c = Criterion::default().configure_from_args();
+    // 50 um at rest: the LQ law is well inside 5 A; 0.5 mm moving at 0.1 m/s
+    // (a touchdown recovery): the bounds are active
+    for (label, x0) in [
+        ("unconstrained", [50e-6, 0.0]),
+        ("constrained", [0.5e-3, 0.1]),
+    ] {
+        period(
+            &mut c,
+            &format!("period/active_set/{label}"),
+            &design,
+            design.active_set_backend().unwrap(),
+            x0,
+        );
+        period(
+            &mut c,
+            &format!("period/clarabel/{label}"),
+            &design,
+            design.clarabel_backend().unwrap(),
+            x0,
+        );
+        period(
+            &mut c,
+            &format!("period/lq/{label}"),
+            &design,
+            design.lq_backend(),
+            x0,
+        );
+        #[cfg(feature = "osqp-peer")]
+        period(
+            &mut c,
+            &format!("period/osqp/{label}"),
+            &design,
+            osqp_peer::OsqpBackend::new(&design),
+            x0,
+        );
+    }
+    c.final_summary();
+
+    println!("\nSolve time over 10,000 random states (|q| < 0.6 mm, |v| < 0.1 m/s, |d| < 20 N):\n");
+    println!(
+        "| backend | median | p99 | max | max of per-state best of 5 |\n|---|---|---|---|---|"
+    );
+    let mut fast = design.active_set_backend().unwrap();
+    distribution("active set", &design, |x, d, t, u| {
+        fast.solve(x, d, t, u);
+    });
+    let mut cl = design.clarabel_backend().unwrap();
+    distribution("clarabel", &design, |x, d, t, u| {
+        cl.solve(x, d, t, u);
+    });
+    let mut lq = design.lq_backend();
+    distribution("LQ (clipped)", &design, |x, d, t, u| {
+        lq.solve(x, d, t, u);
+    });
+    #[cfg(feature = "osqp-peer")]
+    {
+        let mut os = osqp_peer::OsqpBackend::new(&design);
+        distribution("OSQP 0.6 (peer)", &design, |x, d, t, u| {
+            os.solve(x, d, t, u);
+        });
+    }
+}
+
+#[cfg(feature = "osqp-peer")]
+mod osqp_peer {
+    //! The identical condensed QP through OSQP, warm-started, data updated in place.
+    use amb_core::prelude::*;
+    use amb_mpc::MpcDesign;
+    use nalgebra::DVector;
+    use osqp::{CscMatrix, Problem, Settings};
+
+    pub struct OsqpBackend {
+        prob: Problem,
+        dims: Dims,
+        f: nalgebra::DMatrix<f64>,
+        f_c: nalgebra::DMatrix<f64>,
+        a: nalgebra::DMatrix<f64>,
+        b: nalgebra::DMatrix<f64>,
+        bd: nalgebra::DMatrix<f64>,
+        u_min: f64,
+        u_max: f64,
+        q: Vec<f64>,
+        l: Vec<f64>,
+        up: Vec<f64>,
+    }
+
+    impl OsqpBackend {
+        pub fn new(design: &MpcDesign) -> Self {
+            let p = design.problem();
+            let h = p.hessian();
+            let m = h.nrows();
+            let rows: Vec<Vec<f64>> = (0..m)
+                .map(|i| (0..m).map(|j| h[(i, j)]).collect())
+                .collect();
+            let pm = CscMatrix::from(&rows).into_upper_tri();
+            let eye: Vec<Vec<f64>> = (0..m)
+                .map(|i| (0..m).map(|j| if i == j { 1.0 } else { 0.0 }).collect())
+                .collect();
+            let am = CscMatrix::from(&eye);
+            let settings = Settings::default()
+                .verbose(false)
+                .eps_abs(1e-9)
+                .eps_rel(1e-9)
+                .polish(true)
+                .warm_start(true);
+            let zeros = vec![0.0; m];
+            let l = vec![-5.0; m];
+            let u = vec![5.0; m];
+            let prob = Problem::new(pm, &zeros, am, &l, &u, &settings).unwrap();
+            let s = p.settings();
+            Self {
+                prob,
+                dims: p.dims(),
+                f: p.f().clone(),
+                f_c: p.f_c().clone(),
+                a: design_model_a(design),
+                b: design_model_b(design),
+                bd: design_model_bd(design),
+                u_min: s.u_min[0],
+                u_max: s.u_max[0],
+                q: zeros.clone(),
+                l,
+                up: u,
+            }
+        }
+    }
+
+    fn design_model_a(d: &MpcDesign) -> nalgebra::DMatrix<f64> {
+        d.problem().model_a().clone()
+    }
+    fn design_model_b(d: &MpcDesign) -> nalgebra::DMatrix<f64> {
+        d.problem().model_b().clone()
+    }
+    fn design_model_bd(d: &MpcDesign) -> nalgebra::DMatrix<f64> {
+        d.problem().model_bd().clone()
+    }
+
+    impl MpcBackend for OsqpBackend {
+        fn dims(&self) -> Dims {
+            self.dims
+        }
+        fn solve(
+            &mut self,
+            x: &DVector<f64>,
+            d: &DVector<f64>,
+            t: &Target,
+            u: &mut DVector<f64>,
+        ) -> SolveStatus {
+            let dx0 = x - &t.x;
+            let c = &self.a * &t.x + &self.b * &t.u + &self.bd * d - &t.x;
+            let q = &self.f * dx0 + &self.f_c * c;
+            self.q.copy_from_slice(q.as_slice());
+            for i in 0..self.l.len() {
+                self.l[i] = self.u_min - t.u[0];
+                self.up[i] = self.u_max - t.u[0];
+            }
+            self.prob.update_lin_cost(&self.q);
+            self.prob.update_bounds(&self.l, &self.up);
+            let st = self.prob.solve();
+            match st.x() {
+                Some(z) => {
+                    u[0] = t.u[0] + z[0];
+                    SolveStatus {
+                        outcome: SolveOutcome::Optimal,
+                        iterations: st.iter(),
+                    }
+                }
+                None => SolveStatus {
+                    outcome: SolveOutcome::Failed,
+                    iterations: 0,
+                },
+            }
+        }
+    }
+}
