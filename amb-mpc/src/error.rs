@@ -20,9 +20,9 @@ pub enum MpcError {
     EmptyBounds {
         /// Input index.
         index: usize,
-        /// Lower bound [A].
+        /// Lower bound \[A\].
         min: f64,
-        /// Upper bound [A].
+        /// Upper bound \[A\].
         max: f64,
     },
     /// The horizon is zero.

@@ -26,9 +26,9 @@ pub struct MpcSettings {
     pub r: DMatrix<f64>,
     /// Terminal weight `P`; `None` solves eq (18) for it.
     pub p: Option<DMatrix<f64>>,
-    /// Lower input bound `u_min` (`nu`, [A]; eq 16: -5 A).
+    /// Lower input bound `u_min` (`nu`, \[A\]; eq 16: -5 A).
     pub u_min: DVector<f64>,
-    /// Upper input bound `u_max` (`nu`, [A]; eq 16: +5 A).
+    /// Upper input bound `u_max` (`nu`, \[A\]; eq 16: +5 A).
     pub u_max: DVector<f64>,
     /// Offset-free targets or the origin.
     pub target: TargetMode,
@@ -47,7 +47,7 @@ pub struct MpcSettings {
 
 impl MpcSettings {
     /// Settings with horizon `n`, weights `q`, `r`, symmetric bounds
-    /// `|u_i| <= u_abs_max` [A], the Riccati terminal cost and offset-free targets.
+    /// `|u_i| <= u_abs_max` \[A\], the Riccati terminal cost and offset-free targets.
     pub fn new(horizon: usize, q: DMatrix<f64>, r: DMatrix<f64>, u_abs_max: f64) -> Self {
         let nu = r.nrows();
         Self {

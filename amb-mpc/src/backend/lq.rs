@@ -30,7 +30,7 @@ impl LqBackend {
         }
     }
 
-    /// The gain `K` (`nu x nx`, [A/m, A s/m] for the rig).
+    /// The gain `K` (`nu x nx`, \[A/m, A s/m\] for the rig).
     pub fn gain(&self) -> &DMatrix<f64> {
         &self.k
     }
