@@ -1,0 +1,127 @@
+//! Simulation settings of the 1-DOF plants.
+
+use amb_core::{validate, CoreError, Result};
+
+use super::current_loop::CurrentLoopParams;
+use super::params::OneDofParams;
+use super::sensor::SensorParams;
+use crate::schedule::Schedule;
+
+/// Everything a 1-DOF plant simulation needs besides the controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OneDofConfig {
+    /// Physical parameters (Table 1).
+    pub params: OneDofParams,
+    /// Backup-bearing clearance: the stops are at `q = +-clearance` \[m\]
+    /// (default: the 0.6 mm air gap minus a 0.1 mm margin).
+    pub clearance: f64,
+    /// The two PI current loops.
+    pub current_loop: CurrentLoopParams,
+    /// The displacement sensor.
+    pub sensor: SensorParams,
+    /// RK4 substeps per current-loop period.
+    pub substeps: usize,
+    /// Inductance varying with the gap, `L = L0 q0 / gap`, instead of `L0`.
+    pub gap_dependent_inductance: bool,
+    /// Back-EMF `+-k_m v / 2` in the two coils.
+    pub back_emf: bool,
+    /// Disturbance current `i_d` added to the control current \[A\] (Figs 3-4).
+    pub disturbance_current: Schedule,
+    /// External force `f_d` \[N\] (the weights of Figs 6-7).
+    pub external_force: Schedule,
+    /// Bias current `i0` of the plant \[A\] over time (Fig. 5); `None` holds
+    /// `params.bias_current`.
+    pub bias_schedule: Option<Schedule>,
+    /// Initial displacement \[m\].
+    pub initial_displacement: f64,
+}
+
+impl Default for OneDofConfig {
+    fn default() -> Self {
+        let params = OneDofParams::default();
+        Self {
+            clearance: params.nominal_gap - 0.1e-3,
+            params,
+            current_loop: CurrentLoopParams::default(),
+            sensor: SensorParams::default(),
+            substeps: 1,
+            gap_dependent_inductance: false,
+            back_emf: true,
+            disturbance_current: Schedule::default(),
+            external_force: Schedule::default(),
+            bias_schedule: None,
+            initial_displacement: 0.0,
+        }
+    }
+}
+
+impl OneDofConfig {
+    /// Checks every value; the error names the parameter and the rule.
+    pub fn validate(&self) -> Result<()> {
+        self.params.validate()?;
+        validate::positive("clearance [m]", self.clearance)?;
+        if self.clearance >= self.params.nominal_gap {
+            return Err(CoreError::InvalidParameter {
+                what: "clearance [m]",
+                value: self.clearance,
+                rule: "must be smaller than the nominal air gap q0",
+            });
+        }
+        let cl = &self.current_loop;
+        validate::positive("current loop K_p [V/A]", cl.kp)?;
+        if let Some(t) = cl.tau_i {
+            validate::positive("current loop tau_i [s]", t)?;
+        }
+        validate::positive("H-bridge voltage limit [V]", cl.v_max)?;
+        validate::positive("current loop rate [Hz]", cl.rate_hz)?;
+        let s = &self.sensor;
+        if !(s.noise_rms.is_finite() && s.noise_rms >= 0.0) {
+            return Err(CoreError::InvalidParameter {
+                what: "sensor noise RMS [m]",
+                value: s.noise_rms,
+                rule: "must be finite and >= 0",
+            });
+        }
+        if !(s.quantisation.is_finite() && s.quantisation >= 0.0) {
+            return Err(CoreError::InvalidParameter {
+                what: "sensor quantisation [m]",
+                value: s.quantisation,
+                rule: "must be finite and >= 0",
+            });
+        }
+        if let Some(bw) = s.bandwidth_hz {
+            validate::positive("sensor bandwidth [Hz]", bw)?;
+        }
+        if self.substeps == 0 {
+            return Err(CoreError::InvalidParameter {
+                what: "RK4 substeps",
+                value: 0.0,
+                rule: "must be >= 1",
+            });
+        }
+        if !(self.initial_displacement.is_finite()
+            && self.initial_displacement.abs() < self.clearance)
+        {
+            return Err(CoreError::InvalidParameter {
+                what: "initial displacement [m]",
+                value: self.initial_displacement,
+                rule: "must be finite and inside the clearance",
+            });
+        }
+        Ok(())
+    }
+
+    /// Integral time of the current loops \[s\] (`L0 / R` unless set).
+    pub fn tau_i(&self) -> f64 {
+        self.current_loop
+            .tau_i
+            .unwrap_or(self.params.coil_inductance / self.params.coil_resistance)
+    }
+
+    /// Plant bias current at time `t` \[s\].
+    pub fn bias_at(&self, t: f64) -> f64 {
+        self.bias_schedule
+            .as_ref()
+            .map_or(self.params.bias_current, |s| s.at(t))
+    }
+}

@@ -1,0 +1,98 @@
+//! Coils and their PI current loops (Section 4.1).
+
+/// Parameters of one PI current loop driving a coil through an H-bridge.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurrentLoopParams {
+    /// Proportional gain `K_p` \[V/A\] (the paper: 55).
+    pub kp: f64,
+    /// Integral time `tau_i` \[s\]; `None` uses `L0 / R` (the paper's choice).
+    pub tau_i: Option<f64>,
+    /// H-bridge output limit `|V| <= v_max` \[V\] (the paper's 24 V bus).
+    pub v_max: f64,
+    /// Loop rate \[Hz\] (the paper: 20 kHz, the PWM frequency).
+    pub rate_hz: f64,
+}
+
+impl Default for CurrentLoopParams {
+    fn default() -> Self {
+        Self {
+            kp: 55.0,
+            tau_i: None,
+            v_max: 24.0,
+            rate_hz: 20e3,
+        }
+    }
+}
+
+/// A discrete PI current controller with anti-windup by conditional
+/// integration: `V = sat(K_p e + I)`, `I += K_p T/tau_i e` only while the
+/// output is not saturated in the direction of `e`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PiCurrentController {
+    kp: f64,
+    ki_ts: f64,
+    v_max: f64,
+    integral: f64,
+}
+
+impl PiCurrentController {
+    /// A controller with gain `kp` \[V/A\], integral time `tau_i` \[s\], period
+    /// `ts` \[s\] and output limit `v_max` \[V\].
+    pub fn new(kp: f64, tau_i: f64, ts: f64, v_max: f64) -> Self {
+        Self {
+            kp,
+            ki_ts: kp * ts / tau_i,
+            v_max,
+            integral: 0.0,
+        }
+    }
+
+    /// Voltage command \[V\] for reference and measured current \[A\].
+    #[inline]
+    pub fn update(&mut self, i_ref: f64, i_meas: f64) -> f64 {
+        let e = i_ref - i_meas;
+        let v = self.kp * e + self.integral;
+        let sat = v.clamp(-self.v_max, self.v_max);
+        // integrate unless that would push further into saturation
+        if sat == v || (v > self.v_max && e < 0.0) || (v < -self.v_max && e > 0.0) {
+            self.integral += self.ki_ts * e;
+        }
+        sat
+    }
+
+    /// Sets the integrator so that the output is `v` \[V\] at zero error
+    /// (bumpless start at a known operating point).
+    pub fn preset(&mut self, v: f64) {
+        self.integral = v.clamp(-self.v_max, self.v_max);
+    }
+
+    /// The integrator state \[V\].
+    pub fn integral(&self) -> f64 {
+        self.integral
+    }
+}
+
+/// The coil's electrical equation `L di/dt = V - R i - e_m`, with a current
+/// that cannot reverse (the drive's diodes clamp it at zero).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coil {
+    /// Resistance `R` \[Ohm\].
+    pub resistance: f64,
+    /// Nominal inductance `L0` \[H\].
+    pub inductance: f64,
+}
+
+impl Coil {
+    /// `di/dt` \[A/s\] for voltage `v` \[V\], current `i` \[A\], back-EMF `emf` \[V\]
+    /// and inverse inductance `inv_l = 1/L` \[1/H\]; zero when the current is
+    /// at zero and would go negative.
+    #[inline]
+    pub fn di_dt(&self, v: f64, i: f64, emf: f64, inv_l: f64) -> f64 {
+        let d = (v - self.resistance * i - emf) * inv_l;
+        if i <= 0.0 && d < 0.0 {
+            0.0
+        } else {
+            d
+        }
+    }
+}
