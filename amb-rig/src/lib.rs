@@ -2,16 +2,27 @@
 //!
 //! The paper's single-axis AMB rig as the reference configuration of `amb`.
 //!
-//! Holds now: the reference design parameters (Tables 1-3, Section 4.1) in
-//! [`reference`](mod@reference), and the design report of the `amb-rig design` command in
-//! [`design`]: discrete model, Riccati terminal cost and LQ gain (eq 18), the
-//! rank of eq (12) and the Kalman predictor gain (eq 13, Table 2).
-//!
-//! What it will hold: the scenarios of Figs 3, 4, 5 and 7, the multi-rate
-//! closed-loop runner (plant and current loops at 20 kHz, controller at
-//! 5 kHz), metrics, CSV, plots and the report of `amb-rig reproduce`.
+//! * [`config`]: the rig configuration (Tables 1-3, Section 4.1) with TOML
+//!   loading; [`reference`](mod@reference) and [`design`]: the design report of
+//!   `amb-rig design` (eq 18, eq 12, eq 13 gains).
+//! * [`controller`]: the OF-MPC (or the paper's plain MPC) built from a config.
+//! * [`runner`]: the multi-rate closed loop (plant and current loops at
+//!   20 kHz, controller at 5 kHz).
+//! * [`scenario`], [`simulate`], [`metrics`]: the experiments of Figs 3, 4, 5
+//!   and 7 and their figures of merit.
+//! * [`output`], [`cli`]: CSV traces, PNG plots, JSON metrics and the
+//!   `amb-rig reproduce` report.
 
 #![warn(missing_docs)]
 
+pub mod cli;
+pub mod config;
+pub mod controller;
 pub mod design;
+pub mod error;
+pub mod metrics;
+pub mod output;
 pub mod reference;
+pub mod runner;
+pub mod scenario;
+pub mod simulate;

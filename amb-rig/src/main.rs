@@ -1,10 +1,14 @@
 //! The `amb-rig` command line.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
+use amb_rig::config::RigConfig;
+use amb_rig::controller::{BackendKind, ControllerKind};
 use amb_rig::design::DesignReport;
+use amb_rig::error::RigError;
 use amb_rig::reference::{ReferenceDesign, PAPER_TS};
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 
 #[derive(Parser)]
 #[command(
@@ -15,6 +19,22 @@ use clap::{Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Backend {
+    /// Exact active-set solver (allocation-free).
+    Fast,
+    /// clarabel interior point (reference).
+    Clarabel,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Controller {
+    /// Offset-free MPC.
+    OfMpc,
+    /// Plain MPC (targets at the origin).
+    Mpc,
 }
 
 #[derive(Subcommand)]
@@ -29,6 +49,38 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Print the default configuration as TOML.
+    Config,
+    /// Run one scenario: fig3, fig4, fig5, fig7 or tables.
+    Run {
+        /// Scenario name.
+        name: String,
+        /// Configuration file (TOML); missing keys take the defaults.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// MPC backend.
+        #[arg(long, value_enum, default_value_t = Backend::Fast)]
+        backend: Backend,
+        /// Controller.
+        #[arg(long, value_enum, default_value_t = Controller::OfMpc)]
+        controller: Controller,
+        /// Print one JSON object with the metrics.
+        #[arg(long)]
+        json: bool,
+        /// Write the trace CSV, metrics JSON and plots here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Run every scenario and write DIR/report.md with plots and the
+    /// comparison with the paper.
+    Reproduce {
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Configuration file (TOML).
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
 }
 
 fn parse_ts(s: &str) -> Result<f64, String> {
@@ -41,34 +93,72 @@ fn parse_ts(s: &str) -> Result<f64, String> {
     Ok(v)
 }
 
-fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match cli.command {
-        Command::Design { ts, json } => {
-            let design = ReferenceDesign {
-                ts,
-                ..ReferenceDesign::default()
-            };
-            match DesignReport::compute(&design) {
-                Ok(report) => {
-                    if json {
-                        match serde_json::to_string(&report) {
-                            Ok(s) => println!("{s}"),
-                            Err(e) => {
-                                eprintln!("error: cannot serialise the report: {e}");
-                                return ExitCode::FAILURE;
-                            }
-                        }
-                    } else {
-                        print!("{}", amb_rig::design::render_table(&report));
-                    }
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
+fn load(path: &Option<PathBuf>) -> Result<RigConfig, RigError> {
+    match path {
+        None => Ok(RigConfig::default()),
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| RigError::Output {
+                path: p.display().to_string(),
+                message: e.to_string(),
+            })?;
+            Ok(RigConfig::from_toml(&text)?)
         }
     }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Design { ts, json } => design(ts, json),
+        Command::Config => {
+            print!("{}", RigConfig::default().to_toml());
+            Ok(())
+        }
+        Command::Run {
+            name,
+            config,
+            backend,
+            controller,
+            json,
+            out,
+        } => load(&config).and_then(|cfg| {
+            let backend = match backend {
+                Backend::Fast => BackendKind::Fast,
+                Backend::Clarabel => BackendKind::Clarabel,
+            };
+            let kind = match controller {
+                Controller::OfMpc => ControllerKind::OfMpc,
+                Controller::Mpc => ControllerKind::Mpc,
+            };
+            amb_rig::cli::run(&cfg, &name, kind, backend, json, out.as_deref())
+        }),
+        Command::Reproduce { out, config } => {
+            load(&config).and_then(|cfg| amb_rig::cli::reproduce(&cfg, &out))
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn design(ts: f64, json: bool) -> Result<(), RigError> {
+    let design = ReferenceDesign {
+        ts,
+        ..ReferenceDesign::default()
+    };
+    let report = DesignReport::compute(&design)?;
+    if json {
+        let s = serde_json::to_string(&report).map_err(|e| RigError::Output {
+            path: "stdout".into(),
+            message: e.to_string(),
+        })?;
+        println!("{s}");
+    } else {
+        print!("{}", amb_rig::design::render_table(&report));
+    }
+    Ok(())
 }

@@ -1,0 +1,81 @@
+//! The work behind `amb-rig run` and `amb-rig reproduce`.
+
+use std::path::Path;
+use std::time::Instant;
+
+use crate::config::RigConfig;
+use crate::controller::{BackendKind, ControllerKind};
+use crate::error::RigError;
+use crate::output;
+use crate::scenario;
+use crate::simulate::simulate;
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> RigError {
+    RigError::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// `amb-rig run NAME`.
+pub fn run(
+    cfg: &RigConfig,
+    name: &str,
+    kind: ControllerKind,
+    backend: BackendKind,
+    json: bool,
+    out: Option<&Path>,
+) -> Result<(), RigError> {
+    if name == "tables" {
+        let t = output::tables::Tables::compute(cfg)?;
+        if json {
+            println!(
+                "{}",
+                serde_json::to_string(&t).map_err(|e| io_err(Path::new("stdout"), e))?
+            );
+        } else {
+            print!("{}", t.markdown());
+        }
+        return Ok(());
+    }
+    let sc = scenario::build(name, cfg)?;
+    let (report, runs) = simulate(cfg, &sc, kind, backend)?;
+    if let Some(dir) = out {
+        output::write_scenario(dir, cfg, &report, &runs)?;
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string(&report).map_err(|e| io_err(Path::new("stdout"), e))?
+        );
+    } else {
+        print!("{}", output::summary(&sc, &report));
+    }
+    Ok(())
+}
+
+/// `amb-rig reproduce`.
+pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
+    let start = Instant::now();
+    std::fs::create_dir_all(out).map_err(|e| io_err(out, e))?;
+    let mut results = Vec::new();
+    for (name, _) in scenario::SCENARIOS {
+        let sc = scenario::build(name, cfg)?;
+        let (report, runs) = simulate(cfg, &sc, ControllerKind::OfMpc, BackendKind::Fast)?;
+        output::write_scenario(&out.join(name), cfg, &report, &runs)?;
+        print!("{}", output::summary(&sc, &report));
+        results.push((sc, report, runs));
+    }
+    let tables = output::tables::Tables::compute(cfg)?;
+    let elapsed = start.elapsed().as_secs_f64();
+    let path = out.join("report.md");
+    let text = output::report::render(cfg, &results, &tables, elapsed);
+    std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
+    println!(
+        "\nreproduced {} scenarios in {:.1} s; report: {}",
+        results.len(),
+        elapsed,
+        path.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,73 @@
+//! Building the paper's controller (or the plain MPC) from a [`RigConfig`].
+
+use amb_core::augment::AugmentedModel;
+use amb_core::discretise::zoh;
+use amb_core::traits::MpcBackend;
+use amb_estimators::SteadyStateKalman;
+use amb_mpc::{MpcDesign, OffsetFreeMpc};
+
+use crate::config::RigConfig;
+use crate::error::RigError;
+
+/// Which controller a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControllerKind {
+    /// The offset-free MPC (targets from eq 17, `d_hat` in the prediction).
+    OfMpc,
+    /// The paper's plain MPC of Fig. 5b (targets at the origin, no disturbance).
+    Mpc,
+}
+
+impl ControllerKind {
+    /// The name used on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::OfMpc => "of-mpc",
+            Self::Mpc => "mpc",
+        }
+    }
+}
+
+/// Which MPC backend a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BackendKind {
+    /// The exact active-set backend.
+    Fast,
+    /// clarabel.
+    Clarabel,
+}
+
+impl BackendKind {
+    /// The name used on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fast => "fast",
+            Self::Clarabel => "clarabel",
+        }
+    }
+}
+
+/// The rig's controller: Kalman predictor, eq (17) targets, a boxed backend.
+pub type RigController = OffsetFreeMpc<SteadyStateKalman, Box<dyn MpcBackend>>;
+
+/// Designs the controller from the nominal model (eq 7 with Table 1's
+/// `k_i`, `k_q`) at `controller.ts`.
+pub fn build(
+    cfg: &RigConfig,
+    kind: ControllerKind,
+    backend: BackendKind,
+) -> Result<RigController, RigError> {
+    let model = cfg.params().linear_model()?;
+    let aug = AugmentedModel::new(zoh(&model, cfg.controller.ts)?)?;
+    let kalman = SteadyStateKalman::new(&aug, cfg.kalman_settings())?;
+    let mut settings = cfg.mpc_settings();
+    if kind == ControllerKind::Mpc {
+        settings = settings.plain();
+    }
+    let design = MpcDesign::new(&aug, settings)?;
+    let backend: Box<dyn MpcBackend> = match backend {
+        BackendKind::Fast => Box::new(design.active_set_backend()?),
+        BackendKind::Clarabel => Box::new(design.clarabel_backend()?),
+    };
+    Ok(design.controller(kalman, backend)?)
+}

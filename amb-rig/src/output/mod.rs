@@ -1,0 +1,112 @@
+//! Files a scenario writes (trace CSV, metrics JSON, plots) and the
+//! console summary; the reproduction report.
+
+pub mod plot;
+pub mod report;
+pub mod tables;
+mod trace;
+
+use std::fmt::Write;
+use std::path::Path;
+
+use crate::config::RigConfig;
+use crate::error::RigError;
+use crate::scenario::Scenario;
+use crate::simulate::{FinishedRun, ScenarioReport};
+
+pub use trace::write_csv;
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> RigError {
+    RigError::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// File-name stem of a run: `fig3_noise-free`.
+pub fn run_stem(scenario: &str, run: &FinishedRun) -> String {
+    let label: String = run
+        .spec
+        .label
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    format!("{scenario}_{label}")
+}
+
+/// Writes `dir/<scenario>_<run>.csv`, `.png` and `dir/metrics.json`.
+pub fn write_scenario(
+    dir: &Path,
+    cfg: &RigConfig,
+    report: &ScenarioReport,
+    runs: &[FinishedRun],
+) -> Result<(), RigError> {
+    std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+    for run in runs {
+        let stem = run_stem(&report.scenario, run);
+        write_csv(&dir.join(format!("{stem}.csv")), &run.result.samples)?;
+        plot::plot_run(&dir.join(format!("{stem}.png")), &report.scenario, cfg, run)?;
+    }
+    if report.scenario == "fig5" && runs.len() == 2 {
+        plot::plot_fig5(&dir.join("fig5.png"), &runs[0], &runs[1])?;
+    }
+    let path = dir.join("metrics.json");
+    let json = serde_json::to_string_pretty(report).map_err(|e| io_err(&path, e))?;
+    std::fs::write(&path, json).map_err(|e| io_err(&path, e))
+}
+
+fn fmt_opt(v: Option<f64>, scale: f64, digits: usize) -> String {
+    v.map_or("-".into(), |x| format!("{:.*}", digits, x * scale))
+}
+
+/// A markdown table of the levels.
+pub fn levels_table(report: &ScenarioReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| level | settling [s] | offset [um] | peak [um] | d_hat [N] | applied [N] | ratio | RMS y [um] | RMS q_hat [um] | max abs u [A] |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    for l in &report.levels {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            l.label,
+            fmt_opt(l.settling_time_s, 1.0, 3),
+            fmt_opt(l.steady_offset_m, 1e6, 3),
+            fmt_opt(l.peak_displacement_m, 1e6, 1),
+            fmt_opt(l.d_hat_n, 1.0, 3),
+            fmt_opt(l.d_applied_n, 1.0, 3),
+            fmt_opt(l.estimation_ratio, 1.0, 3),
+            fmt_opt(l.rms_measured_m, 1e6, 2),
+            fmt_opt(l.rms_estimated_m, 1e6, 2),
+            fmt_opt(l.max_abs_u_a, 1.0, 3),
+        );
+    }
+    s
+}
+
+/// The console summary of a scenario.
+pub fn summary(sc: &Scenario, report: &ScenarioReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "\n## {} — {}\n", sc.name, sc.description);
+    s.push_str(&levels_table(report));
+    let _ = writeln!(
+        s,
+        "\ncontroller period: median {:.2} us, max {:.1} us; real-time factor {:.0}",
+        report.solve_time_us.median, report.solve_time_us.max, report.real_time_factor
+    );
+    for (run, t) in &report.touchdowns {
+        let _ = writeln!(
+            s,
+            "TOUCHDOWN in run '{run}' at t = {t:.4} s (the run ended there)"
+        );
+    }
+    s
+}

@@ -1,0 +1,271 @@
+//! PNG plots laid out like the paper's figures (plotters).
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::config::RigConfig;
+use crate::error::RigError;
+use crate::runner::Sample;
+use crate::simulate::FinishedRun;
+
+/// One line of a panel.
+struct Line {
+    label: String,
+    color: RGBColor,
+    points: Vec<(f64, f64)>,
+}
+
+/// One panel: a y label and its lines.
+struct Panel {
+    title: String,
+    y_label: String,
+    lines: Vec<Line>,
+}
+
+fn err(path: &Path, e: impl std::fmt::Display) -> RigError {
+    RigError::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+fn series(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
+    samples.iter().map(|s| (s.t, f(s))).collect()
+}
+
+const BLUE_: RGBColor = RGBColor(31, 119, 180);
+const ORANGE_: RGBColor = RGBColor(255, 127, 14);
+const GREEN_: RGBColor = RGBColor(44, 160, 44);
+const GREY_: RGBColor = RGBColor(90, 90, 90);
+
+fn draw(path: &Path, title: &str, panels: &[Panel]) -> Result<(), RigError> {
+    let h = 280 * panels.len() as u32 + 40;
+    let root = BitMapBackend::new(path, (1000, h)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
+    let root = root
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| err(path, e))?;
+    let areas = root.split_evenly((panels.len(), 1));
+    for (area, panel) in areas.iter().zip(panels) {
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for l in &panel.lines {
+            for &(x, y) in &l.points {
+                if x.is_finite() && y.is_finite() {
+                    x0 = x0.min(x);
+                    x1 = x1.max(x);
+                    y0 = y0.min(y);
+                    y1 = y1.max(y);
+                }
+            }
+        }
+        if x0 >= x1 {
+            x1 = x0 + 1.0;
+        }
+        let pad = ((y1 - y0) * 0.08).max(1e-9);
+        let (y0, y1) = (y0 - pad, y1 + pad);
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.title, ("sans-serif", 16))
+            .margin(8)
+            .x_label_area_size(32)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| err(path, e))?;
+        chart
+            .configure_mesh()
+            .x_desc("time [s]")
+            .y_desc(panel.y_label.as_str())
+            .draw()
+            .map_err(|e| err(path, e))?;
+        for l in &panel.lines {
+            let color = l.color;
+            chart
+                .draw_series(LineSeries::new(
+                    l.points.iter().copied(),
+                    color.stroke_width(2),
+                ))
+                .map_err(|e| err(path, e))?
+                .label(l.label.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| err(path, e))?;
+    }
+    root.present().map_err(|e| err(path, e))
+}
+
+fn force_panel(cfg: &RigConfig, s: &[Sample], title: &str) -> Panel {
+    let k_i = cfg.plant.force_current_factor;
+    Panel {
+        title: title.into(),
+        y_label: "force [N]".into(),
+        lines: vec![
+            Line {
+                label: "applied (nominal k_i i_d + F)".into(),
+                color: GREY_,
+                points: series(s, |x| k_i * x.i_d + x.f_ext),
+            },
+            Line {
+                label: "estimated d_hat (Kalman)".into(),
+                color: BLUE_,
+                points: series(s, |x| x.d_hat),
+            },
+        ],
+    }
+}
+
+fn command_panel(s: &[Sample], title: &str) -> Panel {
+    Panel {
+        title: title.into(),
+        y_label: "control current u [A]".into(),
+        lines: vec![Line {
+            label: "MPC command u".into(),
+            color: ORANGE_,
+            points: series(s, |x| x.u),
+        }],
+    }
+}
+
+fn displacement_panel(s: &[Sample], title: &str) -> Panel {
+    Panel {
+        title: title.into(),
+        y_label: "displacement [um]".into(),
+        lines: vec![
+            Line {
+                label: "measured y".into(),
+                color: GREY_,
+                points: series(s, |x| x.y * 1e6),
+            },
+            Line {
+                label: "estimated q_hat".into(),
+                color: BLUE_,
+                points: series(s, |x| x.q_hat * 1e6),
+            },
+            Line {
+                label: "true q".into(),
+                color: GREEN_,
+                points: series(s, |x| x.q * 1e6),
+            },
+        ],
+    }
+}
+
+fn currents_panel(s: &[Sample]) -> Panel {
+    Panel {
+        title: "(d) coil currents (one magnet off when |u| > i0)".into(),
+        y_label: "current [A]".into(),
+        lines: vec![
+            Line {
+                label: "i1 (+q magnet)".into(),
+                color: ORANGE_,
+                points: series(s, |x| x.i1),
+            },
+            Line {
+                label: "i2 (-q magnet)".into(),
+                color: BLUE_,
+                points: series(s, |x| x.i2),
+            },
+        ],
+    }
+}
+
+/// The plot of one run, panels chosen by scenario.
+pub fn plot_run(
+    path: &Path,
+    scenario: &str,
+    cfg: &RigConfig,
+    run: &FinishedRun,
+) -> Result<(), RigError> {
+    let s = &run.result.samples;
+    let title = format!("{scenario}: {} ({})", run.spec.label, run.controller.name());
+    let panels = match scenario {
+        "fig7" => vec![
+            force_panel(cfg, s, "(a) applied load vs estimated force"),
+            command_panel(s, "(b) MPC command"),
+            displacement_panel(s, "(c) displacement"),
+            currents_panel(s),
+        ],
+        "fig5" => vec![
+            displacement_panel(s, "(a) displacement"),
+            Panel {
+                title: "(b) estimated disturbance".into(),
+                y_label: "force [N]".into(),
+                lines: vec![Line {
+                    label: "d_hat".into(),
+                    color: BLUE_,
+                    points: series(s, |x| x.d_hat),
+                }],
+            },
+            Panel {
+                title: "(c) plant bias current".into(),
+                y_label: "i0 [A]".into(),
+                lines: vec![Line {
+                    label: "i0".into(),
+                    color: GREY_,
+                    points: series(s, |x| x.i0),
+                }],
+            },
+        ],
+        _ => vec![
+            force_panel(cfg, s, "(a) nominal vs estimated force"),
+            command_panel(s, "(b) MPC command"),
+            displacement_panel(s, "(c) displacement: sensor vs Kalman estimate"),
+        ],
+    };
+    draw(path, &title, &panels)
+}
+
+/// Fig. 5 as in the paper: OF-MPC displacement, MPC displacement, d_hat, bias.
+pub fn plot_fig5(path: &Path, of: &FinishedRun, plain: &FinishedRun) -> Result<(), RigError> {
+    let (a, b) = (&of.result.samples, &plain.result.samples);
+    let panels = [
+        Panel {
+            title: "(a) OF-MPC displacement".into(),
+            y_label: "q [um]".into(),
+            lines: vec![Line {
+                label: "true q".into(),
+                color: GREEN_,
+                points: series(a, |x| x.q * 1e6),
+            }],
+        },
+        Panel {
+            title: "(b) plain MPC displacement".into(),
+            y_label: "q [um]".into(),
+            lines: vec![Line {
+                label: "true q".into(),
+                color: ORANGE_,
+                points: series(b, |x| x.q * 1e6),
+            }],
+        },
+        Panel {
+            title: "(c) OF-MPC estimate of the equivalent disturbance force".into(),
+            y_label: "d_hat [N]".into(),
+            lines: vec![Line {
+                label: "d_hat".into(),
+                color: BLUE_,
+                points: series(a, |x| x.d_hat),
+            }],
+        },
+        Panel {
+            title: "(d) plant bias current (controller designed at 0.5 A)".into(),
+            y_label: "i0 [A]".into(),
+            lines: vec![Line {
+                label: "i0".into(),
+                color: GREY_,
+                points: series(a, |x| x.i0),
+            }],
+        },
+    ];
+    draw(
+        path,
+        "fig5: plant-model mismatch, OF-MPC vs plain MPC",
+        &panels,
+    )
+}

@@ -1,0 +1,84 @@
+//! Tables 2 and 3 recomputed at Ts = 1 ms next to the paper's values.
+
+use std::fmt::Write;
+
+use serde::Serialize;
+
+use crate::config::RigConfig;
+use crate::design::DesignReport;
+use crate::error::RigError;
+use crate::reference::ReferenceDesign;
+
+/// The paper's Table 3 `P`.
+pub const PAPER_P: [[f64; 2]; 2] = [[98255756.0, 804198.0], [804198.0, 10020.0]];
+/// The paper's Table 2 `[L_x; L_d]`.
+pub const PAPER_L: [f64; 3] = [1.0, 119.0, 28325.0];
+
+/// The recomputed tables.
+#[derive(Debug, Clone, Serialize)]
+pub struct Tables {
+    /// Sample time of the recomputation \[s\].
+    pub ts_s: f64,
+    /// `P` from eq (18).
+    pub p: Vec<Vec<f64>>,
+    /// The paper's `P`.
+    pub paper_p: [[f64; 2]; 2],
+    /// Predictor gain `L`.
+    pub l: Vec<f64>,
+    /// The paper's `L`.
+    pub paper_l: [f64; 3],
+    /// `P` and `L` at the configured controller rate.
+    pub at_controller_rate: DesignReport,
+}
+
+impl Tables {
+    /// Recomputes the design at 1 ms and at `cfg.controller.ts`.
+    pub fn compute(cfg: &RigConfig) -> Result<Self, RigError> {
+        let mut d = ReferenceDesign {
+            plant: cfg.params(),
+            ts: 1e-3,
+            ..ReferenceDesign::default()
+        };
+        let at_1ms = DesignReport::compute(&d)?;
+        d.ts = cfg.controller.ts;
+        let at_rate = DesignReport::compute(&d)?;
+        Ok(Self {
+            ts_s: 1e-3,
+            p: at_1ms.p.clone(),
+            paper_p: PAPER_P,
+            l: at_1ms.l.iter().map(|r| r[0]).collect(),
+            paper_l: PAPER_L,
+            at_controller_rate: at_rate,
+        })
+    }
+
+    /// Markdown rendering.
+    pub fn markdown(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "| quantity | paper | amb at Ts = 1 ms | deviation | amb at Ts = {} s |",
+            self.at_controller_rate.ts_s
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|");
+        for (i, j, name) in [(0, 0, "P11"), (0, 1, "P12"), (1, 1, "P22")] {
+            let (paper, got) = (self.paper_p[i][j], self.p[i][j]);
+            let _ = writeln!(
+                s,
+                "| {name} (Table 3) | {paper:.0} | {got:.0} | {:+.3} % | {:.0} |",
+                100.0 * (got - paper) / paper,
+                self.at_controller_rate.p[i][j]
+            );
+        }
+        for (i, name) in ["L_x1", "L_x2", "L_d"].iter().enumerate() {
+            let (paper, got) = (self.paper_l[i], self.l[i]);
+            let _ = writeln!(
+                s,
+                "| {name} (Table 2) | {paper} | {got:.3} | {:+.2} % | {:.3} |",
+                100.0 * (got - paper) / paper,
+                self.at_controller_rate.l[i][0]
+            );
+        }
+        s
+    }
+}

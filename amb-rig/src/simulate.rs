@@ -1,0 +1,118 @@
+//! Running a scenario: builds the controllers, runs each run, evaluates levels.
+
+use serde::Serialize;
+
+use crate::config::RigConfig;
+use crate::controller::{self, BackendKind, ControllerKind};
+use crate::error::RigError;
+use crate::metrics::{evaluate, LevelMetrics};
+use crate::runner::{run, RunResult};
+use crate::scenario::{RunSpec, Scenario};
+
+/// Solve-time statistics \[us\].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SolveTimes {
+    /// Median of the controller period's wall time \[us\].
+    pub median: f64,
+    /// Maximum \[us\].
+    pub max: f64,
+}
+
+/// The JSON object of `amb-rig run NAME --json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenarioReport {
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller (`of-mpc` or `mpc`; fig5 always runs both).
+    pub controller: String,
+    /// Backend (`fast` or `clarabel`).
+    pub backend: String,
+    /// Controller sample time \[s\].
+    pub ts_s: f64,
+    /// Levels in the scenario's order.
+    pub levels: Vec<LevelMetrics>,
+    /// Controller period wall time.
+    pub solve_time_us: SolveTimes,
+    /// Simulated time / wall time over all runs.
+    pub real_time_factor: f64,
+    /// Touchdowns `(run label, time [s])`.
+    pub touchdowns: Vec<(String, f64)>,
+}
+
+/// A finished run with its spec.
+#[derive(Debug, Clone)]
+pub struct FinishedRun {
+    /// The spec.
+    pub spec: RunSpec,
+    /// The controller used.
+    pub controller: ControllerKind,
+    /// The result.
+    pub result: RunResult,
+    /// Its levels' metrics.
+    pub metrics: Vec<LevelMetrics>,
+}
+
+/// Runs every run of `scenario`.
+pub fn simulate(
+    cfg: &RigConfig,
+    scenario: &Scenario,
+    kind: ControllerKind,
+    backend: BackendKind,
+) -> Result<(ScenarioReport, Vec<FinishedRun>), RigError> {
+    let mut finished = Vec::new();
+    let mut times = Vec::new();
+    let (mut sim_time, mut wall_time) = (0.0, 0.0);
+    let mut touchdowns = Vec::new();
+    for spec in &scenario.runs {
+        let k = spec.controller.unwrap_or(kind);
+        let mut ctl = controller::build(cfg, k, backend)?;
+        let mut plant = cfg.one_dof_config();
+        plant.disturbance_current = spec.disturbance_current.clone();
+        plant.external_force = spec.external_force.clone();
+        plant.bias_schedule = spec.bias.clone();
+        if !spec.noise {
+            plant.sensor.noise_rms = 0.0;
+        }
+        let result = run(
+            &mut ctl,
+            plant,
+            cfg.controller.ts,
+            spec.duration,
+            spec.reference,
+        )?;
+        let simulated = result.samples.len() as f64 * cfg.controller.ts;
+        sim_time += simulated;
+        wall_time += simulated / result.real_time_factor;
+        times.extend_from_slice(&result.solve_times_ns);
+        if let Some(t) = result.touchdown_at {
+            touchdowns.push((spec.label.clone(), t));
+        }
+        let metrics = spec
+            .levels
+            .iter()
+            .map(|l| evaluate(&result.samples, l, spec.reference))
+            .collect();
+        finished.push(FinishedRun {
+            spec: spec.clone(),
+            controller: k,
+            result,
+            metrics,
+        });
+    }
+    times.sort_by(|a, b| a.total_cmp(b));
+    let solve_time_us = SolveTimes {
+        median: times.get(times.len() / 2).copied().unwrap_or(0.0) / 1e3,
+        max: times.last().copied().unwrap_or(0.0) / 1e3,
+    };
+    let report = ScenarioReport {
+        scenario: scenario.name.into(),
+        controller: kind.name().into(),
+        backend: backend.name().into(),
+        ts_s: cfg.controller.ts,
+        levels: finished.iter().flat_map(|f| f.metrics.clone()).collect(),
+        solve_time_us,
+        real_time_factor: sim_time / wall_time.max(1e-12),
+        touchdowns,
+    };
+    Ok((report, finished))
+}
