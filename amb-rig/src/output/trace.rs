@@ -21,7 +21,7 @@ pub const HEADER: [&str; 12] = [
     "i0_a",
 ];
 
-/// Writes `samples` as CSV with [`HEADER`].
+/// Writes `samples` as CSV with the column names of `HEADER` (units in the names).
 pub fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), RigError> {
     let err = |e: csv::Error| RigError::Output {
         path: path.display().to_string(),
