@@ -23,3 +23,8 @@ pub mod prelude {
     pub use amb_core::prelude::*;
     pub use amb_plants::one_dof::OneDofParams;
 }
+
+/// The README's "Compose a controller" snippet, compiled and run as a doctest.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

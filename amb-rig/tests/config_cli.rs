@@ -1,0 +1,134 @@
+//! Configuration and command-line behaviour of `amb-rig`.
+
+use std::process::Command;
+
+use amb_rig::config::{ConfigError, RigConfig};
+
+fn amb_rig(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_amb-rig"))
+        .args(args)
+        .output()
+        .expect("run amb-rig")
+}
+
+#[test]
+fn default_config_round_trips_through_toml() {
+    let out = amb_rig(&["config"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let cfg = RigConfig::from_toml(&text).unwrap();
+    assert_eq!(cfg, RigConfig::default());
+    assert!(text.contains("[controller]") && text.contains("horizon = 12"));
+}
+
+#[test]
+fn partial_config_overrides_only_what_it_names() {
+    let cfg = RigConfig::from_toml("[controller]\nhorizon = 8\n").unwrap();
+    assert_eq!(cfg.controller.horizon, 8);
+    assert_eq!(cfg.controller.u_max, 5.0);
+}
+
+#[test]
+fn unknown_keys_and_bad_values_name_the_key() {
+    match RigConfig::from_toml("[controller]\nhorizn = 8\n") {
+        Err(ConfigError::Parse(m)) => assert!(m.contains("horizn"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+    match RigConfig::from_toml("[controller]\nts = 0.00013\n") {
+        Err(ConfigError::Value { key, .. }) => assert_eq!(key, "controller.ts"),
+        other => panic!("{other:?}"),
+    }
+    match RigConfig::from_toml("[controller]\nform = \"smoother\"\n") {
+        Err(ConfigError::Value { key, .. }) => assert_eq!(key, "controller.form"),
+        other => panic!("{other:?}"),
+    }
+    match RigConfig::from_toml("[plant]\nmass = -1.0\n") {
+        Err(ConfigError::Value { key, value, .. }) => {
+            assert_eq!(key, "plant");
+            assert!(value.contains("mass"), "{value}");
+        }
+        other => panic!("{other:?}"),
+    }
+    match RigConfig::from_toml("[controller]\nhorizon = \"twelve\"\n") {
+        Err(ConfigError::Parse(m)) => assert!(m.contains("horizon"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn run_json_has_the_documented_keys() {
+    let out = amb_rig(&["run", "fig3", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for k in [
+        "scenario",
+        "controller",
+        "backend",
+        "ts_s",
+        "levels",
+        "solve_time_us",
+        "real_time_factor",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    let l = &v["levels"][1];
+    for k in [
+        "label",
+        "settling_time_s",
+        "steady_offset_m",
+        "peak_displacement_m",
+        "d_hat_n",
+        "d_applied_n",
+        "estimation_ratio",
+        "rms_measured_m",
+        "rms_estimated_m",
+        "max_abs_u_a",
+    ] {
+        assert!(l.get(k).is_some(), "level missing {k}");
+    }
+    assert!(v["solve_time_us"]["median"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn run_writes_trace_metrics_and_plots() {
+    let dir = std::env::temp_dir().join(format!("amb-rig-test-{}", std::process::id()));
+    let out = amb_rig(&["run", "fig4", "--out", dir.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in ["metrics.json", "fig4_0.3_A.csv", "fig4_0.3_A.png"] {
+        assert!(dir.join(f).is_file(), "missing {f}");
+    }
+    let csv = std::fs::read_to_string(dir.join("fig4_0.3_A.csv")).unwrap();
+    assert!(csv.starts_with("t_s,q_m,y_m,q_hat_m"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_arguments_are_one_line_errors() {
+    let out = amb_rig(&["run", "fig9"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("unknown scenario 'fig9'") && !err.contains("panicked"),
+        "{err}"
+    );
+    let out = amb_rig(&["run", "fig3", "--config", "/nonexistent.toml"]);
+    assert!(!out.status.success());
+    let out = amb_rig(&["run", "fig3", "--backend", "gurobi"]);
+    assert!(!out.status.success());
+}
+
+#[test]
+fn tables_scenario_prints_the_paper_next_to_amb() {
+    let out = amb_rig(&["run", "tables"]);
+    assert!(out.status.success());
+    let s = String::from_utf8(out.stdout).unwrap();
+    assert!(s.contains("98255756") && s.contains("28325"), "{s}");
+}
