@@ -43,6 +43,9 @@ pub struct LevelMetrics {
     pub rms_estimated_m: Option<f64>,
     /// Largest `|u|` within the level \[A\].
     pub max_abs_u_a: Option<f64>,
+    /// Mean of the coil-current split `i_c = u + i_d` over the last 0.2 s
+    /// \[A\]; one electromagnet is off when `|i_c| > i0`.
+    pub steady_control_current_a: Option<f64>,
 }
 
 /// Settling band \[m\].
@@ -120,5 +123,6 @@ pub fn evaluate(samples: &[Sample], level: &LevelSpec, r: f64) -> LevelMetrics {
         rms_measured_m,
         rms_estimated_m,
         max_abs_u_a: inside.iter().map(|s| s.u.abs()).reduce(f64::max),
+        steady_control_current_a: mean(steady.iter().map(|s| s.u + s.i_d)),
     }
 }

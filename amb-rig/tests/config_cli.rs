@@ -87,6 +87,7 @@ fn run_json_has_the_documented_keys() {
         "rms_measured_m",
         "rms_estimated_m",
         "max_abs_u_a",
+        "steady_control_current_a",
     ] {
         assert!(l.get(k).is_some(), "level missing {k}");
     }

@@ -74,8 +74,8 @@ fn fig7_load_estimate_is_at_least_95_percent_while_both_magnets_are_on() {
     let i0 = RigConfig::default().plant.bias_current;
     let mut checked = 0;
     for l in &r.levels {
-        if let (Some(ratio), Some(u)) = (l.estimation_ratio, l.max_abs_u_a) {
-            if u < i0 {
+        if let (Some(ratio), Some(ic)) = (l.estimation_ratio, l.steady_control_current_a) {
+            if ic.abs() < i0 {
                 assert!(ratio >= 0.95, "{}: ratio {ratio}", l.label);
                 checked += 1;
             }

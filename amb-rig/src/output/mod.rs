@@ -70,13 +70,13 @@ pub fn levels_table(report: &ScenarioReport) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "| level | settling [s] | offset [um] | peak [um] | d_hat [N] | applied [N] | ratio | RMS y [um] | RMS q_hat [um] | max abs u [A] |"
+        "| level | settling [s] | offset [um] | peak [um] | d_hat [N] | applied [N] | ratio | RMS y [um] | RMS q_hat [um] | max abs u [A] | steady i_c [A] |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
     for l in &report.levels {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             l.label,
             fmt_opt(l.settling_time_s, 1.0, 3),
             fmt_opt(l.steady_offset_m, 1e6, 3),
@@ -87,6 +87,7 @@ pub fn levels_table(report: &ScenarioReport) -> String {
             fmt_opt(l.rms_measured_m, 1e6, 2),
             fmt_opt(l.rms_estimated_m, 1e6, 2),
             fmt_opt(l.max_abs_u_a, 1.0, 3),
+            fmt_opt(l.steady_control_current_a, 1.0, 3),
         );
     }
     s

@@ -106,13 +106,19 @@ pub fn render(
                 let both_on: Vec<f64> = r
                     .levels
                     .iter()
-                    .filter(|l| l.max_abs_u_a.is_some_and(|u| u < cfg.plant.bias_current))
+                    .filter(|l| {
+                        l.steady_control_current_a
+                            .is_some_and(|u| u.abs() < cfg.plant.bias_current)
+                    })
                     .filter_map(|l| l.estimation_ratio)
                     .collect();
                 let one_off: Vec<f64> = r
                     .levels
                     .iter()
-                    .filter(|l| l.max_abs_u_a.is_some_and(|u| u >= cfg.plant.bias_current))
+                    .filter(|l| {
+                        l.steady_control_current_a
+                            .is_some_and(|u| u.abs() >= cfg.plant.bias_current)
+                    })
                     .filter_map(|l| l.estimation_ratio)
                     .collect();
                 let range = |v: &[f64]| {
@@ -126,7 +132,7 @@ pub fn render(
                         )
                     }
                 };
-                let _ = writeln!(s, "| fig7: load estimate while both magnets are on (abs u < i0) | about 97 % | {} |", range(&both_on));
+                let _ = writeln!(s, "| fig7: load estimate while both magnets are on (steady abs i_c < i0) | about 97 % | {} |", range(&both_on));
                 let _ = writeln!(
                     s,
                     "| fig7: load estimate with one magnet off | down to about 90 % | {} |",
