@@ -10,12 +10,12 @@
 
 use std::time::Instant;
 
-use amb_core::traits::{Estimator, Plant};
+use amb_core::controller::Controller;
+use amb_core::traits::{Estimator, MpcBackend, Plant, TargetSolver};
 use amb_plants::one_dof::{OneDofAmb, OneDofConfig};
 use nalgebra::DVector;
 use serde::Serialize;
 
-use crate::controller::RigController;
 use crate::error::RigError;
 
 /// One controller period of a trace (SI units).
@@ -61,9 +61,10 @@ pub struct RunResult {
 }
 
 /// Runs `controller` on the nonlinear plant `plant_cfg` for `duration` \[s\]
-/// at sample time `ts` \[s\] with reference `r` \[m\].
-pub fn run(
-    controller: &mut RigController,
+/// at sample time `ts` \[s\] with reference `r` \[m\]. Any estimator, target
+/// solver and backend compose (see `examples/custom_estimator.rs`).
+pub fn run<E: Estimator, T: TargetSolver, B: MpcBackend>(
+    controller: &mut Controller<E, T, B>,
     plant_cfg: OneDofConfig,
     ts: f64,
     duration: f64,
