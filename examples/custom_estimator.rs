@@ -45,7 +45,7 @@ impl Luenberger {
         // Ackermann: L = phi(A) O^-1 e_n, phi(s) = prod (s - p_i)
         let mut phi: DMatrix<f64> = DMatrix::identity(n, n);
         for &p in poles {
-            phi = phi * (&a - DMatrix::identity(n, n) * p);
+            phi *= &a - DMatrix::identity(n, n) * p;
         }
         let mut e_n: DVector<f64> = DVector::zeros(n);
         e_n[n - 1] = 1.0;
