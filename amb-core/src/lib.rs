@@ -8,6 +8,30 @@
 //! Predictive Control for Active Magnetic Bearing Systems*, Actuators 2018
 //! ("the paper"; equation numbers below are the paper's).
 //!
+//! ## The model
+//!
+//! The plant (eq 7, 9) and its disturbance augmentation (eq 10):
+//!
+//! $$ \dot x = A x + B u + B_d d, \qquad y = C x + C_d d $$
+//!
+//! $$ \begin{bmatrix} x_{k+1} \\\\ d_{k+1} \end{bmatrix} =
+//!    \begin{bmatrix} A & B_d \\\\ 0 & I \end{bmatrix}
+//!    \begin{bmatrix} x_k \\\\ d_k \end{bmatrix} +
+//!    \begin{bmatrix} B \\\\ 0 \end{bmatrix} u_k, \qquad
+//!    y_k = \begin{bmatrix} C & C_d \end{bmatrix}
+//!    \begin{bmatrix} x_k \\\\ d_k \end{bmatrix} $$
+//!
+//! estimable when \\((C, A)\\) is detectable and (eq 12)
+//!
+//! $$ \operatorname{rank} \begin{bmatrix} A - I & B_d \\\\ C & C_d \end{bmatrix} = n_x + n_d . $$
+//!
+//! The LQ terminal cost solves the discrete algebraic Riccati equation (eq 18)
+//!
+//! $$ P = A^\top P A - A^\top P B \left(B^\top P B + R\right)^{-1} B^\top P A + Q , $$
+//!
+//! and the Kalman gains solve its dual. Exact zero-order hold:
+//! \\( \exp\left(\begin{bmatrix} A & B & B_d \\\\ 0 & 0 & 0 \end{bmatrix} T_s\right) \\).
+//!
 //! | module | holds | paper |
 //! |---|---|---|
 //! | [`model`] | continuous and discrete LTI models `(A, B, B_d, C, C_d)` | eq 7, 9 |

@@ -12,6 +12,19 @@
 //!   and 7 and their figures of merit.
 //! * [`output`], [`cli`]: CSV traces, PNG plots, JSON metrics and the
 //!   `amb-rig reproduce` report.
+//!
+//! ```
+//! use amb_rig::config::RigConfig;
+//! use amb_rig::controller::{BackendKind, ControllerKind};
+//! use amb_rig::{scenario, simulate::simulate};
+//!
+//! let cfg = RigConfig::default();
+//! let fig3 = scenario::build("fig3", &cfg)?;
+//! let (report, _runs) = simulate(&cfg, &fig3, ControllerKind::OfMpc, BackendKind::Fast)?;
+//! let step = &report.levels[1]; // the 0.25 A step, noise-free
+//! assert!(step.settling_time_s.unwrap() < 0.1);
+//! # Ok::<(), amb_rig::error::RigError>(())
+//! ```
 
 #![warn(missing_docs)]
 
