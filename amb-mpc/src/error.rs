@@ -31,6 +31,9 @@ pub enum MpcError {
     /// The target problem is not solvable as posed.
     #[error("target calculation: {0}")]
     Target(&'static str),
+    /// The backend does not support a feature of the problem.
+    #[error("unsupported: {0}")]
+    Unsupported(&'static str),
     /// clarabel refused the problem data.
     #[error("clarabel: {0}")]
     Clarabel(String),

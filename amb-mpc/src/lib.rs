@@ -62,5 +62,5 @@ pub use backend::{ActiveSetBackend, ClarabelBackend, LqBackend};
 pub use design::{MpcDesign, OffsetFreeMpc};
 pub use error::{MpcError, Result};
 pub use problem::CondensedMpc;
-pub use settings::{MpcSettings, TargetMode};
+pub use settings::{MpcSettings, SoftStateBounds, TargetMode};
 pub use target::TargetCalculator;

@@ -42,6 +42,10 @@ pub struct CondensedMpc {
     /// `H^-1 F` and `H^-1 F_c`: the unconstrained minimiser without `H^-1 q`.
     pub(crate) hinv_f: DMatrix<f64>,
     pub(crate) hinv_f_c: DMatrix<f64>,
+    /// Prediction `dX = Phi dx0 + Gamma z + Lambda c` (stages 1..N).
+    pub(crate) phi: DMatrix<f64>,
+    pub(crate) gamma: DMatrix<f64>,
+    pub(crate) lambda: DMatrix<f64>,
     pub(crate) p: DMatrix<f64>,
     pub(crate) k: DMatrix<f64>,
     pub(crate) settings: MpcSettings,
@@ -97,8 +101,8 @@ impl CondensedMpc {
             }
             .into());
         };
-        let f = &gq * phi;
-        let f_c = &gq * lambda;
+        let f = &gq * &phi;
+        let f_c = &gq * &lambda;
         let hinv_f = h_chol.solve(&f);
         let hinv_f_c = h_chol.solve(&f_c);
         Ok(Self {
@@ -112,6 +116,9 @@ impl CondensedMpc {
             f_c,
             hinv_f,
             hinv_f_c,
+            phi,
+            gamma: gam,
+            lambda,
             p,
             k: lq.k,
             settings,
@@ -145,6 +152,11 @@ impl CondensedMpc {
     /// LQ gain `K` of `(A, B, Q, R)`: `u = u_T - K (x - x_T)`.
     pub fn lq_gain(&self) -> &DMatrix<f64> {
         &self.k
+    }
+    /// Stacked prediction `[dx_1; ...; dx_N] = Phi dx_0 + Gamma z + Lambda c`:
+    /// returns `(Phi, Gamma, Lambda)`.
+    pub fn prediction(&self) -> (&DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>) {
+        (&self.phi, &self.gamma, &self.lambda)
     }
     /// Prediction model `A` (`nx x nx`).
     pub fn model_a(&self) -> &DMatrix<f64> {

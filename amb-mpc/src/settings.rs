@@ -43,6 +43,27 @@ pub struct MpcSettings {
     /// Input weight `R_s` of the minimum-norm target (`nu x nu`, used when
     /// there are more inputs than outputs).
     pub target_input_weight: Option<DMatrix<f64>>,
+    /// Optional soft bounds on the predicted states `x_1 .. x_N` (e.g. the
+    /// displacement within the backup-bearing clearance). Supported by the
+    /// clarabel backend.
+    pub state_bounds: Option<SoftStateBounds>,
+}
+
+/// Soft state bounds `x_min - e <= x_j <= x_max + e`, `e >= 0`, with the
+/// exact penalty `rho * sum(e) + rho_quadratic / 2 * |e|^2` in the cost: as
+/// long as the hard-bounded problem is feasible and `rho` exceeds the
+/// largest multiplier of the hard bounds, the soft problem has the same
+/// solution; otherwise the violation is the smallest the penalty allows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SoftStateBounds {
+    /// Lower bounds (`nx`, SI units of the states; `-inf` for none).
+    pub x_min: DVector<f64>,
+    /// Upper bounds (`nx`; `+inf` for none).
+    pub x_max: DVector<f64>,
+    /// Linear (exact) penalty weight per unit violation.
+    pub rho: f64,
+    /// Quadratic penalty weight (small; keeps the problem strictly convex).
+    pub rho_quadratic: f64,
 }
 
 impl MpcSettings {
@@ -61,6 +82,7 @@ impl MpcSettings {
             disturbance_in_prediction: true,
             target_output_weight: None,
             target_input_weight: None,
+            state_bounds: None,
         }
     }
 
@@ -99,6 +121,22 @@ impl MpcSettings {
         }
         if let Some(rs) = &self.target_input_weight {
             validate::pd("target input weight R_s", rs, dims.nu)?;
+        }
+        if let Some(sb) = &self.state_bounds {
+            validate::length("state bound x_min", &sb.x_min, dims.nx)?;
+            validate::length("state bound x_max", &sb.x_max, dims.nx)?;
+            for i in 0..dims.nx {
+                let (lo, hi) = (sb.x_min[i], sb.x_max[i]);
+                if lo.is_nan() || hi.is_nan() || lo >= hi {
+                    return Err(MpcError::EmptyBounds {
+                        index: i,
+                        min: lo,
+                        max: hi,
+                    });
+                }
+            }
+            validate::positive("soft state bound penalty rho", sb.rho)?;
+            validate::positive("soft state bound penalty rho_quadratic", sb.rho_quadratic)?;
         }
         Ok(())
     }

@@ -30,6 +30,11 @@ impl ActiveSetBackend {
 
     /// Builds the backend with an explicit iteration cap (>= 1).
     pub fn with_iteration_cap(problem: CondensedMpc, cap: u32) -> Result<Self> {
+        if problem.settings().state_bounds.is_some() {
+            return Err(MpcError::Unsupported(
+                "soft state bounds make the QP more than box-constrained: use the clarabel backend",
+            ));
+        }
         if cap == 0 {
             return Err(amb_core::CoreError::InvalidParameter {
                 what: "active-set iteration cap",

@@ -4,23 +4,31 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 use crate::error::{MpcError, Result};
 use crate::problem::{CondensedMpc, QpData};
 
 /// The condensed QP of eq (15)-(16) solved by clarabel's interior-point
-/// method: `min 1/2 z'Hz + q'z` s.t. `[I; -I] z + s = [ub; -lb]`, `s >= 0`.
+/// method: `min 1/2 z'Hz + q'z` s.t. `[I; -I] z + s = [ub; -lb]`, `s >= 0`,
+/// plus, when [`MpcSettings::state_bounds`](crate::settings::MpcSettings::state_bounds)
+/// is set, the soft state bounds with their slack variables and exact penalty.
 ///
 /// The solver is built once; each period only `q` and `b` are overwritten
 /// in place (`update_q`, `update_b`). It allocates inside clarabel and its
-/// iteration count varies, so it is the accuracy reference, not the
-/// real-time path.
+/// iteration count varies, so it is the accuracy reference and the backend
+/// for problems the active-set backend does not cover, not the real-time path.
 pub struct ClarabelBackend {
     problem: CondensedMpc,
     solver: DefaultSolver<f64>,
     data: QpData,
+    /// `(stage j (1-based), state i, +1 upper / -1 lower, bound)` per soft row.
+    soft_rows: Vec<(usize, usize, f64, f64)>,
+    /// `Phi dx0 + Lambda c` (stacked predicted deviations without inputs).
+    free_response: DVector<f64>,
+    q_full: Vec<f64>,
     b: Vec<f64>,
+    slack: DVector<f64>,
 }
 
 impl core::fmt::Debug for ClarabelBackend {
@@ -29,6 +37,24 @@ impl core::fmt::Debug for ClarabelBackend {
             .field("problem", &self.problem)
             .finish_non_exhaustive()
     }
+}
+
+/// Column-compressed form of a dense matrix, all entries stored (or the
+/// upper triangle only).
+fn csc(m: &DMatrix<f64>, upper_only: bool) -> CscMatrix<f64> {
+    let (rows, cols) = m.shape();
+    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
+    for j in 0..cols {
+        let last = if upper_only { j + 1 } else { rows };
+        for i in 0..last {
+            if upper_only || m[(i, j)] != 0.0 {
+                rowval.push(i);
+                nzval.push(m[(i, j)]);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(rows, cols, colptr, rowval, nzval)
 }
 
 impl ClarabelBackend {
@@ -48,38 +74,50 @@ impl ClarabelBackend {
             }
             .into());
         }
+        let (nx, n) = (problem.dims().nx, problem.horizon());
         let m = problem.hessian().nrows();
-        // upper triangle of H, column by column
-        let h = problem.hessian();
-        let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
-        for j in 0..m {
-            for i in 0..=j {
-                rowval.push(i);
-                nzval.push(h[(i, j)]);
+        let mut soft_rows = Vec::new();
+        let (mut rho, mut rho_q) = (0.0, 0.0);
+        if let Some(sb) = &s.state_bounds {
+            (rho, rho_q) = (sb.rho, sb.rho_quadratic);
+            for j in 1..=n {
+                for i in 0..nx {
+                    if sb.x_max[i].is_finite() {
+                        soft_rows.push((j, i, 1.0, sb.x_max[i]));
+                    }
+                    if sb.x_min[i].is_finite() {
+                        soft_rows.push((j, i, -1.0, sb.x_min[i]));
+                    }
+                }
             }
-            colptr.push(rowval.len());
         }
-        let p = CscMatrix::new(m, m, colptr, rowval, nzval);
-        // A = [I; -I]
-        let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
-        for j in 0..m {
-            rowval.extend([j, m + j]);
-            nzval.extend([1.0, -1.0]);
-            colptr.push(rowval.len());
+        let ns = soft_rows.len();
+        // P = diag(H, rho_q I)
+        let mut p = DMatrix::zeros(m + ns, m + ns);
+        p.view_mut((0, 0), (m, m)).copy_from(problem.hessian());
+        for k in 0..ns {
+            p[(m + k, m + k)] = rho_q;
         }
-        let a = CscMatrix::new(2 * m, m, colptr, rowval, nzval);
-        let mut data = QpData::new(&problem);
-        let zero = DVector::zeros(problem.dims().nx);
-        let u0 = DVector::zeros(problem.dims().nu);
-        data.fill(
-            &problem,
-            &zero,
-            &DVector::zeros(problem.dims().nd),
-            &zero,
-            &u0,
-        );
-        let mut b = vec![0.0; 2 * m];
-        fill_b(&mut b, &data.lb, &data.ub);
+        // A: z <= ub, -z <= -lb, +-Gamma_row z - e <= ..., -e <= 0
+        let gamma = &problem.gamma;
+        let mut a = DMatrix::zeros(2 * m + 2 * ns, m + ns);
+        for k in 0..m {
+            a[(k, k)] = 1.0;
+            a[(m + k, k)] = -1.0;
+        }
+        for (k, &(j, i, sign, _)) in soft_rows.iter().enumerate() {
+            let row = (j - 1) * nx + i;
+            for c in 0..m {
+                a[(2 * m + k, c)] = sign * gamma[(row, c)];
+            }
+            a[(2 * m + k, m + k)] = -1.0;
+            a[(2 * m + ns + k, m + k)] = -1.0;
+        }
+        let mut q_full = vec![0.0; m + ns];
+        for v in &mut q_full[m..] {
+            *v = rho;
+        }
+        let b = vec![1.0; 2 * m + 2 * ns];
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .presolve_enable(false)
@@ -89,13 +127,25 @@ impl ClarabelBackend {
             .max_iter(100)
             .build()
             .map_err(|e| MpcError::Clarabel(e.to_string()))?;
-        let cones = [SupportedConeT::NonnegativeConeT(2 * m)];
-        let solver = DefaultSolver::new(&p, data.q.as_slice(), &a, &b, &cones, settings)
-            .map_err(|e| MpcError::Clarabel(format!("{e:?}")))?;
+        let cones = [SupportedConeT::NonnegativeConeT(2 * m + 2 * ns)];
+        let solver = DefaultSolver::new(
+            &csc(&p, true),
+            &q_full,
+            &csc(&a, false),
+            &b,
+            &cones,
+            settings,
+        )
+        .map_err(|e| MpcError::Clarabel(format!("{e:?}")))?;
+        let data = QpData::new(&problem);
         Ok(Self {
+            free_response: DVector::zeros(n * nx),
+            slack: DVector::zeros(ns),
             problem,
             solver,
             data,
+            soft_rows,
+            q_full,
             b,
         })
     }
@@ -109,13 +159,28 @@ impl ClarabelBackend {
     pub fn last_deviation_sequence(&self) -> &DVector<f64> {
         &self.data.z
     }
-}
 
-fn fill_b(b: &mut [f64], lb: &DVector<f64>, ub: &DVector<f64>) {
-    let m = lb.len();
-    for i in 0..m {
-        b[i] = ub[i];
-        b[m + i] = -lb[i];
+    /// The soft-bound violations of the last solve (one per bounded state
+    /// and stage; empty without state bounds).
+    pub fn last_violations(&self) -> &DVector<f64> {
+        &self.slack
+    }
+
+    fn fill_b(&mut self, x_t: &DVector<f64>) {
+        let (lb, ub) = (&self.data.lb, &self.data.ub);
+        let m = lb.len();
+        for i in 0..m {
+            self.b[i] = ub[i];
+            self.b[m + i] = -lb[i];
+        }
+        let nx = self.problem.dims().nx;
+        let ns = self.soft_rows.len();
+        for (k, &(j, i, sign, bound)) in self.soft_rows.iter().enumerate() {
+            // x_j = x_T + free + Gamma z: sign (x_T + free + Gamma z) <= sign bound + e
+            let predicted = x_t[i] + self.free_response[(j - 1) * nx + i];
+            self.b[2 * m + k] = sign * (bound - predicted);
+            self.b[2 * m + ns + k] = 0.0;
+        }
     }
 }
 
@@ -141,13 +206,15 @@ impl MpcBackend for ClarabelBackend {
         {
             return failed;
         }
-        fill_b(&mut self.b, &self.data.lb, &self.data.ub);
-        if self
-            .solver
-            .update_q(&self.data.q.as_slice().to_vec())
-            .is_err()
-            || self.solver.update_b(&self.b).is_err()
-        {
+        if !self.soft_rows.is_empty() {
+            let (phi, _, lambda) = self.problem.prediction();
+            self.free_response.gemv(1.0, phi, &self.data.dx0, 0.0);
+            self.free_response.gemv(1.0, lambda, &self.data.c, 1.0);
+        }
+        self.fill_b(&target.x);
+        let m = self.data.q.len();
+        self.q_full[..m].copy_from_slice(self.data.q.as_slice());
+        if self.solver.update_q(&self.q_full).is_err() || self.solver.update_b(&self.b).is_err() {
             return failed;
         }
         self.solver.solve();
@@ -160,8 +227,12 @@ impl MpcBackend for ClarabelBackend {
             _ => SolveOutcome::Failed,
         };
         if outcome != SolveOutcome::Failed {
+            let m = self.data.z.len();
             for (zi, xi) in self.data.z.iter_mut().zip(&sol.x) {
                 *zi = *xi;
+            }
+            for (e, xi) in self.slack.iter_mut().zip(&sol.x[m..]) {
+                *e = *xi;
             }
             for i in 0..u.len() {
                 u[i] = target.u[i] + self.data.z[i];
