@@ -48,6 +48,10 @@ pub struct SteadyStateKalman {
     o: Vec<f64>,
     /// Predictor: `y(k-1)` in `w` is usable. Filter: `e(k-1)` in `w` is usable.
     pending_valid: bool,
+    /// `settings.form == Filter` and `settings.max_abs_measurement`, kept at
+    /// hand for the hot path.
+    filter: bool,
+    limit: f64,
 }
 
 impl SteadyStateKalman {
@@ -94,6 +98,8 @@ impl SteadyStateKalman {
             w: vec![0.0; layout.width()],
             o: vec![0.0; layout.height()],
             pending_valid: false,
+            filter: design.settings.form == EstimatorForm::Filter,
+            limit: design.settings.max_abs_measurement,
             design,
         }
     }
@@ -173,7 +179,7 @@ impl Estimator for SteadyStateKalman {
             dims.ny
         );
         let l = self.layout;
-        let fault = classify(y, self.design.settings.max_abs_measurement);
+        let fault = classify(y, self.limit);
         let use_y = fault.is_none();
         // w = [z; u; y; e]: z is already in place
         let mut u_ok = true;
@@ -184,7 +190,7 @@ impl Estimator for SteadyStateKalman {
         if !u_ok {
             self.w[l.u()].fill(0.0);
         }
-        let filter = self.design.settings.form == EstimatorForm::Filter;
+        let filter = self.filter;
         if filter && !self.pending_valid {
             self.w[l.e()].fill(0.0);
         }
@@ -206,15 +212,16 @@ impl Estimator for SteadyStateKalman {
             self.pending_valid = false;
             return EstimatorStatus::PredictedOnly(MeasurementFault::OutOfRange);
         }
-        // commit z and publish x_hat, d_hat in one pass
+        // commit z and publish x_hat, d_hat
         let nx = self.x.len();
-        for (i, &v) in self.o[..l.n].iter().enumerate() {
-            self.w[i] = v;
-            if i < nx {
-                self.x[i] = v;
-            } else {
-                self.d[i - nx] = v;
-            }
+        let (o_x, o_d) = self.o[..l.n].split_at(nx);
+        for ((w, x), &v) in self.w.iter_mut().zip(self.x.iter_mut()).zip(o_x) {
+            *w = v;
+            *x = v;
+        }
+        for ((w, d), &v) in self.w[nx..].iter_mut().zip(self.d.iter_mut()).zip(o_d) {
+            *w = v;
+            *d = v;
         }
         if use_y {
             if filter {
