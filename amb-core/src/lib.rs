@@ -40,6 +40,7 @@
 //! | [`structure`] | PBH stabilisability / detectability, rank, spectral radius | |
 //! | [`augment`] | the augmented model and its rank condition | eq 10, 12 |
 //! | [`traits`] | `Plant`, `Estimator`, `TargetSolver`, `MpcBackend` | Fig. 2 |
+//! | [`frequency`] | discrete frequency responses, loop margins | |
 //! | [`linalg`] | allocation-free Cholesky kernels for run-time code | |
 //! | [`alloc_count`] | a counting global allocator for no-allocation tests | |
 //! | [`controller`] | one control period composed from the three controller plug-ins | Sec. 4.1 |
@@ -75,6 +76,7 @@ pub mod controller;
 pub mod dims;
 pub mod discretise;
 pub mod error;
+pub mod frequency;
 pub mod linalg;
 pub mod model;
 pub mod riccati;

@@ -37,6 +37,11 @@ impl MpcDesign {
         &self.problem
     }
 
+    /// The target calculator of this design (borrowed).
+    pub fn targets(&self) -> &TargetCalculator {
+        &self.targets
+    }
+
     /// A target calculator (cloned; each controller owns one).
     pub fn target_calculator(&self) -> TargetCalculator {
         self.targets.clone()

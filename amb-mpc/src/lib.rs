@@ -11,6 +11,8 @@
 //! * [`backend`]: the exact active-set backend (fast, allocation-free), the
 //!   clarabel reference and the clipped LQ law.
 //! * [`design::MpcDesign`] and [`design::OffsetFreeMpc`]: the composition.
+//! * [`analysis::EquivalentCompensator`]: the unconstrained controller as an
+//!   LTI compensator for frequency-domain analysis.
 //!
 //! Not here: estimators (`amb-estimators`) and plant models (`amb-plants`);
 //! the MPC sees only the model and the traits.
@@ -50,6 +52,7 @@
 
 #![warn(missing_docs)]
 
+pub mod analysis;
 pub mod backend;
 pub mod design;
 pub mod error;

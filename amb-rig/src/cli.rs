@@ -67,9 +67,18 @@ pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
         results.push((sc, report, runs));
     }
     let tables = output::tables::Tables::compute(cfg)?;
+    let analysis = crate::analysis::analyse(cfg)?;
+    let adir = out.join("analysis");
+    std::fs::create_dir_all(&adir).map_err(|e| io_err(&adir, e))?;
+    output::plot::plot_analysis(&adir, &analysis)?;
+    print!("\n{}", output::analysis_summary(&analysis));
     let elapsed = start.elapsed().as_secs_f64();
     let path = out.join("report.md");
-    let text = output::report::render(cfg, &results, &tables, elapsed);
+    let mut text = output::report::render(cfg, &results, &tables, elapsed);
+    text.push_str(&format!(
+        "\n## Loop analysis (unconstrained OF-MPC as an LTI compensator)\n\n![sensitivity](analysis/sensitivity.png)\n\n```text\n{}```\n",
+        output::analysis_summary(&analysis)
+    ));
     std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
     println!(
         "\nreproduced {} scenarios in {:.1} s; report: {}",
@@ -77,5 +86,26 @@ pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
         elapsed,
         path.display()
     );
+    Ok(())
+}
+
+/// `amb-rig analyse`.
+pub fn analyse(cfg: &RigConfig, out: Option<&Path>, json: bool) -> Result<(), RigError> {
+    let a = crate::analysis::analyse(cfg)?;
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+        output::plot::plot_analysis(dir, &a)?;
+        let path = dir.join("analysis.json");
+        let text = serde_json::to_string_pretty(&a).map_err(|e| io_err(&path, e))?;
+        std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string(&a).map_err(|e| io_err(Path::new("stdout"), e))?
+        );
+    } else {
+        print!("{}", output::analysis_summary(&a));
+    }
     Ok(())
 }

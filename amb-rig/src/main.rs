@@ -71,6 +71,19 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Frequency-domain analysis of the designed loop: sensitivity peak and
+    /// zone, margins, Bode plots, a simulated sine injection.
+    Analyse {
+        /// Configuration file (TOML).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Write the Bode and sensitivity plots and analysis.json here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run every scenario and write DIR/report.md with plots and the
     /// comparison with the paper.
     Reproduce {
@@ -132,6 +145,9 @@ fn main() -> ExitCode {
             };
             amb_rig::cli::run(&cfg, &name, kind, backend, json, out.as_deref())
         }),
+        Command::Analyse { config, out, json } => {
+            load(&config).and_then(|cfg| amb_rig::cli::analyse(&cfg, out.as_deref(), json))
+        }
         Command::Reproduce { out, config } => {
             load(&config).and_then(|cfg| amb_rig::cli::reproduce(&cfg, &out))
         }

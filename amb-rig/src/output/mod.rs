@@ -111,3 +111,58 @@ pub fn summary(sc: &Scenario, report: &ScenarioReport) -> String {
     }
     s
 }
+
+fn opt(v: Option<f64>, unit: &str) -> String {
+    v.map_or("none".into(), |x| format!("{x:.2} {unit}"))
+}
+
+/// The console summary of `amb-rig analyse`.
+pub fn analysis_summary(a: &crate::analysis::AnalysisReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Loop analysis of the OF-MPC design at Ts = {} s (unconstrained, as an LTI compensator):",
+        a.ts_s
+    );
+    let _ = writeln!(
+        s,
+        "  peak |S| = {:.3} ({:.2} dB) at {:.0} Hz: zone {} (limits A/B {}, B/C {}, C/D {})",
+        a.peak_sensitivity,
+        a.peak_sensitivity_db,
+        a.peak_frequency_hz,
+        a.zone,
+        a.zone_limits[0],
+        a.zone_limits[1],
+        a.zone_limits[2]
+    );
+    let _ = writeln!(
+        s,
+        "  gain margin {}, lower gain margin {}, phase margin {} at {}",
+        opt(a.gain_margin_db, "dB"),
+        opt(a.lower_gain_margin_db, "dB"),
+        opt(a.phase_margin_deg, "deg"),
+        opt(a.crossover_hz, "Hz")
+    );
+    let _ = writeln!(
+        s,
+        "  closed-loop spectral radius {:.5}",
+        a.closed_loop_radius
+    );
+    let _ = writeln!(
+        s,
+        "  sine injection at the sensor output of the nonlinear rig:"
+    );
+    for p in &a.injection {
+        let _ = writeln!(
+            s,
+            "    {:8.1} Hz: measured {:7.2} dB, analytic {:7.2} dB",
+            p.f_hz, p.measured_db, p.analytic_db
+        );
+    }
+    let _ = writeln!(
+        s,
+        "  largest deviation away from the peak: {:.2} dB",
+        a.injection_max_deviation_db
+    );
+    s
+}

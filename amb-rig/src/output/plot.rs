@@ -269,3 +269,139 @@ pub fn plot_fig5(path: &Path, of: &FinishedRun, plain: &FinishedRun) -> Result<(
         &panels,
     )
 }
+
+/// A curve of the analysis plot: points, colour, legend.
+type Curve = (Vec<(f64, f64)>, RGBColor, String);
+
+/// Sensitivity and Bode plots of `amb-rig analyse` (log frequency axis).
+pub fn plot_analysis(dir: &Path, a: &crate::analysis::AnalysisReport) -> Result<(), RigError> {
+    let path = dir.join("sensitivity.png");
+    let fr = &a.frequency_response;
+    let (f0, f1) = (fr[0].f_hz, fr[fr.len() - 1].f_hz);
+    let root = BitMapBackend::new(&path, (1000, 900)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&path, e))?;
+    let root = root
+        .titled(
+            &format!(
+                "OF-MPC loop: peak |S| = {:.2} dB ({:.0} Hz), zone {}",
+                a.peak_sensitivity_db, a.peak_frequency_hz, a.zone
+            ),
+            ("sans-serif", 22),
+        )
+        .map_err(|e| err(&path, e))?;
+    let areas = root.split_evenly((3, 1));
+    let panels: [(&str, &str, Vec<Curve>); 3] = [
+        (
+            "(a) sensitivity |S| and complementary |T|, zone limits dashed",
+            "magnitude [dB]",
+            vec![
+                (
+                    fr.iter().map(|p| (p.f_hz, p.sensitivity_db)).collect(),
+                    BLUE_,
+                    "|S| analytic".into(),
+                ),
+                (
+                    fr.iter().map(|p| (p.f_hz, p.complementary_db)).collect(),
+                    ORANGE_,
+                    "|T| analytic".into(),
+                ),
+                (
+                    a.injection
+                        .iter()
+                        .map(|p| (p.f_hz, p.measured_db))
+                        .collect(),
+                    GREEN_,
+                    "|S| sine injection (nonlinear rig)".into(),
+                ),
+            ],
+        ),
+        (
+            "(b) loop transfer |L|",
+            "magnitude [dB]",
+            vec![(
+                fr.iter().map(|p| (p.f_hz, p.loop_db)).collect(),
+                BLUE_,
+                "|L|".into(),
+            )],
+        ),
+        (
+            "(c) loop transfer phase",
+            "phase [deg]",
+            vec![(
+                fr.iter().map(|p| (p.f_hz, p.loop_phase_deg)).collect(),
+                BLUE_,
+                "arg L".into(),
+            )],
+        ),
+    ];
+    for (k, (area, (title, ylabel, lines))) in areas.iter().zip(panels).enumerate() {
+        let (mut y0, mut y1) = (f64::MAX, f64::MIN);
+        for (pts, _, _) in &lines {
+            for &(_, y) in pts {
+                if y.is_finite() {
+                    y0 = y0.min(y);
+                    y1 = y1.max(y);
+                }
+            }
+        }
+        if k == 0 {
+            y0 = y0.max(-60.0);
+            y1 = y1.max(16.0);
+        }
+        let pad = (y1 - y0) * 0.08 + 1e-9;
+        let mut chart = ChartBuilder::on(area)
+            .caption(title, ("sans-serif", 16))
+            .margin(8)
+            .x_label_area_size(32)
+            .y_label_area_size(70)
+            .build_cartesian_2d((f0..f1).log_scale(), (y0 - pad)..(y1 + pad))
+            .map_err(|e| err(&path, e))?;
+        chart
+            .configure_mesh()
+            .x_desc("frequency [Hz]")
+            .y_desc(ylabel)
+            .draw()
+            .map_err(|e| err(&path, e))?;
+        for (pts, color, label) in lines {
+            if label.contains("injection") {
+                chart
+                    .draw_series(
+                        pts.iter()
+                            .map(|&(x, y)| Circle::new((x, y), 4, color.filled())),
+                    )
+                    .map_err(|e| err(&path, e))?
+                    .label(label.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+            } else {
+                chart
+                    .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                    .map_err(|e| err(&path, e))?
+                    .label(label.as_str())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                    });
+            }
+        }
+        if k == 0 {
+            for lim in a.zone_limits {
+                let ydb = 20.0 * lim.log10();
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        vec![(f0, ydb), (f1, ydb)],
+                        6,
+                        4,
+                        GREY_.stroke_width(1),
+                    ))
+                    .map_err(|e| err(&path, e))?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::LowerRight)
+            .draw()
+            .map_err(|e| err(&path, e))?;
+    }
+    root.present().map_err(|e| err(&path, e))
+}
