@@ -22,22 +22,40 @@ pub struct PeriodStatus {
     pub target: TargetStatus,
     /// How the MPC solve ended.
     pub solve: SolveStatus,
-    /// `true` when the backend gave no usable (finite) input and the previous
-    /// input was held instead.
+    /// `true` when the backend gave no usable (finite) input and the
+    /// fallback law supplied it.
+    pub fallback_used: bool,
+    /// `true` when neither the backend nor a fallback gave a usable input
+    /// and the previous input was held instead.
     pub held_previous_input: bool,
 }
 
 /// An offset-free controller composed of an estimator, a target solver and
 /// an MPC backend. Owns every buffer it needs: [`step`](Controller::step)
 /// does not allocate (provided the plug-ins do not).
-#[derive(Debug, Clone)]
 pub struct Controller<E, T, M> {
     estimator: E,
     targets: T,
     backend: M,
+    fallback: Option<Box<dyn MpcBackend + Send>>,
     target: Target,
     u: DVector<f64>,
     u_candidate: DVector<f64>,
+}
+
+impl<E: core::fmt::Debug, T: core::fmt::Debug, M: core::fmt::Debug> core::fmt::Debug
+    for Controller<E, T, M>
+{
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Controller")
+            .field("estimator", &self.estimator)
+            .field("targets", &self.targets)
+            .field("backend", &self.backend)
+            .field("has_fallback", &self.fallback.is_some())
+            .field("target", &self.target)
+            .field("u", &self.u)
+            .finish()
+    }
 }
 
 impl<E: Estimator, T: TargetSolver, M: MpcBackend> Controller<E, T, M> {
@@ -62,10 +80,27 @@ impl<E: Estimator, T: TargetSolver, M: MpcBackend> Controller<E, T, M> {
             estimator,
             targets,
             backend,
+            fallback: None,
             target: Target::zeros(dims.nx, dims.nu),
             u: DVector::zeros(dims.nu),
             u_candidate: DVector::zeros(dims.nu),
         })
+    }
+
+    /// Adds a fallback law (for example the saturated LQ law), used in a
+    /// period where the backend fails or returns a non-finite input. Boxed
+    /// once here; the period itself does not allocate.
+    pub fn with_fallback(mut self, fallback: impl MpcBackend + Send + 'static) -> Result<Self> {
+        let dims = self.estimator.dims();
+        if fallback.dims() != dims {
+            return Err(CoreError::IncompatibleDims {
+                what: "fallback backend",
+                expected: dims,
+                got: fallback.dims(),
+            });
+        }
+        self.fallback = Some(Box::new(fallback));
+        Ok(self)
     }
 
     /// One control period: estimate with the input applied during the last
@@ -73,7 +108,9 @@ impl<E: Estimator, T: TargetSolver, M: MpcBackend> Controller<E, T, M> {
     /// reference `r` (`ny`), solve the MPC, and write `u(k)` (`nu`) into `u`.
     ///
     /// If the backend reports [`Failed`](crate::traits::SolveOutcome::Failed)
-    /// or returns a non-finite input, the previous input is held and
+    /// or returns a non-finite input, the fallback law (if any) supplies the
+    /// input and [`PeriodStatus::fallback_used`] is set; if there is none or
+    /// it fails too, the previous input is held and
     /// [`PeriodStatus::held_previous_input`] is set.
     ///
     /// # Panics
@@ -102,7 +139,20 @@ impl<E: Estimator, T: TargetSolver, M: MpcBackend> Controller<E, T, M> {
             &self.target,
             &mut self.u_candidate,
         );
-        let usable = solve.is_usable() && self.u_candidate.iter().all(|v| v.is_finite());
+        let mut usable = solve.is_usable() && self.u_candidate.iter().all(|v| v.is_finite());
+        let mut fallback_used = false;
+        if !usable {
+            if let Some(fb) = &mut self.fallback {
+                let st = fb.solve(
+                    self.estimator.x_hat(),
+                    self.estimator.d_hat(),
+                    &self.target,
+                    &mut self.u_candidate,
+                );
+                usable = st.is_usable() && self.u_candidate.iter().all(|v| v.is_finite());
+                fallback_used = usable;
+            }
+        }
         if usable {
             self.u.copy_from(&self.u_candidate);
         }
@@ -111,6 +161,7 @@ impl<E: Estimator, T: TargetSolver, M: MpcBackend> Controller<E, T, M> {
             estimator,
             target,
             solve,
+            fallback_used,
             held_previous_input: !usable,
         }
     }

@@ -196,3 +196,22 @@ fn step_does_not_allocate() {
     }
     assert_eq!(allocations() - before, 0);
 }
+
+#[test]
+fn a_failed_solve_uses_the_fallback_law() {
+    let mut c = controller(true)
+        .with_fallback(Proportional { fail: false })
+        .unwrap();
+    let mut u = DVector::zeros(1);
+    let st = c.step(&DVector::zeros(1), &DVector::from_element(1, 1.0), &mut u);
+    assert!(st.fallback_used && !st.held_previous_input);
+    // the fallback's law: u_T - (x - x_T) = -10 - 1
+    assert_eq!(u[0], -11.0);
+    // and still no allocation per period
+    let (r, y) = (DVector::zeros(1), DVector::from_element(1, 1.0));
+    let before = allocations();
+    for _ in 0..100 {
+        c.step(&r, &y, &mut u);
+    }
+    assert_eq!(allocations() - before, 0);
+}

@@ -26,6 +26,18 @@ pub fn run(
     json: bool,
     out: Option<&Path>,
 ) -> Result<(), RigError> {
+    if name == "faults" {
+        let r = crate::faults::run_all(cfg)?;
+        if json {
+            println!(
+                "{}",
+                serde_json::to_string(&r).map_err(|e| io_err(Path::new("stdout"), e))?
+            );
+        } else {
+            print!("{}", crate::faults::table(&r));
+        }
+        return Ok(());
+    }
     if name == "tables" {
         let t = output::tables::Tables::compute(cfg)?;
         if json {

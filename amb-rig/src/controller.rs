@@ -50,13 +50,12 @@ impl BackendKind {
 /// The rig's controller: Kalman predictor, eq (17) targets, a boxed backend.
 pub type RigController = OffsetFreeMpc<SteadyStateKalman, Box<dyn MpcBackend>>;
 
-/// Designs the controller from the nominal model (eq 7 with Table 1's
-/// `k_i`, `k_q`) at `controller.ts`.
-pub fn build(
+/// The design pieces: the Kalman predictor and the MPC design, from the
+/// nominal model (eq 7 with Table 1's `k_i`, `k_q`) at `controller.ts`.
+pub fn design(
     cfg: &RigConfig,
     kind: ControllerKind,
-    backend: BackendKind,
-) -> Result<RigController, RigError> {
+) -> Result<(SteadyStateKalman, MpcDesign), RigError> {
     let model = cfg.params().linear_model()?;
     let aug = AugmentedModel::new(zoh(&model, cfg.controller.ts)?)?;
     let kalman = SteadyStateKalman::new(&aug, cfg.kalman_settings())?;
@@ -64,10 +63,22 @@ pub fn build(
     if kind == ControllerKind::Mpc {
         settings = settings.plain();
     }
-    let design = MpcDesign::new(&aug, settings)?;
+    Ok((kalman, MpcDesign::new(&aug, settings)?))
+}
+
+/// Designs the controller; a failed solve falls back to the saturated LQ
+/// law (and the period status says so).
+pub fn build(
+    cfg: &RigConfig,
+    kind: ControllerKind,
+    backend: BackendKind,
+) -> Result<RigController, RigError> {
+    let (kalman, design) = design(cfg, kind)?;
     let backend: Box<dyn MpcBackend> = match backend {
         BackendKind::Fast => Box::new(design.active_set_backend()?),
         BackendKind::Clarabel => Box::new(design.clarabel_backend()?),
     };
-    Ok(design.controller(kalman, backend)?)
+    Ok(design
+        .controller(kalman, backend)?
+        .with_fallback(design.lq_backend())?)
 }

@@ -34,6 +34,7 @@ pub mod config;
 pub mod controller;
 pub mod design;
 pub mod error;
+pub mod faults;
 pub mod metrics;
 pub mod output;
 pub mod reference;

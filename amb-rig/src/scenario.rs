@@ -63,6 +63,7 @@ pub const SCENARIOS: [(&str, &str); 4] = [
 pub fn names() -> String {
     let mut v: Vec<&str> = SCENARIOS.iter().map(|s| s.0).collect();
     v.push("tables");
+    v.push("faults");
     v.join(", ")
 }
 

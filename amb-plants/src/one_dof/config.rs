@@ -34,6 +34,32 @@ pub struct OneDofConfig {
     pub bias_schedule: Option<Schedule>,
     /// Initial displacement \[m\].
     pub initial_displacement: f64,
+    /// Sensor faults (time windows).
+    pub sensor_faults: Vec<SensorFault>,
+    /// An open-circuit coil: `(coil 0 = +q side or 1, from time [s])`.
+    pub open_coil: Option<(usize, f64)>,
+}
+
+/// What a faulty displacement sensor does in its window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SensorFaultKind {
+    /// Every sample is NaN (a dropout).
+    NonFinite,
+    /// The output freezes at the last good sample.
+    Stuck,
+    /// Every sample reads this value \[m\] (e.g. a spike beyond the air gap).
+    Spike(f64),
+}
+
+/// A sensor fault over `[start, end)` \[s\].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorFault {
+    /// Start \[s\].
+    pub start: f64,
+    /// End \[s\].
+    pub end: f64,
+    /// Behaviour.
+    pub kind: SensorFaultKind,
 }
 
 impl Default for OneDofConfig {
@@ -51,6 +77,8 @@ impl Default for OneDofConfig {
             external_force: Schedule::default(),
             bias_schedule: None,
             initial_displacement: 0.0,
+            sensor_faults: Vec::new(),
+            open_coil: None,
         }
     }
 }
@@ -107,6 +135,24 @@ impl OneDofConfig {
                 value: self.initial_displacement,
                 rule: "must be finite and inside the clearance",
             });
+        }
+        for f in &self.sensor_faults {
+            if !(f.start.is_finite() && f.end.is_finite() && f.start < f.end) {
+                return Err(CoreError::InvalidParameter {
+                    what: "sensor fault window start [s]",
+                    value: f.start,
+                    rule: "start and end must be finite with start < end",
+                });
+            }
+        }
+        if let Some((coil, t)) = self.open_coil {
+            if coil > 1 || !t.is_finite() {
+                return Err(CoreError::InvalidParameter {
+                    what: "open coil (index 0 or 1, finite time)",
+                    value: coil as f64,
+                    rule: "coil must be 0 or 1 and the time finite",
+                });
+            }
         }
         Ok(())
     }

@@ -10,7 +10,7 @@ mod params;
 mod sensor;
 
 pub use actuator::ElectromagnetPair;
-pub use config::OneDofConfig;
+pub use config::{OneDofConfig, SensorFault, SensorFaultKind};
 pub use current_loop::{Coil, CurrentLoopParams, PiCurrentController};
 pub use linear::LinearOneDof;
 pub use mechanics::{apply_stops, rk4};

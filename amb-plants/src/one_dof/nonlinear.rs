@@ -7,7 +7,7 @@ use amb_core::Result;
 use nalgebra::DVector;
 
 use super::actuator::ElectromagnetPair;
-use super::config::OneDofConfig;
+use super::config::{OneDofConfig, SensorFaultKind};
 use super::current_loop::{Coil, PiCurrentController};
 use super::mechanics::{apply_stops, rk4};
 use super::sensor::DisplacementSensor;
@@ -60,6 +60,8 @@ pub struct OneDofAmb {
     t: f64,
     period: f64,
     u_last: f64,
+    /// Last sample delivered outside a fault window \[m\].
+    last_good: f64,
 }
 
 impl OneDofAmb {
@@ -91,6 +93,7 @@ impl OneDofAmb {
             t: 0.0,
             period,
             u_last: 0.0,
+            last_good: cfg.initial_displacement,
             cfg,
         })
     }
@@ -148,6 +151,7 @@ impl OneDofAmb {
         let inv_l0 = 1.0 / l0;
         let inv_l0_q0 = 1.0 / (l0 * q0);
         let clearance = cfg.clearance;
+        let open_coil = cfg.open_coil;
         let hs = h / cfg.substeps as f64;
         let mut touched = false;
         for _ in 0..cfg.substeps {
@@ -169,6 +173,11 @@ impl OneDofAmb {
             });
             self.x[2] = self.x[2].max(0.0);
             self.x[3] = self.x[3].max(0.0);
+            if let Some((coil, from)) = open_coil {
+                if t >= from {
+                    self.x[2 + coil] = 0.0;
+                }
+            }
             let (mut q, mut v) = (self.x[0], self.x[1]);
             touched |= apply_stops(&mut q, &mut v, clearance);
             self.x[0] = q;
@@ -212,7 +221,23 @@ impl Plant for OneDofAmb {
     }
 
     fn measure(&mut self, y: &mut DVector<f64>) {
-        y[0] = self.sensor.sample();
+        let sample = self.sensor.sample();
+        let t = self.t;
+        let fault = self
+            .cfg
+            .sensor_faults
+            .iter()
+            .find(|f| t >= f.start && t < f.end)
+            .map(|f| f.kind);
+        y[0] = match fault {
+            None => {
+                self.last_good = sample;
+                sample
+            }
+            Some(SensorFaultKind::NonFinite) => f64::NAN,
+            Some(SensorFaultKind::Stuck) => self.last_good,
+            Some(SensorFaultKind::Spike(v)) => v,
+        };
     }
 
     fn nominal_model(&self) -> Result<ContinuousLti> {

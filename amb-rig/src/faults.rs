@@ -1,0 +1,263 @@
+//! `amb-rig run faults`: sensor, solver and actuator faults on the 1-DOF
+//! rig, each reported as recovered or touchdown with its peak displacement
+//! and time to recover.
+
+use amb_core::traits::{MpcBackend, SolveOutcome, SolveStatus, Target};
+use amb_core::Dims;
+use amb_plants::one_dof::{SensorFault, SensorFaultKind};
+use amb_plants::Schedule;
+use nalgebra::DVector;
+use serde::Serialize;
+
+use crate::config::RigConfig;
+use crate::controller::{self, ControllerKind};
+use crate::error::RigError;
+use crate::metrics::SETTLING_BAND;
+use crate::runner::run;
+
+/// A backend that fails in a window of periods (to exercise the fallback).
+pub struct FailingBackend<B> {
+    inner: B,
+    fail_from: usize,
+    fail_to: usize,
+    calls: usize,
+}
+
+impl<B: MpcBackend> FailingBackend<B> {
+    /// Fails on calls `fail_from..fail_to` (0-based), otherwise delegates.
+    pub fn new(inner: B, fail_from: usize, fail_to: usize) -> Self {
+        Self {
+            inner,
+            fail_from,
+            fail_to,
+            calls: 0,
+        }
+    }
+}
+
+impl<B: MpcBackend> MpcBackend for FailingBackend<B> {
+    fn dims(&self) -> Dims {
+        self.inner.dims()
+    }
+    fn solve(
+        &mut self,
+        x: &DVector<f64>,
+        d: &DVector<f64>,
+        t: &Target,
+        u: &mut DVector<f64>,
+    ) -> SolveStatus {
+        let k = self.calls;
+        self.calls += 1;
+        if (self.fail_from..self.fail_to).contains(&k) {
+            u.fill(f64::NAN);
+            return SolveStatus {
+                outcome: SolveOutcome::Failed,
+                iterations: 0,
+            };
+        }
+        self.inner.solve(x, d, t, u)
+    }
+}
+
+/// The outcome of one fault case.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FaultResult {
+    /// The case.
+    pub name: String,
+    /// `"recovered"` or `"touchdown"`.
+    pub outcome: String,
+    /// Expected by physics: `true` where the loop can survive the fault.
+    pub survivable: bool,
+    /// Largest |q| from the fault's start \[m\].
+    pub peak_displacement_m: f64,
+    /// From the end of the fault until |q| stays within 5 um \[s\]
+    /// (`null` after a touchdown or if it never settles).
+    pub time_to_recover_s: Option<f64>,
+    /// Time of the touchdown \[s\], if any.
+    pub touchdown_at_s: Option<f64>,
+    /// No NaN or infinity reached `u`, `x_hat` or `d_hat`.
+    pub finite_throughout: bool,
+}
+
+const T_FAULT: f64 = 0.2;
+const DURATION: f64 = 0.7;
+
+fn sensor(kind: SensorFaultKind, length: f64) -> Vec<SensorFault> {
+    vec![SensorFault {
+        start: T_FAULT,
+        end: T_FAULT + length,
+        kind,
+    }]
+}
+
+/// Runs every fault case.
+pub fn run_all(cfg: &RigConfig) -> Result<Vec<FaultResult>, RigError> {
+    let ts = cfg.controller.ts;
+    let load = Schedule::step_at(0.05, 0.0, 3.0)?; // a 3 N load throughout
+    let mut out = Vec::new();
+    // (name, survivable, fault end, plant modification, failing solver window)
+    type Case = (
+        &'static str,
+        bool,
+        f64,
+        Box<dyn Fn(&mut amb_plants::one_dof::OneDofConfig)>,
+        Option<(f64, f64)>,
+    );
+    let cases: Vec<Case> = vec![
+        (
+            "sensor NaN burst (1 ms)",
+            true,
+            T_FAULT + 1e-3,
+            Box::new(|p| p.sensor_faults = sensor(SensorFaultKind::NonFinite, 1e-3)),
+            None,
+        ),
+        (
+            "sensor dropout (20 ms)",
+            true,
+            T_FAULT + 20e-3,
+            Box::new(|p| p.sensor_faults = sensor(SensorFaultKind::NonFinite, 20e-3)),
+            None,
+        ),
+        (
+            "stuck sensor (10 ms)",
+            true,
+            T_FAULT + 10e-3,
+            Box::new(|p| p.sensor_faults = sensor(SensorFaultKind::Stuck, 10e-3)),
+            None,
+        ),
+        (
+            "spike beyond the air gap (1 sample)",
+            true,
+            T_FAULT + ts,
+            Box::new(move |p| p.sensor_faults = sensor(SensorFaultKind::Spike(1e-3), ts)),
+            None,
+        ),
+        (
+            "solver failure (50 ms, LQ fallback)",
+            true,
+            T_FAULT + 50e-3,
+            Box::new(|_| {}),
+            Some((T_FAULT, T_FAULT + 50e-3)),
+        ),
+        (
+            "amplifier saturation (6 V bus, 0.3 A disturbance step)",
+            true,
+            T_FAULT,
+            Box::new(|p| {
+                p.current_loop.v_max = 6.0;
+                p.disturbance_current =
+                    Schedule::step_at(T_FAULT, 0.0, 0.3).expect("valid schedule");
+            }),
+            None,
+        ),
+        (
+            "bias current drift 0.5 -> 0.35 A",
+            true,
+            T_FAULT + 0.3,
+            Box::new(|p| {
+                let steps = (1..=15)
+                    .map(|k| (T_FAULT + 0.02 * k as f64, 0.5 - 0.01 * k as f64))
+                    .collect();
+                p.bias_schedule = Some(Schedule::steps(0.5, steps).expect("valid schedule"));
+            }),
+            None,
+        ),
+        // the load pushes towards +q: the -q magnet alone can still hold it ...
+        (
+            "coil open-circuit (+q magnet, the one the load relieves)",
+            true,
+            T_FAULT,
+            Box::new(|p| p.open_coil = Some((0, T_FAULT))),
+            None,
+        ),
+        // ... but nothing can pull against the load when the -q magnet is open
+        (
+            "coil open-circuit (-q magnet, the one holding the load)",
+            false,
+            T_FAULT,
+            Box::new(|p| p.open_coil = Some((1, T_FAULT))),
+            None,
+        ),
+    ];
+    for (name, survivable, fault_end, modify, failing) in cases {
+        let mut plant = cfg.one_dof_config();
+        plant.external_force = load.clone();
+        modify(&mut plant);
+        let result = match failing {
+            Some((a, b)) => {
+                let (kalman, design) = controller::design(cfg, ControllerKind::OfMpc)?;
+                let backend = FailingBackend::new(
+                    design.active_set_backend()?,
+                    (a / ts) as usize,
+                    (b / ts) as usize,
+                );
+                let mut ctl = design
+                    .controller(kalman, backend)?
+                    .with_fallback(design.lq_backend())?;
+                run(&mut ctl, plant, ts, DURATION, 0.0)?
+            }
+            None => {
+                let mut ctl = controller::build(
+                    cfg,
+                    ControllerKind::OfMpc,
+                    crate::controller::BackendKind::Fast,
+                )?;
+                run(&mut ctl, plant, ts, DURATION, 0.0)?
+            }
+        };
+        let s = &result.samples;
+        let after: Vec<_> = s.iter().filter(|x| x.t >= T_FAULT).collect();
+        let peak = after.iter().map(|x| x.q.abs()).fold(0.0, f64::max);
+        let finite = s.iter().all(|x| {
+            x.u.is_finite() && x.q_hat.is_finite() && x.v_hat.is_finite() && x.d_hat.is_finite()
+        });
+        let time_to_recover_s = if result.touchdown_at.is_some() {
+            None
+        } else {
+            let last_out = s
+                .iter()
+                .rposition(|x| x.t >= fault_end && x.q.abs() > SETTLING_BAND);
+            match last_out {
+                None => Some(0.0),
+                Some(i) if i + 1 < s.len() => Some(s[i + 1].t - fault_end),
+                Some(_) => None,
+            }
+        };
+        out.push(FaultResult {
+            name: name.into(),
+            outcome: if result.touchdown_at.is_some() {
+                "touchdown"
+            } else {
+                "recovered"
+            }
+            .into(),
+            survivable,
+            peak_displacement_m: peak,
+            time_to_recover_s,
+            touchdown_at_s: result.touchdown_at,
+            finite_throughout: finite,
+        });
+    }
+    Ok(out)
+}
+
+/// Markdown table of the results.
+pub fn table(results: &[FaultResult]) -> String {
+    use std::fmt::Write;
+    let mut s = String::from("| fault (at 0.2 s, 3 N load) | outcome | peak abs q [um] | time to recover [s] | finite |\n|---|---|---|---|---|\n");
+    for r in results {
+        let _ = writeln!(
+            s,
+            "| {} | {}{} | {:.1} | {} | {} |",
+            r.name,
+            r.outcome,
+            r.touchdown_at_s
+                .map_or(String::new(), |t| format!(" at {t:.3} s")),
+            r.peak_displacement_m * 1e6,
+            r.time_to_recover_s
+                .map_or("-".into(), |t| format!("{t:.3}")),
+            if r.finite_throughout { "yes" } else { "NO" }
+        );
+    }
+    s
+}
