@@ -13,11 +13,17 @@ use amb_rig::config::{ConfigError, RigConfig};
 use nalgebra::{dmatrix, dvector, DMatrix};
 
 fn model() -> AugmentedModel {
-    AugmentedModel::new(zoh(&OneDofParams::default().linear_model().unwrap(), 200e-6).unwrap()).unwrap()
+    AugmentedModel::new(zoh(&OneDofParams::default().linear_model().unwrap(), 200e-6).unwrap())
+        .unwrap()
 }
 
 fn mpc(f: impl FnOnce(&mut MpcSettings)) -> MpcSettings {
-    let mut s = MpcSettings::new(12, DMatrix::from_diagonal(&dvector![5e6, 0.1]), dmatrix![1.0], 5.0);
+    let mut s = MpcSettings::new(
+        12,
+        DMatrix::from_diagonal(&dvector![5e6, 0.1]),
+        dmatrix![1.0],
+        5.0,
+    );
     f(&mut s);
     s
 }
@@ -41,68 +47,424 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
     };
     let ss = |a, b, bd, c, cd| StateSpace::new(a, b, bd, c, cd);
     // amb-core: models
-    check("A not square", matches!(core_err(ss(DMatrix::zeros(2, 3), DMatrix::zeros(2, 1), DMatrix::zeros(2, 1), DMatrix::zeros(1, 2), DMatrix::zeros(1, 1))), CoreError::DimensionMismatch { what: "A", .. }));
-    check("B rows", matches!(core_err(ss(DMatrix::zeros(2, 2), DMatrix::zeros(3, 1), DMatrix::zeros(2, 1), DMatrix::zeros(1, 2), DMatrix::zeros(1, 1))), CoreError::DimensionMismatch { what: "B", .. }));
-    check("C cols", matches!(core_err(ss(DMatrix::zeros(2, 2), DMatrix::zeros(2, 1), DMatrix::zeros(2, 1), DMatrix::zeros(1, 3), DMatrix::zeros(1, 1))), CoreError::DimensionMismatch { what: "C", .. }));
-    check("NaN in A", matches!(core_err(ss(dmatrix![0.0, f64::NAN; 1.0, 0.0], DMatrix::zeros(2, 1), DMatrix::zeros(2, 1), DMatrix::zeros(1, 2), DMatrix::zeros(1, 1))), CoreError::NonFinite { what: "A", .. }));
+    check(
+        "A not square",
+        matches!(
+            core_err(ss(
+                DMatrix::zeros(2, 3),
+                DMatrix::zeros(2, 1),
+                DMatrix::zeros(2, 1),
+                DMatrix::zeros(1, 2),
+                DMatrix::zeros(1, 1)
+            )),
+            CoreError::DimensionMismatch { what: "A", .. }
+        ),
+    );
+    check(
+        "B rows",
+        matches!(
+            core_err(ss(
+                DMatrix::zeros(2, 2),
+                DMatrix::zeros(3, 1),
+                DMatrix::zeros(2, 1),
+                DMatrix::zeros(1, 2),
+                DMatrix::zeros(1, 1)
+            )),
+            CoreError::DimensionMismatch { what: "B", .. }
+        ),
+    );
+    check(
+        "C cols",
+        matches!(
+            core_err(ss(
+                DMatrix::zeros(2, 2),
+                DMatrix::zeros(2, 1),
+                DMatrix::zeros(2, 1),
+                DMatrix::zeros(1, 3),
+                DMatrix::zeros(1, 1)
+            )),
+            CoreError::DimensionMismatch { what: "C", .. }
+        ),
+    );
+    check(
+        "NaN in A",
+        matches!(
+            core_err(ss(
+                dmatrix![0.0, f64::NAN; 1.0, 0.0],
+                DMatrix::zeros(2, 1),
+                DMatrix::zeros(2, 1),
+                DMatrix::zeros(1, 2),
+                DMatrix::zeros(1, 1)
+            )),
+            CoreError::NonFinite { what: "A", .. }
+        ),
+    );
     let cont = OneDofParams::default().linear_model().unwrap();
-    check("Ts = 0", matches!(core_err(zoh(&cont, 0.0)), CoreError::InvalidParameter { .. }));
-    check("Ts = -1", matches!(core_err(zoh(&cont, -1.0)), CoreError::InvalidParameter { .. }));
-    check("Ts = NaN", matches!(core_err(zoh(&cont, f64::NAN)), CoreError::InvalidParameter { .. }));
+    check(
+        "Ts = 0",
+        matches!(
+            core_err(zoh(&cont, 0.0)),
+            CoreError::InvalidParameter { .. }
+        ),
+    );
+    check(
+        "Ts = -1",
+        matches!(
+            core_err(zoh(&cont, -1.0)),
+            CoreError::InvalidParameter { .. }
+        ),
+    );
+    check(
+        "Ts = NaN",
+        matches!(
+            core_err(zoh(&cont, f64::NAN)),
+            CoreError::InvalidParameter { .. }
+        ),
+    );
     // amb-core: Riccati
     let a = dmatrix![1.2, 0.0; 0.0, 0.5];
-    check("not stabilisable", matches!(core_err(solve_dare(&a, &dmatrix![0.0; 1.0], &DMatrix::identity(2, 2), &dmatrix![1.0])), CoreError::NotStabilisable { .. }));
-    check("not detectable", matches!(core_err(solve_dare(&a, &dmatrix![1.0; 0.0], &dmatrix![0.0, 0.0; 0.0, 1.0], &dmatrix![1.0])), CoreError::NotDetectable { .. }));
-    check("R = 0", matches!(core_err(solve_dare(&a, &dmatrix![1.0; 0.0], &DMatrix::identity(2, 2), &dmatrix![0.0])), CoreError::NotPositiveDefinite { what: "R", .. }));
-    check("Q indefinite", matches!(core_err(solve_dare(&a, &dmatrix![1.0; 0.0], &dmatrix![1.0, 0.0; 0.0, -1.0], &dmatrix![1.0])), CoreError::NotPositiveSemidefinite { what: "Q", .. }));
-    check("Q asymmetric", matches!(core_err(solve_dare(&a, &dmatrix![1.0; 0.0], &dmatrix![1.0, 1.0; 0.0, 1.0], &dmatrix![1.0])), CoreError::NotSymmetric { what: "Q", .. }));
-    check("V = 0", matches!(core_err(kalman_gains(&a, &dmatrix![1.0, 0.0], &DMatrix::identity(2, 2), &dmatrix![0.0], &DMatrix::zeros(2, 1))), CoreError::NotPositiveDefinite { what: "V", .. }));
+    check(
+        "not stabilisable",
+        matches!(
+            core_err(solve_dare(
+                &a,
+                &dmatrix![0.0; 1.0],
+                &DMatrix::identity(2, 2),
+                &dmatrix![1.0]
+            )),
+            CoreError::NotStabilisable { .. }
+        ),
+    );
+    check(
+        "not detectable",
+        matches!(
+            core_err(solve_dare(
+                &a,
+                &dmatrix![1.0; 0.0],
+                &dmatrix![0.0, 0.0; 0.0, 1.0],
+                &dmatrix![1.0]
+            )),
+            CoreError::NotDetectable { .. }
+        ),
+    );
+    check(
+        "R = 0",
+        matches!(
+            core_err(solve_dare(
+                &a,
+                &dmatrix![1.0; 0.0],
+                &DMatrix::identity(2, 2),
+                &dmatrix![0.0]
+            )),
+            CoreError::NotPositiveDefinite { what: "R", .. }
+        ),
+    );
+    check(
+        "Q indefinite",
+        matches!(
+            core_err(solve_dare(
+                &a,
+                &dmatrix![1.0; 0.0],
+                &dmatrix![1.0, 0.0; 0.0, -1.0],
+                &dmatrix![1.0]
+            )),
+            CoreError::NotPositiveSemidefinite { what: "Q", .. }
+        ),
+    );
+    check(
+        "Q asymmetric",
+        matches!(
+            core_err(solve_dare(
+                &a,
+                &dmatrix![1.0; 0.0],
+                &dmatrix![1.0, 1.0; 0.0, 1.0],
+                &dmatrix![1.0]
+            )),
+            CoreError::NotSymmetric { what: "Q", .. }
+        ),
+    );
+    check(
+        "V = 0",
+        matches!(
+            core_err(kalman_gains(
+                &a,
+                &dmatrix![1.0, 0.0],
+                &DMatrix::identity(2, 2),
+                &dmatrix![0.0],
+                &DMatrix::zeros(2, 1)
+            )),
+            CoreError::NotPositiveDefinite { what: "V", .. }
+        ),
+    );
     // amb-core: augmentation (eq 12)
-    let two_d = cont.with_disturbance(DMatrix::identity(2, 2), DMatrix::zeros(1, 2)).unwrap();
-    check("nd > ny", matches!(core_err(AugmentedModel::new(zoh(&ContinuousLti::new(two_d), 1e-3).unwrap())), CoreError::RankCondition { .. }));
+    let two_d = cont
+        .with_disturbance(DMatrix::identity(2, 2), DMatrix::zeros(1, 2))
+        .unwrap();
+    check(
+        "nd > ny",
+        matches!(
+            core_err(AugmentedModel::new(
+                zoh(&ContinuousLti::new(two_d), 1e-3).unwrap()
+            )),
+            CoreError::RankCondition { .. }
+        ),
+    );
     // amb-estimators
-    let est = |s: KalmanSettings| SteadyStateKalman::new(&model(), s).map(|_| ()).expect_err("rejected");
+    let est = |s: KalmanSettings| {
+        SteadyStateKalman::new(&model(), s)
+            .map(|_| ())
+            .expect_err("rejected")
+    };
     let w = DMatrix::from_diagonal(&dvector![4e-10, 4e-10, 1.0]);
-    check("W size", matches!(est(KalmanSettings::new(DMatrix::identity(2, 2), dmatrix![4e-10])), EstimatorError::Core(CoreError::DimensionMismatch { what: "W", .. })));
-    check("V negative", matches!(est(KalmanSettings::new(w.clone(), dmatrix![-1.0])), EstimatorError::Core(CoreError::NotPositiveDefinite { what: "V", .. })));
-    check("W_d = 0", matches!(est(KalmanSettings::new(DMatrix::from_diagonal(&dvector![4e-10, 4e-10, 0.0]), dmatrix![4e-10])), EstimatorError::Core(CoreError::NotStabilisable { .. })));
+    check(
+        "W size",
+        matches!(
+            est(KalmanSettings::new(
+                DMatrix::identity(2, 2),
+                dmatrix![4e-10]
+            )),
+            EstimatorError::Core(CoreError::DimensionMismatch { what: "W", .. })
+        ),
+    );
+    check(
+        "V negative",
+        matches!(
+            est(KalmanSettings::new(w.clone(), dmatrix![-1.0])),
+            EstimatorError::Core(CoreError::NotPositiveDefinite { what: "V", .. })
+        ),
+    );
+    check(
+        "W_d = 0",
+        matches!(
+            est(KalmanSettings::new(
+                DMatrix::from_diagonal(&dvector![4e-10, 4e-10, 0.0]),
+                dmatrix![4e-10]
+            )),
+            EstimatorError::Core(CoreError::NotStabilisable { .. })
+        ),
+    );
     let mut s = KalmanSettings::new(w.clone(), dmatrix![4e-10]);
     s.max_abs_measurement = -1.0;
-    check("negative measurement bound", matches!(est(s), EstimatorError::Core(CoreError::InvalidParameter { what: "max_abs_measurement", .. })));
+    check(
+        "negative measurement bound",
+        matches!(
+            est(s),
+            EstimatorError::Core(CoreError::InvalidParameter {
+                what: "max_abs_measurement",
+                ..
+            })
+        ),
+    );
     // amb-mpc
-    let cm = |s: MpcSettings| CondensedMpc::new(&model(), s).map(|_| ()).expect_err("rejected");
-    check("horizon 0", matches!(cm(mpc(|s| s.horizon = 0)), MpcError::Horizon(0)));
-    check("u_min >= u_max", matches!(cm(mpc(|s| s.u_min[0] = 6.0)), MpcError::EmptyBounds { index: 0, .. }));
-    check("NaN bound", matches!(cm(mpc(|s| s.u_max[0] = f64::NAN)), MpcError::EmptyBounds { .. }));
-    check("R = 0 in MPC", matches!(cm(mpc(|s| s.r = dmatrix![0.0])), MpcError::Core(CoreError::NotPositiveDefinite { what: "R", .. })));
-    check("Q wrong size", matches!(cm(mpc(|s| s.q = DMatrix::identity(3, 3))), MpcError::Core(CoreError::DimensionMismatch { what: "Q", .. })));
-    check("P indefinite", matches!(cm(mpc(|s| s.p = Some(-DMatrix::identity(2, 2)))), MpcError::Core(CoreError::NotPositiveSemidefinite { what: "P", .. })));
-    check("target weight", matches!(TargetCalculator::new(&model(), &mpc(|s| s.target_output_weight = Some(dmatrix![0.0]))).map(|_| ()), Err(MpcError::Core(CoreError::NotPositiveDefinite { .. }))));
+    let cm = |s: MpcSettings| {
+        CondensedMpc::new(&model(), s)
+            .map(|_| ())
+            .expect_err("rejected")
+    };
+    check(
+        "horizon 0",
+        matches!(cm(mpc(|s| s.horizon = 0)), MpcError::Horizon(0)),
+    );
+    check(
+        "u_min >= u_max",
+        matches!(
+            cm(mpc(|s| s.u_min[0] = 6.0)),
+            MpcError::EmptyBounds { index: 0, .. }
+        ),
+    );
+    check(
+        "NaN bound",
+        matches!(
+            cm(mpc(|s| s.u_max[0] = f64::NAN)),
+            MpcError::EmptyBounds { .. }
+        ),
+    );
+    check(
+        "R = 0 in MPC",
+        matches!(
+            cm(mpc(|s| s.r = dmatrix![0.0])),
+            MpcError::Core(CoreError::NotPositiveDefinite { what: "R", .. })
+        ),
+    );
+    check(
+        "Q wrong size",
+        matches!(
+            cm(mpc(|s| s.q = DMatrix::identity(3, 3))),
+            MpcError::Core(CoreError::DimensionMismatch { what: "Q", .. })
+        ),
+    );
+    check(
+        "P indefinite",
+        matches!(
+            cm(mpc(|s| s.p = Some(-DMatrix::identity(2, 2)))),
+            MpcError::Core(CoreError::NotPositiveSemidefinite { what: "P", .. })
+        ),
+    );
+    check(
+        "target weight",
+        matches!(
+            TargetCalculator::new(
+                &model(),
+                &mpc(|s| s.target_output_weight = Some(dmatrix![0.0]))
+            )
+            .map(|_| ()),
+            Err(MpcError::Core(CoreError::NotPositiveDefinite { .. }))
+        ),
+    );
     // amb-plants
     let pl = |c: OneDofConfig| OneDofAmb::new(c).map(|_| ()).expect_err("rejected");
-    check("mass 0", matches!(pl(plant(|c| c.params.mass = 0.0)), CoreError::InvalidParameter { what: "mass m [kg]", .. }));
-    check("gap negative", matches!(pl(plant(|c| c.params.nominal_gap = -1e-3)), CoreError::InvalidParameter { .. }));
-    check("resistance 0", matches!(pl(plant(|c| c.params.coil_resistance = 0.0)), CoreError::InvalidParameter { what: "coil resistance R [Ohm]", .. }));
-    check("inductance inf", matches!(pl(plant(|c| c.params.coil_inductance = f64::INFINITY)), CoreError::InvalidParameter { .. }));
-    check("clearance beyond the gap", matches!(pl(plant(|c| c.clearance = 1e-3)), CoreError::InvalidParameter { what: "clearance [m]", .. }));
-    check("pole angle 90 deg", matches!(pl(plant(|c| c.params.pole_angle = std::f64::consts::FRAC_PI_2)), CoreError::InvalidParameter { .. }));
-    check("loop rate 0", matches!(pl(plant(|c| c.current_loop.rate_hz = 0.0)), CoreError::InvalidParameter { .. }));
-    check("fault window reversed", matches!(pl(plant(|c| c.sensor_faults = vec![SensorFault { start: 0.3, end: 0.2, kind: SensorFaultKind::Stuck }])), CoreError::InvalidParameter { .. }));
-    check("open coil index", matches!(pl(plant(|c| c.open_coil = Some((2, 0.1)))), CoreError::InvalidParameter { .. }));
-    check("schedule out of order", Schedule::steps(0.0, vec![(0.2, 1.0), (0.1, 2.0)]).is_err());
+    check(
+        "mass 0",
+        matches!(
+            pl(plant(|c| c.params.mass = 0.0)),
+            CoreError::InvalidParameter {
+                what: "mass m [kg]",
+                ..
+            }
+        ),
+    );
+    check(
+        "gap negative",
+        matches!(
+            pl(plant(|c| c.params.nominal_gap = -1e-3)),
+            CoreError::InvalidParameter { .. }
+        ),
+    );
+    check(
+        "resistance 0",
+        matches!(
+            pl(plant(|c| c.params.coil_resistance = 0.0)),
+            CoreError::InvalidParameter {
+                what: "coil resistance R [Ohm]",
+                ..
+            }
+        ),
+    );
+    check(
+        "inductance inf",
+        matches!(
+            pl(plant(|c| c.params.coil_inductance = f64::INFINITY)),
+            CoreError::InvalidParameter { .. }
+        ),
+    );
+    check(
+        "clearance beyond the gap",
+        matches!(
+            pl(plant(|c| c.clearance = 1e-3)),
+            CoreError::InvalidParameter {
+                what: "clearance [m]",
+                ..
+            }
+        ),
+    );
+    check(
+        "pole angle 90 deg",
+        matches!(
+            pl(plant(|c| c.params.pole_angle = std::f64::consts::FRAC_PI_2)),
+            CoreError::InvalidParameter { .. }
+        ),
+    );
+    check(
+        "loop rate 0",
+        matches!(
+            pl(plant(|c| c.current_loop.rate_hz = 0.0)),
+            CoreError::InvalidParameter { .. }
+        ),
+    );
+    check(
+        "fault window reversed",
+        matches!(
+            pl(plant(|c| c.sensor_faults = vec![SensorFault {
+                start: 0.3,
+                end: 0.2,
+                kind: SensorFaultKind::Stuck
+            }])),
+            CoreError::InvalidParameter { .. }
+        ),
+    );
+    check(
+        "open coil index",
+        matches!(
+            pl(plant(|c| c.open_coil = Some((2, 0.1)))),
+            CoreError::InvalidParameter { .. }
+        ),
+    );
+    check(
+        "schedule out of order",
+        Schedule::steps(0.0, vec![(0.2, 1.0), (0.1, 2.0)]).is_err(),
+    );
     // amb-rig configuration
     let cfg = |t: &str| RigConfig::from_toml(t).expect_err("rejected");
-    check("unknown section", matches!(cfg("[plantt]\nmass = 1.0\n"), ConfigError::Parse(m) if m.contains("plantt")));
-    check("unknown key", matches!(cfg("[plant]\nmas = 1.0\n"), ConfigError::Parse(m) if m.contains("mas")));
-    check("wrong type", matches!(cfg("[controller]\nts = \"fast\"\n"), ConfigError::Parse(m) if m.contains("ts")));
-    check("ts not a multiple", matches!(cfg("[controller]\nts = 0.00013\n"), ConfigError::Value { key: "controller.ts", .. }));
-    check("q with 3 entries", matches!(cfg("[controller]\nq = [1.0, 2.0, 3.0]\n"), ConfigError::Value { key: "controller.q", .. }));
-    check("form", matches!(cfg("[controller]\nform = \"smoother\"\n"), ConfigError::Value { key: "controller.form", .. }));
-    check("u_max 0", matches!(cfg("[controller]\nu_max = 0.0\n"), ConfigError::Value { key: "controller.u_max", .. }));
-    check("negative mass", matches!(cfg("[plant]\nmass = -3.0\n"), ConfigError::Value { key: "plant", .. }));
-    check("negative V", matches!(cfg("[controller]\nv = -1.0\n"), ConfigError::Value { .. }));
+    check(
+        "unknown section",
+        matches!(cfg("[plantt]\nmass = 1.0\n"), ConfigError::Parse(m) if m.contains("plantt")),
+    );
+    check(
+        "unknown key",
+        matches!(cfg("[plant]\nmas = 1.0\n"), ConfigError::Parse(m) if m.contains("mas")),
+    );
+    check(
+        "wrong type",
+        matches!(cfg("[controller]\nts = \"fast\"\n"), ConfigError::Parse(m) if m.contains("ts")),
+    );
+    check(
+        "ts not a multiple",
+        matches!(
+            cfg("[controller]\nts = 0.00013\n"),
+            ConfigError::Value {
+                key: "controller.ts",
+                ..
+            }
+        ),
+    );
+    check(
+        "q with 3 entries",
+        matches!(
+            cfg("[controller]\nq = [1.0, 2.0, 3.0]\n"),
+            ConfigError::Value {
+                key: "controller.q",
+                ..
+            }
+        ),
+    );
+    check(
+        "form",
+        matches!(
+            cfg("[controller]\nform = \"smoother\"\n"),
+            ConfigError::Value {
+                key: "controller.form",
+                ..
+            }
+        ),
+    );
+    check(
+        "u_max 0",
+        matches!(
+            cfg("[controller]\nu_max = 0.0\n"),
+            ConfigError::Value {
+                key: "controller.u_max",
+                ..
+            }
+        ),
+    );
+    check(
+        "negative mass",
+        matches!(
+            cfg("[plant]\nmass = -3.0\n"),
+            ConfigError::Value { key: "plant", .. }
+        ),
+    );
+    check(
+        "negative V",
+        matches!(cfg("[controller]\nv = -1.0\n"), ConfigError::Value { .. }),
+    );
     // the command line: one clear line, non-zero exit
-    let rig = |args: &[&str]| Command::new(env!("CARGO_BIN_EXE_amb-rig")).args(args).output().unwrap();
+    let rig = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_amb-rig"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
     for args in [
         &["design", "--ts", "-1"][..],
         &["design", "--ts", "abc"],
@@ -114,7 +476,12 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
     ] {
         let out = rig(args);
         let err = String::from_utf8_lossy(&out.stderr);
-        check(&format!("cli {args:?}"), !out.status.success() && !err.contains("panicked") && err.lines().next().is_some_and(|l| l.starts_with("error")));
+        check(
+            &format!("cli {args:?}"),
+            !out.status.success()
+                && !err.contains("panicked")
+                && err.lines().next().is_some_and(|l| l.starts_with("error")),
+        );
     }
     assert!(checked >= 30, "only {checked} bad inputs");
     eprintln!("{checked} bad inputs rejected");

@@ -28,7 +28,12 @@ fn one_hour_with_random_load_steps() {
     let mut rng = StdRng::seed_from_u64(2026);
     // loads within +-3 N: both magnets stay on (|i_c| < i0)
     let loads: Vec<f64> = (0..levels).map(|_| rng.random_range(-3.0..3.0)).collect();
-    let steps: Vec<(f64, f64)> = loads.iter().enumerate().skip(1).map(|(k, &f)| (k as f64 * level, f)).collect();
+    let steps: Vec<(f64, f64)> = loads
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(k, &f)| (k as f64 * level, f))
+        .collect();
     let mut plant_cfg = cfg.one_dof_config();
     plant_cfg.external_force = Schedule::steps(loads[0], steps).unwrap();
     let mut plant = OneDofAmb::new(plant_cfg).unwrap();
@@ -57,11 +62,17 @@ fn one_hour_with_random_load_steps() {
             let d_mean = d_sum / n as f64;
             let err = (d_mean - f).abs() - 0.01 * f.abs();
             worst_d_err = worst_d_err.max(err);
-            assert!(err <= 0.03, "level {k}: d_hat {d_mean:.4} N for a load of {f:.4} N");
+            assert!(
+                err <= 0.03,
+                "level {k}: d_hat {d_mean:.4} N for a load of {f:.4} N"
+            );
         }
     }
     assert_eq!(allocations() - before, 0, "allocations after warm-up");
-    assert!(worst_q < cfg.plant.clearance, "peak displacement {worst_q:e} m");
+    assert!(
+        worst_q < cfg.plant.clearance,
+        "peak displacement {worst_q:e} m"
+    );
     assert!(u.iter().all(|v| v.is_finite()));
     eprintln!(
         "soak: {hours} h simulated ({levels} load levels) in {:.1} s wall; peak |q| {:.1} um; worst d_hat error beyond 1 % {:.4} N",

@@ -1,0 +1,71 @@
+//! Arbitrary configuration text never panics: it parses into a validated
+//! configuration or returns a `ConfigError` (bounded, seeded run).
+
+use amb_rig::config::RigConfig;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngSeed};
+
+fn config() -> Config {
+    Config {
+        cases: 2000,
+        rng_seed: RngSeed::Fixed(0x00f0_22ed),
+        failure_persistence: None,
+        ..Config::default()
+    }
+}
+
+const KEYS: [&str; 12] = [
+    "[plant]",
+    "[controller]",
+    "[sensor]",
+    "[current_loop]",
+    "[scenarios]",
+    "mass",
+    "ts",
+    "horizon",
+    "q",
+    "w",
+    "u_max",
+    "clearance",
+];
+
+fn value() -> impl Strategy<Value = String> {
+    prop_oneof![
+        any::<f64>().prop_map(|v| format!("{v:e}")),
+        any::<i64>().prop_map(|v| v.to_string()),
+        "[a-z\"\\[\\], .0-9eE+-]{0,12}",
+        prop::collection::vec(any::<f64>(), 0..4).prop_map(|v| format!("{v:?}")),
+        Just("nan".to_string()),
+        Just("inf".to_string()),
+        Just("-0.0".to_string()),
+    ]
+}
+
+fn line() -> impl Strategy<Value = String> {
+    prop_oneof![
+        (prop::sample::select(&KEYS[..]), value()).prop_map(|(k, v)| if k.starts_with('[') {
+            k.to_string()
+        } else {
+            format!("{k} = {v}")
+        }),
+        "[ -~]{0,30}",
+    ]
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn arbitrary_toml_never_panics(lines in prop::collection::vec(line(), 0..8)) {
+        let text = lines.join("\n");
+        match RigConfig::from_toml(&text) {
+            Ok(cfg) => prop_assert!(cfg.validate().is_ok()),
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+    }
+
+    #[test]
+    fn arbitrary_bytes_never_panic(text in "\\PC{0,200}") {
+        let _ = RigConfig::from_toml(&text);
+    }
+}
