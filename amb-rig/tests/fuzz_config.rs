@@ -69,3 +69,45 @@ proptest! {
         let _ = RigConfig::from_toml(&text);
     }
 }
+
+const WORDS: [&str; 16] = [
+    "design",
+    "config",
+    "run",
+    "tables",
+    "fig9",
+    "--ts",
+    "--json",
+    "--backend",
+    "fast",
+    "gurobi",
+    "--controller",
+    "mpc",
+    "-1",
+    "1e-3",
+    "NaN",
+    "--",
+];
+
+fn cli_config() -> Config {
+    Config {
+        cases: 48,
+        rng_seed: RngSeed::Fixed(0x00c1_1f22),
+        failure_persistence: None,
+        ..Config::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(cli_config())]
+
+    /// Random argument vectors: the command exits 0 or with an error, never
+    /// with a panic.
+    #[test]
+    fn arbitrary_arguments_never_panic(args in prop::collection::vec(prop::sample::select(&WORDS[..]), 0..5)) {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_amb-rig")).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        prop_assert!(!err.contains("panicked"), "{args:?}: {err}");
+        prop_assert!(out.status.code().is_some(), "{args:?} was killed");
+    }
+}
