@@ -1,7 +1,28 @@
 //! Classification of a measurement before it is used.
 
-use amb_core::traits::MeasurementFault;
+use amb_core::traits::{EstimatorStatus, MeasurementFault};
+use amb_core::Dims;
 use nalgebra::DVector;
+
+/// Panics (at the caller) when `u_prev` or `y` do not have the model's lengths.
+#[track_caller]
+pub(crate) fn check_lengths(who: &str, dims: Dims, u_prev: &DVector<f64>, y: &DVector<f64>) {
+    assert!(
+        u_prev.len() == dims.nu && y.len() == dims.ny,
+        "{who}::update: u_prev must have length {}, y length {}",
+        dims.nu,
+        dims.ny
+    );
+}
+
+/// The status of a period from the measurement fault and the input check.
+pub(crate) fn status(fault: Option<MeasurementFault>, u_ok: bool) -> EstimatorStatus {
+    match (fault, u_ok) {
+        (Some(f), _) => EstimatorStatus::PredictedOnly(f),
+        (None, false) => EstimatorStatus::InputRejected,
+        (None, true) => EstimatorStatus::Corrected,
+    }
+}
 
 /// `None` when `y` may be used, else why not: a non-finite entry, or an
 /// entry with `|y_i| > limit`.

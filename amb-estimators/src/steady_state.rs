@@ -9,7 +9,7 @@ use crate::design::KalmanDesign;
 use crate::error::Result;
 use crate::estimate::check_estimate;
 use crate::kernel::{blocks, stack, Fused, Layout};
-use crate::measurement::classify;
+use crate::measurement::{check_lengths, classify, status};
 use crate::settings::{EstimatorForm, KalmanSettings};
 
 /// Steady-state Kalman estimator of the augmented model (eq 10), with gains
@@ -171,13 +171,7 @@ impl Estimator for SteadyStateKalman {
 
     #[track_caller]
     fn update(&mut self, u_prev: &DVector<f64>, y: &DVector<f64>) -> EstimatorStatus {
-        let dims = self.design.dims();
-        assert!(
-            u_prev.len() == dims.nu && y.len() == dims.ny,
-            "SteadyStateKalman::update: u_prev must have length {}, y length {}",
-            dims.nu,
-            dims.ny
-        );
+        check_lengths("SteadyStateKalman", self.design.dims(), u_prev, y);
         let l = self.layout;
         let fault = classify(y, self.limit);
         let use_y = fault.is_none();
@@ -235,11 +229,7 @@ impl Estimator for SteadyStateKalman {
             }
         }
         self.pending_valid = use_y;
-        match (fault, u_ok) {
-            (Some(f), _) => EstimatorStatus::PredictedOnly(f),
-            (None, false) => EstimatorStatus::InputRejected,
-            (None, true) => EstimatorStatus::Corrected,
-        }
+        status(fault, u_ok)
     }
 
     fn x_hat(&self) -> &DVector<f64> {

@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, DVector, DVectorView};
 use crate::design::KalmanDesign;
 use crate::error::Result;
 use crate::estimate::AugmentedEstimate;
-use crate::measurement::classify;
+use crate::measurement::{check_lengths, classify, status};
 use crate::settings::{EstimatorForm, KalmanSettings};
 
 /// Time-varying Kalman filter of the augmented model (eq 10).
@@ -201,13 +201,7 @@ impl Estimator for TimeVaryingKalman {
 
     #[track_caller]
     fn update(&mut self, u_prev: &DVector<f64>, y: &DVector<f64>) -> EstimatorStatus {
-        let dims = self.design.dims();
-        assert!(
-            u_prev.len() == dims.nu && y.len() == dims.ny,
-            "TimeVaryingKalman::update: u_prev must have length {}, y length {}",
-            dims.nu,
-            dims.ny
-        );
+        check_lengths("TimeVaryingKalman", self.design.dims(), u_prev, y);
         let mut fault = classify(y, self.design.settings.max_abs_measurement);
         let u_ok = all_finite(u_prev);
         self.est.save();
@@ -250,11 +244,7 @@ impl Estimator for TimeVaryingKalman {
             self.pending_valid = false;
             return EstimatorStatus::PredictedOnly(MeasurementFault::OutOfRange);
         }
-        match (fault, u_ok) {
-            (Some(f), _) => EstimatorStatus::PredictedOnly(f),
-            (None, false) => EstimatorStatus::InputRejected,
-            (None, true) => EstimatorStatus::Corrected,
-        }
+        status(fault, u_ok)
     }
 
     fn x_hat(&self) -> &DVector<f64> {
