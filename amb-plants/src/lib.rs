@@ -33,8 +33,9 @@
 //! # Ok::<(), amb_core::CoreError>(())
 //! ```
 //!
-//! Planned: a 4-DOF rigid rotor on two radial bearings whose rigid-body
-//! dynamics are integrated by `rapier3d-f64`.
+//! * [`rotor`]: the 4-DOF rigid rotor's parameters (from its geometry) and
+//!   its analytic linear model with the gyroscopic matrix. Planned: the
+//!   rapier3d-f64 plant built on them.
 //!
 //! What it does not hold: controllers. Estimators and MPC never depend on
 //! this crate; they see only the nominal model a plant offers.
@@ -42,6 +43,7 @@
 #![warn(missing_docs)]
 
 pub mod one_dof;
+pub mod rotor;
 pub mod schedule;
 
 pub use schedule::Schedule;
