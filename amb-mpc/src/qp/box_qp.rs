@@ -12,7 +12,8 @@
 //! current (feasible) iterate is returned with
 //! [`BoxQpOutcome::IterationLimit`].
 //!
-//! Memory: `2 n^2 + 7 n` floats and `n` flags, allocated in [`BoxQp::new`].
+//! Memory: `4 n^2 + 2 n` floats, `n` indices and `n` flags, allocated in
+//! [`BoxQp::new`].
 
 use nalgebra::{DMatrix, DVector};
 
@@ -61,7 +62,6 @@ pub struct BoxQp {
     state: Vec<Bound>,
     rhs: Vec<f64>,
     cand: Vec<f64>,
-    grad: Vec<f64>,
 }
 
 impl BoxQp {
@@ -84,7 +84,6 @@ impl BoxQp {
             state: vec![Bound::Free; n],
             rhs: vec![0.0; n],
             cand: vec![0.0; n],
-            grad: vec![0.0; n],
         })
     }
 
@@ -217,7 +216,6 @@ impl BoxQp {
                 };
                 let row = &self.h_flat[i * n..(i + 1) * n];
                 let g = q[i] + row.iter().zip(zs).map(|(h, z)| h * z).sum::<f64>();
-                self.grad[i] = g;
                 let violation = sign * g;
                 if violation > worst {
                     worst = violation;
@@ -226,7 +224,7 @@ impl BoxQp {
             }
             match release {
                 // tolerance: multipliers this small are rounding noise
-                Some(i) if worst > 1e-14 * (1.0 + self.grad_scale(q)) => {
+                Some(i) if worst > 1e-14 * (1.0 + q.amax()) => {
                     self.state[i] = Bound::Free;
                 }
                 _ => {
@@ -241,10 +239,6 @@ impl BoxQp {
             outcome: BoxQpOutcome::IterationLimit,
             iterations: it,
         }
-    }
-
-    fn grad_scale(&self, q: &DVector<f64>) -> f64 {
-        q.amax()
     }
 
     /// Solves `H_FF z_F = -(q_F + H_FB z_B)` into `cand` (indexed like
