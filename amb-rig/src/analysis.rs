@@ -7,15 +7,12 @@
 
 use std::f64::consts::PI;
 
-use amb_core::augment::AugmentedModel;
 use amb_core::discretise::zoh;
 use amb_core::frequency::{log_space, margins, siso_response};
 use amb_core::model::{ContinuousLti, StateSpace};
 use amb_core::structure::spectral_radius;
 use amb_core::traits::Plant;
-use amb_estimators::SteadyStateKalman;
 use amb_mpc::analysis::EquivalentCompensator;
-use amb_mpc::MpcDesign;
 use amb_plants::one_dof::OneDofAmb;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
@@ -136,13 +133,7 @@ impl Loop {
     /// Designs the controller of `cfg` and builds the loop.
     pub fn new(cfg: &RigConfig, kind: ControllerKind) -> Result<Self, RigError> {
         let ts = cfg.controller.ts;
-        let aug = AugmentedModel::new(zoh(&cfg.params().linear_model()?, ts)?)?;
-        let kf = SteadyStateKalman::new(&aug, cfg.kalman_settings())?;
-        let mut settings = cfg.mpc_settings();
-        if kind == ControllerKind::Mpc {
-            settings = settings.plain();
-        }
-        let design = MpcDesign::new(&aug, settings)?;
+        let (aug, kf, design) = controller::design(cfg, kind)?;
         let comp = EquivalentCompensator::new(
             &aug,
             kf.design().predictor_gain(),

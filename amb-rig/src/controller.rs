@@ -50,12 +50,13 @@ impl BackendKind {
 /// The rig's controller: Kalman predictor, eq (17) targets, a boxed backend.
 pub type RigController = OffsetFreeMpc<SteadyStateKalman, Box<dyn MpcBackend>>;
 
-/// The design pieces: the Kalman predictor and the MPC design, from the
-/// nominal model (eq 7 with Table 1's `k_i`, `k_q`) at `controller.ts`.
+/// The design pieces: the augmented model, the Kalman predictor and the MPC
+/// design, from the nominal model (eq 7 with Table 1's `k_i`, `k_q`) at
+/// `controller.ts`.
 pub fn design(
     cfg: &RigConfig,
     kind: ControllerKind,
-) -> Result<(SteadyStateKalman, MpcDesign), RigError> {
+) -> Result<(AugmentedModel, SteadyStateKalman, MpcDesign), RigError> {
     let model = cfg.params().linear_model()?;
     let aug = AugmentedModel::new(zoh(&model, cfg.controller.ts)?)?;
     let kalman = SteadyStateKalman::new(&aug, cfg.kalman_settings())?;
@@ -63,7 +64,8 @@ pub fn design(
     if kind == ControllerKind::Mpc {
         settings = settings.plain();
     }
-    Ok((kalman, MpcDesign::new(&aug, settings)?))
+    let mpc = MpcDesign::new(&aug, settings)?;
+    Ok((aug, kalman, mpc))
 }
 
 /// Designs the controller; a failed solve falls back to the saturated LQ
@@ -73,7 +75,7 @@ pub fn build(
     kind: ControllerKind,
     backend: BackendKind,
 ) -> Result<RigController, RigError> {
-    let (kalman, design) = design(cfg, kind)?;
+    let (_, kalman, design) = design(cfg, kind)?;
     let backend: Box<dyn MpcBackend> = match backend {
         BackendKind::Fast => Box::new(design.active_set_backend()?),
         BackendKind::Clarabel => Box::new(design.clarabel_backend()?),

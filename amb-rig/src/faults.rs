@@ -185,7 +185,7 @@ pub fn run_all(cfg: &RigConfig) -> Result<Vec<FaultResult>, RigError> {
         modify(&mut plant);
         let result = match failing {
             Some((a, b)) => {
-                let (kalman, design) = controller::design(cfg, ControllerKind::OfMpc)?;
+                let (_, kalman, design) = controller::design(cfg, ControllerKind::OfMpc)?;
                 let backend = FailingBackend::new(
                     design.active_set_backend()?,
                     (a / ts) as usize,
