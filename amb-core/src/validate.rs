@@ -73,6 +73,30 @@ pub fn positive(what: &'static str, value: f64) -> Result<()> {
     Ok(())
 }
 
+/// Checks that a scalar parameter is finite.
+pub fn finite_value(what: &'static str, value: f64) -> Result<()> {
+    if !value.is_finite() {
+        return Err(CoreError::InvalidParameter {
+            what,
+            value,
+            rule: "must be finite",
+        });
+    }
+    Ok(())
+}
+
+/// Checks that a scalar parameter is finite and `>= 0`.
+pub fn non_negative(what: &'static str, value: f64) -> Result<()> {
+    if !(value.is_finite() && value >= 0.0) {
+        return Err(CoreError::InvalidParameter {
+            what,
+            value,
+            rule: "must be finite and >= 0",
+        });
+    }
+    Ok(())
+}
+
 /// Checks that a square finite matrix is symmetric to [`SYMMETRY_RTOL`].
 pub fn symmetric(what: &'static str, m: &DMatrix<f64>) -> Result<()> {
     let scale = m.amax().max(1.0);

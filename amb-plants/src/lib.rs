@@ -33,9 +33,12 @@
 //! # Ok::<(), amb_core::CoreError>(())
 //! ```
 //!
-//! * [`rotor`]: the 4-DOF rigid rotor's parameters (from its geometry) and
-//!   its analytic linear model with the gyroscopic matrix. Planned: the
-//!   rapier3d-f64 plant built on them.
+//! * [`rotor`]: the 4-DOF rigid rotor on two radial AMBs. [`rotor::RotorAmb`]
+//!   is a rapier3d-f64 body (gyroscopic forces on, gravity, unbalance, a
+//!   spin drive, backup bearings) between four electromagnet pairs built
+//!   from the 1-DOF actuator, coil and PI current-loop models;
+//!   [`rotor::rotor_model`] its analytic linear model in bearing coordinates
+//!   with the speed-dependent gyroscopic matrix.
 //!
 //! What it does not hold: controllers. Estimators and MPC never depend on
 //! this crate; they see only the nominal model a plant offers.

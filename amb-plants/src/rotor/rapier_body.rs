@@ -14,6 +14,7 @@ pub struct RapierRotor {
     body: RigidBodyHandle,
     a: f64,
     b: f64,
+    steps: u64,
 }
 
 impl core::fmt::Debug for RapierRotor {
@@ -26,10 +27,11 @@ impl core::fmt::Debug for RapierRotor {
 }
 
 impl RapierRotor {
-    /// A rotor spinning at `omega` \[rad/s\] about `z`, centre of mass at
+    /// A rotor spinning at `omega` \[rad/s\] about `z`, geometric axis at
     /// `offset = [x, y]` \[m\], transverse angular velocity `tilt_rate =
     /// \[w_x, w_y\]` \[rad/s\], physics step `dt` \[s\], gravity `g` \[m/s^2\]
-    /// along `-y`.
+    /// along `-y`, centre of mass `eccentricity` \[m\] off the geometric axis
+    /// (along the body's `x`: a static unbalance `m e`).
     pub fn new(
         p: &RotorParams,
         omega: f64,
@@ -37,9 +39,21 @@ impl RapierRotor {
         g: f64,
         offset: [f64; 2],
         tilt_rate: [f64; 2],
+        eccentricity: f64,
     ) -> Result<Self> {
         p.validate()?;
         amb_core::validate::positive("physics step dt [s]", dt)?;
+        for (what, v) in [
+            ("spin speed [rad/s]", omega),
+            ("gravity [m/s^2]", g),
+            ("initial offset x [m]", offset[0]),
+            ("initial offset y [m]", offset[1]),
+            ("initial tilt rate [rad/s]", tilt_rate[0]),
+            ("initial tilt rate [rad/s]", tilt_rate[1]),
+            ("unbalance eccentricity [m]", eccentricity),
+        ] {
+            amb_core::validate::finite_value(what, v)?;
+        }
         let mut world = PhysicsWorld {
             gravity: Vector::new(0.0, -g, 0.0),
             ..PhysicsWorld::default()
@@ -52,7 +66,11 @@ impl RapierRotor {
         );
         let rb = RigidBodyBuilder::dynamic()
             .translation(Vector::new(offset[0], offset[1], 0.0))
-            .additional_mass_properties(MassProperties::new(Vector::ZERO, p.mass(), inertia))
+            .additional_mass_properties(MassProperties::new(
+                Vector::new(eccentricity, 0.0, 0.0),
+                p.mass(),
+                inertia,
+            ))
             .locked_axes(LockedAxes::TRANSLATION_LOCKED_Z)
             .angvel(AngVector::new(tilt_rate[0], tilt_rate[1], omega))
             .gyroscopic_forces_enabled(true)
@@ -69,6 +87,7 @@ impl RapierRotor {
             body,
             a: p.a,
             b: p.b,
+            steps: 0,
         })
     }
 
@@ -94,21 +113,39 @@ impl RapierRotor {
         [va.x, vb.x, va.y, vb.y]
     }
 
-    /// Spin rate about `z` \[rad/s\].
+    fn axis(&self) -> Vector {
+        self.world.bodies[self.body].position().rotation * Vector::Z
+    }
+
+    /// Spin rate about the rotor's own axis \[rad/s\].
     pub fn spin(&self) -> f64 {
-        self.world.bodies[self.body].angvel().z
+        self.world.bodies[self.body].angvel().dot(self.axis())
+    }
+
+    /// Simulated time \[s\] (steps taken times `dt`).
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.world.integration_parameters.dt
     }
 
     /// One physics step with the bearing forces `[F_xA, F_xB, F_yA, F_yB]` \[N\].
     pub fn step(&mut self, f: [f64; 4]) {
+        self.step_with_torque(f, 0.0);
+    }
+
+    /// One physics step with the bearing forces `[F_xA, F_xB, F_yA, F_yB]`
+    /// \[N\] and a drive torque about the rotor's axis \[N m\].
+    pub fn step_with_torque(&mut self, f: [f64; 4], drive_torque: f64) {
         let [pa, pb] = self.points();
+        let axis = self.axis();
         let rb = &mut self.world.bodies[self.body];
         // rapier accumulates user forces and torques until reset: both, every step
         rb.reset_forces(true);
         rb.reset_torques(true);
         rb.add_force_at_point(Vector::new(f[0], f[2], 0.0), pa, true);
         rb.add_force_at_point(Vector::new(f[1], f[3], 0.0), pb, true);
+        rb.add_torque(axis * drive_torque, true);
         self.world.step();
+        self.steps += 1;
     }
 }
 
@@ -128,7 +165,8 @@ mod tests {
         let (k, dt) = (2e5, 2.5e-6);
         for rpm in [0.0, 10_000.0, 30_000.0] {
             let w = rpm * 2.0 * core::f64::consts::PI / 60.0;
-            let mut rr = RapierRotor::new(&p, w, dt, 0.0, [10e-6, -5e-6], [2e-3, 1e-3]).unwrap();
+            let mut rr =
+                RapierRotor::new(&p, w, dt, 0.0, [10e-6, -5e-6], [2e-3, 1e-3], 0.0).unwrap();
             let model = rotor_model(&p, w, 1.0, -k).unwrap();
             let d = zoh(&model.lti, dt).unwrap();
             let mut x =
@@ -150,6 +188,118 @@ mod tests {
                 "{rpm} rpm: deviation {worst:e} of peak {peak:e}"
             );
             assert!((rr.spin() - w).abs() <= 1e-6 * w.max(1.0));
+        }
+    }
+
+    /// The frequency \[rad/s\] of the largest spectral peak of the complex
+    /// signal `z` (sampled every `dt`) within `[lo, hi]` (negative:
+    /// clockwise whirl), by a Hann-windowed DFT on a fine grid.
+    fn peak_frequency(z: &[(f64, f64)], dt: f64, lo: f64, hi: f64) -> f64 {
+        let n = z.len();
+        let window =
+            |k: usize| 0.5 - 0.5 * (2.0 * core::f64::consts::PI * k as f64 / n as f64).cos();
+        let power = |w: f64| {
+            let (mut re, mut im) = (0.0, 0.0);
+            for (k, &(x, y)) in z.iter().enumerate() {
+                let (s, c) = (-w * k as f64 * dt).sin_cos();
+                let h = window(k);
+                re += h * (x * c - y * s);
+                im += h * (x * s + y * c);
+            }
+            re * re + im * im
+        };
+        let grid = 400;
+        let (mut best, mut best_p) = (lo, f64::MIN);
+        for i in 0..=grid {
+            let w = lo + (hi - lo) * i as f64 / grid as f64;
+            let p = power(w);
+            if p > best_p {
+                (best, best_p) = (w, p);
+            }
+        }
+        // golden-section refinement around the grid maximum
+        let step = (hi - lo) / grid as f64;
+        let (mut a, mut b) = (best - step, best + step);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..40 {
+            let (c, d) = (b - g * (b - a), a + g * (b - a));
+            if power(c) > power(d) {
+                b = d;
+            } else {
+                a = c;
+            }
+        }
+        0.5 * (a + b)
+    }
+
+    /// On ideal springs `k` at both bearings, rapier's rotor whirls at the
+    /// eigenvalue frequencies of the analytic model: translational at
+    /// `+-sqrt(2k/m)`, conical forward (with the spin) and backward (against
+    /// it), at 0, 10,000 and 30,000 rpm, within 1 %.
+    #[test]
+    fn rapier_whirl_frequencies_match_the_eigenvalues() {
+        let p = RotorParams::default();
+        let (k, dt, steps) = (2e6, 5e-6, 40_000);
+        for rpm in [0.0, 10_000.0, 30_000.0] {
+            let w = rpm * 2.0 * core::f64::consts::PI / 60.0;
+            let model = rotor_model(&p, w, 1.0, -k).unwrap();
+            let eig: Vec<f64> = amb_core::structure::eigenvalues(model.lti.a())
+                .iter()
+                .filter(|l| l.im > 0.0)
+                .map(|l| l.im)
+                .collect();
+            // translational excitation: an offset; conical: a tilt rate
+            let mut trans =
+                RapierRotor::new(&p, w, dt, 0.0, [10e-6, 4e-6], [0.0, 0.0], 0.0).unwrap();
+            let mut conic =
+                RapierRotor::new(&p, w, dt, 0.0, [0.0, 0.0], [2e-3, 1e-3], 0.0).unwrap();
+            let (mut zt, mut zc) = (Vec::with_capacity(steps), Vec::with_capacity(steps));
+            // recorded every 4th step (20 us: far above the whirl frequencies)
+            let dt_rec = 4.0 * dt;
+            for n in 0..steps {
+                for (rr, z, sign) in [(&mut trans, &mut zt, 1.0), (&mut conic, &mut zc, -1.0)] {
+                    let s = rr.displacements();
+                    rr.step([-k * s[0], -k * s[1], -k * s[2], -k * s[3]]);
+                    let s = rr.displacements();
+                    if n % 4 == 0 {
+                        // x_A +- x_B + i (y_A +- y_B)
+                        z.push((s[0] + sign * s[1], s[2] + sign * s[3]));
+                    }
+                }
+            }
+            let wt = (2.0 * k / p.mass()).sqrt();
+            let (ip, it) = (p.polar_inertia(), p.transverse_inertia());
+            let root = ((ip * w).powi(2) + 8.0 * it * k * p.a * p.a).sqrt();
+            let (fw, bw) = ((ip * w + root) / (2.0 * it), (-ip * w + root) / (2.0 * it));
+            let measured = [
+                (
+                    "translational",
+                    peak_frequency(&zt, dt_rec, 0.5 * wt, 1.5 * wt),
+                    wt,
+                ),
+                (
+                    "forward",
+                    peak_frequency(&zc, dt_rec, 0.7 * fw, 1.3 * fw),
+                    fw,
+                ),
+                (
+                    "backward",
+                    -peak_frequency(&zc, dt_rec, -1.3 * bw, -0.7 * bw),
+                    bw,
+                ),
+            ];
+            for (name, got, want) in measured {
+                // the analytic frequency must be an eigenvalue of the model
+                assert!(
+                    eig.iter().any(|e| (e - want).abs() < 1e-6 * want),
+                    "{eig:?}"
+                );
+                eprintln!("{rpm} rpm {name}: rapier {got:.2} rad/s, eigenvalue {want:.2} rad/s");
+                assert!(
+                    (got - want).abs() <= 0.01 * want,
+                    "{rpm} rpm {name}: rapier {got} rad/s vs eigenvalue {want} rad/s"
+                );
+            }
         }
     }
 }

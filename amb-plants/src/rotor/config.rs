@@ -1,0 +1,257 @@
+//! Settings of the 4-DOF AMB rotor plant: the rotor, the four electromagnet
+//! pairs, current loops, sensors, backup bearings, spin drive and loads.
+
+use amb_core::{validate, CoreError, Result};
+
+use super::params::RotorParams;
+use crate::one_dof::{CurrentLoopParams, OneDofParams, SensorParams};
+use crate::schedule::Schedule;
+
+/// Names of the four bearing axes, in the order used everywhere (inputs,
+/// outputs, forces): `x_A, x_B, y_A, y_B`.
+pub const AXES: [&str; 4] = ["xA", "xB", "yA", "yB"];
+
+/// The commanded spin speed: `start` until `ramp_start`, a linear ramp to
+/// `end` at `ramp_end`, then `end` (all in \[rad/s\] and \[s\]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpinProfile {
+    /// Speed before the ramp \[rad/s\].
+    pub start: f64,
+    /// Speed after the ramp \[rad/s\].
+    pub end: f64,
+    /// Ramp start time \[s\].
+    pub ramp_start: f64,
+    /// Ramp end time \[s\].
+    pub ramp_end: f64,
+}
+
+impl SpinProfile {
+    /// A constant speed \[rad/s\].
+    pub fn constant(speed: f64) -> Self {
+        Self {
+            start: speed,
+            end: speed,
+            ramp_start: 0.0,
+            ramp_end: 0.0,
+        }
+    }
+
+    /// The commanded speed at `t` \[s\] \[rad/s\].
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        if t <= self.ramp_start {
+            self.start
+        } else if t >= self.ramp_end {
+            self.end
+        } else {
+            let s = (t - self.ramp_start) / (self.ramp_end - self.ramp_start);
+            self.start + s * (self.end - self.start)
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        validate::finite_value("spin profile start speed [rad/s]", self.start)?;
+        validate::finite_value("spin profile end speed [rad/s]", self.end)?;
+        validate::finite_value("spin profile ramp start [s]", self.ramp_start)?;
+        validate::finite_value("spin profile ramp end [s]", self.ramp_end)?;
+        if self.ramp_end < self.ramp_start {
+            return Err(CoreError::InvalidParameter {
+                what: "spin profile ramp end [s]",
+                value: self.ramp_end,
+                rule: "must not be before the ramp start",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The spin drive: a speed loop `tau = sat(I_p k_w (Omega_cmd - Omega))`
+/// about the rotor's axis (a motor with a torque limit).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpinDrive {
+    /// Commanded speed.
+    pub command: SpinProfile,
+    /// Speed-loop bandwidth `k_w` \[1/s\].
+    pub bandwidth: f64,
+    /// Torque limit \[N m\].
+    pub max_torque: f64,
+}
+
+impl Default for SpinDrive {
+    fn default() -> Self {
+        Self {
+            command: SpinProfile::constant(0.0),
+            bandwidth: 50.0,
+            max_torque: 20.0,
+        }
+    }
+}
+
+/// The backup (touchdown) bearings at A and B: a radial clearance and a
+/// stiff, damped, frictionless contact beyond it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BackupBearing {
+    /// Radial clearance \[m\] (default 0.3 mm, half the magnetic air gap).
+    pub clearance: f64,
+    /// Contact stiffness \[N/m\].
+    pub stiffness: f64,
+    /// Contact damping \[N s/m\].
+    pub damping: f64,
+}
+
+impl Default for BackupBearing {
+    fn default() -> Self {
+        Self {
+            clearance: 0.3e-3,
+            stiffness: 5e7,
+            damping: 1.2e4,
+        }
+    }
+}
+
+/// The electromagnet pair used at each of the four bearing axes: the
+/// paper's electromagnet (Table 1: `n`, `S`, `q0`, `R`, `L0`, `alpha`, `k_m`)
+/// run at a bias of 2 A instead of 0.5 A.
+///
+/// Sizing: the default rotor weighs `m g` = 6.38 kg x 9.81 m/s^2 = 62.6 N,
+/// 31.3 N per bearing (`a = b`). At `i0` = 2 A eq (2) linearises to
+/// `k_i = 4 Gamma cos(alpha) i0 / q0^2` = 54.8 N/A and
+/// `k_q = 4 Gamma cos(alpha) i0^2 / q0^3` = 1.83e5 N/m, so the weight share
+/// needs a control current of 31.3 / 54.8 = 0.57 A, 29 % of the bias. The
+/// flux density at bias, `B = mu0 n i0 / (2 q0)` = 0.30 T (0.89 T at 6 A),
+/// stays below the saturation of electrical steel (about 1.5 T).
+///
+/// The plant uses `pole_area`, `nominal_gap`, `turns`, `coil_resistance`,
+/// `coil_inductance`, `back_emf_factor`, `bias_current`, `pole_angle` and
+/// `mu0`; `mass`, `force_current_factor` and `negative_stiffness` are the
+/// nominal-model values of one axis (the rigid body supplies the inertia).
+pub fn rotor_actuator(rotor: &RotorParams) -> OneDofParams {
+    let mut p = OneDofParams {
+        bias_current: 2.0,
+        mass: rotor.mass() * rotor.b / (rotor.a + rotor.b),
+        ..OneDofParams::default()
+    };
+    let (ki, kq) = p.linearised_factors(p.bias_current);
+    p.force_current_factor = ki;
+    p.negative_stiffness = kq;
+    p
+}
+
+/// Everything the 4-DOF AMB rotor simulation needs besides the controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RotorAmbConfig {
+    /// The rotor's geometry.
+    pub rotor: RotorParams,
+    /// The electromagnet pair of every axis (see [`rotor_actuator`]).
+    pub actuator: OneDofParams,
+    /// The eight PI current loops (two per axis).
+    pub current_loop: CurrentLoopParams,
+    /// The four displacement sensors, in the bearing planes (collocated);
+    /// channel `k` uses seed `seed + k`.
+    pub sensor: SensorParams,
+    /// Rapier steps per current-loop period (default 2: 25 us at 20 kHz).
+    pub physics_substeps: usize,
+    /// Gravity along `-y` \[m/s^2\] (a horizontal rotor).
+    pub gravity: f64,
+    /// Backup bearings.
+    pub backup: BackupBearing,
+    /// Spin drive.
+    pub spin: SpinDrive,
+    /// Static unbalance: centre of mass this far off the geometric axis \[m\]
+    /// (ISO 1940 grade G 2.5 at 30,000 rpm: `e = 2.5 mm/s / Omega` = 0.8 um).
+    pub unbalance_eccentricity: f64,
+    /// Back-EMF in the coils.
+    pub back_emf: bool,
+    /// External loads at the bearings `[F_xA, F_xB, F_yA, F_yB]` \[N\].
+    pub external_force: [Schedule; 4],
+    /// Initial position of the geometric axis `[x, y]` \[m\] (both bearings
+    /// at that offset; `[0, -clearance]` rests on the backup bearings).
+    pub initial_offset: [f64; 2],
+}
+
+impl Default for RotorAmbConfig {
+    fn default() -> Self {
+        let rotor = RotorParams::default();
+        Self {
+            actuator: rotor_actuator(&rotor),
+            rotor,
+            current_loop: CurrentLoopParams::default(),
+            sensor: SensorParams::default(),
+            physics_substeps: 2,
+            gravity: 9.81,
+            backup: BackupBearing::default(),
+            spin: SpinDrive::default(),
+            unbalance_eccentricity: 0.8e-6,
+            back_emf: true,
+            external_force: Default::default(),
+            initial_offset: [0.0, 0.0],
+        }
+    }
+}
+
+impl RotorAmbConfig {
+    /// Checks every value; the error names the parameter and the rule.
+    pub fn validate(&self) -> Result<()> {
+        self.rotor.validate()?;
+        self.actuator.validate()?;
+        let cl = &self.current_loop;
+        validate::positive("current loop K_p [V/A]", cl.kp)?;
+        if let Some(t) = cl.tau_i {
+            validate::positive("current loop tau_i [s]", t)?;
+        }
+        validate::positive("H-bridge voltage limit [V]", cl.v_max)?;
+        validate::positive("current loop rate [Hz]", cl.rate_hz)?;
+        validate::non_negative("sensor noise RMS [m]", self.sensor.noise_rms)?;
+        validate::non_negative("sensor quantisation [m]", self.sensor.quantisation)?;
+        if let Some(bw) = self.sensor.bandwidth_hz {
+            validate::positive("sensor bandwidth [Hz]", bw)?;
+        }
+        if self.physics_substeps == 0 {
+            return Err(CoreError::InvalidParameter {
+                what: "physics substeps per current-loop period",
+                value: 0.0,
+                rule: "must be >= 1",
+            });
+        }
+        validate::non_negative("gravity [m/s^2]", self.gravity)?;
+        let b = &self.backup;
+        validate::positive("backup bearing clearance [m]", b.clearance)?;
+        if b.clearance >= self.actuator.nominal_gap {
+            return Err(CoreError::InvalidParameter {
+                what: "backup bearing clearance [m]",
+                value: b.clearance,
+                rule: "must be smaller than the magnetic air gap q0",
+            });
+        }
+        validate::positive("backup bearing contact stiffness [N/m]", b.stiffness)?;
+        validate::non_negative("backup bearing contact damping [N s/m]", b.damping)?;
+        self.spin.command.validate()?;
+        validate::positive("spin drive bandwidth [1/s]", self.spin.bandwidth)?;
+        validate::positive("spin drive torque limit [N m]", self.spin.max_torque)?;
+        validate::non_negative("unbalance eccentricity [m]", self.unbalance_eccentricity)?;
+        let [x, y] = self.initial_offset;
+        if !(x.is_finite() && y.is_finite() && x.hypot(y) <= b.clearance) {
+            return Err(CoreError::InvalidParameter {
+                what: "initial offset [m]",
+                value: x.hypot(y),
+                rule: "must be finite and within the backup clearance",
+            });
+        }
+        Ok(())
+    }
+
+    /// Integral time of the current loops \[s\] (`L0 / R` unless set).
+    pub fn tau_i(&self) -> f64 {
+        self.current_loop
+            .tau_i
+            .unwrap_or(self.actuator.coil_inductance / self.actuator.coil_resistance)
+    }
+
+    /// The static bearing loads of gravity `[F_yA, F_yB]` \[N\] (negative:
+    /// downwards): `-m g b / (a + b)` and `-m g a / (a + b)`.
+    pub fn gravity_shares(&self) -> [f64; 2] {
+        let r = &self.rotor;
+        let w = r.mass() * self.gravity;
+        [-w * r.b / (r.a + r.b), -w * r.a / (r.a + r.b)]
+    }
+}

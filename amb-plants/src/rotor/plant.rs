@@ -1,0 +1,325 @@
+//! The 4-DOF AMB plant: the rapier rotor between four electromagnet pairs.
+
+use amb_core::model::ContinuousLti;
+use amb_core::traits::{Plant, PlantStatus};
+use amb_core::Result;
+use nalgebra::DVector;
+
+use super::config::RotorAmbConfig;
+use super::linear::{rotor_model, RotorModel};
+use super::rapier_body::RapierRotor;
+use crate::one_dof::{Coil, ElectromagnetPair, PiCurrentController};
+use crate::one_dof::{DisplacementSensor, SensorParams};
+
+/// A snapshot of the rotor plant's signals (for traces), SI units; arrays
+/// over the axes are in the order `[x_A, x_B, y_A, y_B]`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RotorAmbState {
+    /// Time \[s\].
+    pub t: f64,
+    /// Bearing displacements \[m\].
+    pub displacement: [f64; 4],
+    /// Bearing velocities \[m/s\].
+    pub velocity: [f64; 4],
+    /// Coil currents: `[axis][0]` the `+` side magnet, `[axis][1]` the `-`
+    /// side \[A\].
+    pub coil_current: [[f64; 2]; 4],
+    /// Magnetic forces \[N\].
+    pub magnetic_force: [f64; 4],
+    /// External loads applied \[N\].
+    pub external_force: [f64; 4],
+    /// Control currents last applied \[A\].
+    pub control_current: [f64; 4],
+    /// Spin speed \[rad/s\].
+    pub spin: f64,
+    /// Commanded spin speed \[rad/s\].
+    pub spin_command: f64,
+    /// Whether bearing A, B is on its backup bearing.
+    pub contact: [bool; 2],
+}
+
+/// One bearing axis: an electromagnet pair, its two coils and PI loops.
+#[derive(Debug, Clone)]
+struct Axis {
+    pi: [PiCurrentController; 2],
+    /// Coil currents `[+, -]` \[A\].
+    i: [f64; 2],
+    /// Voltages held over the current-loop period \[V\].
+    v: [f64; 2],
+    sensor: DisplacementSensor,
+}
+
+/// A horizontal rigid rotor (rapier3d-f64 body, gravity along `-y`) levitated
+/// by four electromagnet pairs, x and y at bearings A and B, each the
+/// paper's actuator model: eq (2) force in differential mode with
+/// switch-off, coils `L0 di/dt = V - R i -+ k_m v / 2` with currents that
+/// cannot reverse, discrete PI current loops at `current_loop.rate_hz`
+/// through H-bridges limited to `+-v_max`, displacement sensors in the
+/// bearing planes. The spin is driven by a torque-limited speed loop; the
+/// backup bearings are a radial clearance with a stiff damped contact.
+///
+/// Per physics step `h = 1 / (rate_hz physics_substeps)`: the coil currents
+/// are integrated by RK4 with the voltages and the bearing motion held,
+/// the mean of the start and end forces of eq (2) is applied at the bearing
+/// points, and rapier advances the body.
+///
+/// [`Plant::step`] advances whole current-loop periods (`dt` is rounded to
+/// a multiple of `1 / rate_hz`, at least one). [`Plant::nominal_model`] is
+/// the model at the commanded speed now.
+///
+/// The input is the four control-current references `[x_A, x_B, y_A, y_B]`
+/// \[A\]; the output the four sensor readings \[m\]. [`Plant::step`] allocates
+/// nothing and never panics on a non-finite input (it applies zero control
+/// current on that axis and reports it).
+pub struct RotorAmb {
+    cfg: RotorAmbConfig,
+    body: RapierRotor,
+    pair: ElectromagnetPair,
+    coil: Coil,
+    axes: [Axis; 4],
+    t: f64,
+    period: f64,
+    u_last: [f64; 4],
+    force_last: [f64; 4],
+    contact: [bool; 2],
+}
+
+impl core::fmt::Debug for RotorAmb {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("RotorAmb")
+            .field("t", &self.t)
+            .field("body", &self.body)
+            .finish_non_exhaustive()
+    }
+}
+
+impl RotorAmb {
+    /// Builds the plant at `initial_offset`, spinning at the commanded
+    /// speed at `t = 0`, coils at the bias current, integrators preset to the
+    /// bias voltage `R i0`.
+    pub fn new(cfg: RotorAmbConfig) -> Result<Self> {
+        cfg.validate()?;
+        let period = 1.0 / cfg.current_loop.rate_hz;
+        let dt = period / cfg.physics_substeps as f64;
+        let body = RapierRotor::new(
+            &cfg.rotor,
+            cfg.spin.command.at(0.0),
+            dt,
+            cfg.gravity,
+            cfg.initial_offset,
+            [0.0, 0.0],
+            cfg.unbalance_eccentricity,
+        )?;
+        let p = &cfg.actuator;
+        let i0 = p.bias_current;
+        let mut pi = PiCurrentController::new(
+            cfg.current_loop.kp,
+            cfg.tau_i(),
+            period,
+            cfg.current_loop.v_max,
+        );
+        pi.preset(p.coil_resistance * i0);
+        let s = body.displacements();
+        let axes = core::array::from_fn(|k| {
+            let mut sensor = DisplacementSensor::new(SensorParams {
+                seed: cfg.sensor.seed.wrapping_add(k as u64),
+                ..cfg.sensor
+            });
+            sensor.reset(s[k]);
+            Axis {
+                pi: [pi; 2],
+                i: [i0; 2],
+                v: [p.coil_resistance * i0; 2],
+                sensor,
+            }
+        });
+        Ok(Self {
+            pair: ElectromagnetPair::new(p),
+            coil: Coil {
+                resistance: p.coil_resistance,
+                inductance: p.coil_inductance,
+            },
+            body,
+            axes,
+            t: 0.0,
+            period,
+            u_last: [0.0; 4],
+            force_last: [0.0; 4],
+            contact: [false; 2],
+            cfg,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &RotorAmbConfig {
+        &self.cfg
+    }
+
+    /// The rapier body.
+    pub fn body(&self) -> &RapierRotor {
+        &self.body
+    }
+
+    /// The nominal linear model at spin speed `omega` \[rad/s\]: the 4-DOF
+    /// rigid-rotor equations in bearing coordinates with every axis's
+    /// linearised actuator (`k_i`, `k_q` of [`RotorAmbConfig::actuator`]).
+    pub fn model_at(&self, omega: f64) -> Result<RotorModel> {
+        let a = &self.cfg.actuator;
+        rotor_model(
+            &self.cfg.rotor,
+            omega,
+            a.force_current_factor,
+            a.negative_stiffness,
+        )
+    }
+
+    /// Signals now.
+    pub fn state(&self) -> RotorAmbState {
+        RotorAmbState {
+            t: self.t,
+            displacement: self.body.displacements(),
+            velocity: self.body.velocities(),
+            coil_current: core::array::from_fn(|k| self.axes[k].i),
+            magnetic_force: self.force_last,
+            external_force: core::array::from_fn(|k| self.cfg.external_force[k].at(self.t)),
+            control_current: self.u_last,
+            spin: self.body.spin(),
+            spin_command: self.cfg.spin.command.at(self.t),
+            contact: self.contact,
+        }
+    }
+
+    /// Magnetic forces at the given bearing displacements \[N\].
+    fn forces(&self, s: &[f64; 4]) -> [f64; 4] {
+        core::array::from_fn(|k| {
+            let i = self.axes[k].i;
+            self.pair.force(i[0], i[1], s[k])
+        })
+    }
+
+    /// Contact forces of the backup bearings at displacements `s` and
+    /// velocities `v` \[N\]; sets `self.contact`.
+    fn contact_forces(&mut self, s: &[f64; 4], v: &[f64; 4]) -> [f64; 4] {
+        let b = self.cfg.backup;
+        let mut f = [0.0; 4];
+        for j in 0..2 {
+            // bearing j: x at index j, y at index 2 + j
+            let (x, y) = (s[j], s[2 + j]);
+            let r = x.hypot(y);
+            self.contact[j] = r >= b.clearance;
+            if r > b.clearance {
+                let (nx, ny) = (x / r, y / r);
+                let vn = v[j] * nx + v[2 + j] * ny;
+                // compressive only: the backup bearing pushes, never pulls
+                let fn_ = (b.stiffness * (r - b.clearance) + b.damping * vn).max(0.0);
+                f[j] = -fn_ * nx;
+                f[2 + j] = -fn_ * ny;
+            }
+        }
+        f
+    }
+
+    /// One current-loop period of length `h` with control currents `u`.
+    fn inner_step(&mut self, u: &[f64; 4], h: f64) -> bool {
+        let i0 = self.cfg.actuator.bias_current;
+        for (ax, &uk) in self.axes.iter_mut().zip(u) {
+            let (r1, r2) = ElectromagnetPair::differential(i0, uk);
+            ax.v = [ax.pi[0].update(r1, ax.i[0]), ax.pi[1].update(r2, ax.i[1])];
+        }
+        let km = if self.cfg.back_emf {
+            self.cfg.actuator.back_emf_factor
+        } else {
+            0.0
+        };
+        let inv_l = 1.0 / self.coil.inductance;
+        let coil = self.coil;
+        let substeps = self.cfg.physics_substeps;
+        let hs = h / substeps as f64;
+        let ext: [f64; 4] = core::array::from_fn(|k| self.cfg.external_force[k].at(self.t));
+        let spin_cmd = self.cfg.spin.command.at(self.t);
+        let mut touched = false;
+        for _ in 0..substeps {
+            let s = self.body.displacements();
+            let vel = self.body.velocities();
+            let f_start = self.forces(&s);
+            for (ax, &vk) in self.axes.iter_mut().zip(&vel) {
+                let emf = 0.5 * km * vk;
+                let (v1, v2) = (ax.v[0], ax.v[1]);
+                let mut x = ax.i;
+                crate::one_dof::rk4(&mut x, hs, |c| {
+                    [
+                        coil.di_dt(v1, c[0], emf, inv_l),
+                        coil.di_dt(v2, c[1], -emf, inv_l),
+                    ]
+                });
+                ax.i = [x[0].max(0.0), x[1].max(0.0)];
+            }
+            let f_end = self.forces(&s);
+            let fc = self.contact_forces(&s, &vel);
+            touched |= self.contact[0] || self.contact[1];
+            let mut f = [0.0; 4];
+            for k in 0..4 {
+                self.force_last[k] = 0.5 * (f_start[k] + f_end[k]);
+                f[k] = self.force_last[k] + fc[k] + ext[k];
+            }
+            let drive = &self.cfg.spin;
+            let ip = self.cfg.rotor.polar_inertia();
+            let torque = (ip * drive.bandwidth * (spin_cmd - self.body.spin()))
+                .clamp(-drive.max_torque, drive.max_torque);
+            self.body.step_with_torque(f, torque);
+        }
+        let s = self.body.displacements();
+        for (ax, &sk) in self.axes.iter_mut().zip(&s) {
+            ax.sensor.track(sk, h);
+        }
+        self.t += h;
+        touched
+    }
+}
+
+impl Plant for RotorAmb {
+    fn nu(&self) -> usize {
+        4
+    }
+    fn ny(&self) -> usize {
+        4
+    }
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn step(&mut self, u: &DVector<f64>, dt: f64) -> PlantStatus {
+        let mut status = PlantStatus::default();
+        let mut uc = [0.0; 4];
+        for (k, c) in uc.iter_mut().enumerate() {
+            let v = u.get(k).copied().unwrap_or(f64::NAN);
+            if v.is_finite() {
+                *c = v;
+            } else {
+                status.input_rejected = true;
+            }
+        }
+        self.u_last = uc;
+        if !(dt.is_finite() && dt > 0.0) {
+            return status;
+        }
+        // whole current-loop periods (rapier's step is fixed)
+        let periods = ((dt / self.period).round() as u64).max(1);
+        for _ in 0..periods {
+            status.touchdown |= self.inner_step(&uc, self.period);
+        }
+        status
+    }
+
+    fn measure(&mut self, y: &mut DVector<f64>) {
+        for (k, ax) in self.axes.iter_mut().enumerate() {
+            if let Some(slot) = y.get_mut(k) {
+                *slot = ax.sensor.sample();
+            }
+        }
+    }
+
+    fn nominal_model(&self) -> Result<ContinuousLti> {
+        Ok(self.model_at(self.cfg.spin.command.at(self.t))?.lti)
+    }
+}

@@ -1,0 +1,167 @@
+//! The 4-DOF AMB rotor plant: sizing and signs, backup bearings, spin
+//! drive, bad inputs, no allocation.
+
+use amb_core::alloc_count::{allocations, CountingAllocator};
+use amb_core::traits::Plant;
+use amb_plants::rotor::{RotorAmb, RotorAmbConfig, SpinProfile};
+use nalgebra::DVector;
+
+#[global_allocator]
+static ALLOC: CountingAllocator = CountingAllocator;
+
+fn quiet() -> RotorAmbConfig {
+    let mut cfg = RotorAmbConfig::default();
+    cfg.sensor.noise_rms = 0.0;
+    cfg.unbalance_eccentricity = 0.0;
+    cfg
+}
+
+/// At the centre, the feed-forward current `m g b / ((a + b) k_i)` on the y
+/// axes holds the weight: eq (2) at `q = 0` is exactly `k_i u` in
+/// differential mode, so the magnetic forces equal the gravity shares once
+/// the current loops have settled, and the rotor hardly moves in 2 ms.
+#[test]
+fn feed_forward_current_carries_the_weight_share() {
+    let cfg = quiet();
+    let shares = cfg.gravity_shares();
+    let ki = cfg.actuator.force_current_factor;
+    // sizing of the default (rotor_actuator docs): k_i = 54.8 N/A, 0.57 A
+    assert!((ki - 54.8).abs() < 0.1, "k_i = {ki}");
+    let u_y = -shares[0] / ki;
+    assert!((u_y - 0.571).abs() < 0.005, "u = {u_y}");
+    assert!(u_y < 0.3 * cfg.actuator.bias_current);
+    let mut plant = RotorAmb::new(cfg).unwrap();
+    let u = DVector::from_column_slice(&[0.0, 0.0, u_y, u_y]);
+    for _ in 0..10 {
+        assert!(!plant.step(&u, 200e-6).touchdown);
+    }
+    let s = plant.state();
+    for k in 0..4 {
+        assert!(s.displacement[k].abs() < 2e-6, "{:?}", s.displacement);
+    }
+    let kq = plant.config().actuator.negative_stiffness;
+    for (j, share) in shares.iter().enumerate() {
+        // eq (3) at the small displacement reached: k_i u + k_q q
+        let f = s.magnetic_force[2 + j] - kq * s.displacement[2 + j];
+        assert!(
+            (f + share).abs() < 0.005 * share.abs(),
+            "bearing {j}: {f} N vs weight share {} N",
+            -share
+        );
+    }
+}
+
+/// Without control current the rotor falls onto its backup bearings and
+/// rests there: touchdown reported, displacement at the clearance (minus
+/// the contact's static deflection), nothing non-finite.
+#[test]
+fn rotor_without_control_rests_on_the_backup_bearings() {
+    let cfg = quiet();
+    let c = cfg.backup.clearance;
+    let mut plant = RotorAmb::new(cfg).unwrap();
+    let u = DVector::zeros(4);
+    let mut touched = false;
+    for _ in 0..500 {
+        touched |= plant.step(&u, 200e-6).touchdown;
+    }
+    assert!(touched);
+    let s = plant.state();
+    assert!(s.contact[0] && s.contact[1]);
+    for j in 0..2 {
+        let y = s.displacement[2 + j];
+        assert!(y < -c && y > -c - 20e-6, "y = {y}");
+        assert!(s.displacement[j].abs() < 1e-6);
+        assert!(s.velocity[2 + j].abs() < 1e-3, "{:?}", s.velocity);
+    }
+}
+
+/// The speed loop drives the spin to the command (torque-limited ramp,
+/// then the first-order loop).
+#[test]
+fn spin_drive_reaches_the_commanded_speed() {
+    let mut cfg = quiet();
+    cfg.gravity = 0.0;
+    cfg.spin.command = SpinProfile::constant(200.0);
+    // the body starts at the command; step the command instead
+    cfg.spin.command = SpinProfile {
+        start: 0.0,
+        end: 200.0,
+        ramp_start: 0.0,
+        ramp_end: 1e-3,
+    };
+    let mut plant = RotorAmb::new(cfg).unwrap();
+    let u = DVector::zeros(4);
+    for _ in 0..1500 {
+        plant.step(&u, 200e-6);
+    }
+    let s = plant.state();
+    assert!((s.spin - 200.0).abs() < 2.0, "spin {}", s.spin);
+}
+
+#[test]
+fn non_finite_input_is_rejected_per_axis() {
+    let mut plant = RotorAmb::new(quiet()).unwrap();
+    let u = DVector::from_column_slice(&[f64::NAN, 0.1, f64::INFINITY, 0.0]);
+    let st = plant.step(&u, 200e-6);
+    assert!(st.input_rejected);
+    let s = plant.state();
+    assert_eq!(s.control_current, [0.0, 0.1, 0.0, 0.0]);
+    assert!(s.displacement.iter().all(|v| v.is_finite()));
+    // a short input vector is rejected, not a panic
+    assert!(plant.step(&DVector::zeros(2), 200e-6).input_rejected);
+    // a bad dt does nothing
+    let t = plant.time();
+    plant.step(&DVector::zeros(4), f64::NAN);
+    assert_eq!(plant.time(), t);
+}
+
+/// The plant's own code allocates nothing; rapier's step allocates a small
+/// vector per physics step (`RigidBodySet::take_modified` replaces its list
+/// of modified bodies), so the count is bounded by the number of physics
+/// steps and does not grow with time.
+#[test]
+fn allocations_per_step_are_bounded_by_rapier_steps() {
+    let cfg = RotorAmbConfig::default();
+    let per_period = (200e-6 * cfg.current_loop.rate_hz).round() as usize * cfg.physics_substeps;
+    let mut plant = RotorAmb::new(cfg).unwrap();
+    let u = DVector::from_column_slice(&[0.0, 0.0, 0.57, 0.57]);
+    let mut y = DVector::zeros(4);
+    plant.step(&u, 200e-6);
+    let mut counts = Vec::with_capacity(100);
+    for _ in 0..100 {
+        let before = allocations();
+        plant.step(&u, 200e-6);
+        plant.measure(&mut y);
+        counts.push(allocations() - before);
+    }
+    let max = *counts.iter().max().unwrap();
+    eprintln!("allocations per 200 us period: {max} for {per_period} rapier steps");
+    assert!(max <= 2 * per_period, "{counts:?}");
+    assert_eq!(counts.first(), counts.last());
+}
+
+#[test]
+fn invalid_settings_are_named() {
+    let mut cfg = RotorAmbConfig::default();
+    cfg.backup.clearance = 0.7e-3;
+    let e = RotorAmb::new(cfg).unwrap_err().to_string();
+    assert!(e.contains("backup bearing clearance"), "{e}");
+    let cfg = RotorAmbConfig {
+        physics_substeps: 0,
+        ..RotorAmbConfig::default()
+    };
+    let e = RotorAmb::new(cfg).unwrap_err().to_string();
+    assert!(e.contains("physics substeps"), "{e}");
+    let cfg = RotorAmbConfig {
+        unbalance_eccentricity: f64::NAN,
+        ..RotorAmbConfig::default()
+    };
+    let e = RotorAmb::new(cfg).unwrap_err().to_string();
+    assert!(e.contains("unbalance"), "{e}");
+    let cfg = RotorAmbConfig {
+        initial_offset: [0.0, -1e-3],
+        ..RotorAmbConfig::default()
+    };
+    let e = RotorAmb::new(cfg).unwrap_err().to_string();
+    assert!(e.contains("initial offset"), "{e}");
+}
