@@ -38,6 +38,26 @@ pub fn run(
         }
         return Ok(());
     }
+    if name.starts_with("rotor-") {
+        if kind != ControllerKind::OfMpc || backend != BackendKind::Fast {
+            return Err(RigError::Unsupported(
+                "the rotor scenarios run the OF-MPC with the active-set backend, both architectures; drop --controller / --backend".into(),
+            ));
+        }
+        let (report, runs) = crate::rotor::scenario::run_scenario(cfg, name)?;
+        if let Some(dir) = out {
+            crate::rotor::output::write_rotor_scenario(dir, &report, &runs)?;
+        }
+        if json {
+            println!(
+                "{}",
+                serde_json::to_string(&report).map_err(|e| io_err(Path::new("stdout"), e))?
+            );
+        } else {
+            print!("{}", crate::rotor::scenario::summary(&report));
+        }
+        return Ok(());
+    }
     if name == "tables" {
         let t = output::tables::Tables::compute(cfg)?;
         if json {

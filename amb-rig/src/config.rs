@@ -178,6 +178,8 @@ pub struct RigConfig {
     pub controller: ControllerSection,
     /// Scenarios.
     pub scenarios: ScenarioSection,
+    /// The 4-DOF rotor.
+    pub rotor: crate::rotor::RotorSection,
 }
 
 /// A configuration error, naming the key.
@@ -276,6 +278,10 @@ impl RigConfig {
         self.one_dof_config()
             .validate()
             .map_err(|e| core_to_config("plant", e))?;
+        self.rotor.validate_own()?;
+        self.rotor_config()
+            .validate()
+            .map_err(|e| core_to_config("rotor", e))?;
         self.kalman_settings()
             .validate(amb_core::Dims {
                 nx: 2,

@@ -5,6 +5,7 @@ use amb_core::discretise::zoh;
 use amb_core::traits::MpcBackend;
 use amb_estimators::SteadyStateKalman;
 use amb_mpc::{MpcDesign, OffsetFreeMpc};
+use amb_plants::one_dof::OneDofParams;
 
 use crate::config::RigConfig;
 use crate::error::RigError;
@@ -57,10 +58,24 @@ pub fn design(
     cfg: &RigConfig,
     kind: ControllerKind,
 ) -> Result<(AugmentedModel, SteadyStateKalman, MpcDesign), RigError> {
-    let model = cfg.params().linear_model()?;
+    design_for(&cfg.params(), cfg, kind, cfg.controller.u_max)
+}
+
+/// [`design`] for another single axis `params` (e.g. one axis of the 4-DOF
+/// rotor on its share of the mass) with the input bound `|u| <= u_max` \[A\]
+/// and the `[controller]` weights of `cfg`.
+pub fn design_for(
+    params: &OneDofParams,
+    cfg: &RigConfig,
+    kind: ControllerKind,
+    u_max: f64,
+) -> Result<(AugmentedModel, SteadyStateKalman, MpcDesign), RigError> {
+    let model = params.linear_model()?;
     let aug = AugmentedModel::new(zoh(&model, cfg.controller.ts)?)?;
     let kalman = SteadyStateKalman::new(&aug, cfg.kalman_settings())?;
     let mut settings = cfg.mpc_settings();
+    settings.u_min.fill(-u_max);
+    settings.u_max.fill(u_max);
     if kind == ControllerKind::Mpc {
         settings = settings.plain();
     }

@@ -22,6 +22,9 @@ pub enum RigError {
     /// Unknown scenario name.
     #[error("unknown scenario '{0}' (known: {1})")]
     UnknownScenario(String, String),
+    /// A combination of options that is not offered.
+    #[error("unsupported: {0}")]
+    Unsupported(String),
     /// Writing output failed.
     #[error("output {path}: {message}")]
     Output {

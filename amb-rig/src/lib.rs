@@ -38,6 +38,7 @@ pub mod faults;
 pub mod metrics;
 pub mod output;
 pub mod reference;
+pub mod rotor;
 pub mod runner;
 pub mod scenario;
 pub mod simulate;

@@ -51,7 +51,8 @@ enum Command {
     },
     /// Print the default configuration as TOML.
     Config,
-    /// Run one scenario: fig3, fig4, fig5, fig7 or tables.
+    /// Run one scenario: fig3, fig4, fig5, fig7, tables, faults, rotor-levitate,
+    /// rotor-load or rotor-runup.
     Run {
         /// Scenario name.
         name: String,

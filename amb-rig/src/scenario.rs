@@ -64,6 +64,7 @@ pub fn names() -> String {
     let mut v: Vec<&str> = SCENARIOS.iter().map(|s| s.0).collect();
     v.push("tables");
     v.push("faults");
+    v.extend(crate::rotor::scenario::names());
     v.join(", ")
 }
 

@@ -149,7 +149,9 @@ pub struct RotorAmbConfig {
     /// The four displacement sensors, in the bearing planes (collocated);
     /// channel `k` uses seed `seed + k`.
     pub sensor: SensorParams,
-    /// Rapier steps per current-loop period (default 2: 25 us at 20 kHz).
+    /// Rapier steps per current-loop period (default 1: 50 us at 20 kHz,
+    /// which rapier's solver splits into 4 substeps; the closed-loop traces
+    /// at 1 and 4 agree within 1 %, see the tests of `amb-rig`).
     pub physics_substeps: usize,
     /// Gravity along `-y` \[m/s^2\] (a horizontal rotor).
     pub gravity: f64,
@@ -177,7 +179,7 @@ impl Default for RotorAmbConfig {
             rotor,
             current_loop: CurrentLoopParams::default(),
             sensor: SensorParams::default(),
-            physics_substeps: 2,
+            physics_substeps: 1,
             gravity: 9.81,
             backup: BackupBearing::default(),
             spin: SpinDrive::default(),

@@ -11,6 +11,9 @@ use super::rapier_body::RapierRotor;
 use crate::one_dof::{Coil, ElectromagnetPair, PiCurrentController};
 use crate::one_dof::{DisplacementSensor, SensorParams};
 
+/// Smallest air gap used in eq (2), as a fraction of `q0`.
+const GAP_FLOOR: f64 = 0.25;
+
 /// A snapshot of the rotor plant's signals (for traces), SI units; arrays
 /// over the axes are in the order `[x_A, x_B, y_A, y_B]`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -36,6 +39,8 @@ pub struct RotorAmbState {
     pub spin_command: f64,
     /// Whether bearing A, B is on its backup bearing.
     pub contact: [bool; 2],
+    /// Backup-bearing contact forces \[N\].
+    pub contact_force: [f64; 4],
 }
 
 /// One bearing axis: an electromagnet pair, its two coils and PI loops.
@@ -82,6 +87,7 @@ pub struct RotorAmb {
     u_last: [f64; 4],
     force_last: [f64; 4],
     contact: [bool; 2],
+    contact_force: [f64; 4],
 }
 
 impl core::fmt::Debug for RotorAmb {
@@ -120,6 +126,8 @@ impl RotorAmb {
         );
         pi.preset(p.coil_resistance * i0);
         let s = body.displacements();
+        let c = cfg.backup.clearance;
+        let contact = [s[0].hypot(s[2]) >= c, s[1].hypot(s[3]) >= c];
         let axes = core::array::from_fn(|k| {
             let mut sensor = DisplacementSensor::new(SensorParams {
                 seed: cfg.sensor.seed.wrapping_add(k as u64),
@@ -145,7 +153,8 @@ impl RotorAmb {
             period,
             u_last: [0.0; 4],
             force_last: [0.0; 4],
-            contact: [false; 2],
+            contact,
+            contact_force: [0.0; 4],
             cfg,
         })
     }
@@ -186,14 +195,19 @@ impl RotorAmb {
             spin: self.body.spin(),
             spin_command: self.cfg.spin.command.at(self.t),
             contact: self.contact,
+            contact_force: self.contact_force,
         }
     }
 
-    /// Magnetic forces at the given bearing displacements \[N\].
+    /// Magnetic forces at the given bearing displacements \[N\]. The
+    /// displacement in eq (2) is limited to `q0 - GAP_FLOOR q0`: the backup
+    /// bearings keep the rotor well inside that (the clearance is smaller),
+    /// and the limit keeps the force finite if a contact is overrun.
     fn forces(&self, s: &[f64; 4]) -> [f64; 4] {
+        let limit = self.pair.gap * (1.0 - GAP_FLOOR);
         core::array::from_fn(|k| {
             let i = self.axes[k].i;
-            self.pair.force(i[0], i[1], s[k])
+            self.pair.force(i[0], i[1], s[k].clamp(-limit, limit))
         })
     }
 
@@ -256,6 +270,7 @@ impl RotorAmb {
             }
             let f_end = self.forces(&s);
             let fc = self.contact_forces(&s, &vel);
+            self.contact_force = fc;
             touched |= self.contact[0] || self.contact[1];
             let mut f = [0.0; 4];
             for k in 0..4 {

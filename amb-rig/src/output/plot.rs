@@ -10,20 +10,20 @@ use crate::runner::Sample;
 use crate::simulate::FinishedRun;
 
 /// One line of a panel.
-struct Line {
-    label: String,
-    color: RGBColor,
-    points: Vec<(f64, f64)>,
+pub(crate) struct Line {
+    pub(crate) label: String,
+    pub(crate) color: RGBColor,
+    pub(crate) points: Vec<(f64, f64)>,
 }
 
 /// One panel: a y label and its lines.
-struct Panel {
-    title: String,
-    y_label: String,
-    lines: Vec<Line>,
+pub(crate) struct Panel {
+    pub(crate) title: String,
+    pub(crate) y_label: String,
+    pub(crate) lines: Vec<Line>,
 }
 
-fn err(path: &Path, e: impl std::fmt::Display) -> RigError {
+pub(crate) fn err(path: &Path, e: impl std::fmt::Display) -> RigError {
     RigError::Output {
         path: path.display().to_string(),
         message: e.to_string(),
@@ -34,12 +34,22 @@ fn series(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
     samples.iter().map(|s| (s.t, f(s))).collect()
 }
 
-const BLUE_: RGBColor = RGBColor(31, 119, 180);
-const ORANGE_: RGBColor = RGBColor(255, 127, 14);
-const GREEN_: RGBColor = RGBColor(44, 160, 44);
-const GREY_: RGBColor = RGBColor(90, 90, 90);
+pub(crate) const BLUE_: RGBColor = RGBColor(31, 119, 180);
+pub(crate) const ORANGE_: RGBColor = RGBColor(255, 127, 14);
+pub(crate) const GREEN_: RGBColor = RGBColor(44, 160, 44);
+pub(crate) const GREY_: RGBColor = RGBColor(90, 90, 90);
 
 fn draw(path: &Path, title: &str, panels: &[Panel]) -> Result<(), RigError> {
+    draw_x(path, title, panels, "time [s]")
+}
+
+/// Stacked panels sharing the x axis `x_desc`.
+pub(crate) fn draw_x(
+    path: &Path,
+    title: &str,
+    panels: &[Panel],
+    x_desc: &str,
+) -> Result<(), RigError> {
     let h = 280 * panels.len() as u32 + 40;
     let root = BitMapBackend::new(path, (1000, h)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
@@ -73,7 +83,7 @@ fn draw(path: &Path, title: &str, panels: &[Panel]) -> Result<(), RigError> {
             .map_err(|e| err(path, e))?;
         chart
             .configure_mesh()
-            .x_desc("time [s]")
+            .x_desc(x_desc)
             .y_desc(panel.y_label.as_str())
             .draw()
             .map_err(|e| err(path, e))?;

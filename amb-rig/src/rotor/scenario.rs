@@ -1,0 +1,372 @@
+//! The rotor scenarios: `rotor-levitate`, `rotor-load`, `rotor-runup`, each
+//! run with both architectures, and their figures of merit.
+
+use amb_plants::rotor::SpinProfile;
+use amb_plants::Schedule;
+use serde::Serialize;
+
+use super::config::rpm_to_rad_s;
+use super::control::{build, Architecture};
+use super::run::{run_rotor, ReferenceRamp, RotorRunResult, RotorSample};
+use crate::config::RigConfig;
+use crate::error::RigError;
+
+/// The registry: `(name, description)` of every rotor scenario.
+pub const ROTOR_SCENARIOS: [(&str, &str); 3] = [
+    (
+        "rotor-levitate",
+        "4-DOF rotor: lift-off from rest on the backup bearings to the centre",
+    ),
+    (
+        "rotor-load",
+        "4-DOF rotor: radial load step at bearing A after lift-off; offsets and disturbance estimates",
+    ),
+    (
+        "rotor-runup",
+        "4-DOF rotor: run-up 0-30,000 rpm with unbalance; peak displacement vs speed",
+    ),
+];
+
+/// Lift-off reference ramp duration \[s\].
+const LIFT_RAMP: f64 = 0.1;
+/// Time the load step or the run-up starts \[s\].
+const SETTLED: f64 = 0.4;
+/// Band around the centre for the settling time \[m\].
+const CENTRE_BAND: f64 = 5e-6;
+/// Width of the speed bins of the run-up \[rpm\].
+const SPEED_BIN_RPM: f64 = 1000.0;
+
+/// Mean values over a time window, against what they should be.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WindowMetrics {
+    /// What the window shows.
+    pub label: String,
+    /// Window start \[s\].
+    pub start_s: f64,
+    /// Window end \[s\].
+    pub end_s: f64,
+    /// Mean true displacement per axis `[x_A, x_B, y_A, y_B]` \[m\].
+    pub mean_offset_m: [f64; 4],
+    /// Mean disturbance estimate per axis \[N\].
+    pub d_hat_mean_n: [f64; 4],
+    /// The applied bearing loads: external load plus gravity share \[N\].
+    pub d_applied_n: [f64; 4],
+    /// `d_hat_mean - d_applied` \[N\].
+    pub d_error_n: [f64; 4],
+}
+
+/// Peak displacement at both bearings over one speed bin of the run-up.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpeedBin {
+    /// Bin centre \[rpm\].
+    pub rpm: f64,
+    /// Peak radial displacement at bearing A \[m\].
+    pub peak_a_m: f64,
+    /// Peak radial displacement at bearing B \[m\].
+    pub peak_b_m: f64,
+    /// Controller periods in the bin (0: the run ended before this speed).
+    pub samples: usize,
+}
+
+/// The figures of one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RotorRunReport {
+    /// Architecture.
+    pub architecture: &'static str,
+    /// Simulated duration \[s\].
+    pub duration_s: f64,
+    /// Lift-off time \[s\] (0: started levitated).
+    pub liftoff_s: Option<f64>,
+    /// Time after which every bearing stays within 5 um of the centre \[s\].
+    pub centred_s: Option<f64>,
+    /// First touchdown after lift-off \[s\] (ends the run).
+    pub touchdown_s: Option<f64>,
+    /// Spin speed at that touchdown \[rpm\].
+    pub touchdown_rpm: Option<f64>,
+    /// Peak radial displacement after `SETTLED` = 0.4 s at A, B \[m\].
+    pub peak_after_settling_m: [f64; 2],
+    /// Window means.
+    pub windows: Vec<WindowMetrics>,
+    /// Run-up: peak displacement per speed bin.
+    pub speed_bins: Vec<SpeedBin>,
+    /// Grid switches of the centralised controller.
+    pub grid_switches: usize,
+    /// Periods with a rejected measurement.
+    pub rejected_measurements: usize,
+    /// Periods where the LQ fallback acted.
+    pub fallback_periods: usize,
+    /// Median wall time of a controller period \[ns\].
+    pub controller_period_median_ns: f64,
+    /// Simulated time / wall time.
+    pub real_time_factor: f64,
+}
+
+/// A rotor scenario's report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RotorReport {
+    /// Scenario name.
+    pub scenario: &'static str,
+    /// What it shows.
+    pub description: &'static str,
+    /// One report per architecture.
+    pub runs: Vec<RotorRunReport>,
+}
+
+/// A finished run: its architecture and its trace.
+#[derive(Debug, Clone)]
+pub struct FinishedRotorRun {
+    /// Architecture.
+    pub architecture: Architecture,
+    /// The raw result.
+    pub result: RotorRunResult,
+}
+
+/// Names of the rotor scenarios.
+pub fn names() -> Vec<&'static str> {
+    ROTOR_SCENARIOS.iter().map(|s| s.0).collect()
+}
+
+fn window(
+    samples: &[RotorSample],
+    label: &str,
+    start: f64,
+    end: f64,
+    gravity: [f64; 2],
+) -> WindowMetrics {
+    let mut n = 0.0;
+    let (mut s, mut d, mut f) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+    for x in samples.iter().filter(|x| x.t >= start && x.t < end) {
+        n += 1.0;
+        for k in 0..4 {
+            s[k] += x.s[k];
+            d[k] += x.d_hat[k];
+            f[k] += x.f_ext[k];
+        }
+    }
+    let n = f64::max(n, 1.0);
+    let mean_offset_m = s.map(|v| v / n);
+    let d_hat_mean_n = d.map(|v| v / n);
+    let mut d_applied_n = f.map(|v| v / n);
+    d_applied_n[2] += gravity[0];
+    d_applied_n[3] += gravity[1];
+    let d_error_n = core::array::from_fn(|k| d_hat_mean_n[k] - d_applied_n[k]);
+    WindowMetrics {
+        label: label.into(),
+        start_s: start,
+        end_s: end,
+        mean_offset_m,
+        d_hat_mean_n,
+        d_applied_n,
+        d_error_n,
+    }
+}
+
+fn radial(s: &[f64; 4]) -> [f64; 2] {
+    [s[0].hypot(s[2]), s[1].hypot(s[3])]
+}
+
+fn evaluate(
+    arch: Architecture,
+    r: &RotorRunResult,
+    duration: f64,
+    windows: Vec<WindowMetrics>,
+    runup: Option<(f64, f64)>,
+) -> RotorRunReport {
+    let s = &r.samples;
+    let lift = r.liftoff_at.unwrap_or(f64::INFINITY);
+    let centred_s = match s
+        .iter()
+        .rposition(|x| x.s.iter().any(|v| v.abs() > CENTRE_BAND))
+    {
+        None => Some(0.0),
+        Some(i) if i + 1 < s.len() => Some(s[i + 1].t),
+        Some(_) => None,
+    }
+    .filter(|&t| t >= lift || lift == 0.0);
+    let mut peak = [0.0f64; 2];
+    for x in s.iter().filter(|x| x.t >= SETTLED) {
+        let rr = radial(&x.s);
+        peak = [peak[0].max(rr[0]), peak[1].max(rr[1])];
+    }
+    let mut speed_bins = Vec::new();
+    if let Some((start, top_rpm)) = runup {
+        let n = (top_rpm / SPEED_BIN_RPM).ceil().max(1.0) as usize;
+        speed_bins = (0..n)
+            .map(|k| SpeedBin {
+                rpm: (k as f64 + 0.5) * SPEED_BIN_RPM,
+                peak_a_m: 0.0,
+                peak_b_m: 0.0,
+                samples: 0,
+            })
+            .collect();
+        for x in s.iter().filter(|x| x.t >= start) {
+            let rpm = x.spin * 30.0 / core::f64::consts::PI;
+            let k = ((rpm / SPEED_BIN_RPM).floor().max(0.0) as usize).min(n - 1);
+            let rr = radial(&x.s);
+            speed_bins[k].peak_a_m = speed_bins[k].peak_a_m.max(rr[0]);
+            speed_bins[k].peak_b_m = speed_bins[k].peak_b_m.max(rr[1]);
+            speed_bins[k].samples += 1;
+        }
+    }
+    let mut times = r.solve_times_ns.clone();
+    times.sort_by(f64::total_cmp);
+    let grid_switches = s
+        .windows(2)
+        .filter(|w| w[0].grid_index != w[1].grid_index)
+        .count();
+    RotorRunReport {
+        architecture: arch.name(),
+        duration_s: duration,
+        liftoff_s: r.liftoff_at,
+        centred_s,
+        touchdown_s: r.touchdown_at,
+        touchdown_rpm: r
+            .touchdown_at
+            .and_then(|_| s.last())
+            .map(|x| x.spin * 30.0 / core::f64::consts::PI),
+        peak_after_settling_m: peak,
+        windows,
+        speed_bins,
+        grid_switches,
+        rejected_measurements: r.rejected_measurements,
+        fallback_periods: r.fallback_periods,
+        controller_period_median_ns: times.get(times.len() / 2).copied().unwrap_or(0.0),
+        real_time_factor: r.real_time_factor,
+    }
+}
+
+/// Runs rotor scenario `name` with both architectures.
+pub fn run_scenario(
+    cfg: &RigConfig,
+    name: &str,
+) -> Result<(RotorReport, Vec<FinishedRotorRun>), RigError> {
+    let &(scenario, description) = ROTOR_SCENARIOS
+        .iter()
+        .find(|s| s.0 == name)
+        .ok_or_else(|| RigError::UnknownScenario(name.into(), crate::scenario::names()))?;
+    let rc = &cfg.rotor;
+    let mut plant = cfg.rotor_config();
+    let c = plant.backup.clearance;
+    // every scenario starts at rest on the backup bearings and lifts off
+    plant.initial_offset = [0.0, -c];
+    let lift = ReferenceRamp {
+        from: [0.0, 0.0, -c, -c],
+        ramp_end: LIFT_RAMP,
+    };
+    let gravity = plant.gravity_shares();
+    let (duration, runup) = match scenario {
+        "rotor-levitate" => (SETTLED, None),
+        "rotor-load" => {
+            plant.external_force[0] = Schedule::step_at(SETTLED, 0.0, rc.load_force)?;
+            (SETTLED + 0.6, None)
+        }
+        _ => {
+            plant.spin.command = SpinProfile {
+                start: 0.0,
+                end: rpm_to_rad_s(rc.runup_speed_rpm),
+                ramp_start: SETTLED,
+                ramp_end: SETTLED + rc.runup_duration,
+            };
+            (
+                SETTLED + rc.runup_duration + 0.2,
+                Some((SETTLED, rc.runup_speed_rpm)),
+            )
+        }
+    };
+    let mut reports = Vec::new();
+    let mut runs = Vec::new();
+    for arch in Architecture::ALL {
+        let mut controller = build(cfg, arch)?;
+        let result = run_rotor(
+            controller.as_mut(),
+            plant.clone(),
+            cfg.controller.ts,
+            duration,
+            lift,
+        )?;
+        let mut windows = vec![window(
+            &result.samples,
+            "levitated, before the load",
+            SETTLED - 0.1,
+            SETTLED,
+            gravity,
+        )];
+        if scenario == "rotor-load" {
+            windows.push(window(
+                &result.samples,
+                &format!("{} N load at bearing A (x)", rc.load_force),
+                SETTLED + 0.3,
+                duration,
+                gravity,
+            ));
+        }
+        reports.push(evaluate(arch, &result, duration, windows, runup));
+        runs.push(FinishedRotorRun {
+            architecture: arch,
+            result,
+        });
+    }
+    Ok((
+        RotorReport {
+            scenario,
+            description,
+            runs: reports,
+        },
+        runs,
+    ))
+}
+
+/// A plain-text summary of a rotor report.
+pub fn summary(r: &RotorReport) -> String {
+    let um = |v: f64| format!("{:.2}", v * 1e6);
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |t| format!("{t:.4}"));
+    let mut out = format!("{}: {}\n", r.scenario, r.description);
+    for run in &r.runs {
+        out.push_str(&format!(
+            "  {}: lift-off {} s, centred (5 um) {} s, touchdown after lift-off {} s{}, peak after 0.4 s A {} um / B {} um, {:.1}x real time, controller period median {:.0} ns\n",
+            run.architecture,
+            opt(run.liftoff_s),
+            opt(run.centred_s),
+            opt(run.touchdown_s),
+            run.touchdown_rpm
+                .map_or(String::new(), |r| format!(" at {r:.0} rpm (run ended)")),
+            um(run.peak_after_settling_m[0]),
+            um(run.peak_after_settling_m[1]),
+            run.real_time_factor,
+            run.controller_period_median_ns,
+        ));
+        for w in &run.windows {
+            out.push_str(&format!(
+                "    {} [{:.2}-{:.2} s]: offset [xA xB yA yB] = [{} {} {} {}] um; d_hat = [{:.3} {:.3} {:.3} {:.3}] N vs applied [{:.3} {:.3} {:.3} {:.3}] N\n",
+                w.label,
+                w.start_s,
+                w.end_s,
+                um(w.mean_offset_m[0]),
+                um(w.mean_offset_m[1]),
+                um(w.mean_offset_m[2]),
+                um(w.mean_offset_m[3]),
+                w.d_hat_mean_n[0],
+                w.d_hat_mean_n[1],
+                w.d_hat_mean_n[2],
+                w.d_hat_mean_n[3],
+                w.d_applied_n[0],
+                w.d_applied_n[1],
+                w.d_applied_n[2],
+                w.d_applied_n[3],
+            ));
+        }
+        if let Some(worst) = run.speed_bins.iter().max_by(|a, b| {
+            a.peak_a_m
+                .max(a.peak_b_m)
+                .total_cmp(&b.peak_a_m.max(b.peak_b_m))
+        }) {
+            out.push_str(&format!(
+                "    run-up: largest peak {} um (A) / {} um (B) in the {:.0} rpm bin\n",
+                um(worst.peak_a_m),
+                um(worst.peak_b_m),
+                worst.rpm
+            ));
+        }
+    }
+    out
+}
