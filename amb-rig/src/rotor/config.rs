@@ -88,7 +88,7 @@ impl Default for RotorSection {
             unbalance_eccentricity: c.unbalance_eccentricity,
             drive_bandwidth: c.spin.bandwidth,
             drive_max_torque: c.spin.max_torque,
-            speed_grid_rpm: (0..=12).map(|k| 2500.0 * k as f64).collect(),
+            speed_grid_rpm: (0..=30).map(|k| 1000.0 * k as f64).collect(),
             load_force: 10.0,
             speed_rpm: 0.0,
             runup_speed_rpm: 30_000.0,

@@ -8,6 +8,7 @@ pub mod control;
 pub mod output;
 pub mod run;
 pub mod scenario;
+pub mod stability;
 
 pub use config::{rpm_to_rad_s, RotorSection};
 pub use control::{

@@ -182,6 +182,30 @@ fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
             lines,
         });
     }
+    if !report.stability.is_empty() {
+        let st = &report.stability;
+        panels.push(Panel {
+            title: "linear closed loop: spectral radius (above 1: unstable)".into(),
+            y_label: "spectral radius [-]".into(),
+            lines: vec![
+                Line {
+                    label: "decentralised".into(),
+                    color: BLUE_,
+                    points: st.iter().map(|p| (p.rpm, p.decentralised)).collect(),
+                },
+                Line {
+                    label: "centralised".into(),
+                    color: ORANGE_,
+                    points: st.iter().map(|p| (p.rpm, p.centralised)).collect(),
+                },
+                Line {
+                    label: "stability limit".into(),
+                    color: GREY_,
+                    points: vec![(st[0].rpm, 1.0), (st[st.len() - 1].rpm, 1.0)],
+                },
+            ],
+        });
+    }
     draw_x(
         path,
         "run-up: peak displacement against speed",

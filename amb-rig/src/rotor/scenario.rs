@@ -8,6 +8,7 @@ use serde::Serialize;
 use super::config::rpm_to_rad_s;
 use super::control::{build, Architecture};
 use super::run::{run_rotor, ReferenceRamp, RotorRunResult, RotorSample};
+use super::stability::{first_unstable, sweep, StabilityPoint};
 use crate::config::RigConfig;
 use crate::error::RigError;
 
@@ -110,6 +111,14 @@ pub struct RotorReport {
     pub description: &'static str,
     /// One report per architecture.
     pub runs: Vec<RotorRunReport>,
+    /// Run-up: linear closed-loop spectral radius of both architectures
+    /// against speed (every 500 rpm; see [`super::stability`]).
+    pub stability: Vec<StabilityPoint>,
+    /// Run-up: lowest speed of that sweep with an unstable decentralised
+    /// loop \[rpm\].
+    pub decentralised_unstable_from_rpm: Option<f64>,
+    /// Run-up: the same for the centralised loop \[rpm\].
+    pub centralised_unstable_from_rpm: Option<f64>,
 }
 
 /// A finished run: its architecture and its trace.
@@ -306,11 +315,24 @@ pub fn run_scenario(
             result,
         });
     }
+    let stability = match runup {
+        Some((_, top)) => {
+            let n = (top / 500.0).ceil().max(0.0) as usize;
+            sweep(cfg, &(0..=n).map(|k| 500.0 * k as f64).collect::<Vec<_>>())?
+        }
+        None => Vec::new(),
+    };
     Ok((
         RotorReport {
             scenario,
             description,
             runs: reports,
+            decentralised_unstable_from_rpm: first_unstable(
+                &stability,
+                Architecture::Decentralised,
+            ),
+            centralised_unstable_from_rpm: first_unstable(&stability, Architecture::Centralised),
+            stability,
         },
         runs,
     ))
@@ -321,6 +343,23 @@ pub fn summary(r: &RotorReport) -> String {
     let um = |v: f64| format!("{:.2}", v * 1e6);
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |t| format!("{t:.4}"));
     let mut out = format!("{}: {}\n", r.scenario, r.description);
+    if let (Some(first), Some(last)) = (r.stability.first(), r.stability.last()) {
+        let worst = |f: fn(&StabilityPoint) -> f64| r.stability.iter().map(f).fold(0.0, f64::max);
+        let from = |v: Option<f64>| {
+            v.map_or("stable throughout".to_string(), |x| {
+                format!("unstable from {x:.0} rpm")
+            })
+        };
+        out.push_str(&format!(
+            "  linear closed loop {:.0}-{:.0} rpm: decentralised {} (max spectral radius {:.5}), centralised {} (max {:.5})\n",
+            first.rpm,
+            last.rpm,
+            from(r.decentralised_unstable_from_rpm),
+            worst(|p| p.decentralised),
+            from(r.centralised_unstable_from_rpm),
+            worst(|p| p.centralised),
+        ));
+    }
     for run in &r.runs {
         out.push_str(&format!(
             "  {}: lift-off {} s, centred (5 um) {} s, touchdown after lift-off {} s{}, peak after 0.4 s A {} um / B {} um, {:.1}x real time, controller period median {:.0} ns\n",

@@ -1,0 +1,156 @@
+//! Linear stability of the two rotor architectures against speed: each
+//! unconstrained controller as its equivalent compensator
+//! ([`EquivalentCompensator`]) in closed loop with the coupled rotor model
+//! (gyroscopic terms at the given speed) and first-order current loops
+//! (`tau = L0 / K_p`), discretised by ZOH at the controller period. A
+//! spectral radius below 1 is a stable loop. This is independent of the
+//! nonlinear simulation: it predicts where the run-up of the decentralised
+//! design must fail.
+
+use amb_core::discretise::zoh;
+use amb_core::model::{ContinuousLti, StateSpace};
+use amb_core::structure::spectral_radius;
+use amb_mpc::analysis::EquivalentCompensator;
+use amb_plants::rotor::rotor_model;
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+use super::config::rpm_to_rad_s;
+use super::control::{centralised_design, Architecture};
+use crate::config::RigConfig;
+use crate::controller::{design_for, ControllerKind};
+use crate::error::RigError;
+
+/// Closed-loop spectral radii at one speed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StabilityPoint {
+    /// Speed \[rpm\].
+    pub rpm: f64,
+    /// Spectral radius with the decentralised controllers.
+    pub decentralised: f64,
+    /// Spectral radius with the centralised controller (grid design nearest
+    /// to the speed, as at run time).
+    pub centralised: f64,
+}
+
+/// The rotor with its four current loops at `omega` \[rad/s\], discretised at
+/// the controller period: states `[s; ds/dt; i]` (12), input the current
+/// references, output the bearing displacements.
+fn plant(cfg: &RigConfig, omega: f64) -> Result<StateSpace, RigError> {
+    let rc = cfg.rotor_config();
+    let a = &rc.actuator;
+    let m = rotor_model(
+        &rc.rotor,
+        omega,
+        a.force_current_factor,
+        a.negative_stiffness,
+    )?;
+    let tau = a.coil_inductance / cfg.current_loop.kp;
+    let (am, bm) = (m.lti.a(), m.lti.b());
+    let mut ac = DMatrix::zeros(12, 12);
+    ac.view_mut((0, 0), (8, 8)).copy_from(am);
+    // the rotor is driven by the coil currents i, which lag the references
+    ac.view_mut((0, 8), (8, 4)).copy_from(bm);
+    ac.view_mut((8, 8), (4, 4))
+        .copy_from(&(DMatrix::<f64>::identity(4, 4) * (-1.0 / tau)));
+    let mut bc = DMatrix::zeros(12, 4);
+    bc.view_mut((8, 0), (4, 4))
+        .copy_from(&(DMatrix::<f64>::identity(4, 4) * (1.0 / tau)));
+    let mut cc = DMatrix::zeros(4, 12);
+    cc.view_mut((0, 0), (4, 4)).fill_with_identity();
+    let ss = StateSpace::new(ac, bc, DMatrix::zeros(12, 4), cc, DMatrix::zeros(4, 4))?;
+    Ok(zoh(&ContinuousLti::new(ss), cfg.controller.ts)?
+        .state_space()
+        .clone())
+}
+
+/// A compensator's `(A_k, B_y, C_k)`: `s+ = A_k s + B_y y`, `u = C_k s`.
+type Compensator = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>);
+
+/// The compensator of `arch` at `omega` \[rad/s\].
+fn compensator(cfg: &RigConfig, arch: Architecture, omega: f64) -> Result<Compensator, RigError> {
+    match arch {
+        Architecture::Centralised => {
+            let grid = &cfg.rotor.speed_grid_rpm;
+            let rpm = omega * 30.0 / core::f64::consts::PI;
+            let nearest = grid
+                .iter()
+                .copied()
+                .min_by(|a, b| (a - rpm).abs().total_cmp(&(b - rpm).abs()))
+                .unwrap_or(0.0);
+            let (aug, kf, design) = centralised_design(cfg, rpm_to_rad_s(nearest))?;
+            let k = EquivalentCompensator::new(
+                &aug,
+                kf.design().predictor_gain(),
+                design.targets(),
+                design.problem(),
+            )?;
+            Ok((k.a, k.b_y, k.c))
+        }
+        Architecture::Decentralised => {
+            let rc = cfg.rotor_config();
+            let p = &rc.rotor;
+            let shares = [p.mass() * p.b / (p.a + p.b), p.mass() * p.a / (p.a + p.b)];
+            let (mut a, mut b, mut c) = (
+                DMatrix::zeros(12, 12),
+                DMatrix::zeros(12, 4),
+                DMatrix::zeros(4, 12),
+            );
+            for k in 0..4 {
+                let mut params = rc.actuator;
+                params.mass = shares[k % 2];
+                let (aug, kf, design) =
+                    design_for(&params, cfg, ControllerKind::OfMpc, cfg.rotor.u_max)?;
+                let e = EquivalentCompensator::new(
+                    &aug,
+                    kf.design().predictor_gain(),
+                    design.targets(),
+                    design.problem(),
+                )?;
+                a.view_mut((3 * k, 3 * k), (3, 3)).copy_from(&e.a);
+                b.view_mut((3 * k, k), (3, 1)).copy_from(&e.b_y);
+                c.view_mut((k, 3 * k), (1, 3)).copy_from(&e.c);
+            }
+            Ok((a, b, c))
+        }
+    }
+}
+
+/// Spectral radius of the closed loop of `arch` at `rpm`.
+pub fn spectral_radius_at(cfg: &RigConfig, arch: Architecture, rpm: f64) -> Result<f64, RigError> {
+    let omega = rpm_to_rad_s(rpm);
+    let p = plant(cfg, omega)?;
+    let (ak, bk, ck) = compensator(cfg, arch, omega)?;
+    let (np, nk) = (p.a().nrows(), ak.nrows());
+    let mut acl = DMatrix::zeros(np + nk, np + nk);
+    acl.view_mut((0, 0), (np, np)).copy_from(p.a());
+    acl.view_mut((0, np), (np, nk)).copy_from(&(p.b() * &ck));
+    acl.view_mut((np, 0), (nk, np)).copy_from(&(&bk * p.c()));
+    acl.view_mut((np, np), (nk, nk)).copy_from(&ak);
+    Ok(spectral_radius(&acl))
+}
+
+/// Spectral radii of both architectures at each speed of `rpms`.
+pub fn sweep(cfg: &RigConfig, rpms: &[f64]) -> Result<Vec<StabilityPoint>, RigError> {
+    rpms.iter()
+        .map(|&rpm| {
+            Ok(StabilityPoint {
+                rpm,
+                decentralised: spectral_radius_at(cfg, Architecture::Decentralised, rpm)?,
+                centralised: spectral_radius_at(cfg, Architecture::Centralised, rpm)?,
+            })
+        })
+        .collect()
+}
+
+/// The lowest speed of `rpms` at which the closed loop of `arch` is
+/// unstable (spectral radius >= 1), if any.
+pub fn first_unstable(points: &[StabilityPoint], arch: Architecture) -> Option<f64> {
+    points
+        .iter()
+        .find(|p| match arch {
+            Architecture::Decentralised => p.decentralised >= 1.0,
+            Architecture::Centralised => p.centralised >= 1.0,
+        })
+        .map(|p| p.rpm)
+}

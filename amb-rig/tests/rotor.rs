@@ -1,0 +1,253 @@
+//! The 4-DOF rotor with both OF-MPC architectures (issue 7): lift-off,
+//! offset-free load rejection with disturbance estimates equal to the
+//! loads and gravity shares, the run-up, linear stability against speed,
+//! the physics step, allocation-free periods and bad measurements.
+
+use amb_core::alloc_count::{allocations, CountingAllocator};
+use amb_plants::rotor::SpinProfile;
+use amb_rig::config::RigConfig;
+use amb_rig::rotor::scenario::run_scenario;
+use amb_rig::rotor::stability::spectral_radius_at;
+use amb_rig::rotor::{
+    build, rpm_to_rad_s, run_rotor, Architecture, Centralised, ReferenceRamp, RotorControl,
+};
+use nalgebra::DVector;
+
+#[global_allocator]
+static ALLOC: CountingAllocator = CountingAllocator;
+
+/// The gravity share of each bearing from the geometry by hand: steel
+/// (7850 kg/m^3) shaft 30 x 400 mm and disk 150 x 30 mm, bearings
+/// symmetric, g = 9.81 m/s^2.
+fn gravity_share_by_hand() -> f64 {
+    let pi = core::f64::consts::PI;
+    let m = 7850.0 * pi * (0.015f64.powi(2) * 0.4 + 0.075f64.powi(2) * 0.03);
+    m * 9.81 / 2.0
+}
+
+#[test]
+fn both_architectures_lift_off_and_centre_the_rotor() {
+    let (report, _) = run_scenario(&RigConfig::default(), "rotor-levitate").unwrap();
+    let g = gravity_share_by_hand();
+    for run in &report.runs {
+        let name = run.architecture;
+        let lift = run.liftoff_s.expect("lift-off");
+        assert!(lift > 0.0 && lift < 0.1, "{name}: lift-off at {lift} s");
+        let centred = run.centred_s.expect("centred");
+        assert!(centred < 0.25, "{name}: centred at {centred} s");
+        assert!(run.touchdown_s.is_none(), "{name}: touchdown");
+        let w = &run.windows[0];
+        for k in 2..4 {
+            // the estimate of the y disturbance is the weight share (3 %)
+            assert!(
+                (w.d_hat_mean_n[k] + g).abs() < 0.03 * g,
+                "{name}: d_hat {:?} vs -{g} N",
+                w.d_hat_mean_n
+            );
+        }
+    }
+}
+
+/// A 10 N load at bearing A: both bearings return to the centre (no
+/// offset) and the disturbance estimates equal the applied load and the
+/// gravity shares within 3 %, with either architecture.
+#[test]
+fn load_step_is_rejected_without_offset_and_estimated() {
+    let cfg = RigConfig::default();
+    let f = cfg.rotor.load_force;
+    let (report, _) = run_scenario(&cfg, "rotor-load").unwrap();
+    let g = gravity_share_by_hand();
+    let want = [f, 0.0, -g, -g];
+    for run in &report.runs {
+        let name = run.architecture;
+        assert!(run.touchdown_s.is_none(), "{name}: touchdown");
+        let w = run.windows.last().unwrap();
+        for k in 0..4 {
+            assert!(
+                w.mean_offset_m[k].abs() < 0.5e-6,
+                "{name}: offset {:?} m",
+                w.mean_offset_m
+            );
+            // 3 % of the load on the axis, or of the step where none is applied
+            let tol = 0.03 * if want[k] == 0.0 { f } else { want[k].abs() };
+            assert!(
+                (w.d_hat_mean_n[k] - want[k]).abs() < tol,
+                "{name}: d_hat {:?} N vs {want:?} N",
+                w.d_hat_mean_n
+            );
+        }
+        assert_eq!(run.rejected_measurements, 0);
+    }
+}
+
+/// The linear analysis (equivalent compensators, coupled rotor, current
+/// loops) says the per-axis design loses stability with speed and the
+/// coupled, speed-scheduled one does not; the nonlinear run-up agrees: the
+/// decentralised rotor trips on its backup bearings above the analytic
+/// limit, the centralised one reaches 30,000 rpm with a small orbit.
+#[test]
+fn runup_decentralised_degrades_and_centralised_holds() {
+    let cfg = RigConfig::default();
+    assert!(spectral_radius_at(&cfg, Architecture::Decentralised, 0.0).unwrap() < 1.0);
+    assert!(spectral_radius_at(&cfg, Architecture::Decentralised, 20_000.0).unwrap() > 1.0);
+    let (report, _) = run_scenario(&cfg, "rotor-runup").unwrap();
+    let limit = report
+        .decentralised_unstable_from_rpm
+        .expect("decentralised goes unstable");
+    assert!(limit > 1000.0 && limit < 20_000.0, "{limit}");
+    assert_eq!(report.centralised_unstable_from_rpm, None);
+    let (dec, cen) = (&report.runs[0], &report.runs[1]);
+    assert_eq!(
+        (dec.architecture, cen.architecture),
+        ("decentralised", "centralised")
+    );
+    let trip = dec.touchdown_rpm.expect("the decentralised rotor trips");
+    assert!(trip > limit, "trip at {trip} rpm below the limit {limit}");
+    assert!(cen.touchdown_s.is_none());
+    let top = cen.speed_bins.iter().rev().find(|b| b.samples > 0).unwrap();
+    assert!(top.rpm > 29_000.0, "{}", top.rpm);
+    assert!(
+        cen.peak_after_settling_m.iter().all(|&p| p < 30e-6),
+        "{:?}",
+        cen.peak_after_settling_m
+    );
+    assert!(cen.grid_switches >= 29, "{}", cen.grid_switches);
+}
+
+/// The physics step: lift-off and a 10 N load step with 4 rapier steps per
+/// current-loop period (12.5 us) and with the default 1 (50 us) agree
+/// within 1 % of the peak displacement (noise-free, so the traces are
+/// comparable).
+#[test]
+fn physics_step_of_50_us_matches_12_5_us_within_one_percent() {
+    let mut cfg = RigConfig::default();
+    cfg.sensor.noise_rms = 0.0;
+    let traces: Vec<_> = [1usize, 4]
+        .iter()
+        .map(|&n| {
+            let mut plant = cfg.rotor_config();
+            let c = plant.backup.clearance;
+            plant.physics_substeps = n;
+            plant.initial_offset = [0.0, -c];
+            plant.external_force[0] = amb_plants::Schedule::step_at(0.25, 0.0, 10.0).unwrap();
+            let lift = ReferenceRamp {
+                from: [0.0, 0.0, -c, -c],
+                ramp_end: 0.1,
+            };
+            let mut ctrl = build(&cfg, Architecture::Decentralised).unwrap();
+            let run = run_rotor(ctrl.as_mut(), plant, cfg.controller.ts, 0.4, lift).unwrap();
+            assert!(run.touchdown_at.is_none());
+            run.samples
+        })
+        .collect();
+    assert_eq!(traces[0].len(), traces[1].len());
+    // the load response (after lift-off) sets the scale
+    let peak = traces[1]
+        .iter()
+        .filter(|s| s.t >= 0.25)
+        .flat_map(|s| s.s)
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let worst = traces[0]
+        .iter()
+        .zip(&traces[1])
+        .flat_map(|(a, b)| (0..4).map(move |k| (a.s[k] - b.s[k]).abs()))
+        .fold(0.0f64, f64::max);
+    eprintln!(
+        "50 us vs 12.5 us: {:.3} % of the peak {peak:e} m",
+        100.0 * worst / peak
+    );
+    assert!(worst < 0.01 * peak, "{worst:e} vs peak {peak:e}");
+}
+
+/// A period allocates nothing, including the centralised controller's
+/// switches between grid designs during a speed ramp.
+#[test]
+fn rotor_controllers_do_not_allocate() {
+    let cfg = RigConfig::default();
+    for arch in Architecture::ALL {
+        let mut c = build(&cfg, arch).unwrap();
+        c.start_at(&[0.0; 4]).unwrap();
+        let (r, mut u) = (DVector::zeros(4), DVector::zeros(4));
+        let y = DVector::from_column_slice(&[1e-6, -2e-6, 3e-6, 0.5e-6]);
+        c.step(&r, &y, 0.0, &mut u);
+        let before = allocations();
+        let mut used = [false; 31];
+        for k in 0..3000 {
+            let spin = rpm_to_rad_s(10.0 * k as f64);
+            let st = c.step(&r, &y, spin, &mut u);
+            used[st.grid_index] = true;
+        }
+        assert_eq!(allocations() - before, 0, "{}", arch.name());
+        let designs = used.iter().filter(|&&b| b).count();
+        let want = if arch == Architecture::Centralised {
+            31
+        } else {
+            1
+        };
+        assert_eq!(designs, want, "{}", arch.name());
+        assert!(u.iter().all(|v| v.is_finite()));
+    }
+}
+
+#[test]
+fn centralised_switches_to_the_nearest_grid_design() {
+    let cfg = RigConfig::default();
+    let mut c = Centralised::new(&cfg).unwrap();
+    assert_eq!(c.speeds().len(), 31);
+    c.start_at(&[0.0; 4]).unwrap();
+    let (r, y, mut u) = (DVector::zeros(4), DVector::zeros(4), DVector::zeros(4));
+    assert_eq!(
+        c.step(&r, &y, rpm_to_rad_s(12_400.0), &mut u).grid_index,
+        12
+    );
+    assert_eq!(
+        c.step(&r, &y, rpm_to_rad_s(12_600.0), &mut u).grid_index,
+        13
+    );
+    // a non-finite speed keeps the active design
+    assert_eq!(c.step(&r, &y, f64::NAN, &mut u).grid_index, 13);
+    assert_eq!(c.switches(), 2);
+}
+
+/// NaN and out-of-range readings: the estimators predict only, the
+/// commands stay finite and within the bound, for both architectures.
+#[test]
+fn bad_measurements_keep_the_commands_finite() {
+    let cfg = RigConfig::default();
+    for arch in Architecture::ALL {
+        let mut c = build(&cfg, arch).unwrap();
+        c.start_at(&[0.0; 4]).unwrap();
+        let (r, mut u) = (DVector::zeros(4), DVector::zeros(4));
+        for y in [
+            [f64::NAN, 0.0, 0.0, 0.0],
+            [0.0, f64::INFINITY, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+        ] {
+            let st = c.step(&r, &DVector::from_column_slice(&y), 0.0, &mut u);
+            assert!(st.measurement_rejected, "{} {y:?}", arch.name());
+            assert!(
+                u.iter()
+                    .all(|v| v.is_finite() && v.abs() <= cfg.rotor.u_max + 1e-12),
+                "{u:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn rotor_config_keys_are_checked_by_name() {
+    let e = RigConfig::from_toml("[rotor]\nu_max = -1.0\n").unwrap_err();
+    assert!(e.to_string().contains("rotor.u_max"), "{e}");
+    let e = RigConfig::from_toml("[rotor]\nspeed_grid_rpm = [0.0, 5000.0, 4000.0]\n").unwrap_err();
+    assert!(e.to_string().contains("rotor.speed_grid_rpm"), "{e}");
+    let e = RigConfig::from_toml("[rotor]\nbackup_clearance = 0.001\n").unwrap_err();
+    assert!(e.to_string().contains("backup bearing clearance"), "{e}");
+    let e = RigConfig::from_toml("[rotor]\nspin = 3\n").unwrap_err();
+    assert!(e.to_string().contains("spin"), "{e}");
+    let cfg = RigConfig::from_toml("[rotor]\nload_force = 5.0\nspeed_rpm = 3000.0\n").unwrap();
+    assert_eq!(cfg.rotor.load_force, 5.0);
+    assert_eq!(
+        cfg.rotor_config().spin.command,
+        SpinProfile::constant(rpm_to_rad_s(3000.0))
+    );
+}
