@@ -122,7 +122,8 @@ fn non_finite_input_is_rejected_per_axis() {
 #[test]
 fn allocations_per_step_are_bounded_by_rapier_steps() {
     let cfg = RotorAmbConfig::default();
-    let per_period = (200e-6 * cfg.current_loop.rate_hz).round() as usize * cfg.physics_substeps;
+    let per_period =
+        (200e-6 * cfg.current_loop.rate_hz).round() as usize / cfg.physics_step_periods;
     let mut plant = RotorAmb::new(cfg).unwrap();
     let u = DVector::from_column_slice(&[0.0, 0.0, 0.57, 0.57]);
     let mut y = DVector::zeros(4);
@@ -147,11 +148,11 @@ fn invalid_settings_are_named() {
     let e = RotorAmb::new(cfg).unwrap_err().to_string();
     assert!(e.contains("backup bearing clearance"), "{e}");
     let cfg = RotorAmbConfig {
-        physics_substeps: 0,
+        physics_step_periods: 0,
         ..RotorAmbConfig::default()
     };
     let e = RotorAmb::new(cfg).unwrap_err().to_string();
-    assert!(e.contains("physics substeps"), "{e}");
+    assert!(e.contains("periods per physics step"), "{e}");
     let cfg = RotorAmbConfig {
         unbalance_eccentricity: f64::NAN,
         ..RotorAmbConfig::default()

@@ -114,20 +114,21 @@ fn runup_decentralised_degrades_and_centralised_holds() {
     assert!(cen.grid_switches >= 29, "{}", cen.grid_switches);
 }
 
-/// The physics step: lift-off and a 10 N load step with 4 rapier steps per
-/// current-loop period (12.5 us) and with the default 1 (50 us) agree
-/// within 1 % of the peak displacement (noise-free, so the traces are
-/// comparable).
+/// The physics step: lift-off and a 10 N load step with the default rapier
+/// step (100 us in 8 substeps) and with a fine one (50 us in 16 substeps)
+/// agree within 1 % of the peak displacement (noise-free, so the traces
+/// are comparable).
 #[test]
-fn physics_step_of_50_us_matches_12_5_us_within_one_percent() {
+fn default_physics_step_matches_a_fine_one_within_one_percent() {
     let mut cfg = RigConfig::default();
     cfg.sensor.noise_rms = 0.0;
-    let traces: Vec<_> = [1usize, 4]
+    let traces: Vec<_> = [(2usize, 8usize), (1, 16)]
         .iter()
-        .map(|&n| {
+        .map(|&(periods, iterations)| {
             let mut plant = cfg.rotor_config();
             let c = plant.backup.clearance;
-            plant.physics_substeps = n;
+            plant.physics_step_periods = periods;
+            plant.solver_iterations = iterations;
             plant.initial_offset = [0.0, -c];
             plant.external_force[0] = amb_plants::Schedule::step_at(0.25, 0.0, 10.0).unwrap();
             let lift = ReferenceRamp {
@@ -157,6 +158,35 @@ fn physics_step_of_50_us_matches_12_5_us_within_one_percent() {
         100.0 * worst / peak
     );
     assert!(worst < 0.01 * peak, "{worst:e} vs peak {peak:e}");
+}
+
+/// The run-up with the default physics step (100 us, substeps adapted to
+/// the speed) against a fine one (50 us, at least 32 substeps, a tenth of
+/// the spin angle per substep): the centralised peak orbit within 10 %, the
+/// decentralised trip speed within 5 %.
+#[test]
+fn runup_is_converged_in_the_physics_step() {
+    let cfg = RigConfig::default();
+    let mut fine = cfg.clone();
+    fine.rotor.physics_step_periods = 1;
+    fine.rotor.solver_iterations = 32;
+    fine.rotor.max_substep_spin_angle = 0.001;
+    let (a, _) = run_scenario(&cfg, "rotor-runup").unwrap();
+    let (b, _) = run_scenario(&fine, "rotor-runup").unwrap();
+    for j in 0..2 {
+        let (pa, pb) = (
+            a.runs[1].peak_after_settling_m[j],
+            b.runs[1].peak_after_settling_m[j],
+        );
+        eprintln!("centralised peak at bearing {j}: default {pa:e} m, fine {pb:e} m");
+        assert!((pa - pb).abs() < 0.1 * pb, "{pa} vs {pb}");
+    }
+    let (ta, tb) = (
+        a.runs[0].touchdown_rpm.unwrap(),
+        b.runs[0].touchdown_rpm.unwrap(),
+    );
+    eprintln!("decentralised trip: default {ta:.0} rpm, fine {tb:.0} rpm");
+    assert!((ta - tb).abs() < 0.05 * tb);
 }
 
 /// A period allocates nothing, including the centralised controller's

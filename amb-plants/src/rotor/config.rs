@@ -149,10 +149,18 @@ pub struct RotorAmbConfig {
     /// The four displacement sensors, in the bearing planes (collocated);
     /// channel `k` uses seed `seed + k`.
     pub sensor: SensorParams,
-    /// Rapier steps per current-loop period (default 1: 50 us at 20 kHz,
-    /// which rapier's solver splits into 4 substeps; the closed-loop traces
-    /// at 1 and 4 agree within 1 %, see the tests of `amb-rig`).
-    pub physics_substeps: usize,
+    /// Current-loop periods per rapier step (default 2: 100 us at 20 kHz).
+    pub physics_step_periods: usize,
+    /// Fewest rapier solver iterations (its internal substeps) per physics
+    /// step (default 8: 12.5 us substeps).
+    pub solver_iterations: usize,
+    /// Largest spin angle per substep \[rad\]: at speed the substeps are
+    /// increased so that `Omega h_sub <= max_substep_spin_angle` (default
+    /// 0.01 rad: 32 substeps of 3.1 us at 30,000 rpm). rapier's integrator
+    /// is first order in the substep, and the gyroscopic whirl of a
+    /// lightly damped loop needs the small substep; at rest the coarse one
+    /// is as good. The tests of `amb-rig` compare with a fine fixed step.
+    pub max_substep_spin_angle: f64,
     /// Gravity along `-y` \[m/s^2\] (a horizontal rotor).
     pub gravity: f64,
     /// Backup bearings.
@@ -179,7 +187,9 @@ impl Default for RotorAmbConfig {
             rotor,
             current_loop: CurrentLoopParams::default(),
             sensor: SensorParams::default(),
-            physics_substeps: 1,
+            physics_step_periods: 2,
+            solver_iterations: 8,
+            max_substep_spin_angle: 0.01,
             gravity: 9.81,
             backup: BackupBearing::default(),
             spin: SpinDrive::default(),
@@ -208,13 +218,24 @@ impl RotorAmbConfig {
         if let Some(bw) = self.sensor.bandwidth_hz {
             validate::positive("sensor bandwidth [Hz]", bw)?;
         }
-        if self.physics_substeps == 0 {
+        if self.physics_step_periods == 0 {
             return Err(CoreError::InvalidParameter {
-                what: "physics substeps per current-loop period",
+                what: "current-loop periods per physics step",
                 value: 0.0,
                 rule: "must be >= 1",
             });
         }
+        if self.solver_iterations == 0 {
+            return Err(CoreError::InvalidParameter {
+                what: "rapier solver iterations",
+                value: 0.0,
+                rule: "must be >= 1",
+            });
+        }
+        validate::positive(
+            "largest spin angle per substep [rad]",
+            self.max_substep_spin_angle,
+        )?;
         validate::non_negative("gravity [m/s^2]", self.gravity)?;
         let b = &self.backup;
         validate::positive("backup bearing clearance [m]", b.clearance)?;

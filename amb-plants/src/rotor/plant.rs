@@ -11,6 +11,9 @@ use super::rapier_body::RapierRotor;
 use crate::one_dof::{Coil, ElectromagnetPair, PiCurrentController};
 use crate::one_dof::{DisplacementSensor, SensorParams};
 
+/// Most rapier substeps per physics step (bounds the work per step).
+const MAX_SUBSTEPS: usize = 256;
+
 /// Smallest air gap used in eq (2), as a fraction of `q0`.
 const GAP_FLOOR: f64 = 0.25;
 
@@ -63,10 +66,13 @@ struct Axis {
 /// bearing planes. The spin is driven by a torque-limited speed loop; the
 /// backup bearings are a radial clearance with a stiff damped contact.
 ///
-/// Per physics step `h = 1 / (rate_hz physics_substeps)`: the coil currents
-/// are integrated by RK4 with the voltages and the bearing motion held,
-/// the mean of the start and end forces of eq (2) is applied at the bearing
-/// points, and rapier advances the body.
+/// The coil currents are integrated by RK4 over each current-loop period
+/// with the voltages held and the bearing motion of the physics step
+/// under way (the displacement predicted at its midpoint, `s + v dt/2`,
+/// which makes the held force second-order accurate); a physics step spans `physics_step_periods` current-loop
+/// periods (default 2: 100 us, which rapier splits into `solver_iterations`
+/// = 8 substeps of 12.5 us) and applies the mean of the periods' eq (2)
+/// forces at the bearing points.
 ///
 /// [`Plant::step`] advances whole current-loop periods (`dt` is rounded to
 /// a multiple of `1 / rate_hz`, at least one). [`Plant::nominal_model`] is
@@ -88,6 +94,14 @@ pub struct RotorAmb {
     force_last: [f64; 4],
     contact: [bool; 2],
     contact_force: [f64; 4],
+    /// Current-loop periods done in the physics step under way.
+    pending: usize,
+    /// Bearing displacements predicted at its midpoint, velocities at its
+    /// start.
+    block_s: [f64; 4],
+    block_v: [f64; 4],
+    /// Sum of the periods' magnetic forces in it \[N\].
+    force_sum: [f64; 4],
 }
 
 impl core::fmt::Debug for RotorAmb {
@@ -106,7 +120,7 @@ impl RotorAmb {
     pub fn new(cfg: RotorAmbConfig) -> Result<Self> {
         cfg.validate()?;
         let period = 1.0 / cfg.current_loop.rate_hz;
-        let dt = period / cfg.physics_substeps as f64;
+        let dt = period * cfg.physics_step_periods as f64;
         let body = RapierRotor::new(
             &cfg.rotor,
             cfg.spin.command.at(0.0),
@@ -115,7 +129,8 @@ impl RotorAmb {
             cfg.initial_offset,
             [0.0, 0.0],
             cfg.unbalance_eccentricity,
-        )?;
+        )?
+        .with_solver_iterations(cfg.solver_iterations);
         let p = &cfg.actuator;
         let i0 = p.bias_current;
         let mut pi = PiCurrentController::new(
@@ -155,6 +170,10 @@ impl RotorAmb {
             force_last: [0.0; 4],
             contact,
             contact_force: [0.0; 4],
+            pending: 0,
+            block_s: s,
+            block_v: [0.0; 4],
+            force_sum: [0.0; 4],
             cfg,
         })
     }
@@ -233,8 +252,22 @@ impl RotorAmb {
         f
     }
 
-    /// One current-loop period of length `h` with control currents `u`.
+    /// One current-loop period of length `h` with control currents `u`:
+    /// the PI loops and coils advance against the bearing motion held at
+    /// the start of the current physics step; every `physics_step_periods`
+    /// periods rapier advances the body by one physics step under the mean
+    /// magnetic force of those periods, the contact forces, the loads and
+    /// the drive torque.
     fn inner_step(&mut self, u: &[f64; 4], h: f64) -> bool {
+        if self.pending == 0 {
+            // forces of the step are evaluated at its predicted midpoint
+            let half = 0.5 * h * self.cfg.physics_step_periods as f64;
+            let (s0, v0) = (self.body.displacements(), self.body.velocities());
+            self.block_s = core::array::from_fn(|k| s0[k] + half * v0[k]);
+            self.block_v = v0;
+            self.force_sum = [0.0; 4];
+        }
+        let (s, vel) = (self.block_s, self.block_v);
         let i0 = self.cfg.actuator.bias_current;
         for (ax, &uk) in self.axes.iter_mut().zip(u) {
             let (r1, r2) = ElectromagnetPair::differential(i0, uk);
@@ -247,44 +280,54 @@ impl RotorAmb {
         };
         let inv_l = 1.0 / self.coil.inductance;
         let coil = self.coil;
-        let substeps = self.cfg.physics_substeps;
-        let hs = h / substeps as f64;
-        let ext: [f64; 4] = core::array::from_fn(|k| self.cfg.external_force[k].at(self.t));
-        let spin_cmd = self.cfg.spin.command.at(self.t);
+        let f_start = self.forces(&s);
+        for (ax, &vk) in self.axes.iter_mut().zip(&vel) {
+            let emf = 0.5 * km * vk;
+            let (v1, v2) = (ax.v[0], ax.v[1]);
+            let mut x = ax.i;
+            crate::one_dof::rk4(&mut x, h, |c| {
+                [
+                    coil.di_dt(v1, c[0], emf, inv_l),
+                    coil.di_dt(v2, c[1], -emf, inv_l),
+                ]
+            });
+            ax.i = [x[0].max(0.0), x[1].max(0.0)];
+        }
+        let f_end = self.forces(&s);
+        for k in 0..4 {
+            self.force_last[k] = 0.5 * (f_start[k] + f_end[k]);
+            self.force_sum[k] += self.force_last[k];
+        }
+        self.pending += 1;
+        let periods = self.cfg.physics_step_periods;
         let mut touched = false;
-        for _ in 0..substeps {
-            let s = self.body.displacements();
-            let vel = self.body.velocities();
-            let f_start = self.forces(&s);
-            for (ax, &vk) in self.axes.iter_mut().zip(&vel) {
-                let emf = 0.5 * km * vk;
-                let (v1, v2) = (ax.v[0], ax.v[1]);
-                let mut x = ax.i;
-                crate::one_dof::rk4(&mut x, hs, |c| {
-                    [
-                        coil.di_dt(v1, c[0], emf, inv_l),
-                        coil.di_dt(v2, c[1], -emf, inv_l),
-                    ]
-                });
-                ax.i = [x[0].max(0.0), x[1].max(0.0)];
-            }
-            let f_end = self.forces(&s);
+        if self.pending == periods {
+            // the step's loads, contact and drive torque at its start
+            let t0 = self.t + h - periods as f64 * h;
             let fc = self.contact_forces(&s, &vel);
             self.contact_force = fc;
-            touched |= self.contact[0] || self.contact[1];
-            let mut f = [0.0; 4];
-            for k in 0..4 {
-                self.force_last[k] = 0.5 * (f_start[k] + f_end[k]);
-                f[k] = self.force_last[k] + fc[k] + ext[k];
-            }
+            touched = self.contact[0] || self.contact[1];
+            let f: [f64; 4] = core::array::from_fn(|k| {
+                self.force_sum[k] / periods as f64 + fc[k] + self.cfg.external_force[k].at(t0)
+            });
             let drive = &self.cfg.spin;
             let ip = self.cfg.rotor.polar_inertia();
-            let torque = (ip * drive.bandwidth * (spin_cmd - self.body.spin()))
+            let spin = self.body.spin();
+            let torque = (ip * drive.bandwidth * (drive.command.at(t0) - spin))
                 .clamp(-drive.max_torque, drive.max_torque);
+            // substeps for the spin: Omega h_sub <= max_substep_spin_angle
+            let angle = spin.abs() * self.body.dt() / self.cfg.max_substep_spin_angle;
+            let substeps = if angle.is_finite() {
+                (angle.ceil() as usize).clamp(self.cfg.solver_iterations, MAX_SUBSTEPS)
+            } else {
+                MAX_SUBSTEPS
+            };
+            self.body.set_solver_iterations(substeps);
             self.body.step_with_torque(f, torque);
+            self.pending = 0;
         }
-        let s = self.body.displacements();
-        for (ax, &sk) in self.axes.iter_mut().zip(&s) {
+        let s_now = self.body.displacements();
+        for (ax, &sk) in self.axes.iter_mut().zip(&s_now) {
             ax.sensor.track(sk, h);
         }
         self.t += h;

@@ -99,6 +99,25 @@ impl RapierRotor {
         ]
     }
 
+    /// Sets rapier's solver iterations per step (its internal substeps, 4
+    /// unless set; at least 1). rapier's cost is mostly per step, not per
+    /// substep: long steps with many substeps are cheap accuracy.
+    pub fn with_solver_iterations(mut self, n: usize) -> Self {
+        self.set_solver_iterations(n);
+        self
+    }
+
+    /// Sets rapier's solver iterations (substeps) from the next step on
+    /// (at least 1).
+    pub fn set_solver_iterations(&mut self, n: usize) {
+        self.world.integration_parameters.num_solver_iterations = n.max(1);
+    }
+
+    /// The physics step \[s\].
+    pub fn dt(&self) -> f64 {
+        self.world.integration_parameters.dt
+    }
+
     /// Bearing displacements `[x_A, x_B, y_A, y_B]` \[m\].
     pub fn displacements(&self) -> [f64; 4] {
         let [pa, pb] = self.points();
@@ -162,19 +181,29 @@ mod tests {
     #[test]
     fn rapier_trajectory_matches_the_linear_model() {
         let p = RotorParams::default();
-        let (k, dt) = (2e5, 2.5e-6);
-        for rpm in [0.0, 10_000.0, 30_000.0] {
+        let k = 2e5;
+        // 2.5 us steps with rapier's 4 substeps (the AMB plant's default
+        // of 100 us with 8 substeps is checked in closed loop, in amb-rig)
+        for (rpm, dt, iterations) in [
+            (0.0, 2.5e-6, 4),
+            (10_000.0, 2.5e-6, 4),
+            (30_000.0, 2.5e-6, 4),
+        ] {
             let w = rpm * 2.0 * core::f64::consts::PI / 60.0;
-            let mut rr =
-                RapierRotor::new(&p, w, dt, 0.0, [10e-6, -5e-6], [2e-3, 1e-3], 0.0).unwrap();
+            let mut rr = RapierRotor::new(&p, w, dt, 0.0, [10e-6, -5e-6], [2e-3, 1e-3], 0.0)
+                .unwrap()
+                .with_solver_iterations(iterations);
             let model = rotor_model(&p, w, 1.0, -k).unwrap();
             let d = zoh(&model.lti, dt).unwrap();
             let mut x =
                 DVector::from_iterator(8, rr.displacements().into_iter().chain(rr.velocities()));
             let (mut worst, mut peak) = (0.0f64, 0.0f64);
             for _ in 0..(0.1 / dt) as usize {
-                let s = rr.displacements();
-                rr.step([-k * s[0], -k * s[1], -k * s[2], -k * s[3]]);
+                // the spring force at the step's predicted midpoint (as the
+                // AMB plant evaluates its forces)
+                let (s, v) = (rr.displacements(), rr.velocities());
+                let f: [f64; 4] = core::array::from_fn(|i| -k * (s[i] + 0.5 * dt * v[i]));
+                rr.step(f);
                 x = d.a() * &x;
                 let s = rr.displacements();
                 for i in 0..4 {
@@ -182,7 +211,10 @@ mod tests {
                     peak = peak.max(x[i].abs());
                 }
             }
-            eprintln!("{rpm} rpm: deviation {:.3} % of peak", 100.0 * worst / peak);
+            eprintln!(
+                "{rpm} rpm, dt {dt:e} s, {iterations} substeps: deviation {:.3} % of peak",
+                100.0 * worst / peak
+            );
             assert!(
                 worst <= 0.01 * peak,
                 "{rpm} rpm: deviation {worst:e} of peak {peak:e}"

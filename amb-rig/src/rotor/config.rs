@@ -44,8 +44,12 @@ pub struct RotorSection {
     pub contact_stiffness: f64,
     /// Backup-bearing contact damping \[N s/m\].
     pub contact_damping: f64,
-    /// Rapier steps per current-loop period.
-    pub physics_substeps: usize,
+    /// Current-loop periods per rapier step.
+    pub physics_step_periods: usize,
+    /// Fewest rapier solver iterations (internal substeps) per physics step.
+    pub solver_iterations: usize,
+    /// Largest spin angle per rapier substep \[rad\].
+    pub max_substep_spin_angle: f64,
     /// Gravity \[m/s^2\] along `-y`.
     pub gravity: f64,
     /// Static unbalance: centre-of-mass eccentricity \[m\].
@@ -83,7 +87,9 @@ impl Default for RotorSection {
             backup_clearance: c.backup.clearance,
             contact_stiffness: c.backup.stiffness,
             contact_damping: c.backup.damping,
-            physics_substeps: c.physics_substeps,
+            physics_step_periods: c.physics_step_periods,
+            solver_iterations: c.solver_iterations,
+            max_substep_spin_angle: c.max_substep_spin_angle,
             gravity: c.gravity,
             unbalance_eccentricity: c.unbalance_eccentricity,
             drive_bandwidth: c.spin.bandwidth,
@@ -176,7 +182,9 @@ impl RigConfig {
             actuator,
             current_loop: one.current_loop,
             sensor: one.sensor,
-            physics_substeps: r.physics_substeps,
+            physics_step_periods: r.physics_step_periods,
+            solver_iterations: r.solver_iterations,
+            max_substep_spin_angle: r.max_substep_spin_angle,
             gravity: r.gravity,
             backup: BackupBearing {
                 clearance: r.backup_clearance,
