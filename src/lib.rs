@@ -8,7 +8,8 @@
 //! * [`estimators`] (`amb-estimators`): Kalman filters with disturbance models;
 //! * [`mpc`] (`amb-mpc`): target calculation and MPC backends;
 //! * [`plants`] (`amb-plants`): 1-DOF AMB and 4-DOF rigid-rotor plants;
-//! * [`rig`] (`amb-rig`): the paper's rig, scenarios and reports.
+//! * [`rig`] (`amb-rig`): the paper's rig, scenarios and reports, and the
+//!   4-DOF rotor's controllers and scenarios (`amb_rig::rotor`).
 
 #![warn(missing_docs)]
 

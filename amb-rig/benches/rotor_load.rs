@@ -45,15 +45,25 @@ fn bench(c: &mut Criterion) {
         b.iter(|| black_box(plant.step(black_box(&u), ts)))
     });
 
-    for arch in Architecture::ALL {
-        let mut ctl = build(&cfg, arch).unwrap();
-        ctl.start_at(&[0.0; 4]).unwrap();
-        let (r, mut out) = (DVector::zeros(4), DVector::zeros(4));
-        let y = DVector::from_column_slice(&[1e-6, -2e-6, 3e-6, 0.5e-6]);
-        let spin = rpm_to_rad_s(10_000.0);
-        c.bench_function(&format!("rotor_controller/{}_period", arch.name()), |b| {
-            b.iter(|| black_box(ctl.step(black_box(&r), black_box(&y), spin, &mut out)))
-        });
+    // at the centre (no bound active), and held off it (the estimate winds
+    // up until input bounds are active): 50 um on every axis, and a mixed
+    // offset (1, -2, 3, 0.5 um) that activates bounds of opposite signs
+    let mixed = [1e-6, -2e-6, 3e-6, 0.5e-6];
+    for (case, y) in [
+        ("centred", [0.0; 4]),
+        ("saturated", [50e-6; 4]),
+        ("mixed_bounds", mixed),
+    ] {
+        for arch in Architecture::ALL {
+            let mut ctl = build(&cfg, arch).unwrap();
+            ctl.start_at(&[0.0; 4]).unwrap();
+            let (r, mut out) = (DVector::zeros(4), DVector::zeros(4));
+            let y = DVector::from_column_slice(&y);
+            let spin = rpm_to_rad_s(10_000.0);
+            c.bench_function(&format!("rotor_controller/{}_{case}", arch.name()), |b| {
+                b.iter(|| black_box(ctl.step(black_box(&r), black_box(&y), spin, &mut out)))
+            });
+        }
     }
 }
 

@@ -12,6 +12,10 @@
 //!   and 7 and their figures of merit.
 //! * [`output`], [`cli`]: CSV traces, PNG plots, JSON metrics and the
 //!   `amb-rig reproduce` report.
+//! * [`rotor`]: the 4-DOF rigid rotor on two radial AMBs with the same
+//!   OF-MPC per axis (decentralised) or coupled on a speed grid
+//!   (centralised); scenarios `rotor-levitate`, `rotor-load`,
+//!   `rotor-runup` and the linear stability of both against speed.
 //!
 //! ```
 //! use amb_rig::config::RigConfig;
