@@ -104,6 +104,14 @@ pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
     std::fs::create_dir_all(&adir).map_err(|e| io_err(&adir, e))?;
     output::plot::plot_analysis(&adir, &analysis)?;
     print!("\n{}", output::analysis_summary(&analysis));
+    let rdir = out.join("rotor");
+    let mut rotor_reports = Vec::new();
+    for name in crate::rotor::scenario::names() {
+        let (report, runs) = crate::rotor::scenario::run_scenario(cfg, name)?;
+        crate::rotor::output::write_rotor_scenario(&rdir, &report, &runs)?;
+        print!("\n{}", crate::rotor::scenario::summary(&report));
+        rotor_reports.push(report);
+    }
     let elapsed = start.elapsed().as_secs_f64();
     let path = out.join("report.md");
     let mut text = output::report::render(cfg, &results, &tables, elapsed);
@@ -111,10 +119,13 @@ pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
         "\n## Loop analysis (unconstrained OF-MPC as an LTI compensator)\n\n![sensitivity](analysis/sensitivity.png)\n\n```text\n{}```\n",
         output::analysis_summary(&analysis)
     ));
+    text.push_str(&crate::rotor::scenario::markdown(&rotor_reports, "rotor"));
     std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
     println!(
-        "\nreproduced {} scenarios in {:.1} s; report: {}",
+        "\nreproduced {} scenarios ({} of the paper, {} of the 4-DOF rotor) in {:.1} s; report: {}",
+        results.len() + rotor_reports.len(),
         results.len(),
+        rotor_reports.len(),
         elapsed,
         path.display()
     );

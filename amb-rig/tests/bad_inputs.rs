@@ -458,6 +458,55 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         "negative V",
         matches!(cfg("[controller]\nv = -1.0\n"), ConfigError::Value { .. }),
     );
+    // the 4-DOF rotor's section
+    for (name, text, key) in [
+        ("rotor u_max nan", "[rotor]\nu_max = nan\n", "rotor.u_max"),
+        (
+            "rotor empty speed grid",
+            "[rotor]\nspeed_grid_rpm = []\n",
+            "rotor.speed_grid_rpm",
+        ),
+        (
+            "rotor negative grid speed",
+            "[rotor]\nspeed_grid_rpm = [-100.0, 0.0]\n",
+            "rotor.speed_grid_rpm",
+        ),
+        (
+            "rotor run-up of zero length",
+            "[rotor]\nrunup_duration = 0.0\n",
+            "rotor.runup_duration",
+        ),
+        (
+            "rotor infinite load",
+            "[rotor]\nload_force = inf\n",
+            "rotor.load_force",
+        ),
+        (
+            "rotor zero shaft radius",
+            "[rotor]\nshaft_radius = 0.0\n",
+            "rotor",
+        ),
+        (
+            "rotor zero solver iterations",
+            "[rotor]\nsolver_iterations = 0\n",
+            "rotor",
+        ),
+        (
+            "rotor clearance beyond the gap",
+            "[rotor]\nbackup_clearance = 0.0007\n",
+            "rotor",
+        ),
+        (
+            "rotor negative damping",
+            "[rotor]\ncontact_damping = -1.0\n",
+            "rotor",
+        ),
+    ] {
+        check(
+            name,
+            matches!(cfg(text), ConfigError::Value { key: k, .. } if k == key),
+        );
+    }
     // the command line: one clear line, non-zero exit
     let rig = |args: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_amb-rig"))
@@ -472,6 +521,9 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         &["run", "fig3", "--backend", "gurobi"],
         &["run", "fig3", "--controller", "pid"],
         &["run", "fig3", "--config", "/does/not/exist.toml"],
+        &["run", "rotor-load", "--backend", "clarabel"],
+        &["run", "rotor-runup", "--controller", "mpc"],
+        &["run", "rotor-spin"],
         &["frobnicate"],
     ] {
         let out = rig(args);

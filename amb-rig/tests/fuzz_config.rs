@@ -14,7 +14,7 @@ fn config() -> Config {
     }
 }
 
-const KEYS: [&str; 12] = [
+const KEYS: [&str; 18] = [
     "[plant]",
     "[controller]",
     "[sensor]",
@@ -27,6 +27,12 @@ const KEYS: [&str; 12] = [
     "w",
     "u_max",
     "clearance",
+    "[rotor]",
+    "speed_grid_rpm",
+    "backup_clearance",
+    "solver_iterations",
+    "physics_step_periods",
+    "a",
 ];
 
 fn value() -> impl Strategy<Value = String> {

@@ -218,18 +218,18 @@ impl RotorAmbConfig {
         if let Some(bw) = self.sensor.bandwidth_hz {
             validate::positive("sensor bandwidth [Hz]", bw)?;
         }
-        if self.physics_step_periods == 0 {
+        if !(1..=100).contains(&self.physics_step_periods) {
             return Err(CoreError::InvalidParameter {
                 what: "current-loop periods per physics step",
-                value: 0.0,
-                rule: "must be >= 1",
+                value: self.physics_step_periods as f64,
+                rule: "must be in 1..=100",
             });
         }
-        if self.solver_iterations == 0 {
+        if !(1..=super::plant::MAX_SUBSTEPS).contains(&self.solver_iterations) {
             return Err(CoreError::InvalidParameter {
                 what: "rapier solver iterations",
-                value: 0.0,
-                rule: "must be >= 1",
+                value: self.solver_iterations as f64,
+                rule: "must be in 1..=256",
             });
         }
         validate::positive(

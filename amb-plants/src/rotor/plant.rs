@@ -12,7 +12,7 @@ use crate::one_dof::{Coil, ElectromagnetPair, PiCurrentController};
 use crate::one_dof::{DisplacementSensor, SensorParams};
 
 /// Most rapier substeps per physics step (bounds the work per step).
-const MAX_SUBSTEPS: usize = 256;
+pub(crate) const MAX_SUBSTEPS: usize = 256;
 
 /// Smallest air gap used in eq (2), as a fraction of `q0`.
 const GAP_FLOOR: f64 = 0.25;

@@ -131,6 +131,7 @@ impl RotorSection {
             ));
         }
         if self.speed_grid_rpm.is_empty()
+            || self.speed_grid_rpm.len() > 1000
             || self
                 .speed_grid_rpm
                 .iter()
@@ -140,7 +141,7 @@ impl RotorSection {
             return Err(bad(
                 "rotor.speed_grid_rpm",
                 format!("{:?}", self.speed_grid_rpm),
-                "needs at least one speed, finite, >= 0 and strictly increasing",
+                "needs 1 to 1000 speeds, finite, >= 0 and strictly increasing",
             ));
         }
         for (key, v) in [

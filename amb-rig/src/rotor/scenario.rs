@@ -244,6 +244,32 @@ fn evaluate(
     }
 }
 
+/// A markdown section on the rotor scenarios for the reproduction report;
+/// plots are referenced under `dir` (relative to the report).
+pub fn markdown(reports: &[RotorReport], dir: &str) -> String {
+    let mut out = String::from(
+        "\n## 4-DOF rotor (issue 7: not in the paper)\n\nThe same OF-MPC on a horizontal rigid rotor on two radial AMBs (rapier3d-f64 body, gyroscopics, unbalance, backup bearings), decentralised (four 1-DOF designs) and centralised (coupled 8-state design on a 1000 rpm speed grid).\n\n",
+    );
+    for r in reports {
+        out.push_str(&format!(
+            "### {}\n\n{}\n\n```text\n{}```\n\n",
+            r.scenario,
+            r.description,
+            summary(r)
+        ));
+        for run in &r.runs {
+            out.push_str(&format!(
+                "![{0} {1}]({2}/{0}_{1}.png) ![{0} {1} orbit]({2}/{0}_{1}_orbit.png)\n\n",
+                r.scenario, run.architecture, dir
+            ));
+        }
+        if !r.stability.is_empty() {
+            out.push_str(&format!("![run-up]({dir}/rotor-runup_peak.png)\n\n"));
+        }
+    }
+    out
+}
+
 /// Runs rotor scenario `name` with both architectures.
 pub fn run_scenario(
     cfg: &RigConfig,
@@ -264,7 +290,7 @@ pub fn run_scenario(
     };
     let gravity = plant.gravity_shares();
     let (duration, runup) = match scenario {
-        "rotor-levitate" => (SETTLED, None),
+        "rotor-levitate" => (SETTLED + 0.1, None),
         "rotor-load" => {
             plant.external_force[0] = Schedule::step_at(SETTLED, 0.0, rc.load_force)?;
             (SETTLED + 0.6, None)
