@@ -67,21 +67,25 @@ struct Axis {
 /// backup bearings are a radial clearance with a stiff damped contact.
 ///
 /// The coil currents are integrated by RK4 over each current-loop period
-/// with the voltages held and the bearing motion of the physics step
-/// under way (the displacement predicted at its midpoint, `s + v dt/2`,
-/// which makes the held force second-order accurate); a physics step spans `physics_step_periods` current-loop
-/// periods (default 2: 100 us, which rapier splits into `solver_iterations`
-/// = 8 substeps of 12.5 us) and applies the mean of the periods' eq (2)
-/// forces at the bearing points.
+/// with the voltages held and the bearing motion of the physics step under
+/// way (the displacement predicted at its midpoint, `s + v dt/2`, which
+/// makes the held force second-order accurate). A physics step spans
+/// `physics_step_periods` current-loop periods (default 2: 100 us) and
+/// applies the mean of the periods' eq (2) forces at the bearing points;
+/// rapier splits it into at least `solver_iterations` substeps (default 8:
+/// 12.5 us), more at speed so that `Omega h_sub <= max_substep_spin_angle`.
 ///
 /// [`Plant::step`] advances whole current-loop periods (`dt` is rounded to
 /// a multiple of `1 / rate_hz`, at least one). [`Plant::nominal_model`] is
 /// the model at the commanded speed now.
 ///
 /// The input is the four control-current references `[x_A, x_B, y_A, y_B]`
-/// \[A\]; the output the four sensor readings \[m\]. [`Plant::step`] allocates
-/// nothing and never panics on a non-finite input (it applies zero control
-/// current on that axis and reports it).
+/// \[A\]; the output the four sensor readings \[m\]. [`Plant::step`] never
+/// panics on a non-finite input (it applies zero control current on that
+/// axis and reports it), and its own code allocates nothing; rapier's step
+/// allocates one small vector (its list of modified bodies), which the
+/// tests bound by the number of rapier steps. A touchdown is reported in
+/// the status; the backup bearings hold the rotor.
 pub struct RotorAmb {
     cfg: RotorAmbConfig,
     body: RapierRotor,
