@@ -108,7 +108,7 @@ pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
     let mut rotor_reports = Vec::new();
     for name in crate::rotor::scenario::names() {
         let (report, runs) = crate::rotor::scenario::run_scenario(cfg, name)?;
-        crate::rotor::output::write_rotor_scenario(&rdir, &report, &runs)?;
+        crate::rotor::output::write_rotor_scenario(&rdir.join(name), &report, &runs)?;
         print!("\n{}", crate::rotor::scenario::summary(&report));
         rotor_reports.push(report);
     }

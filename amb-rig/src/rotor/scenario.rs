@@ -245,12 +245,14 @@ fn evaluate(
 }
 
 /// A markdown section on the rotor scenarios for the reproduction report;
-/// plots are referenced under `dir` (relative to the report).
-pub fn markdown(reports: &[RotorReport], dir: &str) -> String {
+/// each scenario's plots are referenced under `base/<scenario>` (relative
+/// to the report).
+pub fn markdown(reports: &[RotorReport], base: &str) -> String {
     let mut out = String::from(
         "\n## 4-DOF rotor (issue 7: not in the paper)\n\nThe same OF-MPC on a horizontal rigid rotor on two radial AMBs (rapier3d-f64 body, gyroscopics, unbalance, backup bearings), decentralised (four 1-DOF designs) and centralised (coupled 8-state design on a 1000 rpm speed grid).\n\n",
     );
     for r in reports {
+        let dir = format!("{base}/{}", r.scenario);
         out.push_str(&format!(
             "### {}\n\n{}\n\n```text\n{}```\n\n",
             r.scenario,
