@@ -95,31 +95,8 @@ impl OneDofConfig {
                 rule: "must be smaller than the nominal air gap q0",
             });
         }
-        let cl = &self.current_loop;
-        validate::positive("current loop K_p [V/A]", cl.kp)?;
-        if let Some(t) = cl.tau_i {
-            validate::positive("current loop tau_i [s]", t)?;
-        }
-        validate::positive("H-bridge voltage limit [V]", cl.v_max)?;
-        validate::positive("current loop rate [Hz]", cl.rate_hz)?;
-        let s = &self.sensor;
-        if !(s.noise_rms.is_finite() && s.noise_rms >= 0.0) {
-            return Err(CoreError::InvalidParameter {
-                what: "sensor noise RMS [m]",
-                value: s.noise_rms,
-                rule: "must be finite and >= 0",
-            });
-        }
-        if !(s.quantisation.is_finite() && s.quantisation >= 0.0) {
-            return Err(CoreError::InvalidParameter {
-                what: "sensor quantisation [m]",
-                value: s.quantisation,
-                rule: "must be finite and >= 0",
-            });
-        }
-        if let Some(bw) = s.bandwidth_hz {
-            validate::positive("sensor bandwidth [Hz]", bw)?;
-        }
+        self.current_loop.validate()?;
+        self.sensor.validate()?;
         if self.substeps == 0 {
             return Err(CoreError::InvalidParameter {
                 what: "RK4 substeps",

@@ -24,6 +24,19 @@ impl Default for CurrentLoopParams {
     }
 }
 
+impl CurrentLoopParams {
+    /// Checks every value; the error names the parameter and the rule.
+    pub fn validate(&self) -> amb_core::Result<()> {
+        use amb_core::validate::positive;
+        positive("current loop K_p [V/A]", self.kp)?;
+        if let Some(t) = self.tau_i {
+            positive("current loop tau_i [s]", t)?;
+        }
+        positive("H-bridge voltage limit [V]", self.v_max)?;
+        positive("current loop rate [Hz]", self.rate_hz)
+    }
+}
+
 /// A discrete PI current controller with anti-windup by conditional
 /// integration: `V = sat(K_p e + I)`, `I += K_p T/tau_i e` only while the
 /// output is not saturated in the direction of `e`.

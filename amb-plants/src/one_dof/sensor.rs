@@ -29,6 +29,19 @@ impl Default for SensorParams {
     }
 }
 
+impl SensorParams {
+    /// Checks every value; the error names the parameter and the rule.
+    pub fn validate(&self) -> amb_core::Result<()> {
+        use amb_core::validate::{non_negative, positive};
+        non_negative("sensor noise RMS [m]", self.noise_rms)?;
+        non_negative("sensor quantisation [m]", self.quantisation)?;
+        if let Some(bw) = self.bandwidth_hz {
+            positive("sensor bandwidth [Hz]", bw)?;
+        }
+        Ok(())
+    }
+}
+
 /// A displacement sensor with state (filter, generator).
 #[derive(Debug, Clone)]
 pub struct DisplacementSensor {

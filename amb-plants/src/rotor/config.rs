@@ -206,18 +206,8 @@ impl RotorAmbConfig {
     pub fn validate(&self) -> Result<()> {
         self.rotor.validate()?;
         self.actuator.validate()?;
-        let cl = &self.current_loop;
-        validate::positive("current loop K_p [V/A]", cl.kp)?;
-        if let Some(t) = cl.tau_i {
-            validate::positive("current loop tau_i [s]", t)?;
-        }
-        validate::positive("H-bridge voltage limit [V]", cl.v_max)?;
-        validate::positive("current loop rate [Hz]", cl.rate_hz)?;
-        validate::non_negative("sensor noise RMS [m]", self.sensor.noise_rms)?;
-        validate::non_negative("sensor quantisation [m]", self.sensor.quantisation)?;
-        if let Some(bw) = self.sensor.bandwidth_hz {
-            validate::positive("sensor bandwidth [Hz]", bw)?;
-        }
+        self.current_loop.validate()?;
+        self.sensor.validate()?;
         if !(1..=100).contains(&self.physics_step_periods) {
             return Err(CoreError::InvalidParameter {
                 what: "current-loop periods per physics step",

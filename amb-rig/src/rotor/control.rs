@@ -21,6 +21,7 @@ use amb_core::traits::{Estimator, EstimatorStatus};
 use amb_estimators::{KalmanSettings, SteadyStateKalman};
 use amb_mpc::backend::ActiveSetBackend;
 use amb_mpc::{MpcDesign, MpcSettings, OffsetFreeMpc};
+use amb_plants::one_dof::OneDofParams;
 use amb_plants::rotor::rotor_model;
 use nalgebra::{DMatrix, DVector};
 
@@ -91,6 +92,19 @@ pub trait RotorControl {
     /// Starts the estimators at the measured displacements `y0` \[m\], at
     /// rest, with zero disturbance.
     fn start_at(&mut self, y0: &[f64; 4]) -> Result<(), RigError>;
+}
+
+/// The 1-DOF model of each axis `[x_A, x_B, y_A, y_B]`: the rotor's
+/// electromagnet (`k_i`, `k_q` at its bias) on the axis's static mass share,
+/// `m b / (a + b)` at A and `m a / (a + b)` at B.
+pub fn axis_params(cfg: &RigConfig) -> [OneDofParams; 4] {
+    let rc = cfg.rotor_config();
+    let p = &rc.rotor;
+    let shares = [p.mass() * p.b / (p.a + p.b), p.mass() * p.a / (p.a + p.b)];
+    core::array::from_fn(|k| OneDofParams {
+        mass: shares[k % 2],
+        ..rc.actuator
+    })
 }
 
 /// Four independent per-axis OF-MPCs.

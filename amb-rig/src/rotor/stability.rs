@@ -16,7 +16,7 @@ use nalgebra::DMatrix;
 use serde::Serialize;
 
 use super::config::rpm_to_rad_s;
-use super::control::{centralised_design, Architecture};
+use super::control::{axis_params, centralised_design, Architecture};
 use crate::config::RigConfig;
 use crate::controller::{design_for, ControllerKind};
 use crate::error::RigError;
@@ -88,19 +88,14 @@ fn compensator(cfg: &RigConfig, arch: Architecture, omega: f64) -> Result<Compen
             Ok((k.a, k.b_y, k.c))
         }
         Architecture::Decentralised => {
-            let rc = cfg.rotor_config();
-            let p = &rc.rotor;
-            let shares = [p.mass() * p.b / (p.a + p.b), p.mass() * p.a / (p.a + p.b)];
             let (mut a, mut b, mut c) = (
                 DMatrix::zeros(12, 12),
                 DMatrix::zeros(12, 4),
                 DMatrix::zeros(4, 12),
             );
-            for k in 0..4 {
-                let mut params = rc.actuator;
-                params.mass = shares[k % 2];
+            for (k, params) in axis_params(cfg).iter().enumerate() {
                 let (aug, kf, design) =
-                    design_for(&params, cfg, ControllerKind::OfMpc, cfg.rotor.u_max)?;
+                    design_for(params, cfg, ControllerKind::OfMpc, cfg.rotor.u_max)?;
                 let e = EquivalentCompensator::new(
                     &aug,
                     kf.design().predictor_gain(),
