@@ -80,6 +80,38 @@ fn load_step_is_rejected_without_offset_and_estimated() {
     }
 }
 
+/// Offset-free despite plant-model mismatch, on the rotor: the plant's
+/// electromagnets run at 1.7 A bias while both controllers are designed at
+/// 2 A (k_i 15 % and k_q 28 % lower in the plant). After lift-off and a
+/// 10 N load at bearing A, every bearing is back at the centre.
+#[test]
+fn rotor_is_offset_free_with_a_mismatched_bias() {
+    let cfg = RigConfig::default();
+    let mut plant = cfg.rotor_config();
+    plant.actuator.bias_current = 1.7;
+    let c = plant.backup.clearance;
+    plant.initial_offset = [0.0, -c];
+    plant.external_force[0] = amb_plants::Schedule::step_at(0.3, 0.0, 10.0).unwrap();
+    let lift = ReferenceRamp {
+        from: [0.0, 0.0, -c, -c],
+        ramp_end: 0.1,
+    };
+    for arch in Architecture::ALL {
+        let mut ctl = build(&cfg, arch).unwrap();
+        let run = run_rotor(ctl.as_mut(), plant.clone(), cfg.controller.ts, 0.8, lift).unwrap();
+        assert!(run.touchdown_at.is_none(), "{}", arch.name());
+        let tail: Vec<_> = run.samples.iter().filter(|s| s.t >= 0.6).collect();
+        for k in 0..4 {
+            let mean = tail.iter().map(|s| s.s[k]).sum::<f64>() / tail.len() as f64;
+            assert!(
+                mean.abs() < 0.5e-6,
+                "{} axis {k}: offset {mean:e} m",
+                arch.name()
+            );
+        }
+    }
+}
+
 /// The linear analysis (equivalent compensators, coupled rotor, current
 /// loops) says the per-axis design loses stability with speed and the
 /// coupled, speed-scheduled one does not; the nonlinear run-up agrees: the
