@@ -59,10 +59,11 @@ enum Command {
         /// Configuration file (TOML); missing keys take the defaults.
         #[arg(long)]
         config: Option<PathBuf>,
-        /// MPC backend.
+        /// MPC backend (1-DOF scenarios; the rotor's use the active set).
         #[arg(long, value_enum, default_value_t = Backend::Fast)]
         backend: Backend,
-        /// Controller.
+        /// Controller (1-DOF scenarios; the rotor's run the OF-MPC in both
+        /// architectures).
         #[arg(long, value_enum, default_value_t = Controller::OfMpc)]
         controller: Controller,
         /// Print one JSON object with the metrics.
