@@ -166,3 +166,70 @@ fn invalid_settings_are_named() {
     let e = RotorAmb::new(cfg).unwrap_err().to_string();
     assert!(e.contains("initial offset"), "{e}");
 }
+
+/// The AMB plant linearises to its nominal model: with gravity, unbalance
+/// and back-EMF off, a small open-loop motion (unstable, 6 ms) under
+/// constant control currents follows the 4-DOF linear model with `k_i`,
+/// `k_q` of eq (3) and first-order current loops (`tau = L0 / K_p`),
+/// discretised exactly, within 2 % of the peak.
+#[test]
+fn small_motion_follows_the_linear_model_with_current_loops() {
+    use amb_core::discretise::zoh;
+    use amb_core::model::{ContinuousLti, StateSpace};
+    use nalgebra::DMatrix;
+    let mut cfg = quiet();
+    cfg.gravity = 0.0;
+    cfg.back_emf = false;
+    cfg.initial_offset = [1e-6, -0.5e-6];
+    let a = cfg.actuator;
+    let tau = a.coil_inductance / cfg.current_loop.kp;
+    let model = amb_plants::rotor::rotor_model(
+        &cfg.rotor,
+        0.0,
+        a.force_current_factor,
+        a.negative_stiffness,
+    )
+    .unwrap();
+    // [s; ds/dt; i_c] with i_c' = (u - i_c) / tau
+    let mut ac = DMatrix::zeros(12, 12);
+    ac.view_mut((0, 0), (8, 8)).copy_from(model.lti.a());
+    ac.view_mut((0, 8), (8, 4)).copy_from(model.lti.b());
+    for k in 0..4 {
+        ac[(8 + k, 8 + k)] = -1.0 / tau;
+    }
+    let mut bc = DMatrix::zeros(12, 4);
+    for k in 0..4 {
+        bc[(8 + k, k)] = 1.0 / tau;
+    }
+    let ss = StateSpace::new(
+        ac,
+        bc,
+        DMatrix::zeros(12, 4),
+        DMatrix::identity(4, 12),
+        DMatrix::zeros(4, 4),
+    )
+    .unwrap();
+    let ts = 200e-6;
+    let d = zoh(&ContinuousLti::new(ss), ts).unwrap();
+    let u = DVector::from_column_slice(&[0.002, -0.001, 0.0015, 0.0]);
+    let mut plant = RotorAmb::new(cfg).unwrap();
+    let mut x = DVector::zeros(12);
+    x.rows_mut(0, 4)
+        .copy_from_slice(&plant.state().displacement);
+    let (mut worst, mut peak) = (0.0f64, 0.0f64);
+    for _ in 0..30 {
+        plant.step(&u, ts);
+        x = d.a() * &x + d.b() * &u;
+        let s = plant.state().displacement;
+        for k in 0..4 {
+            worst = worst.max((s[k] - x[k]).abs());
+            peak = peak.max(x[k].abs());
+        }
+    }
+    eprintln!(
+        "plant vs linear model: {:.2} % of the peak {peak:e} m",
+        100.0 * worst / peak
+    );
+    assert!(peak > 5e-6, "the motion must grow: {peak:e}");
+    assert!(worst < 0.02 * peak, "{worst:e} vs {peak:e}");
+}
