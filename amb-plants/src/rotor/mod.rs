@@ -15,5 +15,5 @@ mod rapier_body;
 pub use config::{rotor_actuator, BackupBearing, RotorAmbConfig, SpinDrive, SpinProfile, AXES};
 pub use linear::{rotor_model, RotorModel};
 pub use params::RotorParams;
-pub use plant::{RotorAmb, RotorAmbState};
+pub use plant::{bearing_radii, RotorAmb, RotorAmbState};
 pub use rapier_body::RapierRotor;

@@ -17,6 +17,13 @@ pub(crate) const MAX_SUBSTEPS: usize = 256;
 /// Smallest air gap used in eq (2), as a fraction of `q0`.
 const GAP_FLOOR: f64 = 0.25;
 
+/// Radial displacements at bearings A and B \[m\] from the bearing
+/// displacements `[x_A, x_B, y_A, y_B]` \[m\].
+#[inline]
+pub fn bearing_radii(s: &[f64; 4]) -> [f64; 2] {
+    [s[0].hypot(s[2]), s[1].hypot(s[3])]
+}
+
 /// A snapshot of the rotor plant's signals (for traces), SI units; arrays
 /// over the axes are in the order `[x_A, x_B, y_A, y_B]`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -146,7 +153,7 @@ impl RotorAmb {
         pi.preset(p.coil_resistance * i0);
         let s = body.displacements();
         let c = cfg.backup.clearance;
-        let contact = [s[0].hypot(s[2]) >= c, s[1].hypot(s[3]) >= c];
+        let contact = bearing_radii(&s).map(|r| r >= c);
         let axes = core::array::from_fn(|k| {
             let mut sensor = DisplacementSensor::new(SensorParams {
                 seed: cfg.sensor.seed.wrapping_add(k as u64),
@@ -239,10 +246,9 @@ impl RotorAmb {
     fn contact_forces(&mut self, s: &[f64; 4], v: &[f64; 4]) -> [f64; 4] {
         let b = self.cfg.backup;
         let mut f = [0.0; 4];
-        for j in 0..2 {
+        for (j, r) in bearing_radii(s).into_iter().enumerate() {
             // bearing j: x at index j, y at index 2 + j
             let (x, y) = (s[j], s[2 + j]);
-            let r = x.hypot(y);
             self.contact[j] = r >= b.clearance;
             if r > b.clearance {
                 let (nx, ny) = (x / r, y / r);

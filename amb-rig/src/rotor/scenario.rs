@@ -1,7 +1,7 @@
 //! The rotor scenarios: `rotor-levitate`, `rotor-load`, `rotor-runup`, each
 //! run with both architectures, and their figures of merit.
 
-use amb_plants::rotor::SpinProfile;
+use amb_plants::rotor::{bearing_radii, SpinProfile};
 use amb_plants::Schedule;
 use serde::Serialize;
 
@@ -170,10 +170,6 @@ fn window(
     }
 }
 
-fn radial(s: &[f64; 4]) -> [f64; 2] {
-    [s[0].hypot(s[2]), s[1].hypot(s[3])]
-}
-
 fn evaluate(
     arch: Architecture,
     r: &RotorRunResult,
@@ -194,7 +190,7 @@ fn evaluate(
     .filter(|&t| t >= lift || lift == 0.0);
     let mut peak = [0.0f64; 2];
     for x in s.iter().filter(|x| x.t >= SETTLED) {
-        let rr = radial(&x.s);
+        let rr = bearing_radii(&x.s);
         peak = [peak[0].max(rr[0]), peak[1].max(rr[1])];
     }
     let mut speed_bins = Vec::new();
@@ -211,7 +207,7 @@ fn evaluate(
         for x in s.iter().filter(|x| x.t >= start) {
             let rpm = x.spin * 30.0 / core::f64::consts::PI;
             let k = ((rpm / SPEED_BIN_RPM).floor().max(0.0) as usize).min(n - 1);
-            let rr = radial(&x.s);
+            let rr = bearing_radii(&x.s);
             speed_bins[k].peak_a_m = speed_bins[k].peak_a_m.max(rr[0]);
             speed_bins[k].peak_b_m = speed_bins[k].peak_b_m.max(rr[1]);
             speed_bins[k].samples += 1;

@@ -67,72 +67,102 @@ fn plant(cfg: &RigConfig, omega: f64) -> Result<StateSpace, RigError> {
 /// A compensator's `(A_k, B_y, C_k)`: `s+ = A_k s + B_y y`, `u = C_k s`.
 type Compensator = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>);
 
-/// The compensator of `arch` at `omega` \[rad/s\].
-fn compensator(cfg: &RigConfig, arch: Architecture, omega: f64) -> Result<Compensator, RigError> {
-    match arch {
-        Architecture::Centralised => {
-            let grid = &cfg.rotor.speed_grid_rpm;
-            let rpm = omega * 30.0 / core::f64::consts::PI;
-            let nearest = grid
-                .iter()
-                .copied()
-                .min_by(|a, b| (a - rpm).abs().total_cmp(&(b - rpm).abs()))
-                .unwrap_or(0.0);
-            let (aug, kf, design) = centralised_design(cfg, rpm_to_rad_s(nearest))?;
-            let k = EquivalentCompensator::new(
-                &aug,
-                kf.design().predictor_gain(),
-                design.targets(),
-                design.problem(),
-            )?;
-            Ok((k.a, k.b_y, k.c))
-        }
-        Architecture::Decentralised => {
-            let (mut a, mut b, mut c) = (
-                DMatrix::zeros(12, 12),
-                DMatrix::zeros(12, 4),
-                DMatrix::zeros(4, 12),
-            );
-            for (k, params) in axis_params(cfg).iter().enumerate() {
-                let (aug, kf, design) =
-                    design_for(params, cfg, ControllerKind::OfMpc, cfg.rotor.u_max)?;
-                let e = EquivalentCompensator::new(
-                    &aug,
-                    kf.design().predictor_gain(),
-                    design.targets(),
-                    design.problem(),
-                )?;
-                a.view_mut((3 * k, 3 * k), (3, 3)).copy_from(&e.a);
-                b.view_mut((3 * k, k), (3, 1)).copy_from(&e.b_y);
-                c.view_mut((k, 3 * k), (1, 3)).copy_from(&e.c);
-            }
-            Ok((a, b, c))
-        }
+/// The equivalent compensator of one design, as `(A_k, B_y, C_k)`.
+fn equivalent(
+    aug: &amb_core::augment::AugmentedModel,
+    kf: &amb_estimators::SteadyStateKalman,
+    design: &amb_mpc::MpcDesign,
+) -> Result<EquivalentCompensator, RigError> {
+    Ok(EquivalentCompensator::new(
+        aug,
+        kf.design().predictor_gain(),
+        design.targets(),
+        design.problem(),
+    )?)
+}
+
+/// The four per-axis compensators side by side (they do not depend on the
+/// speed).
+fn decentralised_compensator(cfg: &RigConfig) -> Result<Compensator, RigError> {
+    let (mut a, mut b, mut c) = (
+        DMatrix::zeros(12, 12),
+        DMatrix::zeros(12, 4),
+        DMatrix::zeros(4, 12),
+    );
+    for (k, params) in axis_params(cfg).iter().enumerate() {
+        let (aug, kf, design) = design_for(params, cfg, ControllerKind::OfMpc, cfg.rotor.u_max)?;
+        let e = equivalent(&aug, &kf, &design)?;
+        a.view_mut((3 * k, 3 * k), (3, 3)).copy_from(&e.a);
+        b.view_mut((3 * k, k), (3, 1)).copy_from(&e.b_y);
+        c.view_mut((k, 3 * k), (1, 3)).copy_from(&e.c);
     }
+    Ok((a, b, c))
+}
+
+/// The coupled compensator designed at `grid_rpm`.
+fn centralised_compensator(cfg: &RigConfig, grid_rpm: f64) -> Result<Compensator, RigError> {
+    let (aug, kf, design) = centralised_design(cfg, rpm_to_rad_s(grid_rpm))?;
+    let k = equivalent(&aug, &kf, &design)?;
+    Ok((k.a, k.b_y, k.c))
+}
+
+/// The centralised design grid \[rpm\] (0 rpm alone if the config has none).
+fn grid(cfg: &RigConfig) -> &[f64] {
+    match cfg.rotor.speed_grid_rpm.as_slice() {
+        [] => &[0.0],
+        g => g,
+    }
+}
+
+/// Index of the grid speed nearest to `rpm` (the design active at run time).
+fn nearest_grid_index(grid: &[f64], rpm: f64) -> usize {
+    (0..grid.len())
+        .min_by(|&a, &b| (grid[a] - rpm).abs().total_cmp(&(grid[b] - rpm).abs()))
+        .unwrap_or(0)
+}
+
+/// Spectral radius of `plant` in closed loop with `(A_k, B_y, C_k)`.
+fn closed_loop_radius(p: &StateSpace, (ak, bk, ck): &Compensator) -> f64 {
+    let (np, nk) = (p.a().nrows(), ak.nrows());
+    let mut acl = DMatrix::zeros(np + nk, np + nk);
+    acl.view_mut((0, 0), (np, np)).copy_from(p.a());
+    acl.view_mut((0, np), (np, nk)).copy_from(&(p.b() * ck));
+    acl.view_mut((np, 0), (nk, np)).copy_from(&(bk * p.c()));
+    acl.view_mut((np, np), (nk, nk)).copy_from(ak);
+    spectral_radius(&acl)
 }
 
 /// Spectral radius of the closed loop of `arch` at `rpm`.
 pub fn spectral_radius_at(cfg: &RigConfig, arch: Architecture, rpm: f64) -> Result<f64, RigError> {
-    let omega = rpm_to_rad_s(rpm);
-    let p = plant(cfg, omega)?;
-    let (ak, bk, ck) = compensator(cfg, arch, omega)?;
-    let (np, nk) = (p.a().nrows(), ak.nrows());
-    let mut acl = DMatrix::zeros(np + nk, np + nk);
-    acl.view_mut((0, 0), (np, np)).copy_from(p.a());
-    acl.view_mut((0, np), (np, nk)).copy_from(&(p.b() * &ck));
-    acl.view_mut((np, 0), (nk, np)).copy_from(&(&bk * p.c()));
-    acl.view_mut((np, np), (nk, nk)).copy_from(&ak);
-    Ok(spectral_radius(&acl))
+    let p = plant(cfg, rpm_to_rad_s(rpm))?;
+    let k = match arch {
+        Architecture::Decentralised => decentralised_compensator(cfg)?,
+        Architecture::Centralised => {
+            let grid = grid(cfg);
+            centralised_compensator(cfg, grid[nearest_grid_index(grid, rpm)])?
+        }
+    };
+    Ok(closed_loop_radius(&p, &k))
 }
 
-/// Spectral radii of both architectures at each speed of `rpms`.
+/// Spectral radii of both architectures at each speed of `rpms`: each
+/// design is made once (the per-axis one, and each grid design used).
 pub fn sweep(cfg: &RigConfig, rpms: &[f64]) -> Result<Vec<StabilityPoint>, RigError> {
+    let grid = grid(cfg);
+    let dec = decentralised_compensator(cfg)?;
+    let mut cen: Vec<Option<Compensator>> = vec![None; grid.len()];
     rpms.iter()
         .map(|&rpm| {
+            let p = plant(cfg, rpm_to_rad_s(rpm))?;
+            let g = nearest_grid_index(grid, rpm);
+            if cen[g].is_none() {
+                cen[g] = Some(centralised_compensator(cfg, grid[g])?);
+            }
+            let k = cen[g].as_ref().expect("just designed");
             Ok(StabilityPoint {
                 rpm,
-                decentralised: spectral_radius_at(cfg, Architecture::Decentralised, rpm)?,
-                centralised: spectral_radius_at(cfg, Architecture::Centralised, rpm)?,
+                decentralised: closed_loop_radius(&p, &dec),
+                centralised: closed_loop_radius(&p, k),
             })
         })
         .collect()
