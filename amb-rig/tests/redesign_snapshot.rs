@@ -1,0 +1,100 @@
+//! Every figure of the pre-redesign snapshot (`tests/snapshots/`, see its
+//! README) is reproduced by today's commands: same keys, same strings,
+//! numbers within 1e-9 relative. Keys added since are allowed.
+
+use std::path::Path;
+use std::process::Command;
+
+use serde_json::Value;
+
+/// Wall-clock figures, not part of the snapshot.
+const TIMING: [&str; 3] = [
+    "solve_time_us",
+    "real_time_factor",
+    "controller_period_median_ns",
+];
+
+fn amb_rig(args: &[&str]) -> Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_amb-rig"))
+        .args(args)
+        .output()
+        .expect("run amb-rig");
+    assert!(
+        out.status.success(),
+        "amb-rig {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON object")
+}
+
+fn compare(path: &str, want: &Value, got: &Value, errors: &mut Vec<String>) {
+    match (want, got) {
+        (Value::Object(w), Value::Object(g)) => {
+            for (k, wv) in w {
+                if TIMING.contains(&k.as_str()) {
+                    continue;
+                }
+                match g.get(k) {
+                    Some(gv) => compare(&format!("{path}.{k}"), wv, gv, errors),
+                    None => errors.push(format!("{path}.{k}: missing")),
+                }
+            }
+        }
+        (Value::Array(w), Value::Array(g)) => {
+            if w.len() != g.len() {
+                errors.push(format!("{path}: length {} vs {}", g.len(), w.len()));
+                return;
+            }
+            for (i, (wv, gv)) in w.iter().zip(g).enumerate() {
+                compare(&format!("{path}[{i}]"), wv, gv, errors);
+            }
+        }
+        (Value::Number(w), Value::Number(g)) => {
+            let (w, g) = (
+                w.as_f64().unwrap_or(f64::NAN),
+                g.as_f64().unwrap_or(f64::NAN),
+            );
+            let tol = 1e-9 * w.abs().max(g.abs());
+            if (w - g).abs() > tol || w.is_nan() != g.is_nan() {
+                errors.push(format!("{path}: {g:e}, snapshot {w:e}"));
+            }
+        }
+        (w, g) if w == g => {}
+        (w, g) => errors.push(format!("{path}: {g}, snapshot {w}")),
+    }
+}
+
+fn check(file: &str, args: &[&str]) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots");
+    let text = std::fs::read_to_string(dir.join(file)).expect("snapshot file");
+    let want: Value = serde_json::from_str(&text).expect("snapshot JSON");
+    let got = amb_rig(args);
+    let mut errors = Vec::new();
+    compare(file, &want, &got, &mut errors);
+    assert!(
+        errors.is_empty(),
+        "{} differences:\n{}",
+        errors.len(),
+        errors.join("\n")
+    );
+}
+
+#[test]
+fn paper_scenarios_unchanged() {
+    for name in ["fig3", "fig4", "fig5", "fig7", "tables", "faults"] {
+        check(&format!("{name}.json"), &["run", name, "--json"]);
+    }
+}
+
+#[test]
+fn rotor_scenarios_unchanged() {
+    for name in ["rotor-levitate", "rotor-load", "rotor-runup"] {
+        check(&format!("{name}.json"), &["run", name, "--json"]);
+    }
+}
+
+#[test]
+fn design_and_analysis_unchanged() {
+    check("design.json", &["design", "--json"]);
+    check("analyse.json", &["analyse", "--json"]);
+}
