@@ -1,15 +1,15 @@
 //! A user-written estimator plugged into the OF-MPC loop: a Luenberger
 //! observer for the augmented model (eq 10), its gain placed by Ackermann's
 //! formula, written against the public API only. It runs the paper's fig3
-//! experiment next to the Kalman filter and prints both sets of figures.
+//! experiment (noisy run) through the library's closed loop next to the
+//! Kalman filter and prints both sets of figures.
 //!
 //! Run: `cargo run --release --example custom_estimator`
 
 use amb::core::controller::Controller;
+use amb::plants::one_dof::{OneDofAmb, OneDofConfig};
+use amb::plants::Schedule;
 use amb::prelude::*;
-use amb::rig::config::RigConfig;
-use amb::rig::controller::{build, BackendKind, ControllerKind};
-use amb::rig::{metrics, runner, scenario};
 use nalgebra::{DMatrix, DVector};
 
 /// `z(k+1|k) = A z + B u + L (y - C z)` with `z = [x; d]`, one period delayed
@@ -112,66 +112,103 @@ impl Estimator for Luenberger {
     }
 }
 
-fn report(
-    name: &str,
-    samples: &[runner::Sample],
-    sc: &scenario::Scenario,
-) -> metrics::LevelMetrics {
-    let run = &sc.runs[1]; // the noisy run
-    let m = metrics::evaluate(samples, &run.levels[1], run.reference);
+/// What the example reads off a run: the true displacement and the
+/// disturbance estimate per period.
+#[derive(Default)]
+struct Trace {
+    t: Vec<f64>,
+    q: Vec<f64>,
+    d_hat: Vec<f64>,
+    touchdown: bool,
+}
+
+impl closed_loop::Observer<OneDofAmb> for Trace {
+    fn reference(&mut self, _plant: &OneDofAmb, r: &mut DVector<f64>) -> Option<f64> {
+        r[0] = 0.0;
+        None
+    }
+    fn period(&mut self, p: &closed_loop::Period<'_, OneDofAmb>) {
+        let s = p.plant.state();
+        self.t.push(s.t);
+        self.q.push(s.q);
+        self.d_hat.push(p.d_hat[0]);
+    }
+    fn stepped(&mut self, _plant: &OneDofAmb, status: PlantStatus) -> bool {
+        self.touchdown |= status.touchdown;
+        !status.touchdown
+    }
+}
+
+/// Settling time after the step (the last time `|q|` is outside 5 um),
+/// steady offset and disturbance estimate (means over the last 0.2 s).
+fn figures(name: &str, tr: &Trace, step_at: f64, force: f64) -> (f64, f64) {
+    let last = tr.t.last().copied().unwrap_or(0.0);
+    let settled =
+        tr.t.iter()
+            .zip(&tr.q)
+            .filter(|(t, q)| **t >= step_at && q.abs() > 5e-6)
+            .map(|(t, _)| *t - step_at)
+            .fold(0.0, f64::max);
+    let steady: Vec<usize> = (0..tr.t.len()).filter(|&k| tr.t[k] >= last - 0.2).collect();
+    let mean = |v: &[f64]| steady.iter().map(|&k| v[k]).sum::<f64>() / steady.len() as f64;
+    let (offset, d_hat) = (mean(&tr.q), mean(&tr.d_hat));
     println!(
-        "{name:>10}: settling {:.3} s, d_hat {:.3} N (k_i i_d = {:.3} N), offset {:.3} um, RMS y {:.2} um, RMS q_hat {:.2} um",
-        m.settling_time_s.unwrap_or(f64::NAN),
-        m.d_hat_n.unwrap_or(f64::NAN),
-        m.d_applied_n.unwrap_or(f64::NAN),
-        m.steady_offset_m.unwrap_or(f64::NAN) * 1e6,
-        m.rms_measured_m.unwrap_or(f64::NAN) * 1e6,
-        m.rms_estimated_m.unwrap_or(f64::NAN) * 1e6,
+        "{name:>10}: settling {settled:.3} s, d_hat {d_hat:.3} N (k_i i_d = {force:.3} N), offset {:.3} um",
+        offset * 1e6
     );
-    m
+    (settled, offset)
+}
+
+fn run(
+    ctl: &mut dyn Control,
+    plant: &OneDofConfig,
+    ts: f64,
+) -> Result<Trace, Box<dyn std::error::Error>> {
+    let mut amb = OneDofAmb::new(plant.clone())?;
+    let mut trace = Trace::default();
+    closed_loop::run(&mut amb, ctl, ts, (1.6 / ts).round() as usize, &mut trace);
+    Ok(trace)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let cfg = RigConfig::default();
-    let sc = scenario::build("fig3", &cfg)?;
-    let spec = &sc.runs[1];
-    let mut plant = cfg.one_dof_config();
-    plant.disturbance_current = spec.disturbance_current.clone();
-
-    // the paper's controller, for comparison
-    let mut kalman = build(&cfg, ControllerKind::OfMpc, BackendKind::Fast)?;
-    let k = runner::run(
-        &mut kalman,
-        plant.clone(),
-        cfg.controller.ts,
-        spec.duration,
-        0.0,
+    // the paper's fig3: a 0.25 A disturbance current stepped in at 0.1 s,
+    // with the sensor noise of the rig
+    let params = OneDofParams::default();
+    let plant = OneDofConfig {
+        disturbance_current: Schedule::step_at(0.1, 0.0, 0.25)?,
+        ..OneDofConfig::default()
+    };
+    let spec = OfMpcSpec::default();
+    let ts = spec.ts;
+    let design = spec.design(
+        &params.linear_model()?,
+        params.nominal_gap,
+        Formulation::OffsetFree,
     )?;
 
+    // the paper's controller, for comparison
+    let mut kalman = design.controller()?;
+    let k = run(&mut kalman, &plant, ts)?;
+
     // the same MPC and targets with the user's observer
-    let ts = cfg.controller.ts;
-    let model = AugmentedModel::new(zoh(&cfg.params().linear_model()?, ts)?)?;
     let poles: Vec<f64> = [90.0, 110.0, 130.0]
         .iter()
         .map(|w: &f64| (-w * ts).exp())
         .collect();
-    let observer = Luenberger::new(&model, &poles)?;
-    let design = amb::mpc::MpcDesign::new(&model, cfg.mpc_settings())?;
+    let observer = Luenberger::new(&design.model, &poles)?;
     let mut ctl = Controller::new(
         observer,
-        design.target_calculator(),
-        design.active_set_backend()?,
+        design.mpc.target_calculator(),
+        design.mpc.active_set_backend()?,
     )?;
-    let l = runner::run(&mut ctl, plant, ts, spec.duration, 0.0)?;
+    let l = run(&mut ctl, &plant, ts)?;
 
     println!("fig3 (noisy run), 0.25 A disturbance current at 0.1 s:");
-    let mk = report("Kalman", &k.samples, &sc);
-    let ml = report("Luenberger", &l.samples, &sc);
-    let nulled = |m: &metrics::LevelMetrics| {
-        m.steady_offset_m.is_some_and(|o| o.abs() < 0.5e-6)
-            && m.settling_time_s.is_some_and(|t| t < 0.2)
-    };
-    if l.touchdown_at.is_some() || !nulled(&ml) || !nulled(&mk) {
+    let force = params.force_current_factor * 0.25;
+    let mk = figures("Kalman", &k, 0.1, force);
+    let ml = figures("Luenberger", &l, 0.1, force);
+    let nulled = |(settled, offset): (f64, f64)| offset.abs() < 0.5e-6 && settled < 0.2;
+    if l.touchdown || !nulled(ml) || !nulled(mk) {
         return Err("the custom estimator did not null the offset".into());
     }
     Ok(())

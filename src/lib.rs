@@ -1,15 +1,21 @@
 //! # amb
 //!
 //! Offset-free model predictive control of active magnetic bearings. This
-//! facade re-exports the workspace crates:
+//! facade re-exports the library crates (and nothing of the experiment
+//! shell `amb-rig`: no command line, TOML or plotting crates):
 //!
 //! * [`core`] (`amb-core`): models, discretisation, Riccati, disturbance
 //!   augmentation, plug-in traits;
 //! * [`estimators`] (`amb-estimators`): Kalman filters with disturbance models;
-//! * [`mpc`] (`amb-mpc`): target calculation and MPC backends;
+//! * [`mpc`] (`amb-mpc`): target calculation, MPC backends, the design
+//!   pipeline ([`mpc::OfMpcSpec`]), per-axis banks and scheduled controllers;
 //! * [`plants`] (`amb-plants`): 1-DOF AMB and 4-DOF rigid-rotor plants;
-//! * [`rig`] (`amb-rig`): the paper's rig, scenarios and reports, and the
-//!   4-DOF rotor's controllers and scenarios (`amb_rig::rotor`).
+//!
+//! and adds [`rotor`], the decentralised and centralised controllers of the
+//! 4-DOF rotor, where the plant and the controller crates meet.
+//!
+//! The paper's experiments, the `amb-rig` command, its TOML configuration,
+//! plots and report are in the `amb-rig` crate, built on this one.
 
 #![warn(missing_docs)]
 
@@ -17,11 +23,14 @@ pub use amb_core as core;
 pub use amb_estimators as estimators;
 pub use amb_mpc as mpc;
 pub use amb_plants as plants;
-pub use amb_rig as rig;
+
+pub mod rotor;
 
 /// The names most users need.
 pub mod prelude {
+    pub use amb_core::closed_loop;
     pub use amb_core::prelude::*;
+    pub use amb_mpc::{Formulation, OfMpcSpec};
     pub use amb_plants::one_dof::OneDofParams;
 }
 

@@ -8,9 +8,11 @@
 
 use nalgebra::DVector;
 
+use crate::dims::Dims;
 use crate::error::{CoreError, Result};
 use crate::traits::{
-    Estimator, EstimatorStatus, MpcBackend, SolveStatus, Target, TargetSolver, TargetStatus,
+    Control, Estimator, EstimatorStatus, MpcBackend, SolveOutcome, SolveStatus, Target,
+    TargetSolver, TargetStatus,
 };
 
 /// What happened in one control period.
@@ -28,6 +30,74 @@ pub struct PeriodStatus {
     /// `true` when neither the backend nor a fallback gave a usable input
     /// and the previous input was held instead.
     pub held_previous_input: bool,
+}
+
+impl PeriodStatus {
+    /// `true` when the measurement was not used (rejected as non-finite or
+    /// out of range).
+    pub fn measurement_rejected(&self) -> bool {
+        matches!(self.estimator, EstimatorStatus::PredictedOnly(_))
+    }
+
+    /// `true` when the backend's input was not applied (the fallback law
+    /// acted, or the previous input was held).
+    pub fn backend_bypassed(&self) -> bool {
+        self.fallback_used || self.held_previous_input
+    }
+
+    /// The worse of two statuses, field by field (for a bank of
+    /// controllers acting in one period): a rejected measurement over a used
+    /// one, `Rejected > Saturated > LeastSquares > Exact` targets,
+    /// `Failed > IterationLimit > Saturated > Optimal > Unconstrained`
+    /// solves (iterations: the larger), and either flag set.
+    pub fn worst(self, other: PeriodStatus) -> PeriodStatus {
+        fn est(s: EstimatorStatus) -> u8 {
+            match s {
+                EstimatorStatus::Corrected => 0,
+                EstimatorStatus::InputRejected => 1,
+                EstimatorStatus::PredictedOnly(_) => 2,
+            }
+        }
+        fn tgt(s: TargetStatus) -> u8 {
+            match s {
+                TargetStatus::Exact => 0,
+                TargetStatus::LeastSquares => 1,
+                TargetStatus::Saturated => 2,
+                TargetStatus::Rejected => 3,
+            }
+        }
+        fn sol(s: SolveOutcome) -> u8 {
+            match s {
+                SolveOutcome::Unconstrained => 0,
+                SolveOutcome::Optimal => 1,
+                SolveOutcome::Saturated => 2,
+                SolveOutcome::IterationLimit => 3,
+                SolveOutcome::Failed => 4,
+            }
+        }
+        PeriodStatus {
+            estimator: if est(other.estimator) > est(self.estimator) {
+                other.estimator
+            } else {
+                self.estimator
+            },
+            target: if tgt(other.target) > tgt(self.target) {
+                other.target
+            } else {
+                self.target
+            },
+            solve: SolveStatus {
+                outcome: if sol(other.solve.outcome) > sol(self.solve.outcome) {
+                    other.solve.outcome
+                } else {
+                    self.solve.outcome
+                },
+                iterations: self.solve.iterations.max(other.solve.iterations),
+            },
+            fallback_used: self.fallback_used || other.fallback_used,
+            held_previous_input: self.held_previous_input || other.held_previous_input,
+        }
+    }
 }
 
 /// An offset-free controller composed of an estimator, a target solver and
@@ -202,5 +272,29 @@ impl<E: Estimator, T: TargetSolver, M: MpcBackend> Controller<E, T, M> {
         }
         self.u.copy_from(u);
         Ok(())
+    }
+}
+
+impl<E: Estimator, T: TargetSolver, M: MpcBackend> Control for Controller<E, T, M> {
+    fn dims(&self) -> Dims {
+        self.estimator.dims()
+    }
+    fn step(&mut self, r: &DVector<f64>, y: &DVector<f64>, u: &mut DVector<f64>) -> PeriodStatus {
+        Controller::step(self, r, y, u)
+    }
+    fn x_hat(&self) -> &DVector<f64> {
+        self.estimator.x_hat()
+    }
+    fn d_hat(&self) -> &DVector<f64> {
+        self.estimator.d_hat()
+    }
+    fn reset(&mut self, x_hat: &DVector<f64>, d_hat: &DVector<f64>) -> Result<()> {
+        self.estimator.reset(x_hat, d_hat)
+    }
+    fn last_input(&self) -> &DVector<f64> {
+        Controller::last_input(self)
+    }
+    fn set_last_input(&mut self, u: &DVector<f64>) -> Result<()> {
+        Controller::set_last_input(self, u)
     }
 }

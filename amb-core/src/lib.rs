@@ -72,6 +72,7 @@
 
 pub mod alloc_count;
 pub mod augment;
+pub mod closed_loop;
 pub mod controller;
 pub mod dims;
 pub mod discretise;
@@ -97,7 +98,7 @@ pub mod prelude {
     pub use crate::model::{ContinuousLti, DiscreteLti, StateSpace};
     pub use crate::riccati::{kalman_gains, solve_dare, DareSolution, KalmanGains};
     pub use crate::traits::{
-        Estimator, EstimatorStatus, MeasurementFault, MpcBackend, Plant, PlantStatus, SolveOutcome,
-        SolveStatus, Target, TargetSolver, TargetStatus,
+        Control, Estimator, EstimatorStatus, MeasurementFault, MpcBackend, Plant, PlantStatus,
+        SolveOutcome, SolveStatus, Target, TargetSolver, TargetStatus,
     };
 }

@@ -25,6 +25,19 @@ pub enum MpcError {
         /// Upper bound \[A\].
         max: f64,
     },
+    /// The estimator of a composed design failed its checks.
+    #[error(transparent)]
+    Estimator(#[from] amb_estimators::EstimatorError),
+    /// A diagonal weight or covariance has the wrong number of entries.
+    #[error("{what}: {got} entries, the model needs {expected}")]
+    WeightLength {
+        /// Which diagonal.
+        what: &'static str,
+        /// Entries the model needs.
+        expected: usize,
+        /// Entries given.
+        got: usize,
+    },
     /// The horizon is zero.
     #[error("horizon N = {0} must be >= 1")]
     Horizon(usize),

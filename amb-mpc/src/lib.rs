@@ -11,11 +11,16 @@
 //! * [`backend`]: the exact active-set backend (fast, allocation-free), the
 //!   clarabel reference and the clipped LQ law.
 //! * [`design::MpcDesign`] and [`design::OffsetFreeMpc`]: the composition.
+//! * [`spec::OfMpcSpec`]: the one design pipeline from a continuous-time
+//!   model to a controller (eq 9, 10, 12, 13, 15-18).
+//! * [`compose`]: a bank of per-axis controllers ([`PerAxis`]) and a
+//!   controller scheduled over a parameter grid ([`Scheduled`]).
 //! * [`analysis::EquivalentCompensator`]: the unconstrained controller as an
 //!   LTI compensator for frequency-domain analysis.
 //!
-//! Not here: estimators (`amb-estimators`) and plant models (`amb-plants`);
-//! the MPC sees only the model and the traits.
+//! Not here: plant models (`amb-plants`): the MPC sees only the model and
+//! the traits. The design pipeline ([`spec`]) builds the Kalman estimator of
+//! `amb-estimators` next to the MPC.
 //!
 //! ## The problem
 //!
@@ -54,16 +59,20 @@
 
 pub mod analysis;
 pub mod backend;
+pub mod compose;
 pub mod design;
 pub mod error;
 pub mod problem;
 pub mod qp;
 pub mod settings;
+pub mod spec;
 pub mod target;
 
 pub use backend::{ActiveSetBackend, ClarabelBackend, LqBackend};
+pub use compose::{PerAxis, Scheduled};
 pub use design::{MpcDesign, OffsetFreeMpc};
 pub use error::{MpcError, Result};
 pub use problem::CondensedMpc;
 pub use settings::{MpcSettings, SoftStateBounds, TargetMode};
+pub use spec::{ActiveSetOfMpc, Formulation, OfMpcDesign, OfMpcSpec, PAPER_TS};
 pub use target::TargetCalculator;

@@ -9,6 +9,7 @@
 use std::hint::black_box;
 use std::time::Duration;
 
+use amb_core::traits::Control;
 use amb_core::traits::Plant;
 use amb_plants::rotor::RotorAmb;
 use amb_plants::Schedule;
@@ -20,7 +21,7 @@ use nalgebra::DVector;
 fn bench(c: &mut Criterion) {
     let cfg = RigConfig::default();
     let ts = cfg.controller.ts;
-    let mut plant_cfg = cfg.rotor_config();
+    let mut plant_cfg = cfg.rotor.plant_config();
     let clearance = plant_cfg.backup.clearance;
     plant_cfg.initial_offset = [0.0, -clearance];
     plant_cfg.external_force[0] = Schedule::step_at(0.4, 0.0, cfg.rotor.load_force).unwrap();
@@ -39,7 +40,7 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
 
-    let mut plant = RotorAmb::new(cfg.rotor_config()).unwrap();
+    let mut plant = RotorAmb::new(cfg.rotor.plant_config()).unwrap();
     let u = DVector::from_column_slice(&[0.0, 0.0, 0.57, 0.57]);
     c.bench_function("rotor_amb/step_200us", |b| {
         b.iter(|| black_box(plant.step(black_box(&u), ts)))
@@ -56,12 +57,15 @@ fn bench(c: &mut Criterion) {
     ] {
         for arch in Architecture::ALL {
             let mut ctl = build(&cfg, arch).unwrap();
-            ctl.start_at(&[0.0; 4]).unwrap();
+            ctl.reset(&DVector::zeros(8), &DVector::zeros(4)).unwrap();
             let (r, mut out) = (DVector::zeros(4), DVector::zeros(4));
             let y = DVector::from_column_slice(&y);
             let spin = rpm_to_rad_s(10_000.0);
             c.bench_function(&format!("rotor_controller/{}_{case}", arch.name()), |b| {
-                b.iter(|| black_box(ctl.step(black_box(&r), black_box(&y), spin, &mut out)))
+                b.iter(|| {
+                    ctl.schedule(black_box(spin));
+                    black_box(ctl.step(black_box(&r), black_box(&y), &mut out))
+                })
             });
         }
     }

@@ -107,7 +107,7 @@ pub struct AnalysisReport {
 /// zero-order hold.
 fn plant_with_current_loop(cfg: &RigConfig) -> Result<(StateSpace, f64), RigError> {
     let p = cfg.params();
-    let tau = p.coil_inductance / cfg.current_loop.kp;
+    let tau = p.coil_inductance / cfg.plant.current_loop.kp;
     let (m, ki, kq) = (p.mass, p.force_current_factor, p.negative_stiffness);
     let a = DMatrix::from_row_slice(
         3,
@@ -133,12 +133,12 @@ impl Loop {
     /// Designs the controller of `cfg` and builds the loop.
     pub fn new(cfg: &RigConfig, kind: ControllerKind) -> Result<Self, RigError> {
         let ts = cfg.controller.ts;
-        let (aug, kf, design) = controller::design(cfg, kind)?;
+        let d = controller::design(cfg, kind)?;
         let comp = EquivalentCompensator::new(
-            &aug,
-            kf.design().predictor_gain(),
-            design.targets(),
-            design.problem(),
+            &d.model,
+            d.kalman.design().predictor_gain(),
+            d.mpc.targets(),
+            d.mpc.problem(),
         )?;
         let (plant, tau) = plant_with_current_loop(cfg)?;
         Ok(Self {

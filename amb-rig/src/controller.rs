@@ -1,11 +1,9 @@
-//! Building the paper's controller (or the plain MPC) from a [`RigConfig`].
+//! Building the paper's controller (or the plain MPC) from a [`RigConfig`]
+//! through the library's one design pipeline ([`OfMpcSpec::design`]).
 
-use amb_core::augment::AugmentedModel;
-use amb_core::discretise::zoh;
 use amb_core::traits::MpcBackend;
 use amb_estimators::SteadyStateKalman;
-use amb_mpc::{MpcDesign, OffsetFreeMpc};
-use amb_plants::one_dof::OneDofParams;
+use amb_mpc::{Formulation, OfMpcDesign, OfMpcSpec, OffsetFreeMpc};
 
 use crate::config::RigConfig;
 use crate::error::RigError;
@@ -20,12 +18,17 @@ pub enum ControllerKind {
 }
 
 impl ControllerKind {
+    /// The library's formulation.
+    pub fn formulation(self) -> Formulation {
+        match self {
+            Self::OfMpc => Formulation::OffsetFree,
+            Self::Mpc => Formulation::Plain,
+        }
+    }
+
     /// The name used on the command line and in JSON.
     pub fn name(self) -> &'static str {
-        match self {
-            Self::OfMpc => "of-mpc",
-            Self::Mpc => "mpc",
-        }
+        self.formulation().name()
     }
 }
 
@@ -51,36 +54,23 @@ impl BackendKind {
 /// The rig's controller: Kalman predictor, eq (17) targets, a boxed backend.
 pub type RigController = OffsetFreeMpc<SteadyStateKalman, Box<dyn MpcBackend>>;
 
-/// The design pieces: the augmented model, the Kalman predictor and the MPC
-/// design, from the nominal model (eq 7 with Table 1's `k_i`, `k_q`) at
-/// `controller.ts`.
-pub fn design(
-    cfg: &RigConfig,
-    kind: ControllerKind,
-) -> Result<(AugmentedModel, SteadyStateKalman, MpcDesign), RigError> {
-    design_for(&cfg.params(), cfg, kind, cfg.controller.u_max)
+/// The design of the 1-DOF rig: the pipeline on the nominal model (eq 7
+/// with Table 1's `k_i`, `k_q`) with the `[controller]` section; readings
+/// beyond the air gap are rejected.
+pub fn design(cfg: &RigConfig, kind: ControllerKind) -> Result<OfMpcDesign, RigError> {
+    Ok(cfg.controller.design(
+        &cfg.params().linear_model()?,
+        cfg.plant.params.nominal_gap,
+        kind.formulation(),
+    )?)
 }
 
-/// [`design`] for another single axis `params` (e.g. one axis of the 4-DOF
-/// rotor on its share of the mass) with the input bound `|u| <= u_max` \[A\]
-/// and the `[controller]` weights of `cfg`.
-pub fn design_for(
-    params: &OneDofParams,
-    cfg: &RigConfig,
-    kind: ControllerKind,
-    u_max: f64,
-) -> Result<(AugmentedModel, SteadyStateKalman, MpcDesign), RigError> {
-    let model = params.linear_model()?;
-    let aug = AugmentedModel::new(zoh(&model, cfg.controller.ts)?)?;
-    let kalman = SteadyStateKalman::new(&aug, cfg.kalman_settings())?;
-    let mut settings = cfg.mpc_settings();
-    settings.u_min.fill(-u_max);
-    settings.u_max.fill(u_max);
-    if kind == ControllerKind::Mpc {
-        settings = settings.plain();
+/// The `[controller]` spec with the rotor's input bound `rotor.u_max`.
+pub fn rotor_spec(cfg: &RigConfig) -> OfMpcSpec {
+    OfMpcSpec {
+        u_max: cfg.rotor.u_max,
+        ..cfg.controller.clone()
     }
-    let mpc = MpcDesign::new(&aug, settings)?;
-    Ok((aug, kalman, mpc))
 }
 
 /// Designs the controller; a failed solve falls back to the saturated LQ
@@ -90,12 +80,10 @@ pub fn build(
     kind: ControllerKind,
     backend: BackendKind,
 ) -> Result<RigController, RigError> {
-    let (_, kalman, design) = design(cfg, kind)?;
+    let d = design(cfg, kind)?;
     let backend: Box<dyn MpcBackend> = match backend {
-        BackendKind::Fast => Box::new(design.active_set_backend()?),
-        BackendKind::Clarabel => Box::new(design.clarabel_backend()?),
+        BackendKind::Fast => Box::new(d.mpc.active_set_backend()?),
+        BackendKind::Clarabel => Box::new(d.mpc.clarabel_backend()?),
     };
-    Ok(design
-        .controller(kalman, backend)?
-        .with_fallback(design.lq_backend())?)
+    Ok(d.controller_with(backend)?)
 }

@@ -1,21 +1,39 @@
-//! The design report: everything `amb-rig design` prints.
+//! The design report: everything `amb-rig design` prints, taken from the
+//! design the simulations run (the one pipeline, [`controller::design`]).
 
-use amb_core::augment::AugmentedModel;
-use amb_core::discretise::zoh;
-use amb_core::riccati::{kalman_gains, solve_dare};
+use amb_core::riccati::solve_dare;
 use amb_core::structure::eigenvalues;
-use amb_core::Result;
+use amb_mpc::spec::form_str;
 use nalgebra::DMatrix;
 use serde::Serialize;
 
-use crate::reference::ReferenceDesign;
+use crate::config::RigConfig;
+use crate::controller::{self, ControllerKind};
+use crate::error::RigError;
 
-/// The design quantities of the reference configuration at one sample time.
-/// Matrices are nested arrays, row-major, in SI units.
+/// The design quantities of a configuration at one sample time, with the
+/// settings they came from. Matrices are nested arrays, row-major, in SI
+/// units.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DesignReport {
     /// Controller sample time \[s\].
     pub ts_s: f64,
+    /// Horizon `N` (Table 3).
+    pub horizon: usize,
+    /// State weight `Q` (Table 3).
+    pub q: Vec<Vec<f64>>,
+    /// Input weight `R` (Table 3).
+    pub r: Vec<Vec<f64>>,
+    /// Input bound `|u| <= u_max` \[A\] (eq 16).
+    pub u_max: f64,
+    /// Process-noise covariance `W` of `[x; d]` (Table 2).
+    pub w: Vec<Vec<f64>>,
+    /// Measurement-noise covariance `V` \[m^2\] (Table 2).
+    pub v: Vec<Vec<f64>>,
+    /// Disturbance model of the augmentation (eq 10): `input` or `output`.
+    pub disturbance_model: &'static str,
+    /// Estimator form: `predictor` (eq 13) or `filter`.
+    pub form: &'static str,
     /// Discrete state matrix `A` (eq 9).
     pub a: Vec<Vec<f64>>,
     /// Discrete input matrix `B` \[m/A, m/(s A)\].
@@ -32,8 +50,8 @@ pub struct DesignReport {
     pub riccati_residual: f64,
     /// Rank of eq (12) for the input-disturbance model (must be nx + nd = 3).
     pub rank_eq12: usize,
-    /// Kalman predictor gain `L = A_aug S C' (C S C' + V)^-1` for Table 2's
-    /// covariances (Table 2 at `Ts = 1 ms`), as a column `[L_x; L_d]`.
+    /// Kalman predictor gain `L = A_aug S C' (C S C' + V)^-1` for the
+    /// covariances `W`, `V` (Table 2 at `Ts = 1 ms`), as a column `[L_x; L_d]`.
     pub l: Vec<Vec<f64>>,
     /// Kalman filter gain `M = S C' (C S C' + V)^-1`.
     pub m_filter: Vec<Vec<f64>>,
@@ -53,33 +71,43 @@ fn sorted_abs(m: &DMatrix<f64>) -> Vec<f64> {
 }
 
 impl DesignReport {
-    /// Computes the report for `design` (its `ts` is the sample time).
-    pub fn compute(design: &ReferenceDesign) -> Result<Self> {
-        let model = design.plant.linear_model()?;
-        let disc = zoh(&model, design.ts)?;
-        let lq = solve_dare(disc.a(), disc.b(), &design.q, &design.r)?;
-        let aug = AugmentedModel::new(disc.clone())?;
-        let n = aug.a().nrows();
-        let kal = kalman_gains(
-            aug.a(),
-            aug.c(),
-            &design.w,
-            &design.v,
-            &DMatrix::zeros(n, aug.c().nrows()),
-        )?;
-        let err_dyn = aug.a() - &kal.l_predictor * aug.c();
+    /// The OF-MPC design of `cfg` at the sample time `ts` \[s\] (the
+    /// config's `controller.ts` for `amb-rig design` without `--ts`).
+    pub fn compute(cfg: &RigConfig, ts: f64) -> Result<Self, RigError> {
+        let mut cfg = cfg.clone();
+        cfg.controller.ts = ts;
+        let d = controller::design(&cfg, ControllerKind::OfMpc)?;
+        let plant = d.model.plant();
+        let problem = d.mpc.problem();
+        let s = problem.settings();
+        let ks = d.kalman.design().settings();
+        let lq = solve_dare(plant.a(), plant.b(), &s.q, &s.r)?;
+        let gains = d.kalman.design().gains();
+        let err_dyn = d.model.a() - &gains.l_predictor * d.model.c();
         Ok(Self {
-            ts_s: design.ts,
-            a: rows(disc.a()),
-            b: rows(disc.b()),
-            bd: rows(disc.bd()),
-            p: rows(&lq.p),
-            k: rows(&lq.k),
-            closed_loop_pole_abs: sorted_abs(&lq.closed_loop(disc.a(), disc.b())),
+            ts_s: ts,
+            horizon: problem.horizon(),
+            q: rows(&s.q),
+            r: rows(&s.r),
+            u_max: cfg.controller.u_max,
+            w: rows(&ks.w),
+            v: rows(&ks.v),
+            disturbance_model: match d.model.kind() {
+                amb_core::augment::DisturbanceModel::Input => "input",
+                amb_core::augment::DisturbanceModel::Output => "output",
+                amb_core::augment::DisturbanceModel::General => "general",
+            },
+            form: form_str(ks.form),
+            a: rows(plant.a()),
+            b: rows(plant.b()),
+            bd: rows(plant.bd()),
+            p: rows(problem.terminal_weight()),
+            k: rows(problem.lq_gain()),
+            closed_loop_pole_abs: sorted_abs(&lq.closed_loop(plant.a(), plant.b())),
             riccati_residual: lq.residual,
-            rank_eq12: aug.rank_eq12(),
-            l: rows(&kal.l_predictor),
-            m_filter: rows(&kal.m_filter),
+            rank_eq12: d.model.rank_eq12(),
+            l: rows(&gains.l_predictor),
+            m_filter: rows(&gains.m_filter),
             estimator_pole_abs: sorted_abs(&err_dyn),
         })
     }
@@ -100,7 +128,7 @@ pub fn render_table(r: &DesignReport) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "Reference 1-DOF AMB design at Ts = {} s ({:.0} Hz)",
+        "1-DOF AMB design at Ts = {} s ({:.0} Hz)",
         r.ts_s,
         1.0 / r.ts_s
     );
@@ -111,7 +139,18 @@ pub fn render_table(r: &DesignReport) -> String {
     fmt_matrix(&mut s, "A", &r.a);
     fmt_matrix(&mut s, "B", &r.b);
     fmt_matrix(&mut s, "B_d", &r.bd);
-    let _ = writeln!(s, "\nTerminal cost (eq 18), Q = diag(5e6, 0.1), R = 1:");
+    let diag = |m: &[Vec<f64>]| -> String {
+        let d: Vec<String> = (0..m.len()).map(|i| format!("{:e}", m[i][i])).collect();
+        d.join(", ")
+    };
+    let _ = writeln!(
+        s,
+        "\nTerminal cost (eq 18), N = {}, Q = diag({}), R = diag({}), |u| <= {} A:",
+        r.horizon,
+        diag(&r.q),
+        diag(&r.r),
+        r.u_max
+    );
     fmt_matrix(&mut s, "P", &r.p);
     fmt_matrix(&mut s, "K", &r.k);
     let _ = writeln!(s, "  |eig(A - B K)| = {:?}", r.closed_loop_pole_abs);
@@ -123,7 +162,11 @@ pub fn render_table(r: &DesignReport) -> String {
     );
     let _ = writeln!(
         s,
-        "\nKalman predictor (eq 13), W = diag(4e-10, 4e-10, 1), V = 4e-10:"
+        "\nKalman {} (eq 13), {} disturbance, W = diag({}), V = diag({}):",
+        r.form,
+        r.disturbance_model,
+        diag(&r.w),
+        diag(&r.v)
     );
     fmt_matrix(&mut s, "L", &r.l);
     fmt_matrix(&mut s, "M", &r.m_filter);

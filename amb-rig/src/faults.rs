@@ -185,15 +185,13 @@ pub fn run_all(cfg: &RigConfig) -> Result<Vec<FaultResult>, RigError> {
         modify(&mut plant);
         let result = match failing {
             Some((a, b)) => {
-                let (_, kalman, design) = controller::design(cfg, ControllerKind::OfMpc)?;
+                let design = controller::design(cfg, ControllerKind::OfMpc)?;
                 let backend = FailingBackend::new(
-                    design.active_set_backend()?,
+                    design.mpc.active_set_backend()?,
                     (a / ts) as usize,
                     (b / ts) as usize,
                 );
-                let mut ctl = design
-                    .controller(kalman, backend)?
-                    .with_fallback(design.lq_backend())?;
+                let mut ctl = design.controller_with(backend)?;
                 run(&mut ctl, plant, ts, DURATION, 0.0)?
             }
             None => {

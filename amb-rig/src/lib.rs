@@ -2,9 +2,9 @@
 //!
 //! The paper's single-axis AMB rig as the reference configuration of `amb`.
 //!
-//! * [`config`]: the rig configuration (Tables 1-3, Section 4.1) with TOML
-//!   loading; [`reference`](mod@reference) and [`design`]: the design report of
-//!   `amb-rig design` (eq 18, eq 12, eq 13 gains).
+//! * [`config`]: the rig configuration (the library's parameter structs:
+//!   Tables 1-3, Section 4.1) with TOML loading; [`design`]: the design report
+//!   of `amb-rig design` (eq 18, eq 12, eq 13 gains).
 //! * [`controller`]: the OF-MPC (or the paper's plain MPC) built from a config.
 //! * [`runner`]: the multi-rate closed loop (plant and current loops at
 //!   20 kHz, controller at 5 kHz).
@@ -41,7 +41,6 @@ pub mod error;
 pub mod faults;
 pub mod metrics;
 pub mod output;
-pub mod reference;
 pub mod rotor;
 pub mod runner;
 pub mod scenario;

@@ -7,7 +7,6 @@ use amb_rig::config::RigConfig;
 use amb_rig::controller::{BackendKind, ControllerKind};
 use amb_rig::design::DesignReport;
 use amb_rig::error::RigError;
-use amb_rig::reference::{ReferenceDesign, PAPER_TS};
 use clap::{Parser, Subcommand, ValueEnum};
 
 #[derive(Parser)]
@@ -39,12 +38,17 @@ enum Controller {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Print the design of the reference configuration: discrete model,
-    /// Riccati P and LQ gain K (eq 18), rank of eq (12), Kalman gain L.
+    /// Print the design of the configuration (the one every scenario
+    /// runs): settings, discrete model, Riccati P and LQ gain K (eq 18),
+    /// rank of eq (12), Kalman gains L and M.
     Design {
-        /// Controller sample time \[s\] (default: the paper's 5 kHz).
-        #[arg(long, default_value_t = PAPER_TS, value_parser = parse_ts, allow_negative_numbers = true)]
-        ts: f64,
+        /// Configuration file (TOML); missing keys take the defaults.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Controller sample time in seconds, overriding controller.ts
+        /// (e.g. 0.001 for the paper's Tables 2-3).
+        #[arg(long, value_parser = parse_ts, allow_negative_numbers = true)]
+        ts: Option<f64>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -124,7 +128,9 @@ fn load(path: &Option<PathBuf>) -> Result<RigConfig, RigError> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Design { ts, json } => design(ts, json),
+        Command::Design { config, ts, json } => {
+            load(&config).and_then(|cfg| design(&cfg, ts, json))
+        }
         Command::Config => {
             print!("{}", RigConfig::default().to_toml());
             Ok(())
@@ -163,12 +169,8 @@ fn main() -> ExitCode {
     }
 }
 
-fn design(ts: f64, json: bool) -> Result<(), RigError> {
-    let design = ReferenceDesign {
-        ts,
-        ..ReferenceDesign::default()
-    };
-    let report = DesignReport::compute(&design)?;
+fn design(cfg: &RigConfig, ts: Option<f64>, json: bool) -> Result<(), RigError> {
+    let report = DesignReport::compute(cfg, ts.unwrap_or(cfg.controller.ts))?;
     if json {
         let s = serde_json::to_string(&report).map_err(|e| RigError::Output {
             path: "stdout".into(),

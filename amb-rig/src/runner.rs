@@ -1,17 +1,10 @@
-//! The multi-rate closed loop: plant and current loops at the current-loop
-//! rate (20 kHz), controller at its own rate (5 kHz), as in Section 4.1.
-//!
-//! At each controller instant `t_k` the sensor is sampled and the
-//! controller runs one period. With the predictor form of eq (13) the
-//! estimate `x_hat(k|k-1)` uses measurements up to `y(k-1)`, so the command
-//! is in effect computed during the previous period and applied during
-//! `[t_k, t_k+1)`: the paper's "applied to the system during the next
-//! sampling period".
+//! One 1-DOF run: the library's multi-rate closed loop
+//! ([`amb_core::closed_loop`]: plant and current loops at 20 kHz,
+//! controller at its own rate, 5 kHz, as in Section 4.1) on the nonlinear
+//! plant, recorded per period, stopped at a touchdown.
 
-use std::time::Instant;
-
-use amb_core::controller::Controller;
-use amb_core::traits::{Estimator, MpcBackend, Plant, TargetSolver};
+use amb_core::closed_loop::{self, Observer, Period};
+use amb_core::traits::{Control, Plant, PlantStatus};
 use amb_plants::one_dof::{OneDofAmb, OneDofConfig};
 use nalgebra::DVector;
 use serde::Serialize;
@@ -60,11 +53,54 @@ pub struct RunResult {
     pub real_time_factor: f64,
 }
 
+/// Records the run; a touchdown ends it.
+struct Recorder {
+    reference: f64,
+    samples: Vec<Sample>,
+    solve_times_ns: Vec<f64>,
+    touchdown_at: Option<f64>,
+}
+
+impl Observer<OneDofAmb> for Recorder {
+    fn reference(&mut self, _plant: &OneDofAmb, r: &mut DVector<f64>) -> Option<f64> {
+        r[0] = self.reference;
+        None
+    }
+
+    fn period(&mut self, p: &Period<'_, OneDofAmb>) {
+        let s = p.plant.state();
+        self.solve_times_ns.push(p.controller_ns);
+        self.samples.push(Sample {
+            t: s.t,
+            q: s.q,
+            y: p.y[0],
+            q_hat: p.x_hat[0],
+            v_hat: p.x_hat[1],
+            d_hat: p.d_hat[0],
+            u: p.u[0],
+            i1: s.i1,
+            i2: s.i2,
+            f_ext: s.external_force,
+            i_d: s.disturbance_current,
+            i0: s.bias_current,
+        });
+    }
+
+    fn stepped(&mut self, plant: &OneDofAmb, status: PlantStatus) -> bool {
+        if status.touchdown {
+            self.touchdown_at = Some(plant.time());
+        }
+        !status.touchdown
+    }
+}
+
 /// Runs `controller` on the nonlinear plant `plant_cfg` for `duration` \[s\]
-/// at sample time `ts` \[s\] with reference `r` \[m\]. Any estimator, target
-/// solver and backend compose (see `examples/custom_estimator.rs`).
-pub fn run<E: Estimator, T: TargetSolver, B: MpcBackend>(
-    controller: &mut Controller<E, T, B>,
+/// at sample time `ts` \[s\] with reference `r` \[m\], through the
+/// library's closed loop ([`amb_core::closed_loop::run`]). Any controller
+/// composes (see `examples/custom_estimator.rs`); it must estimate
+/// `x = [q, v]` and one disturbance force.
+pub fn run<C: Control + ?Sized>(
+    controller: &mut C,
     plant_cfg: OneDofConfig,
     ts: f64,
     duration: f64,
@@ -72,43 +108,17 @@ pub fn run<E: Estimator, T: TargetSolver, B: MpcBackend>(
 ) -> Result<RunResult, RigError> {
     let mut plant = OneDofAmb::new(plant_cfg)?;
     let steps = (duration / ts).round() as usize;
-    let mut samples = Vec::with_capacity(steps);
-    let mut solve_times_ns = Vec::with_capacity(steps);
-    let (mut y, mut u) = (DVector::zeros(1), DVector::zeros(1));
-    let reference = DVector::from_element(1, r);
-    let mut touchdown_at = None;
-    let wall = Instant::now();
-    for _ in 0..steps {
-        plant.measure(&mut y);
-        let start = Instant::now();
-        controller.step(&reference, &y, &mut u);
-        solve_times_ns.push(start.elapsed().as_nanos() as f64);
-        let s = plant.state();
-        let est = controller.estimator();
-        samples.push(Sample {
-            t: s.t,
-            q: s.q,
-            y: y[0],
-            q_hat: est.x_hat()[0],
-            v_hat: est.x_hat()[1],
-            d_hat: est.d_hat()[0],
-            u: u[0],
-            i1: s.i1,
-            i2: s.i2,
-            f_ext: s.external_force,
-            i_d: s.disturbance_current,
-            i0: s.bias_current,
-        });
-        if plant.step(&u, ts).touchdown {
-            touchdown_at = Some(plant.time());
-            break;
-        }
-    }
-    let elapsed = wall.elapsed().as_secs_f64().max(1e-9);
+    let mut rec = Recorder {
+        reference: r,
+        samples: Vec::with_capacity(steps),
+        solve_times_ns: Vec::with_capacity(steps),
+        touchdown_at: None,
+    };
+    let stats = closed_loop::run(&mut plant, controller, ts, steps, &mut rec);
     Ok(RunResult {
-        real_time_factor: plant.time() / elapsed,
-        samples,
-        solve_times_ns,
-        touchdown_at,
+        real_time_factor: plant.time() / stats.wall_s.max(1e-9),
+        samples: rec.samples,
+        solve_times_ns: rec.solve_times_ns,
+        touchdown_at: rec.touchdown_at,
     })
 }

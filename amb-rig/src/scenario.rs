@@ -89,7 +89,7 @@ fn disturbance_current_run(
     duration: f64,
     noise: bool,
 ) -> Result<RunSpec, RigError> {
-    let k_i = cfg.plant.force_current_factor;
+    let k_i = cfg.plant.params.force_current_factor;
     let mut run = base(label, duration);
     run.noise = noise;
     run.disturbance_current = Schedule::step_at(0.1, 0.0, i_d)?;

@@ -401,7 +401,7 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
     );
     check(
         "unknown key",
-        matches!(cfg("[plant]\nmas = 1.0\n"), ConfigError::Parse(m) if m.contains("mas")),
+        matches!(cfg("[plant.params]\nmas = 1.0\n"), ConfigError::Parse(m) if m.contains("mas")),
     );
     check(
         "wrong type",
@@ -431,10 +431,7 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         "form",
         matches!(
             cfg("[controller]\nform = \"smoother\"\n"),
-            ConfigError::Value {
-                key: "controller.form",
-                ..
-            }
+            ConfigError::Parse(m) if m.contains("form") && m.contains("filter")
         ),
     );
     check(
@@ -450,7 +447,7 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
     check(
         "negative mass",
         matches!(
-            cfg("[plant]\nmass = -3.0\n"),
+            cfg("[plant.params]\nmass = -3.0\n"),
             ConfigError::Value { key: "plant", .. }
         ),
     );
@@ -483,23 +480,23 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         ),
         (
             "rotor zero shaft radius",
-            "[rotor]\nshaft_radius = 0.0\n",
-            "rotor",
+            "[rotor.plant.rotor]\nshaft_radius = 0.0\n",
+            "rotor.plant",
         ),
         (
             "rotor zero solver iterations",
-            "[rotor]\nsolver_iterations = 0\n",
-            "rotor",
+            "[rotor.plant]\nsolver_iterations = 0\n",
+            "rotor.plant",
         ),
         (
             "rotor clearance beyond the gap",
-            "[rotor]\nbackup_clearance = 0.0007\n",
-            "rotor",
+            "[rotor.plant.backup]\nclearance = 0.0007\n",
+            "rotor.plant",
         ),
         (
             "rotor negative damping",
-            "[rotor]\ncontact_damping = -1.0\n",
-            "rotor",
+            "[rotor.plant.backup]\ndamping = -1.0\n",
+            "rotor.plant",
         ),
     ] {
         check(

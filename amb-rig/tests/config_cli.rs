@@ -39,10 +39,10 @@ fn unknown_keys_and_bad_values_name_the_key() {
         other => panic!("{other:?}"),
     }
     match RigConfig::from_toml("[controller]\nform = \"smoother\"\n") {
-        Err(ConfigError::Value { key, .. }) => assert_eq!(key, "controller.form"),
+        Err(ConfigError::Parse(m)) => assert!(m.contains("form") && m.contains("predictor"), "{m}"),
         other => panic!("{other:?}"),
     }
-    match RigConfig::from_toml("[plant]\nmass = -1.0\n") {
+    match RigConfig::from_toml("[plant.params]\nmass = -1.0\n") {
         Err(ConfigError::Value { key, value, .. }) => {
             assert_eq!(key, "plant");
             assert!(value.contains("mass"), "{value}");

@@ -14,11 +14,12 @@ fn config() -> Config {
     }
 }
 
-const KEYS: [&str; 18] = [
+const KEYS: [&str; 24] = [
     "[plant]",
+    "[plant.params]",
+    "[plant.sensor]",
+    "[plant.current_loop]",
     "[controller]",
-    "[sensor]",
-    "[current_loop]",
     "[scenarios]",
     "mass",
     "ts",
@@ -28,11 +29,16 @@ const KEYS: [&str; 18] = [
     "u_max",
     "clearance",
     "[rotor]",
+    "[rotor.plant]",
+    "[rotor.plant.backup]",
+    "[rotor.plant.rotor]",
+    "[rotor.plant.actuator]",
     "speed_grid_rpm",
-    "backup_clearance",
+    "stiffness",
     "solver_iterations",
     "physics_step_periods",
     "a",
+    "rate_hz",
 ];
 
 fn value() -> impl Strategy<Value = String> {

@@ -71,7 +71,7 @@ fn fig5_of_mpc_has_no_offset_at_any_bias_while_plain_mpc_has() {
 #[test]
 fn fig7_load_estimate_is_at_least_95_percent_while_both_magnets_are_on() {
     let r = run("fig7");
-    let i0 = RigConfig::default().plant.bias_current;
+    let i0 = RigConfig::default().plant.params.bias_current;
     let mut checked = 0;
     for l in &r.levels {
         if let (Some(ratio), Some(ic)) = (l.estimation_ratio, l.steady_control_current_a) {

@@ -4,14 +4,31 @@
 //! the physics step, allocation-free periods and bad measurements.
 
 use amb_core::alloc_count::{allocations, CountingAllocator};
+use amb_core::controller::PeriodStatus;
+use amb_core::traits::Control;
 use amb_plants::rotor::SpinProfile;
 use amb_rig::config::RigConfig;
 use amb_rig::rotor::scenario::run_scenario;
 use amb_rig::rotor::stability::spectral_radius_at;
-use amb_rig::rotor::{
-    build, rpm_to_rad_s, run_rotor, Architecture, Centralised, ReferenceRamp, RotorControl,
-};
+use amb_rig::rotor::{build, centralised, rpm_to_rad_s, run_rotor, Architecture, ReferenceRamp};
 use nalgebra::DVector;
+
+/// Starts a rotor controller at the centre, at rest, with no disturbance.
+fn start(c: &mut dyn Control) {
+    c.reset(&DVector::zeros(8), &DVector::zeros(4)).unwrap();
+}
+
+/// One period at spin speed `spin` [rad/s] (the scheduling parameter).
+fn step(
+    c: &mut dyn Control,
+    r: &DVector<f64>,
+    y: &DVector<f64>,
+    spin: f64,
+    u: &mut DVector<f64>,
+) -> PeriodStatus {
+    c.schedule(spin);
+    c.step(r, y, u)
+}
 
 #[global_allocator]
 static ALLOC: CountingAllocator = CountingAllocator;
@@ -87,7 +104,7 @@ fn load_step_is_rejected_without_offset_and_estimated() {
 #[test]
 fn rotor_is_offset_free_with_a_mismatched_bias() {
     let cfg = RigConfig::default();
-    let mut plant = cfg.rotor_config();
+    let mut plant = cfg.rotor.plant_config();
     plant.actuator.bias_current = 1.7;
     let c = plant.backup.clearance;
     plant.initial_offset = [0.0, -c];
@@ -153,11 +170,11 @@ fn runup_decentralised_degrades_and_centralised_holds() {
 #[test]
 fn default_physics_step_matches_a_fine_one_within_one_percent() {
     let mut cfg = RigConfig::default();
-    cfg.sensor.noise_rms = 0.0;
+    cfg.rotor.plant.sensor.noise_rms = 0.0;
     let traces: Vec<_> = [(2usize, 8usize), (1, 16)]
         .iter()
         .map(|&(periods, iterations)| {
-            let mut plant = cfg.rotor_config();
+            let mut plant = cfg.rotor.plant_config();
             let c = plant.backup.clearance;
             plant.physics_step_periods = periods;
             plant.solver_iterations = iterations;
@@ -200,9 +217,9 @@ fn default_physics_step_matches_a_fine_one_within_one_percent() {
 fn runup_is_converged_in_the_physics_step() {
     let cfg = RigConfig::default();
     let mut fine = cfg.clone();
-    fine.rotor.physics_step_periods = 1;
-    fine.rotor.solver_iterations = 32;
-    fine.rotor.max_substep_spin_angle = 0.001;
+    fine.rotor.plant.physics_step_periods = 1;
+    fine.rotor.plant.solver_iterations = 32;
+    fine.rotor.plant.max_substep_spin_angle = 0.001;
     let (a, _) = run_scenario(&cfg, "rotor-runup").unwrap();
     let (b, _) = run_scenario(&fine, "rotor-runup").unwrap();
     for j in 0..2 {
@@ -228,16 +245,16 @@ fn rotor_controllers_do_not_allocate() {
     let cfg = RigConfig::default();
     for arch in Architecture::ALL {
         let mut c = build(&cfg, arch).unwrap();
-        c.start_at(&[0.0; 4]).unwrap();
+        start(c.as_mut());
         let (r, mut u) = (DVector::zeros(4), DVector::zeros(4));
         let y = DVector::from_column_slice(&[1e-6, -2e-6, 3e-6, 0.5e-6]);
-        c.step(&r, &y, 0.0, &mut u);
+        step(c.as_mut(), &r, &y, 0.0, &mut u);
         let before = allocations();
         let mut used = [false; 31];
         for k in 0..3000 {
             let spin = rpm_to_rad_s(10.0 * k as f64);
-            let st = c.step(&r, &y, spin, &mut u);
-            used[st.grid_index] = true;
+            step(c.as_mut(), &r, &y, spin, &mut u);
+            used[c.schedule_index()] = true;
         }
         assert_eq!(allocations() - before, 0, "{}", arch.name());
         let designs = used.iter().filter(|&&b| b).count();
@@ -254,20 +271,17 @@ fn rotor_controllers_do_not_allocate() {
 #[test]
 fn centralised_switches_to_the_nearest_grid_design() {
     let cfg = RigConfig::default();
-    let mut c = Centralised::new(&cfg).unwrap();
-    assert_eq!(c.speeds().len(), 31);
-    c.start_at(&[0.0; 4]).unwrap();
+    let mut c = centralised(&cfg).unwrap();
+    assert_eq!(c.grid().len(), 31);
+    start(&mut c);
     let (r, y, mut u) = (DVector::zeros(4), DVector::zeros(4), DVector::zeros(4));
-    assert_eq!(
-        c.step(&r, &y, rpm_to_rad_s(12_400.0), &mut u).grid_index,
-        12
-    );
-    assert_eq!(
-        c.step(&r, &y, rpm_to_rad_s(12_600.0), &mut u).grid_index,
-        13
-    );
+    step(&mut c, &r, &y, rpm_to_rad_s(12_400.0), &mut u);
+    assert_eq!(c.schedule_index(), 12);
+    step(&mut c, &r, &y, rpm_to_rad_s(12_600.0), &mut u);
+    assert_eq!(c.schedule_index(), 13);
     // a non-finite speed keeps the active design
-    assert_eq!(c.step(&r, &y, f64::NAN, &mut u).grid_index, 13);
+    step(&mut c, &r, &y, f64::NAN, &mut u);
+    assert_eq!(c.schedule_index(), 13);
     assert_eq!(c.switches(), 2);
 }
 
@@ -278,15 +292,15 @@ fn bad_measurements_keep_the_commands_finite() {
     let cfg = RigConfig::default();
     for arch in Architecture::ALL {
         let mut c = build(&cfg, arch).unwrap();
-        c.start_at(&[0.0; 4]).unwrap();
+        start(c.as_mut());
         let (r, mut u) = (DVector::zeros(4), DVector::zeros(4));
         for y in [
             [f64::NAN, 0.0, 0.0, 0.0],
             [0.0, f64::INFINITY, 0.0, 0.0],
             [0.0, 0.0, 1.0, 0.0],
         ] {
-            let st = c.step(&r, &DVector::from_column_slice(&y), 0.0, &mut u);
-            assert!(st.measurement_rejected, "{} {y:?}", arch.name());
+            let st = step(c.as_mut(), &r, &DVector::from_column_slice(&y), 0.0, &mut u);
+            assert!(st.measurement_rejected(), "{} {y:?}", arch.name());
             assert!(
                 u.iter()
                     .all(|v| v.is_finite() && v.abs() <= cfg.rotor.u_max + 1e-12),
@@ -302,14 +316,14 @@ fn rotor_config_keys_are_checked_by_name() {
     assert!(e.to_string().contains("rotor.u_max"), "{e}");
     let e = RigConfig::from_toml("[rotor]\nspeed_grid_rpm = [0.0, 5000.0, 4000.0]\n").unwrap_err();
     assert!(e.to_string().contains("rotor.speed_grid_rpm"), "{e}");
-    let e = RigConfig::from_toml("[rotor]\nbackup_clearance = 0.001\n").unwrap_err();
+    let e = RigConfig::from_toml("[rotor.plant.backup]\nclearance = 0.001\n").unwrap_err();
     assert!(e.to_string().contains("backup bearing clearance"), "{e}");
     let e = RigConfig::from_toml("[rotor]\nspin = 3\n").unwrap_err();
     assert!(e.to_string().contains("spin"), "{e}");
     let cfg = RigConfig::from_toml("[rotor]\nload_force = 5.0\nspeed_rpm = 3000.0\n").unwrap();
     assert_eq!(cfg.rotor.load_force, 5.0);
     assert_eq!(
-        cfg.rotor_config().spin.command,
+        cfg.rotor.plant_config().spin.command,
         SpinProfile::constant(rpm_to_rad_s(3000.0))
     );
 }

@@ -1,5 +1,6 @@
 //! The plug-in points of one control period (see the crate docs for the
-//! data flow): [`Plant`], [`Estimator`], [`TargetSolver`], [`MpcBackend`].
+//! data flow): [`Plant`], [`Estimator`], [`TargetSolver`], [`MpcBackend`],
+//! and [`Control`], a whole controller as the closed loop sees it.
 //!
 //! Conventions shared by all four:
 //!
@@ -13,11 +14,13 @@
 //!   so a scenario can pick implementations at run time.
 
 mod backend;
+mod control;
 mod estimator;
 mod plant;
 mod target;
 
 pub use backend::{MpcBackend, SolveOutcome, SolveStatus};
+pub use control::Control;
 pub use estimator::{Estimator, EstimatorStatus, MeasurementFault};
 pub use plant::{Plant, PlantStatus};
 pub use target::{Target, TargetSolver, TargetStatus};

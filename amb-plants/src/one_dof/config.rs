@@ -9,6 +9,11 @@ use crate::schedule::Schedule;
 
 /// Everything a 1-DOF plant simulation needs besides the controller.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct OneDofConfig {
     /// Physical parameters (Table 1).
     pub params: OneDofParams,
@@ -26,17 +31,22 @@ pub struct OneDofConfig {
     /// Back-EMF `+-k_m v / 2` in the two coils.
     pub back_emf: bool,
     /// Disturbance current `i_d` added to the control current \[A\] (Figs 3-4).
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub disturbance_current: Schedule,
     /// External force `f_d` \[N\] (the weights of Figs 6-7).
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub external_force: Schedule,
     /// Bias current `i0` of the plant \[A\] over time (Fig. 5); `None` holds
     /// `params.bias_current`.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub bias_schedule: Option<Schedule>,
     /// Initial displacement \[m\].
     pub initial_displacement: f64,
     /// Sensor faults (time windows).
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub sensor_faults: Vec<SensorFault>,
     /// An open-circuit coil: `(coil 0 = +q side or 1, from time [s])`.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub open_coil: Option<(usize, f64)>,
 }
 

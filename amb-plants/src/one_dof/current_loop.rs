@@ -2,6 +2,11 @@
 
 /// Parameters of one PI current loop driving a coil through an H-bridge.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct CurrentLoopParams {
     /// Proportional gain `K_p` \[V/A\] (the paper: 55).
     pub kp: f64,

@@ -6,6 +6,11 @@ use nalgebra::DMatrix;
 /// in differential driving mode. [`Default`] is the paper's rig (Table 1, in SI
 /// units; bias current and pole angle from Sections 3 and 5).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct OneDofParams {
     /// Equivalent moving mass `m` \[kg\].
     pub mass: f64,

@@ -6,6 +6,11 @@ use rand_distr::{Distribution, Normal};
 
 /// Displacement sensor parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct SensorParams {
     /// RMS of the additive Gaussian noise \[m\] (default 1.12 um, the paper's
     /// measured figure; 0 for a noise-free run).

@@ -3,6 +3,7 @@
 
 use amb_core::{validate, CoreError, Result};
 
+use super::linear::{rotor_model, RotorModel};
 use super::params::RotorParams;
 use crate::one_dof::{CurrentLoopParams, OneDofParams, SensorParams};
 use crate::schedule::Schedule;
@@ -68,8 +69,14 @@ impl SpinProfile {
 /// The spin drive: a speed loop `tau = sat(I_p k_w (Omega_cmd - Omega))`
 /// about the rotor's axis (a motor with a torque limit).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct SpinDrive {
     /// Commanded speed.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub command: SpinProfile,
     /// Speed-loop bandwidth `k_w` \[1/s\].
     pub bandwidth: f64,
@@ -90,6 +97,11 @@ impl Default for SpinDrive {
 /// The backup (touchdown) bearings at A and B: a radial clearance and a
 /// stiff, damped, frictionless contact beyond it.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct BackupBearing {
     /// Radial clearance \[m\] (default 0.3 mm, half the magnetic air gap).
     pub clearance: f64,
@@ -128,7 +140,7 @@ impl Default for BackupBearing {
 pub fn rotor_actuator(rotor: &RotorParams) -> OneDofParams {
     let mut p = OneDofParams {
         bias_current: 2.0,
-        mass: rotor.mass() * rotor.b / (rotor.a + rotor.b),
+        mass: rotor.bearing_mass_shares()[0],
         ..OneDofParams::default()
     };
     let (ki, kq) = p.linearised_factors(p.bias_current);
@@ -139,6 +151,11 @@ pub fn rotor_actuator(rotor: &RotorParams) -> OneDofParams {
 
 /// Everything the 4-DOF AMB rotor simulation needs besides the controller.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct RotorAmbConfig {
     /// The rotor's geometry.
     pub rotor: RotorParams,
@@ -173,9 +190,11 @@ pub struct RotorAmbConfig {
     /// Back-EMF in the coils.
     pub back_emf: bool,
     /// External loads at the bearings `[F_xA, F_xB, F_yA, F_yB]` \[N\].
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub external_force: [Schedule; 4],
     /// Initial position of the geometric axis `[x, y]` \[m\] (both bearings
     /// at that offset; `[0, -clearance]` rests on the backup bearings).
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub initial_offset: [f64; 2],
 }
 
@@ -263,8 +282,31 @@ impl RotorAmbConfig {
     /// The static bearing loads of gravity `[F_yA, F_yB]` \[N\] (negative:
     /// downwards): `-m g b / (a + b)` and `-m g a / (a + b)`.
     pub fn gravity_shares(&self) -> [f64; 2] {
-        let r = &self.rotor;
-        let w = r.mass() * self.gravity;
-        [-w * r.b / (r.a + r.b), -w * r.a / (r.a + r.b)]
+        self.rotor.bearing_mass_shares().map(|m| -m * self.gravity)
+    }
+
+    /// The single-axis model parameters of each bearing axis
+    /// `[x_A, x_B, y_A, y_B]` ([`AXES`](super::AXES)): the electromagnet
+    /// [`actuator`](Self::actuator) (its `k_i`, `k_q`) on the axis's static
+    /// mass share ([`RotorParams::bearing_mass_shares`]). The decentralised
+    /// design uses these, blind to the coupling.
+    pub fn axis_params(&self) -> [OneDofParams; 4] {
+        let shares = self.rotor.bearing_mass_shares();
+        core::array::from_fn(|k| OneDofParams {
+            mass: shares[k % 2],
+            ..self.actuator
+        })
+    }
+
+    /// The nominal linear model at spin speed `omega` \[rad/s\]: the 4-DOF
+    /// rigid-rotor equations in bearing coordinates with every axis's
+    /// linearised actuator (`k_i`, `k_q` of [`actuator`](Self::actuator)).
+    pub fn model_at(&self, omega: f64) -> Result<RotorModel> {
+        rotor_model(
+            &self.rotor,
+            omega,
+            self.actuator.force_current_factor,
+            self.actuator.negative_stiffness,
+        )
     }
 }

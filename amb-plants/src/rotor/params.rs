@@ -18,6 +18,11 @@ use amb_core::{validate, Result};
 /// (`I_p / I_t` = 0.33), so gyroscopic coupling matters
 /// at tens of thousands of rpm.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct RotorParams {
     /// Density \[kg/m^3\] (steel: 7850).
     pub density: f64,
@@ -50,6 +55,17 @@ impl Default for RotorParams {
 }
 
 impl RotorParams {
+    /// The static share of the mass carried by each bearing `[A, B]` \[kg\]:
+    /// `m b / (a + b)` and `m a / (a + b)` (the lever rule about the centre
+    /// of mass).
+    pub fn bearing_mass_shares(&self) -> [f64; 2] {
+        let m = self.mass();
+        [
+            m * self.b / (self.a + self.b),
+            m * self.a / (self.a + self.b),
+        ]
+    }
+
     /// Checks that every dimension is finite and positive.
     pub fn validate(&self) -> Result<()> {
         validate::positive("rotor density [kg/m^3]", self.density)?;

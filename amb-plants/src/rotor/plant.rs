@@ -6,7 +6,7 @@ use amb_core::Result;
 use nalgebra::DVector;
 
 use super::config::RotorAmbConfig;
-use super::linear::{rotor_model, RotorModel};
+use super::linear::RotorModel;
 use super::rapier_body::RapierRotor;
 use crate::one_dof::{Coil, ElectromagnetPair, PiCurrentController};
 use crate::one_dof::{DisplacementSensor, SensorParams};
@@ -203,13 +203,7 @@ impl RotorAmb {
     /// rigid-rotor equations in bearing coordinates with every axis's
     /// linearised actuator (`k_i`, `k_q` of [`RotorAmbConfig::actuator`]).
     pub fn model_at(&self, omega: f64) -> Result<RotorModel> {
-        let a = &self.cfg.actuator;
-        rotor_model(
-            &self.cfg.rotor,
-            omega,
-            a.force_current_factor,
-            a.negative_stiffness,
-        )
+        self.cfg.model_at(omega)
     }
 
     /// Signals now.

@@ -112,7 +112,7 @@ pub(crate) fn draw_x(
 }
 
 fn force_panel(cfg: &RigConfig, s: &[Sample], title: &str) -> Panel {
-    let k_i = cfg.plant.force_current_factor;
+    let k_i = cfg.plant.params.force_current_factor;
     Panel {
         title: title.into(),
         y_label: "force [N]".into(),

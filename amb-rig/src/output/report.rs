@@ -37,8 +37,8 @@ pub fn render(
          the controller is the paper's OF-MPC (Kalman predictor of eq 13, targets of eq 17, MPC of eq 15-16 with \
          N = {}, |u| <= {} A, terminal cost of eq 18) at {:.0} kHz, designed on the nominal model of Table 1. \
          The paper's figures are experimental: compare shapes and magnitudes, not digits.\n",
-        cfg.current_loop.rate_hz / 1e3,
-        cfg.sensor.noise_rms * 1e6,
+        cfg.plant.current_loop.rate_hz / 1e3,
+        cfg.plant.sensor.noise_rms * 1e6,
         cfg.controller.horizon,
         cfg.controller.u_max,
         1.0 / cfg.controller.ts / 1e3
@@ -108,7 +108,7 @@ pub fn render(
                     .iter()
                     .filter(|l| {
                         l.steady_control_current_a
-                            .is_some_and(|u| u.abs() < cfg.plant.bias_current)
+                            .is_some_and(|u| u.abs() < cfg.plant.params.bias_current)
                     })
                     .filter_map(|l| l.estimation_ratio)
                     .collect();
@@ -117,7 +117,7 @@ pub fn render(
                     .iter()
                     .filter(|l| {
                         l.steady_control_current_a
-                            .is_some_and(|u| u.abs() >= cfg.plant.bias_current)
+                            .is_some_and(|u| u.abs() >= cfg.plant.params.bias_current)
                     })
                     .filter_map(|l| l.estimation_ratio)
                     .collect();

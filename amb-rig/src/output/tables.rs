@@ -1,4 +1,6 @@
-//! Tables 2 and 3 recomputed at Ts = 1 ms next to the paper's values.
+//! Tables 2 and 3 recomputed at Ts = 1 ms next to the paper's values, from
+//! the configuration's design (the paper's values need its weights, the
+//! defaults).
 
 use std::fmt::Write;
 
@@ -7,7 +9,6 @@ use serde::Serialize;
 use crate::config::RigConfig;
 use crate::design::DesignReport;
 use crate::error::RigError;
-use crate::reference::ReferenceDesign;
 
 /// The paper's Table 3 `P`.
 pub const PAPER_P: [[f64; 2]; 2] = [[98255756.0, 804198.0], [804198.0, 10020.0]];
@@ -32,16 +33,10 @@ pub struct Tables {
 }
 
 impl Tables {
-    /// Recomputes the design at 1 ms and at `cfg.controller.ts`.
+    /// Recomputes the design of `cfg` at 1 ms and at `cfg.controller.ts`.
     pub fn compute(cfg: &RigConfig) -> Result<Self, RigError> {
-        let mut d = ReferenceDesign {
-            plant: cfg.params(),
-            ts: 1e-3,
-            ..ReferenceDesign::default()
-        };
-        let at_1ms = DesignReport::compute(&d)?;
-        d.ts = cfg.controller.ts;
-        let at_rate = DesignReport::compute(&d)?;
+        let at_1ms = DesignReport::compute(cfg, 1e-3)?;
+        let at_rate = DesignReport::compute(cfg, cfg.controller.ts)?;
         Ok(Self {
             ts_s: 1e-3,
             p: at_1ms.p.clone(),

@@ -1,7 +1,8 @@
-//! The 4-DOF rigid rotor on two radial AMBs (issue 7): the `[rotor]`
-//! configuration, the decentralised and centralised OF-MPC built from the
-//! same crates as the 1-DOF rig, the rotor's closed loop, its scenarios
-//! (`rotor-levitate`, `rotor-load`, `rotor-runup`), metrics and plots.
+//! The 4-DOF rigid rotor on two radial AMBs in the rig: the `[rotor]`
+//! configuration, the two architectures built from a config (the
+//! compositions themselves are library code: [`amb::rotor`]), one rotor run,
+//! its scenarios (`rotor-levitate`, `rotor-load`, `rotor-runup`), metrics
+//! and plots, and the linear stability of both against speed.
 
 pub mod config;
 pub mod control;
@@ -11,8 +12,5 @@ pub mod scenario;
 pub mod stability;
 
 pub use config::{rpm_to_rad_s, RotorSection};
-pub use control::{
-    build, centralised_design, Architecture, Centralised, Decentralised, RotorControl, RotorMpc,
-    RotorStatus,
-};
+pub use control::{build, centralised, decentralised, Architecture};
 pub use run::{run_rotor, ReferenceRamp, RotorRunResult, RotorSample};

@@ -1,15 +1,14 @@
-//! The rotor's multi-rate closed loop: the plant (rapier, coils, PI loops)
-//! at the current-loop rate, a [`RotorControl`] at `controller.ts`, as in
-//! the 1-DOF runner.
+//! One rotor run: the library's closed loop ([`amb_core::closed_loop`])
+//! with the rotor plant at the current-loop rate and any [`Control`] at
+//! `controller.ts`, the measured spin speed as the scheduling parameter,
+//! recorded per period, stopped at the first touchdown after lift-off.
 
-use std::time::Instant;
-
-use amb_core::traits::Plant;
+use amb_core::closed_loop::{self, Observer, Period};
+use amb_core::traits::{Control, Plant, PlantStatus};
 use amb_plants::rotor::{RotorAmb, RotorAmbConfig};
 use nalgebra::DVector;
 use serde::Serialize;
 
-use super::control::RotorControl;
 use crate::error::RigError;
 
 /// One controller period of a rotor trace (SI units; arrays in the order
@@ -85,13 +84,69 @@ pub struct RotorRunResult {
     pub real_time_factor: f64,
 }
 
-/// Runs `controller` on the rotor plant `plant_cfg` for `duration` \[s\] at
-/// sample time `ts` \[s\] with reference `reference`. The estimators start
-/// at the first measurement, at rest. A run that starts on the backup
-/// bearings is "lifted off" once neither bearing touches; the first
-/// touchdown after that ends the run (a trip).
+fn first4(v: &DVector<f64>) -> [f64; 4] {
+    core::array::from_fn(|k| v[k])
+}
+
+/// Records the run and trips it at the first touchdown after lift-off.
+struct Recorder {
+    reference: ReferenceRamp,
+    samples: Vec<RotorSample>,
+    solve_times_ns: Vec<f64>,
+    in_contact: bool,
+    liftoff_at: Option<f64>,
+    touchdown_at: Option<f64>,
+    rejected: usize,
+    fallback: usize,
+}
+
+impl Observer<RotorAmb> for Recorder {
+    fn reference(&mut self, plant: &RotorAmb, r: &mut DVector<f64>) -> Option<f64> {
+        let st = plant.state();
+        self.reference.write(st.t, r);
+        Some(st.spin)
+    }
+
+    fn period(&mut self, p: &Period<'_, RotorAmb>) {
+        let st = p.plant.state();
+        self.solve_times_ns.push(p.controller_ns);
+        self.rejected += usize::from(p.status.measurement_rejected());
+        self.fallback += usize::from(p.status.backend_bypassed());
+        self.samples.push(RotorSample {
+            t: st.t,
+            s: st.displacement,
+            s_hat: first4(p.x_hat),
+            d_hat: first4(p.d_hat),
+            u: first4(p.u),
+            f_ext: st.external_force,
+            spin: st.spin,
+            contact: st.contact,
+            grid_index: p.schedule_index,
+        });
+    }
+
+    fn stepped(&mut self, plant: &RotorAmb, _status: PlantStatus) -> bool {
+        let contact = plant.state().contact.iter().any(|&c| c);
+        if self.liftoff_at.is_none() && !contact {
+            self.liftoff_at = Some(plant.time());
+        } else if self.liftoff_at.is_some() && contact && !self.in_contact {
+            // a touchdown trips the machine: the run ends, as on the 1-DOF rig
+            self.touchdown_at = Some(plant.time());
+            return false;
+        }
+        self.in_contact = contact;
+        true
+    }
+}
+
+/// Runs `controller` (bearing coordinates in and out; 8 estimated states
+/// `[s; ds/dt]` and 4 bearing-force disturbances) on the rotor plant
+/// `plant_cfg` for `duration` \[s\] at sample time `ts` \[s\] with reference
+/// `reference`. The estimators start at the first measurement, at rest. A
+/// run that starts on the backup bearings is "lifted off" once neither
+/// bearing touches; the first touchdown after that ends the run (a trip).
 pub fn run_rotor(
-    controller: &mut dyn RotorControl,
+    controller: &mut dyn Control,
     plant_cfg: RotorAmbConfig,
     ts: f64,
     duration: f64,
@@ -99,54 +154,30 @@ pub fn run_rotor(
 ) -> Result<RotorRunResult, RigError> {
     let mut plant = RotorAmb::new(plant_cfg)?;
     let steps = (duration / ts).round() as usize;
-    let mut samples = Vec::with_capacity(steps);
-    let mut solve_times_ns = Vec::with_capacity(steps);
-    let (mut y, mut u, mut r) = (DVector::zeros(4), DVector::zeros(4), DVector::zeros(4));
+    let mut y = DVector::zeros(4);
     plant.measure(&mut y);
-    controller.start_at(&[y[0], y[1], y[2], y[3]])?;
-    let mut in_contact = plant.state().contact.iter().any(|&c| c);
-    let mut liftoff_at = (!in_contact).then_some(0.0);
-    let (mut touchdown_at, mut rejected, mut fallback) = (None, 0, 0);
-    let wall = Instant::now();
-    for _ in 0..steps {
-        plant.measure(&mut y);
-        let st = plant.state();
-        reference.write(st.t, &mut r);
-        let start = Instant::now();
-        let status = controller.step(&r, &y, st.spin, &mut u);
-        solve_times_ns.push(start.elapsed().as_nanos() as f64);
-        rejected += usize::from(status.measurement_rejected);
-        fallback += usize::from(status.fallback_used);
-        samples.push(RotorSample {
-            t: st.t,
-            s: st.displacement,
-            s_hat: controller.displacement_estimate(),
-            d_hat: controller.disturbance_estimate(),
-            u: [u[0], u[1], u[2], u[3]],
-            f_ext: st.external_force,
-            spin: st.spin,
-            contact: st.contact,
-            grid_index: status.grid_index,
-        });
-        plant.step(&u, ts);
-        let contact = plant.state().contact.iter().any(|&c| c);
-        if liftoff_at.is_none() && !contact {
-            liftoff_at = Some(plant.time());
-        } else if liftoff_at.is_some() && contact && !in_contact {
-            // a touchdown trips the machine: the run ends, as on the 1-DOF rig
-            touchdown_at = Some(plant.time());
-            break;
-        }
-        in_contact = contact;
-    }
-    let elapsed = wall.elapsed().as_secs_f64().max(1e-9);
+    let mut x0 = DVector::zeros(controller.dims().nx);
+    x0.rows_mut(0, 4).copy_from(&y);
+    controller.reset(&x0, &DVector::zeros(controller.dims().nd))?;
+    let in_contact = plant.state().contact.iter().any(|&c| c);
+    let mut rec = Recorder {
+        reference,
+        samples: Vec::with_capacity(steps),
+        solve_times_ns: Vec::with_capacity(steps),
+        in_contact,
+        liftoff_at: (!in_contact).then_some(0.0),
+        touchdown_at: None,
+        rejected: 0,
+        fallback: 0,
+    };
+    let stats = closed_loop::run(&mut plant, controller, ts, steps, &mut rec);
     Ok(RotorRunResult {
-        real_time_factor: plant.time() / elapsed,
-        samples,
-        solve_times_ns,
-        liftoff_at,
-        touchdown_at,
-        rejected_measurements: rejected,
-        fallback_periods: fallback,
+        real_time_factor: plant.time() / stats.wall_s.max(1e-9),
+        samples: rec.samples,
+        solve_times_ns: rec.solve_times_ns,
+        liftoff_at: rec.liftoff_at,
+        touchdown_at: rec.touchdown_at,
+        rejected_measurements: rec.rejected,
+        fallback_periods: rec.fallback,
     })
 }

@@ -278,7 +278,7 @@ pub fn run_scenario(
         .find(|s| s.0 == name)
         .ok_or_else(|| RigError::UnknownScenario(name.into(), crate::scenario::names()))?;
     let rc = &cfg.rotor;
-    let mut plant = cfg.rotor_config();
+    let mut plant = cfg.rotor.plant_config();
     let c = plant.backup.clearance;
     // every scenario starts at rest on the backup bearings and lifts off
     plant.initial_offset = [0.0, -c];

@@ -11,14 +11,15 @@ use amb_core::discretise::zoh;
 use amb_core::model::{ContinuousLti, StateSpace};
 use amb_core::structure::spectral_radius;
 use amb_mpc::analysis::EquivalentCompensator;
-use amb_plants::rotor::rotor_model;
+use amb_mpc::compose::nearest_index;
+use amb_mpc::OfMpcDesign;
 use nalgebra::DMatrix;
 use serde::Serialize;
 
 use super::config::rpm_to_rad_s;
-use super::control::{axis_params, centralised_design, Architecture};
+use super::control::Architecture;
 use crate::config::RigConfig;
-use crate::controller::{design_for, ControllerKind};
+use crate::controller::rotor_spec;
 use crate::error::RigError;
 
 /// Closed-loop spectral radii at one speed.
@@ -37,15 +38,9 @@ pub struct StabilityPoint {
 /// the controller period: states `[s; ds/dt; i]` (12), input the current
 /// references, output the bearing displacements.
 fn plant(cfg: &RigConfig, omega: f64) -> Result<StateSpace, RigError> {
-    let rc = cfg.rotor_config();
-    let a = &rc.actuator;
-    let m = rotor_model(
-        &rc.rotor,
-        omega,
-        a.force_current_factor,
-        a.negative_stiffness,
-    )?;
-    let tau = a.coil_inductance / cfg.current_loop.kp;
+    let rc = &cfg.rotor.plant;
+    let m = rc.model_at(omega)?;
+    let tau = rc.actuator.coil_inductance / rc.current_loop.kp;
     let (am, bm) = (m.lti.a(), m.lti.b());
     let mut ac = DMatrix::zeros(12, 12);
     ac.view_mut((0, 0), (8, 8)).copy_from(am);
@@ -64,20 +59,22 @@ fn plant(cfg: &RigConfig, omega: f64) -> Result<StateSpace, RigError> {
         .clone())
 }
 
-/// A compensator's `(A_k, B_y, C_k)`: `s+ = A_k s + B_y y`, `u = C_k s`.
-type Compensator = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>);
+/// The part of a compensator the loop at zero reference needs:
+/// `s+ = a s + b_y y`, `u = c s`.
+#[derive(Debug, Clone)]
+struct Compensator {
+    a: DMatrix<f64>,
+    b_y: DMatrix<f64>,
+    c: DMatrix<f64>,
+}
 
-/// The equivalent compensator of one design, as `(A_k, B_y, C_k)`.
-fn equivalent(
-    aug: &amb_core::augment::AugmentedModel,
-    kf: &amb_estimators::SteadyStateKalman,
-    design: &amb_mpc::MpcDesign,
-) -> Result<EquivalentCompensator, RigError> {
+/// The equivalent compensator of one design.
+fn equivalent(d: &OfMpcDesign) -> Result<EquivalentCompensator, RigError> {
     Ok(EquivalentCompensator::new(
-        aug,
-        kf.design().predictor_gain(),
-        design.targets(),
-        design.problem(),
+        &d.model,
+        d.kalman.design().predictor_gain(),
+        d.mpc.targets(),
+        d.mpc.problem(),
     )?)
 }
 
@@ -89,21 +86,27 @@ fn decentralised_compensator(cfg: &RigConfig) -> Result<Compensator, RigError> {
         DMatrix::zeros(12, 4),
         DMatrix::zeros(4, 12),
     );
-    for (k, params) in axis_params(cfg).iter().enumerate() {
-        let (aug, kf, design) = design_for(params, cfg, ControllerKind::OfMpc, cfg.rotor.u_max)?;
-        let e = equivalent(&aug, &kf, &design)?;
+    for (k, d) in amb::rotor::axis_designs(&cfg.rotor.plant, &rotor_spec(cfg))?
+        .iter()
+        .enumerate()
+    {
+        let e = equivalent(d)?;
         a.view_mut((3 * k, 3 * k), (3, 3)).copy_from(&e.a);
         b.view_mut((3 * k, k), (3, 1)).copy_from(&e.b_y);
         c.view_mut((k, 3 * k), (1, 3)).copy_from(&e.c);
     }
-    Ok((a, b, c))
+    Ok(Compensator { a, b_y: b, c })
 }
 
 /// The coupled compensator designed at `grid_rpm`.
 fn centralised_compensator(cfg: &RigConfig, grid_rpm: f64) -> Result<Compensator, RigError> {
-    let (aug, kf, design) = centralised_design(cfg, rpm_to_rad_s(grid_rpm))?;
-    let k = equivalent(&aug, &kf, &design)?;
-    Ok((k.a, k.b_y, k.c))
+    let d = amb::rotor::coupled_design(&cfg.rotor.plant, &rotor_spec(cfg), rpm_to_rad_s(grid_rpm))?;
+    let k = equivalent(&d)?;
+    Ok(Compensator {
+        a: k.a,
+        b_y: k.b_y,
+        c: k.c,
+    })
 }
 
 /// The centralised design grid \[rpm\] (0 rpm alone if the config has none).
@@ -114,15 +117,15 @@ fn grid(cfg: &RigConfig) -> &[f64] {
     }
 }
 
-/// Index of the grid speed nearest to `rpm` (the design active at run time).
+/// Index of the grid speed nearest to `rpm`: the run time's rule
+/// ([`nearest_index`]) for a run-up from the lowest grid speed.
 fn nearest_grid_index(grid: &[f64], rpm: f64) -> usize {
-    (0..grid.len())
-        .min_by(|&a, &b| (grid[a] - rpm).abs().total_cmp(&(grid[b] - rpm).abs()))
-        .unwrap_or(0)
+    nearest_index(grid, rpm, 0)
 }
 
 /// Spectral radius of `plant` in closed loop with `(A_k, B_y, C_k)`.
-fn closed_loop_radius(p: &StateSpace, (ak, bk, ck): &Compensator) -> f64 {
+fn closed_loop_radius(p: &StateSpace, k: &Compensator) -> f64 {
+    let (ak, bk, ck) = (&k.a, &k.b_y, &k.c);
     let (np, nk) = (p.a().nrows(), ak.nrows());
     let mut acl = DMatrix::zeros(np + nk, np + nk);
     acl.view_mut((0, 0), (np, np)).copy_from(p.a());

@@ -1,0 +1,265 @@
+//! The one design pipeline of an offset-free MPC, from a continuous-time
+//! plant model to a controller (Sections 3-4 of the paper):
+//!
+//! ```text
+//! ContinuousLti --ZOH (eq 9)--> DiscreteLti --input disturbance (eq 10, 12)--> AugmentedModel
+//!   --> SteadyStateKalman (eq 13, W, V)
+//!   --> MpcDesign: targets (eq 17), condensed MPC (eq 15-16), terminal cost P (eq 18)
+//!   --> OffsetFreeMpc with the clipped LQ law as its fallback
+//! ```
+//!
+//! [`OfMpcSpec`] holds the numbers a user chooses (Tables 2-3 and Section
+//! 4.1 by default) with diagonal weights; [`OfMpcSpec::design`] runs the
+//! pipeline on any model and returns an [`OfMpcDesign`], from which
+//! controllers with any backend are built.
+
+use amb_core::augment::AugmentedModel;
+use amb_core::discretise::zoh;
+use amb_core::model::ContinuousLti;
+use amb_core::traits::MpcBackend;
+use amb_core::Dims;
+use amb_estimators::{EstimatorForm, KalmanSettings, SteadyStateKalman};
+use nalgebra::{DMatrix, DVector};
+
+use crate::backend::ActiveSetBackend;
+use crate::design::{MpcDesign, OffsetFreeMpc};
+use crate::error::{MpcError, Result};
+use crate::settings::MpcSettings;
+
+/// The paper's controller period: 5 kHz (Section 4.1).
+pub const PAPER_TS: f64 = 200e-6;
+
+/// Which controller the pipeline builds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Formulation {
+    /// The offset-free MPC: targets from eq (17), `d_hat` in the prediction.
+    #[default]
+    OffsetFree,
+    /// The paper's plain MPC of Fig. 5b: targets at the origin, no
+    /// disturbance in the prediction (the estimator still runs).
+    Plain,
+}
+
+impl Formulation {
+    /// The name used on command lines and in JSON: `of-mpc` or `mpc`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::OffsetFree => "of-mpc",
+            Self::Plain => "mpc",
+        }
+    }
+}
+
+/// The design choices of one offset-free MPC, with diagonal weights and
+/// noise covariances. Defaults: the paper's Tables 2-3 and Section 4.1 for
+/// the 1-DOF rig (`x = [q [m], v [m/s]]`, `u = i_c [A]`, `d` \[N\]).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
+pub struct OfMpcSpec {
+    /// Controller sample time `Ts` \[s\] (default 200e-6: the paper's 5 kHz).
+    pub ts: f64,
+    /// Prediction and control horizon `N` (default 12, Table 3).
+    pub horizon: usize,
+    /// Diagonal of the state weight `Q`, one entry per model state
+    /// (default `[5e6, 0.1]` on `[q, v]`, Table 3; units `1/m^2`, `s^2/m^2`
+    /// per `A^2` of cost).
+    pub q: Vec<f64>,
+    /// Input weight: `R = r I` (default 1, Table 3).
+    pub r: f64,
+    /// Input bound `|u_i| <= u_max` \[A\] (default 5, eq 16).
+    pub u_max: f64,
+    /// Diagonal of the process-noise covariance `W` of the augmented state
+    /// `[x; d]` (default `[4e-10, 4e-10, 1]` in `[m^2, (m/s)^2, N^2]`,
+    /// Table 2).
+    pub w: Vec<f64>,
+    /// Measurement-noise covariance: `V = v I` \[m^2\] (default 4e-10, Table 2).
+    pub v: f64,
+    /// Estimator form (default the predictor of eq 13).
+    #[cfg_attr(feature = "serde", serde(with = "form_name"))]
+    pub form: EstimatorForm,
+}
+
+impl Default for OfMpcSpec {
+    fn default() -> Self {
+        Self {
+            ts: PAPER_TS,
+            horizon: 12,
+            q: vec![5e6, 0.1],
+            r: 1.0,
+            u_max: 5.0,
+            w: vec![4e-10, 4e-10, 1.0],
+            v: 4e-10,
+            form: EstimatorForm::Predictor,
+        }
+    }
+}
+
+/// `form = "predictor"` or `"filter"` in serialised specs.
+#[cfg(feature = "serde")]
+mod form_name {
+    use amb_estimators::EstimatorForm;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(f: &EstimatorForm, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(super::form_str(*f))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<EstimatorForm, D::Error> {
+        let s = String::deserialize(d)?;
+        match s.as_str() {
+            "predictor" => Ok(EstimatorForm::Predictor),
+            "filter" => Ok(EstimatorForm::Filter),
+            other => Err(serde::de::Error::invalid_value(
+                serde::de::Unexpected::Str(other),
+                &"\"predictor\" (eq 13) or \"filter\"",
+            )),
+        }
+    }
+}
+
+/// `"predictor"` or `"filter"`.
+pub fn form_str(form: EstimatorForm) -> &'static str {
+    match form {
+        EstimatorForm::Predictor => "predictor",
+        EstimatorForm::Filter => "filter",
+    }
+}
+
+/// The products of [`OfMpcSpec::design`].
+#[derive(Debug, Clone)]
+pub struct OfMpcDesign {
+    /// The discretised model augmented with the input disturbance (eq 10).
+    pub model: AugmentedModel,
+    /// The steady-state Kalman estimator (eq 13).
+    pub kalman: SteadyStateKalman,
+    /// Targets (eq 17) and the condensed MPC (eq 15-16, 18).
+    pub mpc: MpcDesign,
+}
+
+impl OfMpcDesign {
+    /// A controller with `backend` and the clipped LQ law as its fallback.
+    pub fn controller_with<B: MpcBackend>(
+        &self,
+        backend: B,
+    ) -> Result<OffsetFreeMpc<SteadyStateKalman, B>> {
+        self.mpc
+            .controller(self.kalman.clone(), backend)?
+            .with_fallback(self.mpc.lq_backend())
+            .map_err(MpcError::from)
+    }
+
+    /// The controller with the exact active-set backend (allocation-free)
+    /// and the LQ fallback.
+    pub fn controller(&self) -> Result<ActiveSetOfMpc> {
+        self.controller_with(self.mpc.active_set_backend()?)
+    }
+}
+
+impl OfMpcSpec {
+    /// The spec for `axes` identical axes stacked quantity-major, as in a
+    /// rotor's bearing coordinates `x = [s_1..s_n, v_1..v_n]`,
+    /// `d = [d_1..d_n]`: every diagonal entry repeated `axes` times in place.
+    pub fn replicated(&self, axes: usize) -> Self {
+        let rep = |v: &[f64]| -> Vec<f64> {
+            v.iter()
+                .flat_map(|&x| std::iter::repeat_n(x, axes))
+                .collect()
+        };
+        Self {
+            q: rep(&self.q),
+            w: rep(&self.w),
+            ..self.clone()
+        }
+    }
+
+    /// The Kalman settings for a model of dimensions `dims`: `W = diag(w)`,
+    /// `V = v I`, the form, and measurements beyond `max_abs_measurement`
+    /// (e.g. the air gap \[m\]) rejected.
+    pub fn kalman_settings(&self, dims: Dims, max_abs_measurement: f64) -> KalmanSettings {
+        let mut s = KalmanSettings::new(
+            DMatrix::from_diagonal(&DVector::from_column_slice(&self.w)),
+            DMatrix::identity(dims.ny, dims.ny) * self.v,
+        )
+        .with_form(self.form);
+        s.max_abs_measurement = max_abs_measurement;
+        s
+    }
+
+    /// The MPC settings for a model of dimensions `dims`: `Q = diag(q)`,
+    /// `R = r I`, `|u_i| <= u_max`, in `formulation`.
+    pub fn mpc_settings(&self, dims: Dims, formulation: Formulation) -> MpcSettings {
+        let s = MpcSettings::new(
+            self.horizon,
+            DMatrix::from_diagonal(&DVector::from_column_slice(&self.q)),
+            DMatrix::identity(dims.nu, dims.nu) * self.r,
+            self.u_max,
+        );
+        match formulation {
+            Formulation::OffsetFree => s,
+            Formulation::Plain => s.plain(),
+        }
+    }
+
+    /// Checks the numbers that do not depend on a model: `ts`, `u_max`,
+    /// `r`, `v` finite and positive, `horizon >= 1`.
+    pub fn validate(&self) -> Result<()> {
+        for (what, v) in [
+            ("sample time Ts [s]", self.ts),
+            ("input bound u_max [A]", self.u_max),
+            ("input weight r", self.r),
+            ("measurement noise covariance v [m^2]", self.v),
+        ] {
+            amb_core::validate::positive(what, v)?;
+        }
+        if self.horizon == 0 {
+            return Err(MpcError::Horizon(0));
+        }
+        Ok(())
+    }
+
+    /// Runs the pipeline on the continuous-time `model` (with its input
+    /// disturbance `B_d`): ZOH at `ts` (eq 9), augmentation and eq (12),
+    /// the Kalman predictor or filter (eq 13), targets and MPC (eq 15-18).
+    /// `max_abs_measurement` bounds plausible readings (units of `y`).
+    pub fn design(
+        &self,
+        model: &ContinuousLti,
+        max_abs_measurement: f64,
+        formulation: Formulation,
+    ) -> Result<OfMpcDesign> {
+        self.validate()?;
+        let dims = model.state_space().dims();
+        for (what, got, expected) in [
+            ("diagonal of Q (one entry per state)", self.q.len(), dims.nx),
+            (
+                "diagonal of W (one entry per augmented state [x; d])",
+                self.w.len(),
+                dims.n_aug(),
+            ),
+        ] {
+            if got != expected {
+                return Err(MpcError::WeightLength {
+                    what,
+                    expected,
+                    got,
+                });
+            }
+        }
+        let aug = AugmentedModel::new(zoh(model, self.ts)?)?;
+        let kalman = SteadyStateKalman::new(&aug, self.kalman_settings(dims, max_abs_measurement))?;
+        let mpc = MpcDesign::new(&aug, self.mpc_settings(dims, formulation))?;
+        Ok(OfMpcDesign {
+            model: aug,
+            kalman,
+            mpc,
+        })
+    }
+}
+
+/// The controller [`OfMpcDesign::controller`] builds: Kalman estimator,
+/// eq (17) targets, the exact active-set backend, the LQ fallback.
+pub type ActiveSetOfMpc = OffsetFreeMpc<SteadyStateKalman, ActiveSetBackend>;
