@@ -1,4 +1,5 @@
-//! The work behind `amb-rig run` and `amb-rig reproduce`.
+//! The work behind `amb-rig list`, `run`, `reproduce` and `analyse`: every
+//! scenario comes from the registry ([`crate::registry`]).
 
 use std::path::Path;
 use std::time::Instant;
@@ -6,126 +7,102 @@ use std::time::Instant;
 use crate::config::RigConfig;
 use crate::controller::{BackendKind, ControllerKind};
 use crate::error::RigError;
-use crate::output;
-use crate::scenario;
-use crate::simulate::simulate;
+use crate::output::{self, io_err};
+use crate::registry::{self, Entry};
 
-fn io_err(path: &Path, e: impl std::fmt::Display) -> RigError {
-    RigError::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
+fn print_json(v: &impl serde::Serialize) -> Result<(), RigError> {
+    let text = serde_json::to_string(v).map_err(|e| io_err(Path::new("stdout"), e))?;
+    println!("{text}");
+    Ok(())
+}
+
+/// `amb-rig list`: name, kind and description of every scenario.
+pub fn list(json: bool) -> Result<(), RigError> {
+    if json {
+        let v: Vec<_> = registry::entries()
+            .map(|e| {
+                serde_json::json!({
+                    "name": e.name,
+                    "kind": e.kind.name(),
+                    "description": e.description,
+                })
+            })
+            .collect();
+        return print_json(&v);
     }
+    for e in registry::entries() {
+        println!("{:<16} {:<7} {}", e.name, e.kind.name(), e.description);
+    }
+    Ok(())
+}
+
+/// The options `amb-rig run` was given beyond the scenario name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunOptions {
+    /// `--controller`, if given.
+    pub controller: Option<ControllerKind>,
+    /// `--backend`, if given.
+    pub backend: Option<BackendKind>,
 }
 
 /// `amb-rig run NAME`.
 pub fn run(
     cfg: &RigConfig,
     name: &str,
-    kind: ControllerKind,
-    backend: BackendKind,
+    options: RunOptions,
     json: bool,
     out: Option<&Path>,
 ) -> Result<(), RigError> {
-    if name == "faults" {
-        let r = crate::faults::run_all(cfg)?;
-        if json {
-            println!(
-                "{}",
-                serde_json::to_string(&r).map_err(|e| io_err(Path::new("stdout"), e))?
-            );
-        } else {
-            print!("{}", crate::faults::table(&r));
-        }
-        return Ok(());
+    let entry = registry::find(name)?;
+    if !entry.kind.takes_controller_options()
+        && (options.controller.is_some() || options.backend.is_some())
+    {
+        return Err(RigError::Unsupported(format!(
+            "'{name}' ({} scenario) runs the OF-MPC with the active-set backend; drop --controller / --backend",
+            entry.kind.name()
+        )));
     }
-    if name.starts_with("rotor-") {
-        if kind != ControllerKind::OfMpc || backend != BackendKind::Fast {
-            return Err(RigError::Unsupported(
-                "the rotor scenarios run the OF-MPC with the active-set backend, both architectures; drop --controller / --backend".into(),
-            ));
-        }
-        let (report, runs) = crate::rotor::scenario::run_scenario(cfg, name)?;
-        if let Some(dir) = out {
-            crate::rotor::output::write_rotor_scenario(dir, &report, &runs)?;
-        }
-        if json {
-            println!(
-                "{}",
-                serde_json::to_string(&report).map_err(|e| io_err(Path::new("stdout"), e))?
-            );
-        } else {
-            print!("{}", crate::rotor::scenario::summary(&report));
-        }
-        return Ok(());
-    }
-    if name == "tables" {
-        let t = output::tables::Tables::compute(cfg)?;
-        if json {
-            println!(
-                "{}",
-                serde_json::to_string(&t).map_err(|e| io_err(Path::new("stdout"), e))?
-            );
-        } else {
-            print!("{}", t.markdown());
-        }
-        return Ok(());
-    }
-    let sc = scenario::build(name, cfg)?;
-    let (report, runs) = simulate(cfg, &sc, kind, backend)?;
+    let outcome = entry.run(
+        cfg,
+        options.controller.unwrap_or(ControllerKind::OfMpc),
+        options.backend.unwrap_or(BackendKind::Fast),
+    )?;
     if let Some(dir) = out {
-        output::write_scenario(dir, cfg, &report, &runs)?;
+        outcome.write(entry, dir, cfg)?;
     }
     if json {
-        println!(
-            "{}",
-            serde_json::to_string(&report).map_err(|e| io_err(Path::new("stdout"), e))?
-        );
+        print_json(&outcome.json(entry)?)
     } else {
-        print!("{}", output::summary(&sc, &report));
+        print!("{}", outcome.summary());
+        Ok(())
     }
-    Ok(())
 }
 
-/// `amb-rig reproduce`.
+/// `amb-rig reproduce`: every scenario of the registry into `out/<name>/`,
+/// the loop analysis into `out/analysis/`, and `out/report.md`.
 pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
     let start = Instant::now();
     std::fs::create_dir_all(out).map_err(|e| io_err(out, e))?;
-    let mut results = Vec::new();
-    for (name, _) in scenario::SCENARIOS {
-        let sc = scenario::build(name, cfg)?;
-        let (report, runs) = simulate(cfg, &sc, ControllerKind::OfMpc, BackendKind::Fast)?;
-        output::write_scenario(&out.join(name), cfg, &report, &runs)?;
-        print!("{}", output::summary(&sc, &report));
-        results.push((sc, report, runs));
+    let mut outcomes: Vec<(&'static Entry, _)> = Vec::new();
+    for entry in registry::entries() {
+        let outcome = entry.run(cfg, ControllerKind::OfMpc, BackendKind::Fast)?;
+        outcome.write(entry, &out.join(entry.name), cfg)?;
+        println!("{}", outcome.summary());
+        outcomes.push((entry, outcome));
     }
-    let tables = output::tables::Tables::compute(cfg)?;
     let analysis = crate::analysis::analyse(cfg)?;
     let adir = out.join("analysis");
     std::fs::create_dir_all(&adir).map_err(|e| io_err(&adir, e))?;
     output::plot::plot_analysis(&adir, &analysis)?;
-    print!("\n{}", output::analysis_summary(&analysis));
-    let rdir = out.join("rotor");
-    let mut rotor_reports = Vec::new();
-    for name in crate::rotor::scenario::names() {
-        let (report, runs) = crate::rotor::scenario::run_scenario(cfg, name)?;
-        crate::rotor::output::write_rotor_scenario(&rdir.join(name), &report, &runs)?;
-        print!("\n{}", crate::rotor::scenario::summary(&report));
-        rotor_reports.push(report);
-    }
+    let analysis_text = output::analysis_summary(&analysis);
+    print!("{analysis_text}");
     let elapsed = start.elapsed().as_secs_f64();
     let path = out.join("report.md");
-    let mut text = output::report::render(cfg, &results, &tables, elapsed);
-    text.push_str(&format!(
-        "\n## Loop analysis (unconstrained OF-MPC as an LTI compensator)\n\n![sensitivity](analysis/sensitivity.png)\n\n```text\n{}```\n",
-        output::analysis_summary(&analysis)
-    ));
-    text.push_str(&crate::rotor::scenario::markdown(&rotor_reports, "rotor"));
+    let text = output::report::render(cfg, &outcomes, &analysis_text, elapsed);
     std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
     println!(
-        "\nreproduced {} scenarios ({} of the paper, {} of the 4-DOF rotor) in {:.1} s; report: {}",
-        results.len() + rotor_reports.len(),
-        results.len(),
-        rotor_reports.len(),
+        "\nreproduced {} scenarios in {:.1} s; report: {}",
+        outcomes.len(),
         elapsed,
         path.display()
     );
@@ -143,12 +120,9 @@ pub fn analyse(cfg: &RigConfig, out: Option<&Path>, json: bool) -> Result<(), Ri
         std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
     }
     if json {
-        println!(
-            "{}",
-            serde_json::to_string(&a).map_err(|e| io_err(Path::new("stdout"), e))?
-        );
+        print_json(&a)
     } else {
         print!("{}", output::analysis_summary(&a));
+        Ok(())
     }
-    Ok(())
 }

@@ -8,8 +8,9 @@
 //! * [`controller`]: the OF-MPC (or the paper's plain MPC) built from a config.
 //! * [`runner`]: the multi-rate closed loop (plant and current loops at
 //!   20 kHz, controller at 5 kHz).
-//! * [`scenario`], [`simulate`], [`metrics`]: the experiments of Figs 3, 4, 5
-//!   and 7 and their figures of merit.
+//! * [`registry`]: the one scenario registry (every name `amb-rig run`
+//!   takes), with [`scenario`], [`simulate`], [`metrics`]: the experiments of
+//!   Figs 3, 4, 5 and 7 and their figures of merit.
 //! * [`output`], [`cli`]: CSV traces, PNG plots, JSON metrics and the
 //!   `amb-rig reproduce` report.
 //! * [`rotor`]: the 4-DOF rigid rotor on two radial AMBs with the same
@@ -41,6 +42,7 @@ pub mod error;
 pub mod faults;
 pub mod metrics;
 pub mod output;
+pub mod registry;
 pub mod rotor;
 pub mod runner;
 pub mod scenario;

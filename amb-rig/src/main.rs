@@ -55,21 +55,28 @@ enum Command {
     },
     /// Print the default configuration as TOML.
     Config,
-    /// Run one scenario: fig3, fig4, fig5, fig7, tables, faults, rotor-levitate,
-    /// rotor-load or rotor-runup.
+    /// List the scenarios: name, kind, description.
+    List {
+        /// Print one JSON array instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run one scenario (`amb-rig list` describes them).
     Run {
         /// Scenario name.
+        #[arg(value_parser = clap::builder::PossibleValuesParser::new(amb_rig::registry::names()))]
         name: String,
         /// Configuration file (TOML); missing keys take the defaults.
         #[arg(long)]
         config: Option<PathBuf>,
-        /// MPC backend (1-DOF scenarios; the rotor's use the active set).
-        #[arg(long, value_enum, default_value_t = Backend::Fast)]
-        backend: Backend,
-        /// Controller (1-DOF scenarios; the rotor's run the OF-MPC in both
-        /// architectures).
-        #[arg(long, value_enum, default_value_t = Controller::OfMpc)]
-        controller: Controller,
+        /// MPC backend of the paper scenarios (default: fast); refused by
+        /// the others, which use the active set.
+        #[arg(long, value_enum)]
+        backend: Option<Backend>,
+        /// Controller of the paper scenarios (default: of-mpc; fig5 runs
+        /// both); refused by the others.
+        #[arg(long, value_enum)]
+        controller: Option<Controller>,
         /// Print one JSON object with the metrics.
         #[arg(long)]
         json: bool,
@@ -135,6 +142,7 @@ fn main() -> ExitCode {
             print!("{}", RigConfig::default().to_toml());
             Ok(())
         }
+        Command::List { json } => amb_rig::cli::list(json),
         Command::Run {
             name,
             config,
@@ -143,15 +151,17 @@ fn main() -> ExitCode {
             json,
             out,
         } => load(&config).and_then(|cfg| {
-            let backend = match backend {
-                Backend::Fast => BackendKind::Fast,
-                Backend::Clarabel => BackendKind::Clarabel,
+            let options = amb_rig::cli::RunOptions {
+                backend: backend.map(|b| match b {
+                    Backend::Fast => BackendKind::Fast,
+                    Backend::Clarabel => BackendKind::Clarabel,
+                }),
+                controller: controller.map(|c| match c {
+                    Controller::OfMpc => ControllerKind::OfMpc,
+                    Controller::Mpc => ControllerKind::Mpc,
+                }),
             };
-            let kind = match controller {
-                Controller::OfMpc => ControllerKind::OfMpc,
-                Controller::Mpc => ControllerKind::Mpc,
-            };
-            amb_rig::cli::run(&cfg, &name, kind, backend, json, out.as_deref())
+            amb_rig::cli::run(&cfg, &name, options, json, out.as_deref())
         }),
         Command::Analyse { config, out, json } => {
             load(&config).and_then(|cfg| amb_rig::cli::analyse(&cfg, out.as_deref(), json))

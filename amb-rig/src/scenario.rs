@@ -1,12 +1,19 @@
-//! The paper's experiments as simulation scenarios (Figs 3, 4, 5, 7), in
-//! one registry shared by the command line, the report and the tests.
+//! The paper's experiments as simulation scenarios (Figs 3, 4, 5, 7): what
+//! each runs, how its plots are laid out, and what the report compares with
+//! the paper. Their registry entries ([`ENTRIES`]) are part of the one
+//! scenario registry ([`crate::registry`]); adding a 1-DOF scenario is one
+//! spec function and one entry in this file.
+
+use std::fmt::Write;
 
 use amb_plants::Schedule;
 
 use crate::config::RigConfig;
 use crate::controller::ControllerKind;
 use crate::error::RigError;
-use crate::metrics::LevelSpec;
+use crate::metrics::{LevelMetrics, LevelSpec};
+use crate::registry::{Entry, Kind, PaperEntry};
+use crate::simulate::ScenarioReport;
 
 /// One closed-loop run of a scenario.
 #[derive(Debug, Clone)]
@@ -31,6 +38,17 @@ pub struct RunSpec {
     pub levels: Vec<LevelSpec>,
 }
 
+/// Which panels the plot of one run shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlotLayout {
+    /// Nominal vs estimated force, command, displacement (Figs 3-4).
+    Disturbance,
+    /// Displacement, estimated disturbance, plant bias (Fig. 5).
+    BiasSweep,
+    /// Applied vs estimated load, command, displacement, coil currents (Fig. 7).
+    LoadStaircase,
+}
+
 /// A scenario: a name, what it reproduces, and its runs.
 #[derive(Debug, Clone)]
 pub struct Scenario {
@@ -40,32 +58,10 @@ pub struct Scenario {
     pub description: &'static str,
     /// The runs.
     pub runs: Vec<RunSpec>,
-}
-
-/// The registry: `(name, description)` of every simulation scenario.
-pub const SCENARIOS: [(&str, &str); 4] = [
-    (
-        "fig3",
-        "Fig. 3: disturbance current i_d = 0.25 A stepped in at 0.1 s",
-    ),
-    ("fig4", "Fig. 4: disturbance currents 0.3, 0.35, 0.4 A"),
-    (
-        "fig5",
-        "Fig. 5: plant bias 0.3-0.7 A, controller designed at 0.5 A, OF-MPC vs plain MPC",
-    ),
-    (
-        "fig7",
-        "Fig. 7: external load staircase 0-20 N, load estimation",
-    ),
-];
-
-/// Names of all scenarios (including `tables`, which is not a simulation).
-pub fn names() -> String {
-    let mut v: Vec<&str> = SCENARIOS.iter().map(|s| s.0).collect();
-    v.push("tables");
-    v.push("faults");
-    v.extend(crate::rotor::scenario::names());
-    v.join(", ")
+    /// The panels of each run's plot.
+    pub plot: PlotLayout,
+    /// Also plot the first two runs over each other (Fig. 5: OF-MPC vs MPC).
+    pub overlay: bool,
 }
 
 fn base(label: &str, duration: f64) -> RunSpec {
@@ -113,90 +109,273 @@ fn disturbance_current_run(
     Ok(run)
 }
 
-/// Builds scenario `name` for `cfg`.
+/// Builds the paper scenario `name` for `cfg` (from the registry).
 pub fn build(name: &str, cfg: &RigConfig) -> Result<Scenario, RigError> {
-    let description = SCENARIOS
-        .iter()
-        .find(|s| s.0 == name)
-        .map(|s| s.1)
-        .ok_or_else(|| RigError::UnknownScenario(name.into(), names()))?;
-    let runs = match name {
-        "fig3" => vec![
+    match crate::registry::find(name)?.kind {
+        Kind::Paper(p) => (p.build)(cfg),
+        _ => Err(RigError::Unsupported(format!(
+            "'{name}' is not a 1-DOF simulation scenario"
+        ))),
+    }
+}
+
+fn scenario(
+    name: &'static str,
+    runs: Vec<RunSpec>,
+    plot: PlotLayout,
+) -> Result<Scenario, RigError> {
+    let description = crate::registry::find(name)?.description;
+    Ok(Scenario {
+        name,
+        description,
+        runs,
+        plot,
+        overlay: false,
+    })
+}
+
+fn fig3(cfg: &RigConfig) -> Result<Scenario, RigError> {
+    scenario(
+        "fig3",
+        vec![
             disturbance_current_run("noise-free", cfg, 0.25, 0.6, false)?,
             disturbance_current_run("noisy", cfg, 0.25, 1.6, true)?,
         ],
-        "fig4" => [0.3, 0.35, 0.4]
+        PlotLayout::Disturbance,
+    )
+}
+
+fn fig4(cfg: &RigConfig) -> Result<Scenario, RigError> {
+    let runs = [0.3, 0.35, 0.4]
+        .iter()
+        .map(|&i| disturbance_current_run(&format!("{i} A"), cfg, i, 0.6, true))
+        .collect::<Result<_, _>>()?;
+    scenario("fig4", runs, PlotLayout::Disturbance)
+}
+
+fn fig5(cfg: &RigConfig) -> Result<Scenario, RigError> {
+    let biases = [0.3, 0.4, 0.5, 0.6, 0.7];
+    let steps: Vec<(f64, f64)> = biases
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(k, &b)| (0.5 * k as f64, b))
+        .collect();
+    let f = cfg.scenarios.fig5_external_force;
+    let mk = |label: &str, kind: ControllerKind| -> Result<RunSpec, RigError> {
+        let mut run = base(label, 2.5);
+        run.controller = Some(kind);
+        run.bias = Some(Schedule::steps(biases[0], steps.clone())?);
+        run.external_force = Schedule::constant(f);
+        run.levels = biases
             .iter()
-            .map(|&i| disturbance_current_run(&format!("{i} A"), cfg, i, 0.6, true))
-            .collect::<Result<_, _>>()?,
-        "fig5" => {
-            let biases = [0.3, 0.4, 0.5, 0.6, 0.7];
-            let steps: Vec<(f64, f64)> = biases
-                .iter()
-                .enumerate()
-                .skip(1)
-                .map(|(k, &b)| (0.5 * k as f64, b))
-                .collect();
-            let f = cfg.scenarios.fig5_external_force;
-            let mk = |label: &str, kind: ControllerKind| -> Result<RunSpec, RigError> {
-                let mut run = base(label, 2.5);
-                run.controller = Some(kind);
-                run.bias = Some(Schedule::steps(biases[0], steps.clone())?);
-                run.external_force = Schedule::constant(f);
-                run.levels = biases
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &b)| LevelSpec {
-                        label: format!("{label}: i0 = {b} A"),
-                        start: 0.5 * k as f64,
-                        end: 0.5 * (k + 1) as f64,
-                        d_applied: None,
-                        rms_window: None,
-                    })
-                    .collect();
-                Ok(run)
-            };
-            vec![
-                mk("of-mpc", ControllerKind::OfMpc)?,
-                mk("mpc", ControllerKind::Mpc)?,
-            ]
-        }
-        "fig7" => {
-            let loads: Vec<f64> = (1..=10).map(|k| 2.0 * k as f64).collect();
-            let steps: Vec<(f64, f64)> = loads
-                .iter()
-                .enumerate()
-                .map(|(k, &f)| (0.25 + 0.5 * k as f64, f))
-                .collect();
-            let mut run = base("load staircase", 0.25 + 0.5 * loads.len() as f64);
-            run.external_force = Schedule::steps(0.0, steps)?;
-            run.levels.push(LevelSpec {
-                label: "F = 0 N".into(),
-                start: 0.0,
-                end: 0.25,
+            .enumerate()
+            .map(|(k, &b)| LevelSpec {
+                label: format!("{label}: i0 = {b} A"),
+                start: 0.5 * k as f64,
+                end: 0.5 * (k + 1) as f64,
                 d_applied: None,
                 rms_window: None,
-            });
-            for (k, &f) in loads.iter().enumerate() {
-                run.levels.push(LevelSpec {
-                    label: format!("F = {f} N"),
-                    start: 0.25 + 0.5 * k as f64,
-                    end: 0.75 + 0.5 * k as f64,
-                    d_applied: Some(f),
-                    rms_window: None,
-                });
-            }
-            vec![run]
-        }
-        _ => unreachable!("checked against the registry"),
+            })
+            .collect();
+        Ok(run)
     };
-    Ok(Scenario {
-        name: SCENARIOS
-            .iter()
-            .find(|s| s.0 == name)
-            .map(|s| s.0)
-            .unwrap_or("?"),
-        description,
-        runs,
-    })
+    let mut sc = scenario(
+        "fig5",
+        vec![
+            mk("of-mpc", ControllerKind::OfMpc)?,
+            mk("mpc", ControllerKind::Mpc)?,
+        ],
+        PlotLayout::BiasSweep,
+    )?;
+    sc.overlay = true;
+    Ok(sc)
 }
+
+fn fig7(_cfg: &RigConfig) -> Result<Scenario, RigError> {
+    let loads: Vec<f64> = (1..=10).map(|k| 2.0 * k as f64).collect();
+    let steps: Vec<(f64, f64)> = loads
+        .iter()
+        .enumerate()
+        .map(|(k, &f)| (0.25 + 0.5 * k as f64, f))
+        .collect();
+    let mut run = base("load staircase", 0.25 + 0.5 * loads.len() as f64);
+    run.external_force = Schedule::steps(0.0, steps)?;
+    run.levels.push(LevelSpec {
+        label: "F = 0 N".into(),
+        start: 0.0,
+        end: 0.25,
+        d_applied: None,
+        rms_window: None,
+    });
+    for (k, &f) in loads.iter().enumerate() {
+        run.levels.push(LevelSpec {
+            label: format!("F = {f} N"),
+            start: 0.25 + 0.5 * k as f64,
+            end: 0.75 + 0.5 * k as f64,
+            d_applied: Some(f),
+            rms_window: None,
+        });
+    }
+    scenario("fig7", vec![run], PlotLayout::LoadStaircase)
+}
+
+fn level<'a>(r: &'a ScenarioReport, label: &str) -> Option<&'a LevelMetrics> {
+    r.levels.iter().find(|l| l.label == label)
+}
+
+fn um(v: Option<f64>) -> String {
+    v.map_or("-".into(), |x| format!("{:.2} um", x * 1e6))
+}
+
+fn fig3_claims(_cfg: &RigConfig, r: &ScenarioReport) -> String {
+    let mut s = String::new();
+    let nf = level(r, "i_d = 0.25 A (noise-free)");
+    let noisy = level(r, "i_d = 0.25 A (noisy)");
+    let _ = writeln!(
+        s,
+        "| fig3: null offset after a 0.25 A disturbance-current step | about 0.06 s | {} s (within 5 um) |",
+        nf.and_then(|l| l.settling_time_s).map_or("-".into(), |v| format!("{v:.3}"))
+    );
+    let _ = writeln!(
+        s,
+        "| fig3: position RMS, sensor vs Kalman estimate (1 s window) | 1.12 um vs 0.79 um | {} vs {} |",
+        um(noisy.and_then(|l| l.rms_measured_m)),
+        um(noisy.and_then(|l| l.rms_estimated_m))
+    );
+    let _ = writeln!(
+        s,
+        "| fig3: force estimate vs nominal k_i i_d | consistent | ratio {} |",
+        nf.and_then(|l| l.estimation_ratio)
+            .map_or("-".into(), |v| format!("{v:.4}"))
+    );
+    s
+}
+
+fn fig4_claims(_cfg: &RigConfig, r: &ScenarioReport) -> String {
+    let ratios: Vec<String> = r
+        .levels
+        .iter()
+        .filter_map(|l| l.estimation_ratio.map(|x| format!("{x:.3}")))
+        .collect();
+    format!(
+        "| fig4: steady force estimate at i_d = 0.3, 0.35, 0.4 A | consistent with the current disturbance | ratios {} |\n",
+        ratios.join(", ")
+    )
+}
+
+fn fig5_claims(cfg: &RigConfig, r: &ScenarioReport) -> String {
+    let worst = |prefix: &str| {
+        r.levels
+            .iter()
+            .filter(|l| l.label.starts_with(prefix))
+            .filter_map(|l| l.steady_offset_m.map(f64::abs))
+            .fold(0.0, f64::max)
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| fig5: OF-MPC offset at bias 0.3-0.7 A (designed at 0.5 A) | compensated | max abs offset {:.3} um |",
+        worst("of-mpc") * 1e6
+    );
+    let _ = writeln!(
+        s,
+        "| fig5: plain MPC offset | always present, even at 0.5 A | max abs offset {:.1} um (with a {} N force) |",
+        worst("mpc") * 1e6,
+        cfg.scenarios.fig5_external_force
+    );
+    s
+}
+
+fn fig5_notes(cfg: &RigConfig) -> String {
+    format!(
+        "A symmetric plant shows no offset without a force, yet the paper's plain MPC has one even at \
+         the design bias: this scenario applies a constant external force of {} N \
+         (`scenarios.fig5_external_force`) so that the plain MPC's missing disturbance model shows.\n\n",
+        cfg.scenarios.fig5_external_force
+    )
+}
+
+fn fig7_claims(cfg: &RigConfig, r: &ScenarioReport) -> String {
+    let i0 = cfg.plant.params.bias_current;
+    let ratios = |both_on: bool| -> Vec<f64> {
+        r.levels
+            .iter()
+            .filter(|l| {
+                l.steady_control_current_a
+                    .is_some_and(|u| (u.abs() < i0) == both_on)
+            })
+            .filter_map(|l| l.estimation_ratio)
+            .collect()
+    };
+    let range = |v: &[f64]| {
+        if v.is_empty() {
+            "-".to_string()
+        } else {
+            format!(
+                "{:.1}-{:.1} %",
+                100.0 * v.iter().copied().fold(f64::MAX, f64::min),
+                100.0 * v.iter().copied().fold(f64::MIN, f64::max)
+            )
+        }
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| fig7: load estimate while both magnets are on (steady abs i_c < i0) | about 97 % | {} |",
+        range(&ratios(true))
+    );
+    let _ = writeln!(
+        s,
+        "| fig7: load estimate with one magnet off | down to about 90 % | {} |",
+        range(&ratios(false))
+    );
+    if let Some((run, t)) = r.touchdowns.first() {
+        let _ = writeln!(
+            s,
+            "| fig7: touchdown | none reported | run '{run}' touched down at {t:.3} s |"
+        );
+    }
+    s
+}
+
+/// The registry entries of the paper's experiments, in report order.
+pub const ENTRIES: [Entry; 4] = [
+    Entry {
+        name: "fig3",
+        description: "Fig. 3: disturbance current i_d = 0.25 A stepped in at 0.1 s",
+        kind: Kind::Paper(PaperEntry {
+            build: fig3,
+            claims: fig3_claims,
+            notes: None,
+        }),
+    },
+    Entry {
+        name: "fig4",
+        description: "Fig. 4: disturbance currents 0.3, 0.35, 0.4 A",
+        kind: Kind::Paper(PaperEntry {
+            build: fig4,
+            claims: fig4_claims,
+            notes: None,
+        }),
+    },
+    Entry {
+        name: "fig5",
+        description:
+            "Fig. 5: plant bias 0.3-0.7 A, controller designed at 0.5 A, OF-MPC vs plain MPC",
+        kind: Kind::Paper(PaperEntry {
+            build: fig5,
+            claims: fig5_claims,
+            notes: Some(fig5_notes),
+        }),
+    },
+    Entry {
+        name: "fig7",
+        description: "Fig. 7: external load staircase 0-20 N, load estimation",
+        kind: Kind::Paper(PaperEntry {
+            build: fig7,
+            claims: fig7_claims,
+            notes: None,
+        }),
+    },
+];

@@ -103,7 +103,7 @@ fn run_writes_trace_metrics_and_plots() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    for f in ["metrics.json", "fig4_0.3_A.csv", "fig4_0.3_A.png"] {
+    for f in ["result.json", "fig4_0.3_A.csv", "fig4_0.3_A.png"] {
         assert!(dir.join(f).is_file(), "missing {f}");
     }
     let csv = std::fs::read_to_string(dir.join("fig4_0.3_A.csv")).unwrap();
@@ -117,7 +117,9 @@ fn bad_arguments_are_one_line_errors() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("unknown scenario 'fig9'") && !err.contains("panicked"),
+        err.contains("invalid value 'fig9'")
+            && err.contains("possible values: fig3")
+            && !err.contains("panicked"),
         "{err}"
     );
     let out = amb_rig(&["run", "fig3", "--config", "/nonexistent.toml"]);

@@ -1,6 +1,7 @@
 //! Every figure of the pre-redesign snapshot (`tests/snapshots/`, see its
 //! README) is reproduced by today's commands: same keys, same strings,
-//! numbers within 1e-9 relative. Keys added since are allowed.
+//! numbers within 1e-9 relative. Keys added since are allowed (the common
+//! envelope of `docs/result.schema.json`).
 
 use std::path::Path;
 use std::process::Command;
@@ -68,7 +69,12 @@ fn check(file: &str, args: &[&str]) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots");
     let text = std::fs::read_to_string(dir.join(file)).expect("snapshot file");
     let want: Value = serde_json::from_str(&text).expect("snapshot JSON");
-    let got = amb_rig(args);
+    let mut got = amb_rig(args);
+    // the fault table was a bare array before the JSON results got their
+    // common envelope (schema_version, scenario, kind); it is now `cases`
+    if want.is_array() {
+        got = got["cases"].take();
+    }
     let mut errors = Vec::new();
     compare(file, &want, &got, &mut errors);
     assert!(

@@ -16,7 +16,8 @@ use crate::simulate::{FinishedRun, ScenarioReport};
 
 pub use trace::write_csv;
 
-fn io_err(path: &Path, e: impl std::fmt::Display) -> RigError {
+/// An output error naming the file.
+pub(crate) fn io_err(path: &Path, e: impl std::fmt::Display) -> RigError {
     RigError::Output {
         path: path.display().to_string(),
         message: e.to_string(),
@@ -40,25 +41,29 @@ pub fn run_stem(scenario: &str, run: &FinishedRun) -> String {
     format!("{scenario}_{label}")
 }
 
-/// Writes `dir/<scenario>_<run>.csv`, `.png` and `dir/metrics.json`.
+/// Writes `dir/<scenario>_<run>.csv` and `.png` for every run, and
+/// `dir/<scenario>.png` with the first two runs overlaid where the
+/// scenario asks for it (Fig. 5).
 pub fn write_scenario(
     dir: &Path,
     cfg: &RigConfig,
-    report: &ScenarioReport,
+    scenario: &Scenario,
     runs: &[FinishedRun],
 ) -> Result<(), RigError> {
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
     for run in runs {
-        let stem = run_stem(&report.scenario, run);
+        let stem = run_stem(scenario.name, run);
         write_csv(&dir.join(format!("{stem}.csv")), &run.result.samples)?;
-        plot::plot_run(&dir.join(format!("{stem}.png")), &report.scenario, cfg, run)?;
+        plot::plot_run(&dir.join(format!("{stem}.png")), scenario, cfg, run)?;
     }
-    if report.scenario == "fig5" && runs.len() == 2 {
-        plot::plot_fig5(&dir.join("fig5.png"), &runs[0], &runs[1])?;
+    if scenario.overlay && runs.len() == 2 {
+        plot::plot_fig5(
+            &dir.join(format!("{}.png", scenario.name)),
+            &runs[0],
+            &runs[1],
+        )?;
     }
-    let path = dir.join("metrics.json");
-    let json = serde_json::to_string_pretty(report).map_err(|e| io_err(&path, e))?;
-    std::fs::write(&path, json).map_err(|e| io_err(&path, e))
+    Ok(())
 }
 
 fn fmt_opt(v: Option<f64>, scale: f64, digits: usize) -> String {

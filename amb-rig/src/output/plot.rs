@@ -7,6 +7,7 @@ use plotters::prelude::*;
 use crate::config::RigConfig;
 use crate::error::RigError;
 use crate::runner::Sample;
+use crate::scenario::{PlotLayout, Scenario};
 use crate::simulate::FinishedRun;
 
 /// One line of a panel.
@@ -189,20 +190,25 @@ fn currents_panel(s: &[Sample]) -> Panel {
 /// The plot of one run, panels chosen by scenario.
 pub fn plot_run(
     path: &Path,
-    scenario: &str,
+    scenario: &Scenario,
     cfg: &RigConfig,
     run: &FinishedRun,
 ) -> Result<(), RigError> {
     let s = &run.result.samples;
-    let title = format!("{scenario}: {} ({})", run.spec.label, run.controller.name());
-    let panels = match scenario {
-        "fig7" => vec![
+    let title = format!(
+        "{}: {} ({})",
+        scenario.name,
+        run.spec.label,
+        run.controller.name()
+    );
+    let panels = match scenario.plot {
+        PlotLayout::LoadStaircase => vec![
             force_panel(cfg, s, "(a) applied load vs estimated force"),
             command_panel(s, "(b) MPC command"),
             displacement_panel(s, "(c) displacement"),
             currents_panel(s),
         ],
-        "fig5" => vec![
+        PlotLayout::BiasSweep => vec![
             displacement_panel(s, "(a) displacement"),
             Panel {
                 title: "(b) estimated disturbance".into(),
@@ -223,7 +229,7 @@ pub fn plot_run(
                 }],
             },
         ],
-        _ => vec![
+        PlotLayout::Disturbance => vec![
             force_panel(cfg, s, "(a) nominal vs estimated force"),
             command_panel(s, "(b) MPC command"),
             displacement_panel(s, "(c) displacement: sensor vs Kalman estimate"),

@@ -1,27 +1,19 @@
-//! `report.md` of `amb-rig reproduce`.
+//! `report.md` of `amb-rig reproduce`: every scenario of the registry in
+//! its order, each section written from the scenario's own outcome.
 
 use std::fmt::Write;
 
 use crate::config::RigConfig;
-use crate::scenario::Scenario;
-use crate::simulate::{FinishedRun, ScenarioReport};
+use crate::registry::{Entry, Kind, Outcome};
 
-use super::tables::Tables;
 use super::{levels_table, run_stem};
 
-fn level<'a>(r: &'a ScenarioReport, label: &str) -> Option<&'a crate::metrics::LevelMetrics> {
-    r.levels.iter().find(|l| l.label == label)
-}
-
-fn um(v: Option<f64>) -> String {
-    v.map_or("-".into(), |x| format!("{:.2} um", x * 1e6))
-}
-
-/// Renders the report.
+/// Renders the report of `outcomes` (registry order); `analysis` is the
+/// loop analysis summary; plots are referenced under `<scenario>/`.
 pub fn render(
     cfg: &RigConfig,
-    results: &[(Scenario, ScenarioReport, Vec<FinishedRun>)],
-    tables: &Tables,
+    outcomes: &[(&'static Entry, Outcome)],
+    analysis: &str,
     elapsed_s: f64,
 ) -> String {
     let mut s = String::new();
@@ -47,136 +39,77 @@ pub fn render(
 
     let _ = writeln!(s, "## Paper says / this simulation gives\n");
     let _ = writeln!(s, "| claim | paper | simulation |\n|---|---|---|");
-    for (sc, r, _) in results {
-        match sc.name {
-            "fig3" => {
-                let nf = level(r, "i_d = 0.25 A (noise-free)");
-                let noisy = level(r, "i_d = 0.25 A (noisy)");
-                let _ = writeln!(
-                    s,
-                    "| fig3: null offset after a 0.25 A disturbance-current step | about 0.06 s | {} s (within 5 um) |",
-                    nf.and_then(|l| l.settling_time_s).map_or("-".into(), |v| format!("{v:.3}"))
-                );
-                let _ = writeln!(
-                    s,
-                    "| fig3: position RMS, sensor vs Kalman estimate (1 s window) | 1.12 um vs 0.79 um | {} vs {} |",
-                    um(noisy.and_then(|l| l.rms_measured_m)),
-                    um(noisy.and_then(|l| l.rms_estimated_m))
-                );
-                let _ = writeln!(
-                    s,
-                    "| fig3: force estimate vs nominal k_i i_d | consistent | ratio {} |",
-                    nf.and_then(|l| l.estimation_ratio)
-                        .map_or("-".into(), |v| format!("{v:.4}"))
-                );
-            }
-            "fig4" => {
-                let ratios: Vec<String> = r
-                    .levels
-                    .iter()
-                    .filter_map(|l| l.estimation_ratio.map(|x| format!("{x:.3}")))
-                    .collect();
-                let _ = writeln!(
-                    s,
-                    "| fig4: steady force estimate at i_d = 0.3, 0.35, 0.4 A | consistent with the current disturbance | ratios {} |",
-                    ratios.join(", ")
-                );
-            }
-            "fig5" => {
-                let worst = |prefix: &str| {
-                    r.levels
-                        .iter()
-                        .filter(|l| l.label.starts_with(prefix))
-                        .filter_map(|l| l.steady_offset_m.map(f64::abs))
-                        .fold(0.0, f64::max)
-                };
-                let _ = writeln!(
-                    s,
-                    "| fig5: OF-MPC offset at bias 0.3-0.7 A (designed at 0.5 A) | compensated | max abs offset {:.3} um |",
-                    worst("of-mpc") * 1e6
-                );
-                let _ = writeln!(
-                    s,
-                    "| fig5: plain MPC offset | always present, even at 0.5 A | max abs offset {:.1} um (with a {} N force) |",
-                    worst("mpc") * 1e6,
-                    cfg.scenarios.fig5_external_force
-                );
-            }
-            "fig7" => {
-                let both_on: Vec<f64> = r
-                    .levels
-                    .iter()
-                    .filter(|l| {
-                        l.steady_control_current_a
-                            .is_some_and(|u| u.abs() < cfg.plant.params.bias_current)
-                    })
-                    .filter_map(|l| l.estimation_ratio)
-                    .collect();
-                let one_off: Vec<f64> = r
-                    .levels
-                    .iter()
-                    .filter(|l| {
-                        l.steady_control_current_a
-                            .is_some_and(|u| u.abs() >= cfg.plant.params.bias_current)
-                    })
-                    .filter_map(|l| l.estimation_ratio)
-                    .collect();
-                let range = |v: &[f64]| {
-                    if v.is_empty() {
-                        "-".to_string()
-                    } else {
-                        format!(
-                            "{:.1}-{:.1} %",
-                            100.0 * v.iter().copied().fold(f64::MAX, f64::min),
-                            100.0 * v.iter().copied().fold(f64::MIN, f64::max)
-                        )
-                    }
-                };
-                let _ = writeln!(s, "| fig7: load estimate while both magnets are on (steady abs i_c < i0) | about 97 % | {} |", range(&both_on));
-                let _ = writeln!(
-                    s,
-                    "| fig7: load estimate with one magnet off | down to about 90 % | {} |",
-                    range(&one_off)
-                );
-                if let Some((run, t)) = r.touchdowns.first() {
-                    let _ = writeln!(s, "| fig7: touchdown | none reported | run '{run}' touched down at {t:.3} s |");
-                }
-            }
-            _ => {}
+    let mut first_paper = None;
+    for (entry, outcome) in outcomes {
+        if let (Kind::Paper(p), Outcome::Paper { report, .. }) = (entry.kind, outcome) {
+            s.push_str(&(p.claims)(cfg, report));
+            first_paper.get_or_insert(report);
         }
     }
-    if let Some((_, r, _)) = results.first() {
+    if let Some(r) = first_paper {
         let _ = writeln!(
             s,
             "| MPC computation time | at most 25 us (dSPACE, uAO-MPC) | whole controller period median {:.2} us, max {:.1} us (this machine, active-set backend) |",
             r.solve_time_us.median, r.solve_time_us.max
         );
     }
-    let _ = writeln!(s, "\n## Tables 2 and 3\n");
-    s.push_str(&tables.markdown());
+    for (_, outcome) in outcomes {
+        if let Outcome::Tables(t) = outcome {
+            let _ = writeln!(s, "\n## Tables 2 and 3\n");
+            s.push_str(&t.markdown());
+        }
+    }
 
-    for (sc, r, runs) in results {
-        let _ = writeln!(s, "\n## {} — {}\n", sc.name, sc.description);
-        if sc.name == "fig5" {
-            let _ = writeln!(
-                s,
-                "A symmetric plant shows no offset without a force, yet the paper's plain MPC has one even at \
-                 the design bias: this scenario applies a constant external force of {} N \
-                 (`scenarios.fig5_external_force`) so that the plain MPC's missing disturbance model shows.\n",
-                cfg.scenarios.fig5_external_force
-            );
-            let _ = writeln!(s, "![fig5](fig5/fig5.png)\n");
+    for (entry, outcome) in outcomes {
+        let (
+            Kind::Paper(p),
+            Outcome::Paper {
+                scenario,
+                report,
+                runs,
+            },
+        ) = (entry.kind, outcome)
+        else {
+            continue;
+        };
+        let _ = writeln!(s, "\n## {} — {}\n", entry.name, entry.description);
+        if let Some(notes) = p.notes {
+            s.push_str(&notes(cfg));
+        }
+        if scenario.overlay {
+            let _ = writeln!(s, "![{0}]({0}/{0}.png)\n", entry.name);
         }
         for run in runs {
-            let stem = run_stem(sc.name, run);
-            let _ = writeln!(s, "![{stem}]({}/{stem}.png)\n", sc.name);
+            let stem = run_stem(entry.name, run);
+            let _ = writeln!(s, "![{stem}]({}/{stem}.png)\n", entry.name);
         }
-        s.push_str(&levels_table(r));
-        for (run, t) in &r.touchdowns {
+        s.push_str(&levels_table(report));
+        for (run, t) in &report.touchdowns {
             let _ = writeln!(
                 s,
                 "\nTouchdown in run '{run}' at t = {t:.4} s; the run ended there."
             );
+        }
+    }
+    for (entry, outcome) in outcomes {
+        if let Outcome::Faults(cases) = outcome {
+            let _ = writeln!(s, "\n## {} — {}\n", entry.name, entry.description);
+            s.push_str(&crate::faults::table(cases));
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\n## Loop analysis (unconstrained OF-MPC as an LTI compensator)\n\n![sensitivity](analysis/sensitivity.png)\n\n```text\n{analysis}```"
+    );
+    let mut rotor_intro = false;
+    for (entry, outcome) in outcomes {
+        if let Outcome::Rotor { report, .. } = outcome {
+            if !rotor_intro {
+                s.push('\n');
+                s.push_str(crate::rotor::scenario::REPORT_INTRO);
+                rotor_intro = true;
+            }
+            s.push_str(&crate::rotor::scenario::section(report, entry.name));
         }
     }
 

@@ -1,6 +1,6 @@
 //! Files a rotor scenario writes: a trace CSV and plots per architecture
 //! (time traces, orbits at both bearings), the run-up's peak displacement
-//! against speed, and `metrics.json`.
+//! against speed (the JSON result is written by the registry).
 
 use std::path::Path;
 
@@ -215,7 +215,7 @@ fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
 }
 
 /// Writes `dir/<scenario>_<architecture>.csv`, `.png`, `_orbit.png`,
-/// `dir/rotor-runup_peak.png` (run-up) and `dir/metrics.json`.
+/// and `dir/rotor-runup_peak.png` (run-up).
 pub fn write_rotor_scenario(
     dir: &Path,
     report: &RotorReport,
@@ -238,7 +238,5 @@ pub fn write_rotor_scenario(
     if report.runs.iter().any(|r| !r.speed_bins.is_empty()) {
         plot_runup(&dir.join("rotor-runup_peak.png"), report)?;
     }
-    let path = dir.join("metrics.json");
-    let json = serde_json::to_string_pretty(report).map_err(|e| io_err(&path, e))?;
-    std::fs::write(&path, json).map_err(|e| io_err(&path, e))
+    Ok(())
 }

@@ -1,7 +1,10 @@
 //! The rotor scenarios: `rotor-levitate`, `rotor-load`, `rotor-runup`, each
-//! run with both architectures, and their figures of merit.
+//! run with both architectures, and their figures of merit. Their registry
+//! entries ([`ENTRIES`]) are part of the one scenario registry
+//! ([`crate::registry`]); adding a rotor scenario is one setup function and
+//! one entry in this file.
 
-use amb_plants::rotor::{bearing_radii, SpinProfile};
+use amb_plants::rotor::{bearing_radii, RotorAmbConfig, SpinProfile};
 use amb_plants::Schedule;
 use serde::Serialize;
 
@@ -11,21 +14,84 @@ use super::run::{run_rotor, ReferenceRamp, RotorRunResult, RotorSample};
 use super::stability::{first_unstable, sweep, StabilityPoint};
 use crate::config::RigConfig;
 use crate::error::RigError;
+use crate::registry::{Entry, Kind};
 
-/// The registry: `(name, description)` of every rotor scenario.
-pub const ROTOR_SCENARIOS: [(&str, &str); 3] = [
-    (
-        "rotor-levitate",
-        "4-DOF rotor: lift-off from rest on the backup bearings to the centre",
-    ),
-    (
-        "rotor-load",
-        "4-DOF rotor: radial load step at bearing A after lift-off; offsets and disturbance estimates",
-    ),
-    (
-        "rotor-runup",
-        "4-DOF rotor: run-up 0-30,000 rpm with unbalance; peak displacement vs speed",
-    ),
+/// What a rotor scenario runs: every one starts at rest on the backup
+/// bearings and lifts off along a reference ramp; then its own events.
+#[derive(Debug, Clone)]
+pub struct RotorSetup {
+    /// The plant with the scenario's loads and spin command.
+    pub plant: RotorAmbConfig,
+    /// Duration \[s\].
+    pub duration: f64,
+    /// Run-up: its start \[s\] and top speed \[rpm\] (speed bins and the
+    /// stability sweep).
+    pub runup: Option<(f64, f64)>,
+    /// Label of a window from 0.3 s after the load step to the end.
+    pub load_window: Option<String>,
+}
+
+fn at_rest(cfg: &RigConfig) -> RotorAmbConfig {
+    let mut plant = cfg.rotor.plant_config();
+    plant.initial_offset = [0.0, -plant.backup.clearance];
+    plant
+}
+
+fn levitate(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
+    Ok(RotorSetup {
+        plant: at_rest(cfg),
+        duration: SETTLED + 0.1,
+        runup: None,
+        load_window: None,
+    })
+}
+
+fn load(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
+    let mut plant = at_rest(cfg);
+    plant.external_force[0] = Schedule::step_at(SETTLED, 0.0, cfg.rotor.load_force)?;
+    Ok(RotorSetup {
+        plant,
+        duration: SETTLED + 0.6,
+        runup: None,
+        load_window: Some(format!("{} N load at bearing A (x)", cfg.rotor.load_force)),
+    })
+}
+
+fn runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
+    let rc = &cfg.rotor;
+    let mut plant = at_rest(cfg);
+    plant.spin.command = SpinProfile {
+        start: 0.0,
+        end: rpm_to_rad_s(rc.runup_speed_rpm),
+        ramp_start: SETTLED,
+        ramp_end: SETTLED + rc.runup_duration,
+    };
+    Ok(RotorSetup {
+        plant,
+        duration: SETTLED + rc.runup_duration + 0.2,
+        runup: Some((SETTLED, rc.runup_speed_rpm)),
+        load_window: None,
+    })
+}
+
+/// The registry entries of the rotor scenarios, in report order.
+pub const ENTRIES: [Entry; 3] = [
+    Entry {
+        name: "rotor-levitate",
+        description: "4-DOF rotor: lift-off from rest on the backup bearings to the centre",
+        kind: Kind::Rotor(levitate),
+    },
+    Entry {
+        name: "rotor-load",
+        description:
+            "4-DOF rotor: radial load step at bearing A after lift-off; offsets and disturbance estimates",
+        kind: Kind::Rotor(load),
+    },
+    Entry {
+        name: "rotor-runup",
+        description: "4-DOF rotor: run-up 0-30,000 rpm with unbalance; peak displacement vs speed",
+        kind: Kind::Rotor(runup),
+    },
 ];
 
 /// Lift-off reference ramp duration \[s\].
@@ -128,11 +194,6 @@ pub struct FinishedRotorRun {
     pub architecture: Architecture,
     /// The raw result.
     pub result: RotorRunResult,
-}
-
-/// Names of the rotor scenarios.
-pub fn names() -> Vec<&'static str> {
-    ROTOR_SCENARIOS.iter().map(|s| s.0).collect()
 }
 
 fn window(
@@ -240,79 +301,56 @@ fn evaluate(
     }
 }
 
-/// A markdown section on the rotor scenarios for the reproduction report;
-/// each scenario's plots are referenced under `base/<scenario>` (relative
-/// to the report).
-pub fn markdown(reports: &[RotorReport], base: &str) -> String {
-    let mut out = String::from(
-        "\n## 4-DOF rotor (issue 7: not in the paper)\n\nThe same OF-MPC on a horizontal rigid rotor on two radial AMBs (rapier3d-f64 body, gyroscopics, unbalance, backup bearings), decentralised (four 1-DOF designs) and centralised (coupled 8-state design on a 1000 rpm speed grid).\n\n",
+/// The introduction of the rotor part of the reproduction report.
+pub const REPORT_INTRO: &str = "## 4-DOF rotor (not in the paper)\n\nThe same OF-MPC on a horizontal rigid rotor on two radial AMBs (rapier3d-f64 body, gyroscopics, unbalance, backup bearings), decentralised (four 1-DOF designs) and centralised (coupled 8-state design on a 1000 rpm speed grid).\n\n";
+
+/// The report section of one rotor scenario; its plots are referenced
+/// under `dir` (relative to the report).
+pub fn section(r: &RotorReport, dir: &str) -> String {
+    let mut out = format!(
+        "### {}\n\n{}\n\n```text\n{}```\n\n",
+        r.scenario,
+        r.description,
+        summary(r)
     );
-    for r in reports {
-        let dir = format!("{base}/{}", r.scenario);
+    for run in &r.runs {
         out.push_str(&format!(
-            "### {}\n\n{}\n\n```text\n{}```\n\n",
-            r.scenario,
-            r.description,
-            summary(r)
+            "![{0} {1}]({2}/{0}_{1}.png) ![{0} {1} orbit]({2}/{0}_{1}_orbit.png)\n\n",
+            r.scenario, run.architecture, dir
         ));
-        for run in &r.runs {
-            out.push_str(&format!(
-                "![{0} {1}]({2}/{0}_{1}.png) ![{0} {1} orbit]({2}/{0}_{1}_orbit.png)\n\n",
-                r.scenario, run.architecture, dir
-            ));
-        }
-        if !r.stability.is_empty() {
-            out.push_str(&format!("![run-up]({dir}/rotor-runup_peak.png)\n\n"));
-        }
+    }
+    if !r.stability.is_empty() {
+        out.push_str(&format!("![run-up]({dir}/rotor-runup_peak.png)\n\n"));
     }
     out
 }
 
-/// Runs rotor scenario `name` with both architectures.
+/// Runs rotor scenario `name` (from the registry) with both architectures.
 pub fn run_scenario(
     cfg: &RigConfig,
     name: &str,
 ) -> Result<(RotorReport, Vec<FinishedRotorRun>), RigError> {
-    let &(scenario, description) = ROTOR_SCENARIOS
-        .iter()
-        .find(|s| s.0 == name)
-        .ok_or_else(|| RigError::UnknownScenario(name.into(), crate::scenario::names()))?;
-    let rc = &cfg.rotor;
-    let mut plant = cfg.rotor.plant_config();
-    let c = plant.backup.clearance;
-    // every scenario starts at rest on the backup bearings and lifts off
-    plant.initial_offset = [0.0, -c];
+    let entry = crate::registry::find(name)?;
+    let Kind::Rotor(setup) = entry.kind else {
+        return Err(RigError::Unsupported(format!(
+            "'{name}' is not a rotor scenario"
+        )));
+    };
+    let setup = setup(cfg)?;
+    let c = setup.plant.backup.clearance;
     let lift = ReferenceRamp {
         from: [0.0, 0.0, -c, -c],
         ramp_end: LIFT_RAMP,
     };
-    let gravity = plant.gravity_shares();
-    let (duration, runup) = match scenario {
-        "rotor-levitate" => (SETTLED + 0.1, None),
-        "rotor-load" => {
-            plant.external_force[0] = Schedule::step_at(SETTLED, 0.0, rc.load_force)?;
-            (SETTLED + 0.6, None)
-        }
-        _ => {
-            plant.spin.command = SpinProfile {
-                start: 0.0,
-                end: rpm_to_rad_s(rc.runup_speed_rpm),
-                ramp_start: SETTLED,
-                ramp_end: SETTLED + rc.runup_duration,
-            };
-            (
-                SETTLED + rc.runup_duration + 0.2,
-                Some((SETTLED, rc.runup_speed_rpm)),
-            )
-        }
-    };
+    let gravity = setup.plant.gravity_shares();
+    let duration = setup.duration;
     let mut reports = Vec::new();
     let mut runs = Vec::new();
     for arch in Architecture::ALL {
         let mut controller = build(cfg, arch)?;
         let result = run_rotor(
             controller.as_mut(),
-            plant.clone(),
+            setup.plant.clone(),
             cfg.controller.ts,
             duration,
             lift,
@@ -324,22 +362,22 @@ pub fn run_scenario(
             SETTLED,
             gravity,
         )];
-        if scenario == "rotor-load" {
+        if let Some(label) = &setup.load_window {
             windows.push(window(
                 &result.samples,
-                &format!("{} N load at bearing A (x)", rc.load_force),
+                label,
                 SETTLED + 0.3,
                 duration,
                 gravity,
             ));
         }
-        reports.push(evaluate(arch, &result, duration, windows, runup));
+        reports.push(evaluate(arch, &result, duration, windows, setup.runup));
         runs.push(FinishedRotorRun {
             architecture: arch,
             result,
         });
     }
-    let stability = match runup {
+    let stability = match setup.runup {
         Some((_, top)) => {
             let n = (top / 500.0).ceil().max(0.0) as usize;
             sweep(cfg, &(0..=n).map(|k| 500.0 * k as f64).collect::<Vec<_>>())?
@@ -348,8 +386,8 @@ pub fn run_scenario(
     };
     Ok((
         RotorReport {
-            scenario,
-            description,
+            scenario: entry.name,
+            description: entry.description,
             runs: reports,
             decentralised_unstable_from_rpm: first_unstable(
                 &stability,

@@ -1,0 +1,227 @@
+//! The one scenario registry: every experiment `amb-rig` runs is one
+//! [`Entry`] (name, description, and what it is: its spec or setup and
+//! its report text). The command line's names, `amb-rig list`,
+//! `amb-rig reproduce`, the JSON output and the tests all read this table.
+//!
+//! The entries live next to their specs: the paper's experiments in
+//! [`crate::scenario::ENTRIES`], the rotor's in
+//! [`crate::rotor::scenario::ENTRIES`], and the two design-time ones
+//! (`tables`, `faults`) here. [`ALL`] lists them in report order.
+
+use std::path::Path;
+
+use serde_json::Value;
+
+use crate::config::RigConfig;
+use crate::controller::{BackendKind, ControllerKind};
+use crate::error::RigError;
+use crate::faults::FaultResult;
+use crate::output::tables::Tables;
+use crate::rotor::scenario::{FinishedRotorRun, RotorReport, RotorSetup};
+use crate::scenario::Scenario;
+use crate::simulate::{simulate, FinishedRun, ScenarioReport};
+
+/// Version of the JSON result schema (`docs/result.schema.json`).
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// A 1-DOF experiment of the paper.
+#[derive(Debug, Clone, Copy)]
+pub struct PaperEntry {
+    /// Its runs for a configuration.
+    pub build: fn(&RigConfig) -> Result<Scenario, RigError>,
+    /// Its rows of the report's "paper says / this simulation gives" table.
+    pub claims: fn(&RigConfig, &ScenarioReport) -> String,
+    /// Text before its plots in the report, if any.
+    pub notes: Option<fn(&RigConfig) -> String>,
+}
+
+/// What a scenario is.
+#[derive(Debug, Clone, Copy)]
+pub enum Kind {
+    /// Closed-loop runs of the 1-DOF rig (either controller, either backend).
+    Paper(PaperEntry),
+    /// The 4-DOF rotor with both architectures (OF-MPC, active set).
+    Rotor(fn(&RigConfig) -> Result<RotorSetup, RigError>),
+    /// Tables 2 and 3 recomputed (design only).
+    Tables,
+    /// Sensor, solver and actuator faults on the 1-DOF rig (OF-MPC, active set).
+    Faults,
+}
+
+impl Kind {
+    /// The `kind` key of the JSON result.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Kind::Paper(_) => "paper",
+            Kind::Rotor(_) => "rotor",
+            Kind::Tables => "tables",
+            Kind::Faults => "faults",
+        }
+    }
+
+    /// Whether `--controller` and `--backend` choose anything.
+    pub fn takes_controller_options(&self) -> bool {
+        matches!(self, Kind::Paper(_))
+    }
+}
+
+/// One scenario.
+#[derive(Debug, Clone, Copy)]
+pub struct Entry {
+    /// Name for `amb-rig run NAME`.
+    pub name: &'static str,
+    /// What it shows.
+    pub description: &'static str,
+    /// What it is.
+    pub kind: Kind,
+}
+
+/// `tables` and `faults`.
+const DESIGN_ENTRIES: [Entry; 2] = [
+    Entry {
+        name: "tables",
+        description: "Tables 2 and 3: P and the Kalman gain recomputed at Ts = 1 ms next to the paper's",
+        kind: Kind::Tables,
+    },
+    Entry {
+        name: "faults",
+        description: "Sensor dropouts, spikes and freezes, a failing solver, an open coil: recovery or touchdown",
+        kind: Kind::Faults,
+    },
+];
+
+/// Every scenario, in report order.
+pub static ALL: [&[Entry]; 3] = [
+    &crate::scenario::ENTRIES,
+    &DESIGN_ENTRIES,
+    &crate::rotor::scenario::ENTRIES,
+];
+
+/// Every entry, in report order.
+pub fn entries() -> impl Iterator<Item = &'static Entry> {
+    ALL.iter().flat_map(|group| group.iter())
+}
+
+/// The names, in report order.
+pub fn names() -> Vec<&'static str> {
+    entries().map(|e| e.name).collect()
+}
+
+/// The entry called `name`.
+pub fn find(name: &str) -> Result<&'static Entry, RigError> {
+    entries()
+        .find(|e| e.name == name)
+        .ok_or_else(|| RigError::UnknownScenario(name.into(), names().join(", ")))
+}
+
+/// What a scenario produced.
+#[derive(Debug, Clone)]
+pub enum Outcome {
+    /// 1-DOF runs.
+    Paper {
+        /// The scenario as run.
+        scenario: Scenario,
+        /// Its metrics.
+        report: ScenarioReport,
+        /// The traces.
+        runs: Vec<FinishedRun>,
+    },
+    /// Rotor runs.
+    Rotor {
+        /// Its metrics.
+        report: RotorReport,
+        /// The traces.
+        runs: Vec<FinishedRotorRun>,
+    },
+    /// The recomputed tables.
+    Tables(Box<Tables>),
+    /// The fault cases.
+    Faults(Vec<FaultResult>),
+}
+
+fn to_value<T: serde::Serialize>(v: &T) -> Result<Value, RigError> {
+    serde_json::to_value(v).map_err(|e| RigError::Output {
+        path: "JSON".into(),
+        message: e.to_string(),
+    })
+}
+
+impl Entry {
+    /// Runs the scenario on `cfg`; `controller` and `backend` apply to the
+    /// paper's scenarios only (fig5 runs both controllers whatever is asked).
+    pub fn run(
+        &self,
+        cfg: &RigConfig,
+        controller: ControllerKind,
+        backend: BackendKind,
+    ) -> Result<Outcome, RigError> {
+        Ok(match self.kind {
+            Kind::Paper(p) => {
+                let scenario = (p.build)(cfg)?;
+                let (report, runs) = simulate(cfg, &scenario, controller, backend)?;
+                Outcome::Paper {
+                    scenario,
+                    report,
+                    runs,
+                }
+            }
+            Kind::Rotor(_) => {
+                let (report, runs) = crate::rotor::scenario::run_scenario(cfg, self.name)?;
+                Outcome::Rotor { report, runs }
+            }
+            Kind::Tables => Outcome::Tables(Box::new(Tables::compute(cfg)?)),
+            Kind::Faults => Outcome::Faults(crate::faults::run_all(cfg)?),
+        })
+    }
+}
+
+impl Outcome {
+    /// The JSON result (`docs/result.schema.json`): `schema_version`,
+    /// `scenario`, `description` and `kind` on every result, then the
+    /// kind's own keys.
+    pub fn json(&self, entry: &Entry) -> Result<Value, RigError> {
+        let mut v = match self {
+            Outcome::Paper { report, .. } => to_value(report)?,
+            Outcome::Rotor { report, .. } => to_value(report)?,
+            Outcome::Tables(t) => to_value(t.as_ref())?,
+            Outcome::Faults(cases) => serde_json::json!({ "cases": to_value(cases)? }),
+        };
+        if let Value::Object(map) = &mut v {
+            map.insert("schema_version".into(), SCHEMA_VERSION.into());
+            map.insert("scenario".into(), entry.name.into());
+            map.insert("description".into(), entry.description.into());
+            map.insert("kind".into(), entry.kind.name().into());
+        }
+        Ok(v)
+    }
+
+    /// A plain-text summary.
+    pub fn summary(&self) -> String {
+        match self {
+            Outcome::Paper {
+                scenario, report, ..
+            } => crate::output::summary(scenario, report),
+            Outcome::Rotor { report, .. } => crate::rotor::scenario::summary(report),
+            Outcome::Tables(t) => t.markdown(),
+            Outcome::Faults(cases) => crate::faults::table(cases),
+        }
+    }
+
+    /// Writes the traces, plots and `result.json` into `dir`.
+    pub fn write(&self, entry: &Entry, dir: &Path, cfg: &RigConfig) -> Result<(), RigError> {
+        std::fs::create_dir_all(dir).map_err(|e| crate::output::io_err(dir, e))?;
+        match self {
+            Outcome::Paper { scenario, runs, .. } => {
+                crate::output::write_scenario(dir, cfg, scenario, runs)?
+            }
+            Outcome::Rotor { report, runs } => {
+                crate::rotor::output::write_rotor_scenario(dir, report, runs)?
+            }
+            Outcome::Tables(_) | Outcome::Faults(_) => {}
+        }
+        let path = dir.join("result.json");
+        let text = serde_json::to_string_pretty(&self.json(entry)?)
+            .map_err(|e| crate::output::io_err(&path, e))?;
+        std::fs::write(&path, text).map_err(|e| crate::output::io_err(&path, e))
+    }
+}
