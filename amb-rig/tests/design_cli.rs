@@ -78,3 +78,107 @@ fn bad_sample_times_are_clear_errors() {
         assert!(!err.contains("panicked"), "--ts {bad}: {err}");
     }
 }
+
+/// `P` of the discrete Riccati equation (eq 18) for `A`, `B` (2 states, 1
+/// input) and `Q = diag(q)`, `R = r`, by iterating the Riccati difference
+/// equation from `P = Q` to its fixed point: independent of the library's
+/// solver (structure-preserving doubling and refinement).
+fn riccati_by_iteration(a: [[f64; 2]; 2], b: [f64; 2], q: [f64; 2], r: f64) -> [[f64; 2]; 2] {
+    let mut p = [[q[0], 0.0], [0.0, q[1]]];
+    for _ in 0..200_000 {
+        // A'PA - A'PB (R + B'PB)^-1 B'PA + Q
+        let pb = [
+            p[0][0] * b[0] + p[0][1] * b[1],
+            p[1][0] * b[0] + p[1][1] * b[1],
+        ];
+        let s = r + b[0] * pb[0] + b[1] * pb[1];
+        let bpa = [
+            pb[0] * a[0][0] + pb[1] * a[1][0],
+            pb[0] * a[0][1] + pb[1] * a[1][1],
+        ];
+        let mut next = [[0.0; 2]; 2];
+        for i in 0..2 {
+            for j in 0..2 {
+                let mut apa = 0.0;
+                for k in 0..2 {
+                    for l in 0..2 {
+                        apa += a[k][i] * p[k][l] * a[l][j];
+                    }
+                }
+                next[i][j] = apa - bpa[i] * bpa[j] / s + if i == j { q[i] } else { 0.0 };
+            }
+        }
+        let change = (0..4)
+            .map(|n| (next[n / 2][n % 2] - p[n / 2][n % 2]).abs())
+            .fold(0.0, f64::max);
+        p = next;
+        if change <= 1e-13 * p[0][0].abs() {
+            break;
+        }
+    }
+    p
+}
+
+/// The design pipeline reads the configuration: `[controller] q` changes
+/// the printed design, `P` and `K` are those of the configured weights
+/// (checked by an independent Riccati iteration), and `run tables` prints
+/// the same design.
+#[test]
+fn design_follows_the_config_and_tables_agree() {
+    let path = std::env::temp_dir().join(format!("amb-design-{}.toml", std::process::id()));
+    std::fs::write(&path, "[controller]\nq = [1e6, 0.1]\n").unwrap();
+    let file = path.to_str().unwrap();
+    let json = |args: &[&str]| -> serde_json::Value {
+        let out = amb_rig(args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let d = json(&["design", "--config", file, "--json"]);
+    let default = json(&["design", "--json"]);
+    let t = json(&["run", "tables", "--config", file, "--json"]);
+    let _ = std::fs::remove_file(&path);
+
+    let m = |v: &serde_json::Value, i: usize, j: usize| v[i][j].as_f64().unwrap();
+    assert_eq!(m(&d["q"], 0, 0), 1e6);
+    assert_eq!(m(&d["q"], 1, 1), 0.1);
+    assert_eq!(d["horizon"], 12);
+    assert_eq!(d["u_max"], 5.0);
+    assert_eq!(d["form"], "predictor");
+    assert_eq!(d["disturbance_model"], "input");
+    assert_eq!(m(&d["w"], 2, 2), 1.0);
+    assert_eq!(m(&d["v"], 0, 0), 4e-10);
+
+    let a = [
+        [m(&d["a"], 0, 0), m(&d["a"], 0, 1)],
+        [m(&d["a"], 1, 0), m(&d["a"], 1, 1)],
+    ];
+    let b = [m(&d["b"], 0, 0), m(&d["b"], 1, 0)];
+    let p = riccati_by_iteration(a, b, [1e6, 0.1], 1.0);
+    for (i, j) in [(0, 0), (0, 1), (1, 1)] {
+        assert!(
+            rel(m(&d["p"], i, j), p[i][j]) < 1e-6,
+            "P[{i}][{j}] = {} vs {}",
+            m(&d["p"], i, j),
+            p[i][j]
+        );
+    }
+    // K = (R + B'PB)^-1 B'PA
+    let pb = [
+        p[0][0] * b[0] + p[0][1] * b[1],
+        p[1][0] * b[0] + p[1][1] * b[1],
+    ];
+    let s = 1.0 + b[0] * pb[0] + b[1] * pb[1];
+    for j in 0..2 {
+        let k = (pb[0] * a[0][j] + pb[1] * a[1][j]) / s;
+        assert!(rel(m(&d["k"], 0, j), k) < 1e-6, "K[{j}]");
+    }
+    // a smaller position weight gives a smaller gain than the paper's
+    assert!(m(&d["k"], 0, 0) < m(&default["k"], 0, 0));
+    // run tables shows the same design at the controller rate
+    assert_eq!(t["at_controller_rate"]["p"], d["p"]);
+    assert_eq!(t["at_controller_rate"]["k"], d["k"]);
+}
