@@ -45,8 +45,10 @@
 
 #![warn(missing_docs)]
 
+pub mod channel;
 pub mod one_dof;
 pub mod rotor;
 pub mod schedule;
 
+pub use channel::ActuatorChannel;
 pub use schedule::Schedule;

@@ -8,8 +8,8 @@ use nalgebra::DVector;
 
 use super::actuator::ElectromagnetPair;
 use super::config::{OneDofConfig, SensorFaultKind};
-use super::current_loop::{Coil, PiCurrentController};
 use super::mechanics::{apply_stops, rk4};
+use crate::channel::ActuatorChannel;
 use super::sensor::DisplacementSensor;
 
 /// A snapshot of the plant's internal signals (for traces), SI units.
@@ -51,9 +51,7 @@ pub struct OneDofState {
 #[derive(Debug, Clone)]
 pub struct OneDofAmb {
     cfg: OneDofConfig,
-    pair: ElectromagnetPair,
-    coil: Coil,
-    pi: [PiCurrentController; 2],
+    channel: ActuatorChannel,
     sensor: DisplacementSensor,
     /// `[q, v, i1, i2]`.
     x: [f64; 4],
@@ -69,25 +67,19 @@ impl OneDofAmb {
     /// current, integrators preset to the bias voltage `R i0`.
     pub fn new(cfg: OneDofConfig) -> Result<Self> {
         cfg.validate()?;
-        let p = &cfg.params;
         let period = 1.0 / cfg.current_loop.rate_hz;
-        let tau_i = cfg.tau_i();
         let i0 = cfg.bias_at(0.0).max(0.0);
-        let mut pi =
-            [PiCurrentController::new(cfg.current_loop.kp, tau_i, period, cfg.current_loop.v_max);
-                2];
-        for c in &mut pi {
-            c.preset(p.coil_resistance * i0);
-        }
+        let channel = ActuatorChannel::new(
+            &cfg.params,
+            &cfg.current_loop,
+            cfg.tau_i(),
+            cfg.back_emf,
+            i0,
+        );
         let mut sensor = DisplacementSensor::new(cfg.sensor);
         sensor.reset(cfg.initial_displacement);
         Ok(Self {
-            pair: ElectromagnetPair::new(p),
-            coil: Coil {
-                resistance: p.coil_resistance,
-                inductance: p.coil_inductance,
-            },
-            pi,
+            channel,
             sensor,
             x: [cfg.initial_displacement, 0.0, i0, i0],
             t: 0.0,
@@ -105,7 +97,7 @@ impl OneDofAmb {
 
     /// The electromagnet pair's force law.
     pub fn actuator(&self) -> &ElectromagnetPair {
-        &self.pair
+        &self.channel.pair
     }
 
     /// Internal signals now.
@@ -117,7 +109,7 @@ impl OneDofAmb {
             v,
             i1,
             i2,
-            magnetic_force: self.pair.force(i1, i2, q),
+            magnetic_force: self.channel.force([i1, i2], q),
             external_force: self.cfg.external_force.at(self.t),
             disturbance_current: self.cfg.disturbance_current.at(self.t),
             bias_current: self.cfg.bias_at(self.t),
@@ -131,19 +123,11 @@ impl OneDofAmb {
         let cfg = &self.cfg;
         let i0 = cfg.bias_at(t).max(0.0);
         let i_c = u + cfg.disturbance_current.at(t);
-        let (r1, r2) = ElectromagnetPair::differential(i0, i_c);
-        let v1 = self.pi[0].update(r1, self.x[2]);
-        let v2 = self.pi[1].update(r2, self.x[3]);
+        let volts = self.channel.voltages(i0, i_c, [self.x[2], self.x[3]]);
         let f_d = cfg.external_force.at(t);
         let inv_m = 1.0 / cfg.params.mass;
-        let km = if cfg.back_emf {
-            cfg.params.back_emf_factor
-        } else {
-            0.0
-        };
-        let (pair, coil, l0, q0) = (
-            self.pair,
-            self.coil,
+        let (channel, l0, q0) = (
+            self.channel,
             cfg.params.coil_inductance,
             cfg.params.nominal_gap,
         );
@@ -163,16 +147,10 @@ impl OneDofAmb {
                 } else {
                     (inv_l0, inv_l0)
                 };
-                let emf = 0.5 * km * v;
-                [
-                    v,
-                    (pair.force(i1, i2, q) + f_d) * inv_m,
-                    coil.di_dt(v1, i1, emf, il1),
-                    coil.di_dt(v2, i2, -emf, il2),
-                ]
+                let [di1, di2] = channel.di_dt(volts, [i1, i2], v, [il1, il2]);
+                [v, (channel.force([i1, i2], q) + f_d) * inv_m, di1, di2]
             });
-            self.x[2] = self.x[2].max(0.0);
-            self.x[3] = self.x[3].max(0.0);
+            [self.x[2], self.x[3]] = ActuatorChannel::clamp([self.x[2], self.x[3]]);
             if let Some((coil, from)) = open_coil {
                 if t >= from {
                     self.x[2 + coil] = 0.0;

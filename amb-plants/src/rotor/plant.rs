@@ -8,7 +8,7 @@ use nalgebra::DVector;
 use super::config::RotorAmbConfig;
 use super::linear::RotorModel;
 use super::rapier_body::RapierRotor;
-use crate::one_dof::{Coil, ElectromagnetPair, PiCurrentController};
+use crate::channel::ActuatorChannel;
 use crate::one_dof::{DisplacementSensor, SensorParams};
 
 /// Most rapier substeps per physics step (bounds the work per step).
@@ -53,10 +53,11 @@ pub struct RotorAmbState {
     pub contact_force: [f64; 4],
 }
 
-/// One bearing axis: an electromagnet pair, its two coils and PI loops.
+/// One bearing axis: its actuator channel (electromagnet pair, coils, PI
+/// loops), coil currents and sensor.
 #[derive(Debug, Clone)]
 struct Axis {
-    pi: [PiCurrentController; 2],
+    channel: ActuatorChannel,
     /// Coil currents `[+, -]` \[A\].
     i: [f64; 2],
     /// Voltages held over the current-loop period \[V\].
@@ -96,8 +97,6 @@ struct Axis {
 pub struct RotorAmb {
     cfg: RotorAmbConfig,
     body: RapierRotor,
-    pair: ElectromagnetPair,
-    coil: Coil,
     axes: [Axis; 4],
     t: f64,
     period: f64,
@@ -144,13 +143,7 @@ impl RotorAmb {
         .with_solver_iterations(cfg.solver_iterations);
         let p = &cfg.actuator;
         let i0 = p.bias_current;
-        let mut pi = PiCurrentController::new(
-            cfg.current_loop.kp,
-            cfg.tau_i(),
-            period,
-            cfg.current_loop.v_max,
-        );
-        pi.preset(p.coil_resistance * i0);
+        let channel = ActuatorChannel::new(p, &cfg.current_loop, cfg.tau_i(), cfg.back_emf, i0);
         let s = body.displacements();
         let c = cfg.backup.clearance;
         let contact = bearing_radii(&s).map(|r| r >= c);
@@ -161,18 +154,13 @@ impl RotorAmb {
             });
             sensor.reset(s[k]);
             Axis {
-                pi: [pi; 2],
+                channel,
                 i: [i0; 2],
                 v: [p.coil_resistance * i0; 2],
                 sensor,
             }
         });
         Ok(Self {
-            pair: ElectromagnetPair::new(p),
-            coil: Coil {
-                resistance: p.coil_resistance,
-                inductance: p.coil_inductance,
-            },
             body,
             axes,
             t: 0.0,
@@ -228,10 +216,10 @@ impl RotorAmb {
     /// bearings keep the rotor well inside that (the clearance is smaller),
     /// and the limit keeps the force finite if a contact is overrun.
     fn forces(&self, s: &[f64; 4]) -> [f64; 4] {
-        let limit = self.pair.gap * (1.0 - GAP_FLOOR);
         core::array::from_fn(|k| {
-            let i = self.axes[k].i;
-            self.pair.force(i[0], i[1], s[k].clamp(-limit, limit))
+            let ax = &self.axes[k];
+            let limit = ax.channel.pair.gap * (1.0 - GAP_FLOOR);
+            ax.channel.force(ax.i, s[k].clamp(-limit, limit))
         })
     }
 
@@ -274,28 +262,15 @@ impl RotorAmb {
         let (s, vel) = (self.block_s, self.block_v);
         let i0 = self.cfg.actuator.bias_current;
         for (ax, &uk) in self.axes.iter_mut().zip(u) {
-            let (r1, r2) = ElectromagnetPair::differential(i0, uk);
-            ax.v = [ax.pi[0].update(r1, ax.i[0]), ax.pi[1].update(r2, ax.i[1])];
+            ax.v = ax.channel.voltages(i0, uk, ax.i);
         }
-        let km = if self.cfg.back_emf {
-            self.cfg.actuator.back_emf_factor
-        } else {
-            0.0
-        };
-        let inv_l = 1.0 / self.coil.inductance;
-        let coil = self.coil;
         let f_start = self.forces(&s);
         for (ax, &vk) in self.axes.iter_mut().zip(&vel) {
-            let emf = 0.5 * km * vk;
-            let (v1, v2) = (ax.v[0], ax.v[1]);
+            let inv_l = 1.0 / ax.channel.coil.inductance;
+            let (channel, volts) = (ax.channel, ax.v);
             let mut x = ax.i;
-            crate::one_dof::rk4(&mut x, h, |c| {
-                [
-                    coil.di_dt(v1, c[0], emf, inv_l),
-                    coil.di_dt(v2, c[1], -emf, inv_l),
-                ]
-            });
-            ax.i = [x[0].max(0.0), x[1].max(0.0)];
+            crate::one_dof::rk4(&mut x, h, |c| channel.di_dt(volts, *c, vk, [inv_l; 2]));
+            ax.i = ActuatorChannel::clamp(x);
         }
         let f_end = self.forces(&s);
         for k in 0..4 {
