@@ -2,7 +2,9 @@
 //! electromagnet pair in differential driving mode (eq 2), its two coils
 //! and their PI current loops behind H-bridges (Section 2 and 4.1).
 
-use crate::one_dof::{Coil, CurrentLoopParams, ElectromagnetPair, OneDofParams, PiCurrentController};
+use crate::one_dof::{
+    Coil, CurrentLoopParams, ElectromagnetPair, OneDofParams, PiCurrentController,
+};
 
 /// One actuator channel. The plant owns the coil currents `i = [i_+, i_-]`
 /// \[A\] (the `+q` side magnet first) and integrates them with whatever else

@@ -211,10 +211,9 @@ pub fn inject(cfg: &RigConfig, f: f64, amp: f64) -> Result<f64, RigError> {
             xy += e * y[0];
         }
         if plant.step(&u, ts).touchdown {
-            return Err(RigError::Output {
-                path: "injection".into(),
-                message: format!("touchdown at {f} Hz"),
-            });
+            return Err(RigError::Experiment(format!(
+                "sine injection at {f} Hz: the rig touched down"
+            )));
         }
     }
     Ok((xy / xn).norm())

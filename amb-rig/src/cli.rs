@@ -11,7 +11,7 @@ use crate::output::{self, io_err};
 use crate::registry::{self, Entry};
 
 fn print_json(v: &impl serde::Serialize) -> Result<(), RigError> {
-    let text = serde_json::to_string(v).map_err(|e| io_err(Path::new("stdout"), e))?;
+    let text = serde_json::to_string(v)?;
     println!("{text}");
     Ok(())
 }
@@ -116,7 +116,7 @@ pub fn analyse(cfg: &RigConfig, out: Option<&Path>, json: bool) -> Result<(), Ri
         std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
         output::plot::plot_analysis(dir, &a)?;
         let path = dir.join("analysis.json");
-        let text = serde_json::to_string_pretty(&a).map_err(|e| io_err(&path, e))?;
+        let text = serde_json::to_string_pretty(&a)?;
         std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
     }
     if json {

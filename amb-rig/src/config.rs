@@ -110,9 +110,17 @@ impl RigConfig {
             ));
         }
         // the library checks name the physical quantity; prefix it with the section
-        self.plant
+        let p = &self.plant;
+        p.params
             .validate()
-            .map_err(|e| core_to_config("plant", e))?;
+            .map_err(|e| core_to_config("plant.params", e))?;
+        p.current_loop
+            .validate()
+            .map_err(|e| core_to_config("plant.current_loop", e))?;
+        p.sensor
+            .validate()
+            .map_err(|e| core_to_config("plant.sensor", e))?;
+        p.validate().map_err(|e| core_to_config("plant", e))?;
         self.rotor.validate()?;
         // the design itself (eq 12 rank, Riccati, Kalman) is checked when
         // a command designs; its errors name the equation

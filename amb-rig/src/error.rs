@@ -25,12 +25,45 @@ pub enum RigError {
     /// A combination of options that is not offered.
     #[error("unsupported: {0}")]
     Unsupported(String),
-    /// Writing output failed.
-    #[error("output {path}: {message}")]
-    Output {
+    /// Reading an input file (a configuration) failed.
+    #[error("reading {}: {source}", path.display())]
+    Input {
         /// The file.
-        path: String,
-        /// What went wrong.
+        path: std::path::PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Writing an output file or directory failed.
+    #[error("writing {}: {source}", path.display())]
+    Output {
+        /// The file or directory.
+        path: std::path::PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Writing a CSV trace failed.
+    #[error("writing {}: {source}", path.display())]
+    Csv {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        #[source]
+        source: csv::Error,
+    },
+    /// Drawing a plot failed.
+    #[error("plotting {}: {message}", path.display())]
+    Plot {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The plotting backend's message.
         message: String,
     },
+    /// Encoding a result as JSON failed.
+    #[error("JSON: {0}")]
+    Json(#[from] serde_json::Error),
+    /// A simulated experiment could not give its figure.
+    #[error("{0}")]
+    Experiment(String),
 }

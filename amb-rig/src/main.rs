@@ -123,9 +123,9 @@ fn load(path: &Option<PathBuf>) -> Result<RigConfig, RigError> {
     match path {
         None => Ok(RigConfig::default()),
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| RigError::Output {
-                path: p.display().to_string(),
-                message: e.to_string(),
+            let text = std::fs::read_to_string(p).map_err(|source| RigError::Input {
+                path: p.clone(),
+                source,
             })?;
             Ok(RigConfig::from_toml(&text)?)
         }
@@ -182,10 +182,7 @@ fn main() -> ExitCode {
 fn design(cfg: &RigConfig, ts: Option<f64>, json: bool) -> Result<(), RigError> {
     let report = DesignReport::compute(cfg, ts.unwrap_or(cfg.controller.ts))?;
     if json {
-        let s = serde_json::to_string(&report).map_err(|e| RigError::Output {
-            path: "stdout".into(),
-            message: e.to_string(),
-        })?;
+        let s = serde_json::to_string(&report)?;
         println!("{s}");
     } else {
         print!("{}", amb_rig::design::render_table(&report));

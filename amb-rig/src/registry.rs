@@ -140,10 +140,7 @@ pub enum Outcome {
 }
 
 fn to_value<T: serde::Serialize>(v: &T) -> Result<Value, RigError> {
-    serde_json::to_value(v).map_err(|e| RigError::Output {
-        path: "JSON".into(),
-        message: e.to_string(),
-    })
+    Ok(serde_json::to_value(v)?)
 }
 
 impl Entry {
@@ -220,8 +217,7 @@ impl Outcome {
             Outcome::Tables(_) | Outcome::Faults(_) => {}
         }
         let path = dir.join("result.json");
-        let text = serde_json::to_string_pretty(&self.json(entry)?)
-            .map_err(|e| crate::output::io_err(&path, e))?;
+        let text = serde_json::to_string_pretty(&self.json(entry)?)?;
         std::fs::write(&path, text).map_err(|e| crate::output::io_err(&path, e))
     }
 }

@@ -448,7 +448,10 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         "negative mass",
         matches!(
             cfg("[plant.params]\nmass = -3.0\n"),
-            ConfigError::Value { key: "plant", .. }
+            ConfigError::Value {
+                key: "plant.params",
+                ..
+            }
         ),
     );
     check(
@@ -457,6 +460,21 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
     );
     // the 4-DOF rotor's section
     for (name, text, key) in [
+        (
+            "negative sensor noise",
+            "[plant.sensor]\nnoise_rms = -1e-6\n",
+            "plant.sensor",
+        ),
+        (
+            "zero current-loop gain",
+            "[plant.current_loop]\nkp = 0.0\n",
+            "plant.current_loop",
+        ),
+        (
+            "rotor electromagnet with no turns",
+            "[rotor.plant.actuator]\nturns = 0.0\n",
+            "rotor.plant.actuator",
+        ),
         ("rotor u_max nan", "[rotor]\nu_max = nan\n", "rotor.u_max"),
         (
             "rotor empty speed grid",
@@ -481,7 +499,7 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         (
             "rotor zero shaft radius",
             "[rotor.plant.rotor]\nshaft_radius = 0.0\n",
-            "rotor.plant",
+            "rotor.plant.rotor",
         ),
         (
             "rotor zero solver iterations",

@@ -44,7 +44,7 @@ fn unknown_keys_and_bad_values_name_the_key() {
     }
     match RigConfig::from_toml("[plant.params]\nmass = -1.0\n") {
         Err(ConfigError::Value { key, value, .. }) => {
-            assert_eq!(key, "plant");
+            assert_eq!(key, "plant.params");
             assert!(value.contains("mass"), "{value}");
         }
         other => panic!("{other:?}"),

@@ -9,8 +9,8 @@ use nalgebra::DVector;
 use super::actuator::ElectromagnetPair;
 use super::config::{OneDofConfig, SensorFaultKind};
 use super::mechanics::{apply_stops, rk4};
-use crate::channel::ActuatorChannel;
 use super::sensor::DisplacementSensor;
+use crate::channel::ActuatorChannel;
 
 /// A snapshot of the plant's internal signals (for traces), SI units.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

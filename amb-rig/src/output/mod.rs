@@ -17,10 +17,18 @@ use crate::simulate::{FinishedRun, ScenarioReport};
 pub use trace::write_csv;
 
 /// An output error naming the file.
-pub(crate) fn io_err(path: &Path, e: impl std::fmt::Display) -> RigError {
+pub(crate) fn io_err(path: &Path, source: std::io::Error) -> RigError {
     RigError::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// A CSV error naming the file.
+pub(crate) fn csv_err(path: &Path, source: csv::Error) -> RigError {
+    RigError::Csv {
+        path: path.to_path_buf(),
+        source,
     }
 }
 

@@ -25,8 +25,8 @@ pub(crate) struct Panel {
 }
 
 pub(crate) fn err(path: &Path, e: impl std::fmt::Display) -> RigError {
-    RigError::Output {
-        path: path.display().to_string(),
+    RigError::Plot {
+        path: path.to_path_buf(),
         message: e.to_string(),
     }
 }

@@ -23,10 +23,7 @@ pub const HEADER: [&str; 12] = [
 
 /// Writes `samples` as CSV with the column names of `HEADER` (units in the names).
 pub fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), RigError> {
-    let err = |e: csv::Error| RigError::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
+    let err = |e: csv::Error| super::csv_err(path, e);
     let mut w = csv::Writer::from_path(path).map_err(err)?;
     w.write_record(HEADER).map_err(err)?;
     for s in samples {
@@ -38,8 +35,5 @@ pub fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), RigError> {
         )
         .map_err(err)?;
     }
-    w.flush().map_err(|e| RigError::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })
+    w.flush().map_err(|e| super::io_err(path, e))
 }

@@ -106,6 +106,19 @@ impl RotorSection {
                 "must be finite and > 0 s",
             ));
         }
+        let p = &self.plant;
+        p.rotor
+            .validate()
+            .map_err(|e| core_to_config("rotor.plant.rotor", e))?;
+        p.actuator
+            .validate()
+            .map_err(|e| core_to_config("rotor.plant.actuator", e))?;
+        p.current_loop
+            .validate()
+            .map_err(|e| core_to_config("rotor.plant.current_loop", e))?;
+        p.sensor
+            .validate()
+            .map_err(|e| core_to_config("rotor.plant.sensor", e))?;
         self.plant_config()
             .validate()
             .map_err(|e| core_to_config("rotor.plant", e))

@@ -10,6 +10,7 @@ use super::run::RotorSample;
 use super::scenario::{FinishedRotorRun, RotorReport};
 use crate::error::RigError;
 use crate::output::plot::{draw_x, err, Line, Panel, BLUE_, GREEN_, GREY_, ORANGE_};
+use crate::output::{csv_err, io_err};
 
 /// Column names of the rotor trace CSV (units in the names).
 pub const HEADER: [&str; 26] = [
@@ -41,17 +42,10 @@ pub const HEADER: [&str; 26] = [
     "spin_rpm",
 ];
 
-fn io_err(path: &Path, e: impl std::fmt::Display) -> RigError {
-    RigError::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
 /// Writes the trace as CSV.
 pub fn write_csv(path: &Path, samples: &[RotorSample]) -> Result<(), RigError> {
-    let mut w = csv::Writer::from_path(path).map_err(|e| io_err(path, e))?;
-    w.write_record(HEADER).map_err(|e| io_err(path, e))?;
+    let mut w = csv::Writer::from_path(path).map_err(|e| csv_err(path, e))?;
+    w.write_record(HEADER).map_err(|e| csv_err(path, e))?;
     for s in samples {
         let mut row: Vec<String> = Vec::with_capacity(HEADER.len());
         row.push(format!("{:e}", s.t));
@@ -63,7 +57,7 @@ pub fn write_csv(path: &Path, samples: &[RotorSample]) -> Result<(), RigError> {
         row.push(u8::from(s.contact[1]).to_string());
         row.push(s.grid_index.to_string());
         row.push(format!("{:.1}", s.spin * 30.0 / core::f64::consts::PI));
-        w.write_record(&row).map_err(|e| io_err(path, e))?;
+        w.write_record(&row).map_err(|e| csv_err(path, e))?;
     }
     w.flush().map_err(|e| io_err(path, e))
 }
