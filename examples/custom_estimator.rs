@@ -198,7 +198,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let observer = Luenberger::new(&design.model, &poles)?;
     let mut ctl = Controller::new(
         observer,
-        design.mpc.target_calculator(),
+        design.mpc.target_calculator().clone(),
         design.mpc.active_set_backend()?,
     )?;
     let l = run(&mut ctl, &plant, ts)?;

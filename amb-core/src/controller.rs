@@ -105,10 +105,11 @@ impl PeriodStatus {
 /// does not allocate (provided the plug-ins do not).
 pub struct Controller<E, T, M> {
     estimator: E,
-    targets: T,
+    target_solver: T,
     backend: M,
     fallback: Option<Box<dyn MpcBackend + Send>>,
-    target: Target,
+    /// The targets of the last period (the solver writes them in place).
+    last_target: Target,
     u: DVector<f64>,
     u_candidate: DVector<f64>,
 }
@@ -119,10 +120,10 @@ impl<E: core::fmt::Debug, T: core::fmt::Debug, M: core::fmt::Debug> core::fmt::D
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Controller")
             .field("estimator", &self.estimator)
-            .field("targets", &self.targets)
+            .field("target_solver", &self.target_solver)
             .field("backend", &self.backend)
             .field("has_fallback", &self.fallback.is_some())
-            .field("target", &self.target)
+            .field("last_target", &self.last_target)
             .field("u", &self.u)
             .finish()
     }
@@ -130,13 +131,13 @@ impl<E: core::fmt::Debug, T: core::fmt::Debug, M: core::fmt::Debug> core::fmt::D
 
 impl<E: Estimator, T: TargetSolver, M: MpcBackend> Controller<E, T, M> {
     /// Composes the three plug-ins; their dimensions must agree.
-    pub fn new(estimator: E, targets: T, backend: M) -> Result<Self> {
+    pub fn new(estimator: E, target_solver: T, backend: M) -> Result<Self> {
         let dims = estimator.dims();
-        if targets.dims() != dims {
+        if target_solver.dims() != dims {
             return Err(CoreError::IncompatibleDims {
                 what: "target solver",
                 expected: dims,
-                got: targets.dims(),
+                got: target_solver.dims(),
             });
         }
         if backend.dims() != dims {
@@ -148,10 +149,10 @@ impl<E: Estimator, T: TargetSolver, M: MpcBackend> Controller<E, T, M> {
         }
         Ok(Self {
             estimator,
-            targets,
+            target_solver,
             backend,
             fallback: None,
-            target: Target::zeros(dims.nx, dims.nu),
+            last_target: Target::zeros(dims.nx, dims.nu),
             u: DVector::zeros(dims.nu),
             u_candidate: DVector::zeros(dims.nu),
         })
@@ -201,12 +202,12 @@ impl<E: Estimator, T: TargetSolver, M: MpcBackend> Controller<E, T, M> {
         );
         let estimator = self.estimator.update(&self.u, y);
         let target = self
-            .targets
-            .solve(r, self.estimator.d_hat(), &mut self.target);
+            .target_solver
+            .solve(r, self.estimator.d_hat(), &mut self.last_target);
         let solve = self.backend.solve(
             self.estimator.x_hat(),
             self.estimator.d_hat(),
-            &self.target,
+            &self.last_target,
             &mut self.u_candidate,
         );
         let mut usable = solve.is_usable() && self.u_candidate.iter().all(|v| v.is_finite());
@@ -216,7 +217,7 @@ impl<E: Estimator, T: TargetSolver, M: MpcBackend> Controller<E, T, M> {
                 let st = fb.solve(
                     self.estimator.x_hat(),
                     self.estimator.d_hat(),
-                    &self.target,
+                    &self.last_target,
                     &mut self.u_candidate,
                 );
                 usable = st.is_usable() && self.u_candidate.iter().all(|v| v.is_finite());
@@ -246,15 +247,15 @@ impl<E: Estimator, T: TargetSolver, M: MpcBackend> Controller<E, T, M> {
     }
     /// The target solver.
     pub fn target_solver(&self) -> &T {
-        &self.targets
+        &self.target_solver
     }
     /// The MPC backend.
     pub fn backend(&self) -> &M {
         &self.backend
     }
-    /// The targets of the last period.
-    pub fn target(&self) -> &Target {
-        &self.target
+    /// The targets `(x_T, u_T)` of the last period.
+    pub fn last_target(&self) -> &Target {
+        &self.last_target
     }
     /// The input of the last period (`u(k-1)` for the next call).
     pub fn last_input(&self) -> &DVector<f64> {

@@ -77,7 +77,7 @@ fn distribution(
     design: &MpcDesign,
     mut solve: impl FnMut(&DVector<f64>, &DVector<f64>, &Target, &mut DVector<f64>),
 ) {
-    let mut tc: TargetCalculator = design.target_calculator();
+    let mut tc: TargetCalculator = design.target_calculator().clone();
     let mut rng = StdRng::seed_from_u64(42);
     let (mut t, mut u) = (Target::zeros(2, 1), DVector::zeros(1));
     // first: one timing per state (includes the machine's interruptions);

@@ -21,7 +21,7 @@ use nalgebra::DMatrix;
 
 use crate::error::Result;
 use crate::problem::CondensedMpc;
-use crate::target::TargetCalculator;
+use crate::targets::TargetCalculator;
 
 /// The equivalent discrete compensator (`u = K(z) y + K_r(z) r`).
 #[derive(Debug, Clone, PartialEq)]

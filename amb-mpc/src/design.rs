@@ -9,7 +9,7 @@ use crate::backend::{ActiveSetBackend, ClarabelBackend, LqBackend};
 use crate::error::Result;
 use crate::problem::CondensedMpc;
 use crate::settings::MpcSettings;
-use crate::target::TargetCalculator;
+use crate::targets::TargetCalculator;
 
 /// The offset-free MPC of the paper: an estimator (any [`Estimator`]), the
 /// target calculation of eq (17) and an MPC backend (any [`MpcBackend`]),
@@ -37,14 +37,10 @@ impl MpcDesign {
         &self.problem
     }
 
-    /// The target calculator of this design (borrowed).
-    pub fn targets(&self) -> &TargetCalculator {
+    /// The target calculator of this design (eq 17); clone it for a
+    /// controller of your own (each controller owns one).
+    pub fn target_calculator(&self) -> &TargetCalculator {
         &self.targets
-    }
-
-    /// A target calculator (cloned; each controller owns one).
-    pub fn target_calculator(&self) -> TargetCalculator {
-        self.targets.clone()
     }
 
     /// The fast, exact, allocation-free backend.
@@ -68,10 +64,6 @@ impl MpcDesign {
         estimator: E,
         backend: B,
     ) -> Result<OffsetFreeMpc<E, B>> {
-        Ok(Controller::new(
-            estimator,
-            self.target_calculator(),
-            backend,
-        )?)
+        Ok(Controller::new(estimator, self.targets.clone(), backend)?)
     }
 }

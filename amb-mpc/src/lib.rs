@@ -6,7 +6,7 @@
 //!
 //! * [`settings::MpcSettings`]: horizon, weights, bounds, offset-free or plain mode.
 //! * [`problem::CondensedMpc`]: the condensed QP, built once at design time.
-//! * [`target::TargetCalculator`]: exact, minimum-norm or least-squares
+//! * [`targets::TargetCalculator`]: exact, minimum-norm or least-squares
 //!   targets, bounded when the exact target is infeasible.
 //! * [`backend`]: the exact active-set backend (fast, allocation-free), the
 //!   clarabel reference and the clipped LQ law.
@@ -66,7 +66,7 @@ pub mod problem;
 pub mod qp;
 pub mod settings;
 pub mod spec;
-pub mod target;
+pub mod targets;
 
 pub use backend::{ActiveSetBackend, ClarabelBackend, LqBackend};
 pub use compose::{PerAxis, Scheduled};
@@ -75,4 +75,4 @@ pub use error::{MpcError, Result};
 pub use problem::CondensedMpc;
 pub use settings::{MpcSettings, SoftStateBounds, TargetMode};
 pub use spec::{ActiveSetOfMpc, Formulation, OfMpcDesign, OfMpcSpec, PAPER_TS};
-pub use target::TargetCalculator;
+pub use targets::TargetCalculator;

@@ -14,7 +14,7 @@ fn unconstrained_mpc_equals_the_lq_law() {
     let model = common::model(200e-6);
     let design = MpcDesign::new(&model, common::table3(5.0)).unwrap();
     let mut fast = design.active_set_backend().unwrap();
-    let mut tc = design.target_calculator();
+    let mut tc = design.target_calculator().clone();
     let k = design.problem().lq_gain().clone();
     let mut rng = StdRng::seed_from_u64(1);
     let mut t = Target::zeros(2, 1);
@@ -45,7 +45,7 @@ fn fast_matches_clarabel_and_satisfies_kkt_on_10000_random_states() {
     let design = MpcDesign::new(&model, common::table3(1.0)).unwrap();
     let mut fast = design.active_set_backend().unwrap();
     let mut reference = design.clarabel_backend().unwrap();
-    let mut tc: TargetCalculator = design.target_calculator();
+    let mut tc: TargetCalculator = design.target_calculator().clone();
     let h = design.problem().hessian().clone();
     let mut rng = StdRng::seed_from_u64(0x00ac_7195);
     let (mut t, mut u_fast, mut u_ref) =

@@ -16,7 +16,8 @@ fn check(settings: amb_mpc::MpcSettings) {
     let kf = SteadyStateKalman::new(&model, KalmanSettings::new(w, dmatrix![4e-10])).unwrap();
     let l = kf.design().predictor_gain().clone();
     let design = MpcDesign::new(&model, settings).unwrap();
-    let comp = EquivalentCompensator::new(&model, &l, design.targets(), design.problem()).unwrap();
+    let comp = EquivalentCompensator::new(&model, &l, design.target_calculator(), design.problem())
+        .unwrap();
     let mut ctl = design
         .controller(kf, design.active_set_backend().unwrap())
         .unwrap();

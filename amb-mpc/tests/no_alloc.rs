@@ -55,7 +55,7 @@ fn lq_backend_and_targets_do_not_allocate() {
     let model = common::model(200e-6);
     let design = MpcDesign::new(&model, common::table3(1.0)).unwrap();
     let mut lq = design.lq_backend();
-    let mut tc = design.target_calculator();
+    let mut tc = design.target_calculator().clone();
     let mut t = Target::zeros(2, 1);
     let mut u = DVector::zeros(1);
     let (mut d, r, mut x) = (dvector![0.0], dvector![0.0], dvector![0.0, 0.0]);

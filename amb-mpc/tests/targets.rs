@@ -3,7 +3,7 @@
 mod common;
 
 use amb_core::prelude::*;
-use amb_mpc::{target::TargetKind, MpcSettings, TargetCalculator, TargetMode};
+use amb_mpc::{targets::TargetKind, MpcSettings, TargetCalculator, TargetMode};
 use nalgebra::{dmatrix, dvector, DMatrix, DVector};
 
 #[test]

@@ -137,7 +137,7 @@ impl Loop {
         let comp = EquivalentCompensator::new(
             &d.model,
             d.kalman.design().predictor_gain(),
-            d.mpc.targets(),
+            d.mpc.target_calculator(),
             d.mpc.problem(),
         )?;
         let (plant, tau) = plant_with_current_loop(cfg)?;

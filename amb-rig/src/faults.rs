@@ -90,96 +90,109 @@ fn sensor(kind: SensorFaultKind, length: f64) -> Vec<SensorFault> {
     }]
 }
 
+/// One fault case: what is broken, whether the loop can survive it, and how.
+struct Case {
+    /// Shown in the table.
+    name: &'static str,
+    /// Expected by physics: the loop can survive this fault.
+    survivable: bool,
+    /// End of the fault \[s\] (recovery is timed from here).
+    fault_end: f64,
+    /// How the plant is broken.
+    modify: Box<dyn Fn(&mut amb_plants::one_dof::OneDofConfig)>,
+    /// A window `[from, to)` \[s\] in which the MPC solve fails.
+    failing_solver: Option<(f64, f64)>,
+}
+
 /// Runs every fault case.
 pub fn run_all(cfg: &RigConfig) -> Result<Vec<FaultResult>, RigError> {
     let ts = cfg.controller.ts;
     let load = Schedule::step_at(0.05, 0.0, 3.0)?; // a 3 N load throughout
     let mut out = Vec::new();
-    // (name, survivable, fault end, plant modification, failing solver window)
-    type Case = (
-        &'static str,
-        bool,
-        f64,
-        Box<dyn Fn(&mut amb_plants::one_dof::OneDofConfig)>,
-        Option<(f64, f64)>,
-    );
     let cases: Vec<Case> = vec![
-        (
-            "sensor NaN burst (1 ms)",
-            true,
-            T_FAULT + 1e-3,
-            Box::new(|p| p.sensor_faults = sensor(SensorFaultKind::NonFinite, 1e-3)),
-            None,
-        ),
-        (
-            "sensor dropout (20 ms)",
-            true,
-            T_FAULT + 20e-3,
-            Box::new(|p| p.sensor_faults = sensor(SensorFaultKind::NonFinite, 20e-3)),
-            None,
-        ),
-        (
-            "stuck sensor (10 ms)",
-            true,
-            T_FAULT + 10e-3,
-            Box::new(|p| p.sensor_faults = sensor(SensorFaultKind::Stuck, 10e-3)),
-            None,
-        ),
-        (
-            "spike beyond the air gap (1 sample)",
-            true,
-            T_FAULT + ts,
-            Box::new(move |p| p.sensor_faults = sensor(SensorFaultKind::Spike(1e-3), ts)),
-            None,
-        ),
-        (
-            "solver failure (50 ms, LQ fallback)",
-            true,
-            T_FAULT + 50e-3,
-            Box::new(|_| {}),
-            Some((T_FAULT, T_FAULT + 50e-3)),
-        ),
-        (
-            "amplifier saturation (6 V bus, 0.3 A disturbance step)",
-            true,
-            T_FAULT,
-            Box::new(|p| {
+        Case {
+            name: "sensor NaN burst (1 ms)",
+            survivable: true,
+            fault_end: T_FAULT + 1e-3,
+            modify: Box::new(|p| p.sensor_faults = sensor(SensorFaultKind::NonFinite, 1e-3)),
+            failing_solver: None,
+        },
+        Case {
+            name: "sensor dropout (20 ms)",
+            survivable: true,
+            fault_end: T_FAULT + 20e-3,
+            modify: Box::new(|p| p.sensor_faults = sensor(SensorFaultKind::NonFinite, 20e-3)),
+            failing_solver: None,
+        },
+        Case {
+            name: "stuck sensor (10 ms)",
+            survivable: true,
+            fault_end: T_FAULT + 10e-3,
+            modify: Box::new(|p| p.sensor_faults = sensor(SensorFaultKind::Stuck, 10e-3)),
+            failing_solver: None,
+        },
+        Case {
+            name: "spike beyond the air gap (1 sample)",
+            survivable: true,
+            fault_end: T_FAULT + ts,
+            modify: Box::new(move |p| p.sensor_faults = sensor(SensorFaultKind::Spike(1e-3), ts)),
+            failing_solver: None,
+        },
+        Case {
+            name: "solver failure (50 ms, LQ fallback)",
+            survivable: true,
+            fault_end: T_FAULT + 50e-3,
+            modify: Box::new(|_| {}),
+            failing_solver: Some((T_FAULT, T_FAULT + 50e-3)),
+        },
+        Case {
+            name: "amplifier saturation (6 V bus, 0.3 A disturbance step)",
+            survivable: true,
+            fault_end: T_FAULT,
+            modify: Box::new(|p| {
                 p.current_loop.v_max = 6.0;
                 p.disturbance_current =
                     Schedule::step_at(T_FAULT, 0.0, 0.3).expect("valid schedule");
             }),
-            None,
-        ),
-        (
-            "bias current drift 0.5 -> 0.35 A",
-            true,
-            T_FAULT + 0.3,
-            Box::new(|p| {
+            failing_solver: None,
+        },
+        Case {
+            name: "bias current drift 0.5 -> 0.35 A",
+            survivable: true,
+            fault_end: T_FAULT + 0.3,
+            modify: Box::new(|p| {
                 let steps = (1..=15)
                     .map(|k| (T_FAULT + 0.02 * k as f64, 0.5 - 0.01 * k as f64))
                     .collect();
                 p.bias_schedule = Some(Schedule::steps(0.5, steps).expect("valid schedule"));
             }),
-            None,
-        ),
+            failing_solver: None,
+        },
         // the load pushes towards +q: the -q magnet alone can still hold it ...
-        (
-            "coil open-circuit (+q magnet, the one the load relieves)",
-            true,
-            T_FAULT,
-            Box::new(|p| p.open_coil = Some((0, T_FAULT))),
-            None,
-        ),
+        Case {
+            name: "coil open-circuit (+q magnet, the one the load relieves)",
+            survivable: true,
+            fault_end: T_FAULT,
+            modify: Box::new(|p| p.open_coil = Some((0, T_FAULT))),
+            failing_solver: None,
+        },
         // ... but nothing can pull against the load when the -q magnet is open
-        (
-            "coil open-circuit (-q magnet, the one holding the load)",
-            false,
-            T_FAULT,
-            Box::new(|p| p.open_coil = Some((1, T_FAULT))),
-            None,
-        ),
+        Case {
+            name: "coil open-circuit (-q magnet, the one holding the load)",
+            survivable: false,
+            fault_end: T_FAULT,
+            modify: Box::new(|p| p.open_coil = Some((1, T_FAULT))),
+            failing_solver: None,
+        },
     ];
-    for (name, survivable, fault_end, modify, failing) in cases {
+    for Case {
+        name,
+        survivable,
+        fault_end,
+        modify,
+        failing_solver: failing,
+    } in cases
+    {
         let mut plant = cfg.one_dof_config();
         plant.external_force = load.clone();
         modify(&mut plant);

@@ -172,8 +172,8 @@ fn design_follows_the_config_and_tables_agree() {
         p[1][0] * b[0] + p[1][1] * b[1],
     ];
     let s = 1.0 + b[0] * pb[0] + b[1] * pb[1];
-    for j in 0..2 {
-        let k = (pb[0] * a[0][j] + pb[1] * a[1][j]) / s;
+    for (j, (a0, a1)) in a[0].iter().zip(&a[1]).enumerate() {
+        let k = (pb[0] * a0 + pb[1] * a1) / s;
         assert!(rel(m(&d["k"], 0, j), k) < 1e-6, "K[{j}]");
     }
     // a smaller position weight gives a smaller gain than the paper's

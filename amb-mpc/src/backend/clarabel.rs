@@ -9,6 +9,19 @@ use nalgebra::{DMatrix, DVector};
 use crate::error::{MpcError, Result};
 use crate::problem::{CondensedMpc, QpData};
 
+/// One softened state bound: `sign x_i(stage) <= sign bound + e`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct SoftRow {
+    /// Prediction stage `j` (1-based).
+    stage: usize,
+    /// State index `i`.
+    state: usize,
+    /// `+1` for an upper bound, `-1` for a lower one.
+    sign: f64,
+    /// The bound (units of the state).
+    bound: f64,
+}
+
 /// The condensed QP of eq (15)-(16) solved by clarabel's interior-point
 /// method: `min 1/2 z'Hz + q'z` s.t. `[I; -I] z + s = [ub; -lb]`, `s >= 0`,
 /// plus, when [`MpcSettings::state_bounds`](crate::settings::MpcSettings::state_bounds)
@@ -22,8 +35,8 @@ pub struct ClarabelBackend {
     problem: CondensedMpc,
     solver: DefaultSolver<f64>,
     data: QpData,
-    /// `(stage j (1-based), state i, +1 upper / -1 lower, bound)` per soft row.
-    soft_rows: Vec<(usize, usize, f64, f64)>,
+    /// The softened state bounds, one slack variable each.
+    soft_rows: Vec<SoftRow>,
     /// `Phi dx0 + Lambda c` (stacked predicted deviations without inputs).
     free_response: DVector<f64>,
     q_full: Vec<f64>,
@@ -82,11 +95,15 @@ impl ClarabelBackend {
             (rho, rho_q) = (sb.rho, sb.rho_quadratic);
             for j in 1..=n {
                 for i in 0..nx {
-                    if sb.x_max[i].is_finite() {
-                        soft_rows.push((j, i, 1.0, sb.x_max[i]));
-                    }
-                    if sb.x_min[i].is_finite() {
-                        soft_rows.push((j, i, -1.0, sb.x_min[i]));
+                    for (sign, bound) in [(1.0, sb.x_max[i]), (-1.0, sb.x_min[i])] {
+                        if bound.is_finite() {
+                            soft_rows.push(SoftRow {
+                                stage: j,
+                                state: i,
+                                sign,
+                                bound,
+                            });
+                        }
                     }
                 }
             }
@@ -105,10 +122,10 @@ impl ClarabelBackend {
             a[(k, k)] = 1.0;
             a[(m + k, k)] = -1.0;
         }
-        for (k, &(j, i, sign, _)) in soft_rows.iter().enumerate() {
-            let row = (j - 1) * nx + i;
+        for (k, sr) in soft_rows.iter().enumerate() {
+            let row = (sr.stage - 1) * nx + sr.state;
             for c in 0..m {
-                a[(2 * m + k, c)] = sign * gamma[(row, c)];
+                a[(2 * m + k, c)] = sr.sign * gamma[(row, c)];
             }
             a[(2 * m + k, m + k)] = -1.0;
             a[(2 * m + ns + k, m + k)] = -1.0;
@@ -175,10 +192,10 @@ impl ClarabelBackend {
         }
         let nx = self.problem.dims().nx;
         let ns = self.soft_rows.len();
-        for (k, &(j, i, sign, bound)) in self.soft_rows.iter().enumerate() {
+        for (k, sr) in self.soft_rows.iter().enumerate() {
             // x_j = x_T + free + Gamma z: sign (x_T + free + Gamma z) <= sign bound + e
-            let predicted = x_t[i] + self.free_response[(j - 1) * nx + i];
-            self.b[2 * m + k] = sign * (bound - predicted);
+            let predicted = x_t[sr.state] + self.free_response[(sr.stage - 1) * nx + sr.state];
+            self.b[2 * m + k] = sr.sign * (sr.bound - predicted);
             self.b[2 * m + ns + k] = 0.0;
         }
     }

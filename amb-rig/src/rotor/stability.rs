@@ -73,7 +73,7 @@ fn equivalent(d: &OfMpcDesign) -> Result<EquivalentCompensator, RigError> {
     Ok(EquivalentCompensator::new(
         &d.model,
         d.kalman.design().predictor_gain(),
-        d.mpc.targets(),
+        d.mpc.target_calculator(),
         d.mpc.problem(),
     )?)
 }
