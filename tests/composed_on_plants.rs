@@ -165,12 +165,8 @@ fn both_rotor_architectures_carry_the_rotor_weight() {
             "{:?}",
             tail.last_contact
         );
-        for k in 0..4 {
-            assert!(
-                offset[k].abs() < 0.1e-6,
-                "axis {k}: offset {:e} m",
-                offset[k]
-            );
+        for (k, o) in offset.iter().enumerate() {
+            assert!(o.abs() < 0.1e-6, "axis {k}: offset {o:e} m");
         }
         for (k, want) in [(0, 0.0), (1, 0.0), (2, share), (3, share)] {
             assert!(
