@@ -7,7 +7,7 @@ use amb_core::Result;
 use nalgebra::DVector;
 
 use super::config::OneDofConfig;
-use super::mechanics::{apply_stops, rk4};
+use super::mechanics::{apply_stops, for_each_period, held_input, rk4};
 use super::sensor::DisplacementSensor;
 
 /// `m dv/dt = k_i (i_c + i_d) + k_q q + f_d` (eq 1 with eq 3): the nominal
@@ -55,19 +55,10 @@ impl Plant for LinearOneDof {
     }
 
     fn step(&mut self, u: &DVector<f64>, dt: f64) -> PlantStatus {
-        let rejected = !u[0].is_finite();
-        let ic = if rejected { 0.0 } else { u[0] };
-        let mut status = PlantStatus {
-            input_rejected: rejected,
-            ..PlantStatus::default()
-        };
-        if !(dt.is_finite() && dt > 0.0) {
-            return status;
-        }
+        let (ic, mut status) = held_input(u[0]);
         let p = self.cfg.params;
-        let mut remaining = dt;
-        while remaining > 1e-12 * dt {
-            let h = remaining.min(self.period);
+        status.touchdown = for_each_period(dt, self.period, |h| {
+            let mut touched = false;
             let i = ic + self.cfg.disturbance_current.at(self.t);
             let f_d = self.cfg.external_force.at(self.t);
             let hs = h / self.cfg.substeps as f64;
@@ -79,13 +70,13 @@ impl Plant for LinearOneDof {
                     ]
                 });
                 let (mut q, mut v) = (self.x[0], self.x[1]);
-                status.touchdown |= apply_stops(&mut q, &mut v, self.cfg.clearance);
+                touched |= apply_stops(&mut q, &mut v, self.cfg.clearance);
                 self.x = [q, v];
             }
             self.sensor.track(self.x[0], h);
             self.t += h;
-            remaining -= h;
-        }
+            touched
+        });
         status
     }
 

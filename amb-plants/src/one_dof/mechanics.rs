@@ -1,4 +1,41 @@
-//! The moving mass between its backup-bearing stops.
+//! The moving mass between its backup-bearing stops, and how the 1-DOF
+//! plants split a held-input step into current-loop periods.
+
+use amb_core::traits::PlantStatus;
+
+/// The start of a [`Plant::step`](amb_core::traits::Plant::step) of the
+/// 1-DOF plants: the control current to apply (`u`, or 0 A when `u` is not
+/// finite) and the status with the rejection reported.
+#[inline]
+pub(crate) fn held_input(u: f64) -> (f64, PlantStatus) {
+    let rejected = !u.is_finite();
+    (
+        if rejected { 0.0 } else { u },
+        PlantStatus {
+            input_rejected: rejected,
+            ..PlantStatus::default()
+        },
+    )
+}
+
+/// Calls `period(h)` for consecutive current-loop periods of length `h`
+/// covering `dt` \[s\] (the last one shorter when `period` does not divide
+/// `dt`); nothing for a `dt` that is not finite and positive. `period(h)`
+/// returns whether the mass touched a stop; the result is whether any did.
+#[inline]
+pub(crate) fn for_each_period(dt: f64, period: f64, mut step: impl FnMut(f64) -> bool) -> bool {
+    let mut touched = false;
+    if !(dt.is_finite() && dt > 0.0) {
+        return touched;
+    }
+    let mut remaining = dt;
+    while remaining > 1e-12 * dt {
+        let h = remaining.min(period);
+        touched |= step(h);
+        remaining -= h;
+    }
+    touched
+}
 
 /// Applies the stops at `+-clearance` \[m\] to `(q, v)` \[m, m/s\]: a perfectly
 /// inelastic contact (the mass stays on the stop while pushed into it).

@@ -8,7 +8,7 @@ use nalgebra::DVector;
 
 use super::actuator::ElectromagnetPair;
 use super::config::{OneDofConfig, SensorFaultKind};
-use super::mechanics::{apply_stops, rk4};
+use super::mechanics::{apply_stops, for_each_period, held_input, rk4};
 use super::sensor::DisplacementSensor;
 use crate::channel::ActuatorChannel;
 
@@ -179,22 +179,9 @@ impl Plant for OneDofAmb {
     }
 
     fn step(&mut self, u: &DVector<f64>, dt: f64) -> PlantStatus {
-        let rejected = !u[0].is_finite();
-        let ic = if rejected { 0.0 } else { u[0] };
+        let (ic, mut status) = held_input(u[0]);
         self.u_last = ic;
-        let mut status = PlantStatus {
-            input_rejected: rejected,
-            ..PlantStatus::default()
-        };
-        if !(dt.is_finite() && dt > 0.0) {
-            return status;
-        }
-        let mut remaining = dt;
-        while remaining > 1e-12 * dt {
-            let h = remaining.min(self.period);
-            status.touchdown |= self.inner_step(ic, h);
-            remaining -= h;
-        }
+        status.touchdown = for_each_period(dt, self.period, |h| self.inner_step(ic, h));
         status
     }
 
