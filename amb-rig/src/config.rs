@@ -77,9 +77,19 @@ pub(crate) fn bad(key: &'static str, value: String, rule: &str) -> ConfigError {
 }
 
 impl RigConfig {
-    /// Parses TOML text (missing keys take their defaults) and validates it.
+    /// Parses TOML text and validates it. Missing keys take the values of
+    /// [`RigConfig::default`], table by table: the user's tables are laid
+    /// over the default configuration before it is read, so a partial
+    /// `[rotor.plant.actuator]` keeps the rotor's electromagnet defaults
+    /// (2 A bias), not those of a fresh `OneDofParams`.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
-        let cfg: RigConfig = toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
+        let parse = |e: &dyn std::fmt::Display| ConfigError::Parse(e.to_string());
+        let user: toml::Table = text.parse().map_err(|e| parse(&e))?;
+        let mut merged = toml::Table::try_from(RigConfig::default()).map_err(|e| parse(&e))?;
+        overlay(&mut merged, user);
+        let cfg: RigConfig = toml::Value::Table(merged)
+            .try_into()
+            .map_err(|e| parse(&e))?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -189,6 +199,19 @@ impl RigConfig {
                 rule: e.to_string(),
             })?;
         Ok(())
+    }
+}
+
+/// Lays `user` over `base`: tables merge key by key, any other value
+/// (numbers, strings, arrays) replaces the default.
+fn overlay(base: &mut toml::Table, user: toml::Table) {
+    for (key, value) in user {
+        match (base.get_mut(&key), value) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(u)) => overlay(b, u),
+            (_, value) => {
+                base.insert(key, value);
+            }
+        }
     }
 }
 

@@ -475,6 +475,11 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
             "[rotor.plant.actuator]\nturns = 0.0\n",
             "rotor.plant.actuator",
         ),
+        (
+            "rotor actuator mass (unused)",
+            "[rotor.plant.actuator]\nmass = 2.0\n",
+            "rotor.plant.actuator.mass",
+        ),
         ("rotor u_max nan", "[rotor]\nu_max = nan\n", "rotor.u_max"),
         (
             "rotor empty speed grid",

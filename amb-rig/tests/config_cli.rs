@@ -135,3 +135,23 @@ fn tables_scenario_prints_the_paper_next_to_amb() {
     let s = String::from_utf8(out.stdout).unwrap();
     assert!(s.contains("98255756") && s.contains("28325"), "{s}");
 }
+
+/// A partial table keeps the defaults of the configuration it belongs to:
+/// the rotor's electromagnet stays at its 2 A bias (and the k_i, k_q of
+/// that bias) when one key of `[rotor.plant.actuator]` is set, and the
+/// default configuration round-trips through `amb-rig config`.
+#[test]
+fn partial_tables_keep_their_section_defaults() {
+    let cfg = RigConfig::from_toml("[rotor.plant.actuator]\ncoil_resistance = 0.4\n").unwrap();
+    let default = RigConfig::default();
+    let a = &cfg.rotor.plant.actuator;
+    assert_eq!(a.coil_resistance, 0.4);
+    assert_eq!(a.bias_current, 2.0);
+    assert_eq!(
+        a.force_current_factor,
+        default.rotor.plant.actuator.force_current_factor
+    );
+    assert_eq!(cfg.plant, default.plant);
+    let text = RigConfig::default().to_toml();
+    assert_eq!(RigConfig::from_toml(&text).unwrap(), default);
+}

@@ -107,6 +107,14 @@ impl RotorSection {
             ));
         }
         let p = &self.plant;
+        let unused = RotorAmbConfig::default().actuator.mass;
+        if p.actuator.mass != unused {
+            return Err(bad(
+                "rotor.plant.actuator.mass",
+                p.actuator.mass.to_string(),
+                "is not used: each axis carries its share of the rotor's mass (set the geometry in rotor.plant.rotor)",
+            ));
+        }
         p.rotor
             .validate()
             .map_err(|e| core_to_config("rotor.plant.rotor", e))?;
