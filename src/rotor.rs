@@ -8,7 +8,9 @@
 //! * [`centralised`]: one OF-MPC on the coupled model (8 states in bearing
 //!   coordinates, 4 inputs, 4 input disturbances = bearing forces, the
 //!   gyroscopic terms at the design speed) per speed of a grid, in a
-//!   [`Scheduled`] controller that follows the measured spin speed.
+//!   [`Scheduled`] controller that follows the measured spin speed (one
+//!   controller and its buffers; the other speeds' design data swapped in
+//!   at a switch).
 //!
 //! Both run the design pipeline [`OfMpcSpec::design`] with the same
 //! per-axis weights, so they differ only in the model. The

@@ -11,8 +11,8 @@ use nalgebra::DVector;
 use crate::dims::Dims;
 use crate::error::{CoreError, Result};
 use crate::traits::{
-    Control, Estimator, EstimatorStatus, MpcBackend, SolveOutcome, SolveStatus, Target,
-    TargetSolver, TargetStatus,
+    incompatible_design, Control, Estimator, EstimatorStatus, MpcBackend, Redesign, SolveOutcome,
+    SolveStatus, Target, TargetSolver, TargetStatus,
 };
 
 /// What happened in one control period.
@@ -297,5 +297,57 @@ impl<E: Estimator, T: TargetSolver, M: MpcBackend> Control for Controller<E, T, 
     }
     fn set_last_input(&mut self, u: &DVector<f64>) -> Result<()> {
         Controller::set_last_input(self, u)
+    }
+}
+
+/// The design data of a [`Controller`] whose plug-ins implement
+/// [`Redesign`], with its fallback law (moved as a box: no copy).
+pub struct ControllerDesign<E, T, M> {
+    /// The estimator's design.
+    pub estimator: E,
+    /// The target solver's design.
+    pub target_solver: T,
+    /// The backend's design.
+    pub backend: M,
+    /// The fallback law, whole (a small law: its gain and one `nx` buffer).
+    pub fallback: Option<Box<dyn MpcBackend + Send>>,
+}
+
+impl<E, T, M> Redesign for Controller<E, T, M>
+where
+    E: Estimator + Redesign,
+    T: TargetSolver + Redesign,
+    M: MpcBackend + Redesign,
+{
+    type Design = ControllerDesign<E::Design, T::Design, M::Design>;
+
+    fn into_design(self) -> Self::Design {
+        ControllerDesign {
+            estimator: self.estimator.into_design(),
+            target_solver: self.target_solver.into_design(),
+            backend: self.backend.into_design(),
+            fallback: self.fallback,
+        }
+    }
+
+    fn accepts(&self, d: &Self::Design) -> bool {
+        self.estimator.accepts(&d.estimator)
+            && self.target_solver.accepts(&d.target_solver)
+            && self.backend.accepts(&d.backend)
+            && self.fallback.is_some() == d.fallback.is_some()
+            && d.fallback
+                .as_ref()
+                .is_none_or(|f| f.dims() == self.estimator.dims())
+    }
+
+    fn swap_design(&mut self, d: &mut Self::Design) -> Result<()> {
+        if !self.accepts(d) {
+            return Err(incompatible_design("controller design"));
+        }
+        self.estimator.swap_design(&mut d.estimator)?;
+        self.target_solver.swap_design(&mut d.target_solver)?;
+        self.backend.swap_design(&mut d.backend)?;
+        core::mem::swap(&mut self.fallback, &mut d.fallback);
+        Ok(())
     }
 }

@@ -62,5 +62,5 @@ pub use design::KalmanDesign;
 pub use error::{EstimatorError, Result};
 pub use measurement::classify as classify_measurement;
 pub use settings::{EstimatorForm, KalmanSettings};
-pub use steady_state::SteadyStateKalman;
+pub use steady_state::{KalmanRuntime, SteadyStateKalman};
 pub use time_varying::TimeVaryingKalman;

@@ -1,7 +1,11 @@
 //! The steady-state Kalman estimator (eq 13 with constant gains).
 
+use std::sync::Arc;
+
 use amb_core::augment::AugmentedModel;
-use amb_core::traits::{Estimator, EstimatorStatus, MeasurementFault};
+use amb_core::traits::{
+    incompatible_design, Estimator, EstimatorStatus, MeasurementFault, Redesign,
+};
 use amb_core::{CoreError, Dims};
 use nalgebra::{DMatrix, DVector, DVectorView};
 
@@ -31,27 +35,47 @@ use crate::settings::{EstimatorForm, KalmanSettings};
 /// (`G = 0` without cross-covariance; then `z(k+1|k) = A z(k|k) + B u(k)`).
 /// All forms are fused into one product per period (see the `kernel`
 /// module): `O(n^2)`, no allocation.
+///
+/// The design data (gains and the fused matrices) is shared behind an
+/// [`Arc`] and apart from the state: cloning an estimator copies only its
+/// state, and [`Redesign::swap_design`] exchanges the design of a running
+/// estimator without allocating.
 #[derive(Debug, Clone)]
 pub struct SteadyStateKalman {
-    design: KalmanDesign,
+    rt: Arc<KalmanRuntime>,
     /// Published halves of `z` (`z` itself lives in `w[..n]`).
     x: DVector<f64>,
     d: DVector<f64>,
     layout: Layout,
-    /// `Psi` for a period that uses a measurement.
-    corrected: Fused,
-    /// `Psi` for a period without one (pure prediction).
-    open_loop: Fused,
     /// `w = [z; u; y; e_prev]`; `w[..n]` is the estimate `z`.
     w: Vec<f64>,
     /// `o = [z_next; e_next]`.
     o: Vec<f64>,
     /// Predictor: `y(k-1)` in `w` is usable. Filter: `e(k-1)` in `w` is usable.
     pending_valid: bool,
+}
+
+/// The design data of a [`SteadyStateKalman`]: the design and the fused
+/// matrices of one period.
+#[derive(Debug)]
+pub struct KalmanRuntime {
+    design: KalmanDesign,
+    layout: Layout,
+    /// `Psi` for a period that uses a measurement.
+    corrected: Fused,
+    /// `Psi` for a period without one (pure prediction).
+    open_loop: Fused,
     /// `settings.form == Filter` and `settings.max_abs_measurement`, kept at
     /// hand for the hot path.
     filter: bool,
     limit: f64,
+}
+
+impl KalmanRuntime {
+    /// The design (gains, covariances, settings).
+    pub fn design(&self) -> &KalmanDesign {
+        &self.design
+    }
 }
 
 impl SteadyStateKalman {
@@ -93,27 +117,31 @@ impl SteadyStateKalman {
             x: DVector::zeros(dims.nx),
             d: DVector::zeros(dims.nd),
             layout,
-            corrected: Fused::from_matrix(&corrected),
-            open_loop: Fused::from_matrix(&open_loop),
             w: vec![0.0; layout.width()],
             o: vec![0.0; layout.height()],
             pending_valid: false,
-            filter: design.settings.form == EstimatorForm::Filter,
-            limit: design.settings.max_abs_measurement,
-            design,
+            rt: Arc::new(KalmanRuntime {
+                corrected: Fused::from_matrix(&corrected),
+                open_loop: Fused::from_matrix(&open_loop),
+                filter: design.settings.form == EstimatorForm::Filter,
+                limit: design.settings.max_abs_measurement,
+                layout,
+                design,
+            }),
         }
     }
 
     /// The design (gains, covariances, settings).
     pub fn design(&self) -> &KalmanDesign {
-        &self.design
+        &self.rt.design
     }
 
     /// The gain applied to the innovation in this form: `L` (predictor) or `M` (filter).
     pub fn gain(&self) -> &DMatrix<f64> {
-        match self.design.settings.form {
-            EstimatorForm::Predictor => self.design.predictor_gain(),
-            EstimatorForm::Filter => self.design.filter_gain(),
+        let d = &self.rt.design;
+        match d.settings.form {
+            EstimatorForm::Predictor => d.predictor_gain(),
+            EstimatorForm::Filter => d.filter_gain(),
         }
     }
 
@@ -166,14 +194,15 @@ fn fused_matrices(d: &KalmanDesign, l: Layout) -> (DMatrix<f64>, DMatrix<f64>) {
 
 impl Estimator for SteadyStateKalman {
     fn dims(&self) -> Dims {
-        self.design.dims()
+        self.rt.design.dims()
     }
 
     #[track_caller]
     fn update(&mut self, u_prev: &DVector<f64>, y: &DVector<f64>) -> EstimatorStatus {
-        check_lengths("SteadyStateKalman", self.design.dims(), u_prev, y);
+        check_lengths("SteadyStateKalman", self.rt.design.dims(), u_prev, y);
         let l = self.layout;
-        let fault = classify(y, self.limit);
+        let rt = &*self.rt;
+        let fault = classify(y, rt.limit);
         let use_y = fault.is_none();
         // w = [z; u; y; e]: z is already in place
         let mut u_ok = true;
@@ -184,7 +213,7 @@ impl Estimator for SteadyStateKalman {
         if !u_ok {
             self.w[l.u()].fill(0.0);
         }
-        let filter = self.filter;
+        let filter = rt.filter;
         if filter && !self.pending_valid {
             self.w[l.e()].fill(0.0);
         }
@@ -196,9 +225,9 @@ impl Estimator for SteadyStateKalman {
         // Predictor: w holds y(k-1), usable if it was valid. Filter: y(k).
         let corrected = if filter { use_y } else { self.pending_valid };
         let psi = if corrected {
-            &self.corrected
+            &rt.corrected
         } else {
-            &self.open_loop
+            &rt.open_loop
         };
         if !psi.apply(&self.w, &mut self.o) {
             // overflow from an absurd (but finite and in-range) measurement:
@@ -248,6 +277,26 @@ impl Estimator for SteadyStateKalman {
         self.w[..nx].copy_from_slice(x.as_slice());
         self.w[nx..self.layout.n].copy_from_slice(d.as_slice());
         self.pending_valid = false;
+        Ok(())
+    }
+}
+
+impl Redesign for SteadyStateKalman {
+    type Design = Arc<KalmanRuntime>;
+
+    fn into_design(self) -> Self::Design {
+        self.rt
+    }
+
+    fn accepts(&self, design: &Self::Design) -> bool {
+        design.layout == self.layout && design.filter == self.rt.filter
+    }
+
+    fn swap_design(&mut self, design: &mut Self::Design) -> Result<(), CoreError> {
+        if !self.accepts(design) {
+            return Err(incompatible_design("Kalman estimator design"));
+        }
+        core::mem::swap(&mut self.rt, design);
         Ok(())
     }
 }

@@ -81,6 +81,19 @@ fn banks_and_schedules_refuse_bad_shapes() {
     assert!(Scheduled::new(vec![0.0, 1.0], vec![controller(11.4e3)]).is_err());
     assert!(Scheduled::new(vec![1.0, 1.0], vec![controller(1e4), controller(1e4)]).is_err());
     assert!(Scheduled::new(vec![f64::NAN], vec![controller(1e4)]).is_err());
+    // a design of the other estimator form cannot take over the state
+    let model = AugmentedModel::new(common::plant_with(common::KI, 1e4, 200e-6)).unwrap();
+    let w = DMatrix::from_diagonal(&dvector![4e-10, 4e-10, 1.0]);
+    let filter = SteadyStateKalman::new(
+        &model,
+        KalmanSettings::new(w, dmatrix![4e-10]).with_form(amb_estimators::EstimatorForm::Filter),
+    )
+    .unwrap();
+    let design = MpcDesign::new(&model, common::table3(5.0)).unwrap();
+    let other_form = design
+        .controller(filter, design.active_set_backend().unwrap())
+        .unwrap();
+    assert!(Scheduled::new(vec![0.0, 1.0], vec![controller(1e4), other_form]).is_err());
 }
 
 #[test]
@@ -167,4 +180,52 @@ fn the_pipeline_builds_the_papers_controller() {
     let rep = OfMpcSpec::default().replicated(2);
     assert_eq!(rep.q, vec![5e6, 5e6, 0.1, 0.1]);
     assert_eq!(rep.w, vec![4e-10, 4e-10, 4e-10, 4e-10, 1.0, 1.0]);
+}
+
+/// After a switch the one controller of a schedule runs the new design
+/// exactly: its outputs equal those of a separate controller of that
+/// design started from the same estimate and last input.
+#[test]
+fn a_switch_runs_the_new_design_exactly() {
+    let kqs = [9e3, 11.4e3, 13e3];
+    let mut s = Scheduled::new(
+        vec![0.0, 1.0, 2.0],
+        kqs.iter().map(|&k| controller(k)).collect(),
+    )
+    .unwrap();
+    let (r, mut u, mut u_ref) = (DVector::zeros(1), DVector::zeros(1), DVector::zeros(1));
+    for k in 0..40 {
+        s.step(&r, &dvector![1e-5 * (0.3 * k as f64).sin()], &mut u);
+    }
+    s.schedule(2.0);
+    assert_eq!(s.schedule_index(), 2);
+    let mut fresh = controller(13e3);
+    fresh
+        .estimator_mut()
+        .reset(&s.x_hat().clone_owned(), &s.d_hat().clone_owned())
+        .unwrap();
+    fresh.set_last_input(&s.last_input().clone_owned()).unwrap();
+    for k in 0..100 {
+        // large readings make the bounds active: the QP factors are used too
+        let y = dvector![2e-4 * (0.2 * k as f64).cos()];
+        s.step(&r, &y, &mut u);
+        fresh.step(&r, &y, &mut u_ref);
+        assert_eq!(u, u_ref, "period {k}");
+        assert_eq!(s.x_hat(), fresh.estimator().x_hat());
+    }
+    // and back: the parked design of grid point 0 was kept intact
+    s.schedule(0.0);
+    assert_eq!(s.schedule_index(), 0);
+    let mut first = controller(9e3);
+    first
+        .estimator_mut()
+        .reset(&s.x_hat().clone_owned(), &s.d_hat().clone_owned())
+        .unwrap();
+    first.set_last_input(&s.last_input().clone_owned()).unwrap();
+    for k in 0..50 {
+        let y = dvector![1e-4 * (0.1 * k as f64).sin()];
+        s.step(&r, &y, &mut u);
+        first.step(&r, &y, &mut u_ref);
+        assert_eq!(u, u_ref, "period {k} after switching back");
+    }
 }

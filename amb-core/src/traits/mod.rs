@@ -1,6 +1,7 @@
 //! The plug-in points of one control period (see the crate docs for the
 //! data flow): [`Plant`], [`Estimator`], [`TargetSolver`], [`MpcBackend`],
-//! and [`Control`], a whole controller as the closed loop sees it.
+//! and [`Control`], a whole controller as the closed loop sees it;
+//! [`Redesign`] for plug-ins whose design data can be exchanged.
 //!
 //! Conventions shared by all four:
 //!
@@ -17,10 +18,12 @@ mod backend;
 mod control;
 mod estimator;
 mod plant;
+mod redesign;
 mod target;
 
 pub use backend::{MpcBackend, SolveOutcome, SolveStatus};
 pub use control::Control;
 pub use estimator::{Estimator, EstimatorStatus, MeasurementFault};
 pub use plant::{Plant, PlantStatus};
+pub use redesign::{incompatible_design, Redesign};
 pub use target::{Target, TargetSolver, TargetStatus};

@@ -1,10 +1,14 @@
-use amb_core::traits::{MpcBackend, SolveOutcome, SolveStatus, Target};
+use std::sync::Arc;
+
+use amb_core::traits::{
+    incompatible_design, MpcBackend, Redesign, SolveOutcome, SolveStatus, Target,
+};
 use amb_core::Dims;
 use nalgebra::DVector;
 
 use crate::error::{MpcError, Result};
 use crate::problem::{CondensedMpc, QpData};
-use crate::qp::{BoxQp, BoxQpOutcome};
+use crate::qp::{BoxQp, BoxQpFactors, BoxQpOutcome};
 
 /// The fast backend: the condensed QP of eq (15)-(16) solved exactly by the
 /// primal active-set method of [`BoxQp`], allocation-free.
@@ -14,11 +18,46 @@ use crate::qp::{BoxQp, BoxQpOutcome};
 /// (each iteration at most `(N nu)^3 / 6` flops). The iteration cap defaults
 /// to `4 N nu`; if it is hit, the best feasible iterate is applied and the
 /// status says [`SolveOutcome::IterationLimit`].
+///
+/// The condensed problem and the factors of `H` are shared (design data);
+/// the backend owns only its per-solve vectors and the active-set scratch,
+/// so [`Redesign::swap_design`] changes the problem of a running backend
+/// without allocating.
 #[derive(Debug, Clone)]
 pub struct ActiveSetBackend {
-    problem: CondensedMpc,
+    problem: Arc<CondensedMpc>,
     qp: BoxQp,
     data: QpData,
+}
+
+/// The design data of an [`ActiveSetBackend`].
+#[derive(Debug, Clone)]
+pub struct ActiveSetDesign {
+    problem: Arc<CondensedMpc>,
+    factors: Arc<BoxQpFactors>,
+}
+
+impl Redesign for ActiveSetBackend {
+    type Design = ActiveSetDesign;
+
+    fn into_design(self) -> ActiveSetDesign {
+        ActiveSetDesign {
+            factors: self.qp.factors().clone(),
+            problem: self.problem,
+        }
+    }
+
+    fn accepts(&self, d: &ActiveSetDesign) -> bool {
+        d.problem.dims() == self.problem.dims() && d.problem.horizon() == self.problem.horizon()
+    }
+
+    fn swap_design(&mut self, d: &mut ActiveSetDesign) -> amb_core::Result<()> {
+        if !self.accepts(d) || !self.qp.swap_factors(&mut d.factors) {
+            return Err(incompatible_design("active-set backend design"));
+        }
+        core::mem::swap(&mut self.problem, &mut d.problem);
+        Ok(())
+    }
 }
 
 impl ActiveSetBackend {
@@ -49,7 +88,11 @@ impl ActiveSetBackend {
             },
         ))?;
         let data = QpData::new(&problem);
-        Ok(Self { problem, qp, data })
+        Ok(Self {
+            problem: Arc::new(problem),
+            qp,
+            data,
+        })
     }
 
     /// The condensed problem.

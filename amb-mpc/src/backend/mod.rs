@@ -11,5 +11,5 @@ mod clarabel;
 mod lq;
 
 pub use self::clarabel::ClarabelBackend;
-pub use active_set::ActiveSetBackend;
+pub use active_set::{ActiveSetBackend, ActiveSetDesign};
 pub use lq::LqBackend;

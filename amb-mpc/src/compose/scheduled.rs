@@ -1,5 +1,5 @@
 use amb_core::controller::PeriodStatus;
-use amb_core::traits::Control;
+use amb_core::traits::{Control, Redesign};
 use amb_core::{CoreError, Dims, Result};
 use nalgebra::DVector;
 
@@ -27,25 +27,37 @@ pub fn nearest_index(grid: &[f64], parameter: f64, current: usize) -> usize {
 
 /// A gain-scheduled controller: one design per point of a parameter grid
 /// (e.g. the spin speed \[rad/s\] of a rotor whose gyroscopic coupling
-/// grows with speed), designed at design time. Before each period
-/// [`Control::schedule`] picks the design nearest to the measured
-/// parameter ([`nearest_index`]); a switch hands the estimate `x_hat`,
-/// `d_hat` and the last input `u(k-1)` to the new design (bumpless, no
-/// allocation: copies into its buffers).
+/// grows with speed), made at design time, and one controller that runs
+/// them. Before each period [`Control::schedule`] picks the design nearest
+/// to the measured parameter ([`nearest_index`]); a switch swaps that
+/// design's data into the controller ([`Redesign::swap_design`]: pointer
+/// swaps, no allocation, no copy of matrices).
 ///
-/// Every design keeps its own buffers (estimator, targets, QP
-/// workspace); the designs must share their dimensions.
-pub struct Scheduled<C> {
-    designs: Vec<C>,
+/// Design data and controller state are apart: the grid holds only design
+/// data (models, gains, factorisations and each design's fallback law),
+/// and the one controller holds every buffer and the state: the estimate
+/// `x_hat`, `d_hat`, the last input `u(k-1)`, the last target and the QP
+/// workspace. At a switch the estimator restarts from its estimate under
+/// the new model (the measurement pending from the last period is not
+/// used), the last input is kept.
+pub struct Scheduled<C: Redesign> {
+    controller: C,
+    /// `parked[i]`: the design of grid point `i`; `None` at the active one
+    /// (its design is in `controller`).
+    parked: Vec<Option<C::Design>>,
     grid: Vec<f64>,
     active: usize,
     switches: u64,
+    x_buf: DVector<f64>,
+    d_buf: DVector<f64>,
 }
 
-impl<C: Control> Scheduled<C> {
+impl<C: Control + Redesign> Scheduled<C> {
     /// The schedule of `designs`, `designs[i]` made for `grid[i]`. The grid
-    /// must be finite and strictly increasing, with one design per point;
-    /// the first design starts active.
+    /// must be finite and strictly increasing, with one design per point,
+    /// all of the same dimensions and form; the first design starts
+    /// active. The others keep only their design data (their buffers are
+    /// dropped here).
     pub fn new(grid: Vec<f64>, designs: Vec<C>) -> Result<Self> {
         if grid.is_empty() || grid.len() != designs.len() {
             return Err(CoreError::InvalidParameter {
@@ -54,33 +66,49 @@ impl<C: Control> Scheduled<C> {
                 rule: "must be >= 1 and equal the number of grid points",
             });
         }
-        if let Some(w) = grid
-            .windows(2)
-            .find(|w| !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]))
-        {
+        if let Some(&g) = grid.iter().find(|g| !g.is_finite()) {
+            return Err(CoreError::InvalidParameter {
+                what: "schedule grid point",
+                value: g,
+                rule: "the grid must be finite and strictly increasing",
+            });
+        }
+        if let Some(w) = grid.windows(2).find(|w| w[1] <= w[0]) {
             return Err(CoreError::InvalidParameter {
                 what: "schedule grid point",
                 value: w[1],
                 rule: "the grid must be finite and strictly increasing",
             });
         }
-        if !grid[0].is_finite() {
+        let mut designs = designs.into_iter();
+        let Some(controller) = designs.next() else {
             return Err(CoreError::InvalidParameter {
-                what: "schedule grid point",
-                value: grid[0],
-                rule: "the grid must be finite and strictly increasing",
+                what: "number of scheduled designs",
+                value: 0.0,
+                rule: "must be >= 1",
             });
-        }
-        let dims = designs[0].dims();
-        if let Some(bad) = designs.iter().find(|c| c.dims() != dims) {
-            return Err(CoreError::IncompatibleDims {
-                what: "scheduled design",
-                expected: dims,
-                got: bad.dims(),
-            });
+        };
+        let dims = controller.dims();
+        let mut parked = vec![None];
+        for c in designs {
+            if c.dims() != dims {
+                return Err(CoreError::IncompatibleDims {
+                    what: "scheduled design",
+                    expected: dims,
+                    got: c.dims(),
+                });
+            }
+            let d = c.into_design();
+            if !controller.accepts(&d) {
+                return Err(amb_core::traits::incompatible_design("scheduled design"));
+            }
+            parked.push(Some(d));
         }
         Ok(Self {
-            designs,
+            x_buf: DVector::zeros(dims.nx),
+            d_buf: DVector::zeros(dims.nd),
+            controller,
+            parked,
             grid,
             active: 0,
             switches: 0,
@@ -92,9 +120,9 @@ impl<C: Control> Scheduled<C> {
         &self.grid
     }
 
-    /// The active design.
+    /// The controller, running the active design.
     pub fn active(&self) -> &C {
-        &self.designs[self.active]
+        &self.controller
     }
 
     /// How many times the active design changed.
@@ -102,57 +130,54 @@ impl<C: Control> Scheduled<C> {
         self.switches
     }
 
-    /// Makes design `next` active with the estimate and last input of the
-    /// active one; stays if the hand-over is refused (a non-finite estimate).
+    /// Makes design `next` active: its data swapped into the controller,
+    /// the active design's data parked in its place; the estimator restarts
+    /// from its estimate. Stays if the swap is refused.
     fn switch_to(&mut self, next: usize) {
-        let (lo, hi) = self.designs.split_at_mut(next.max(self.active));
-        let (from, to) = if next > self.active {
-            (&lo[self.active], &mut hi[0])
-        } else {
-            (&hi[0], &mut lo[next])
+        let Some(mut design) = self.parked[next].take() else {
+            return;
         };
-        let moved = to
-            .reset(from.x_hat(), from.d_hat())
-            .and_then(|_| to.set_last_input(from.last_input()));
-        if moved.is_ok() {
-            self.active = next;
-            self.switches += 1;
+        if self.controller.swap_design(&mut design).is_err() {
+            self.parked[next] = Some(design);
+            return;
         }
+        self.parked[self.active] = Some(design);
+        self.active = next;
+        self.switches += 1;
+        self.x_buf.copy_from(self.controller.x_hat());
+        self.d_buf.copy_from(self.controller.d_hat());
+        // the estimate is finite (the estimators' contract), so this holds
+        let _ = self.controller.reset(&self.x_buf, &self.d_buf);
     }
 }
 
-impl<C: Control> Control for Scheduled<C> {
+impl<C: Control + Redesign> Control for Scheduled<C> {
     fn dims(&self) -> Dims {
-        self.designs[self.active].dims()
+        self.controller.dims()
     }
 
     fn step(&mut self, r: &DVector<f64>, y: &DVector<f64>, u: &mut DVector<f64>) -> PeriodStatus {
-        self.designs[self.active].step(r, y, u)
+        self.controller.step(r, y, u)
     }
 
     fn x_hat(&self) -> &DVector<f64> {
-        self.designs[self.active].x_hat()
+        self.controller.x_hat()
     }
 
     fn d_hat(&self) -> &DVector<f64> {
-        self.designs[self.active].d_hat()
+        self.controller.d_hat()
     }
 
-    /// Sets the estimate of every design (a start), so that any design
-    /// taking over starts from it.
     fn reset(&mut self, x_hat: &DVector<f64>, d_hat: &DVector<f64>) -> Result<()> {
-        for c in &mut self.designs {
-            c.reset(x_hat, d_hat)?;
-        }
-        Ok(())
+        self.controller.reset(x_hat, d_hat)
     }
 
     fn last_input(&self) -> &DVector<f64> {
-        self.designs[self.active].last_input()
+        self.controller.last_input()
     }
 
     fn set_last_input(&mut self, u: &DVector<f64>) -> Result<()> {
-        self.designs[self.active].set_last_input(u)
+        self.controller.set_last_input(u)
     }
 
     fn schedule(&mut self, parameter: f64) {

@@ -15,6 +15,8 @@
 //! Memory: `4 n^2 + 2 n` floats, `n` indices and `n` flags, allocated in
 //! [`BoxQp::new`].
 
+use std::sync::Arc;
+
 use nalgebra::{DMatrix, DVector};
 
 /// How a box-QP solve ended.
@@ -46,16 +48,27 @@ enum Bound {
     Upper,
 }
 
-/// Solver for `min 1/2 z'Hz + q'z` s.t. `lb <= z <= ub` with a fixed
-/// positive definite `H`.
-#[derive(Debug, Clone)]
-pub struct BoxQp {
+/// The design data of a [`BoxQp`]: `H`, its inverse and the iteration cap,
+/// shared between solvers of the same problem.
+#[derive(Debug)]
+pub struct BoxQpFactors {
     n: usize,
     h: DMatrix<f64>,
     /// `H` column-major as a flat slice (symmetric: column j is row j).
     h_flat: Vec<f64>,
     h_inv: DMatrix<f64>,
     max_iterations: u32,
+}
+
+/// Solver for `min 1/2 z'Hz + q'z` s.t. `lb <= z <= ub` with a fixed
+/// positive definite `H`. The factors of `H` are shared ([`BoxQpFactors`]
+/// behind an [`Arc`]); the solver owns only its scratch, so
+/// [`swap_factors`](Self::swap_factors) exchanges the problem of a running
+/// solver without allocating.
+#[derive(Debug, Clone)]
+pub struct BoxQp {
+    f: Arc<BoxQpFactors>,
+    n: usize,
     // scratch
     chol: Vec<f64>,
     free: Vec<usize>,
@@ -74,11 +87,14 @@ impl BoxQp {
         let h_inv = h.clone().cholesky()?.inverse();
         let h_flat = h.as_slice().to_vec();
         Some(Self {
+            f: Arc::new(BoxQpFactors {
+                n,
+                h,
+                h_flat,
+                h_inv,
+                max_iterations,
+            }),
             n,
-            h,
-            h_flat,
-            h_inv,
-            max_iterations,
             chol: vec![0.0; n * n],
             free: Vec::with_capacity(n),
             state: vec![Bound::Free; n],
@@ -89,12 +105,39 @@ impl BoxQp {
 
     /// The Hessian `H`.
     pub fn hessian(&self) -> &DMatrix<f64> {
-        &self.h
+        &self.f.h
     }
 
     /// The iteration cap.
     pub fn max_iterations(&self) -> u32 {
-        self.max_iterations
+        self.f.max_iterations
+    }
+
+    /// The shared factors.
+    pub fn factors(&self) -> &Arc<BoxQpFactors> {
+        &self.f
+    }
+
+    /// Uses `f` (of the same size; shared, not copied) and returns `true`,
+    /// or returns `false` and changes nothing when the sizes differ. No
+    /// allocation.
+    pub fn set_factors(&mut self, f: &Arc<BoxQpFactors>) -> bool {
+        if f.n != self.n {
+            return false;
+        }
+        self.f = Arc::clone(f);
+        true
+    }
+
+    /// Exchanges the factors for `f` (of the same size; the old ones are
+    /// left in `f`) and returns `true`, or returns `false` and changes
+    /// nothing when the sizes differ. No allocation.
+    pub fn swap_factors(&mut self, f: &mut Arc<BoxQpFactors>) -> bool {
+        if f.n != self.n {
+            return false;
+        }
+        core::mem::swap(&mut self.f, f);
+        true
     }
 
     /// Solves for `z` (written in place). Allocation-free.
@@ -117,7 +160,7 @@ impl BoxQp {
             };
         }
         // unconstrained minimiser z = -H^-1 q
-        z.gemv(-1.0, &self.h_inv, q, 0.0);
+        z.gemv(-1.0, &self.f.h_inv, q, 0.0);
         self.solve_from_unconstrained(q, lb, ub, z)
     }
 
@@ -167,7 +210,7 @@ impl BoxQp {
             };
         }
         let mut it = 0;
-        while it < self.max_iterations {
+        while it < self.f.max_iterations {
             it += 1;
             if !self.free_subproblem(q, z) {
                 return BoxQpStatus {
@@ -214,7 +257,7 @@ impl BoxQp {
                     Bound::Upper => 1.0,
                     Bound::Free => continue,
                 };
-                let row = &self.h_flat[i * n..(i + 1) * n];
+                let row = &self.f.h_flat[i * n..(i + 1) * n];
                 let g = q[i] + row.iter().zip(zs).map(|(h, z)| h * z).sum::<f64>();
                 let violation = sign * g;
                 if violation > worst {
@@ -255,7 +298,7 @@ impl BoxQp {
         // rhs = -(q_F + H_FB z_B) and H_FF (column-major k x k in chol)
         let zs = z.as_slice();
         for (a, &i) in self.free.iter().enumerate() {
-            let row = &self.h_flat[i * n..(i + 1) * n];
+            let row = &self.f.h_flat[i * n..(i + 1) * n];
             let mut r = -q[i];
             for ((hij, zj), st) in row.iter().zip(zs).zip(&self.state) {
                 if *st != Bound::Free {

@@ -4,5 +4,5 @@
 mod box_qp;
 mod kkt;
 
-pub use box_qp::{BoxQp, BoxQpOutcome, BoxQpStatus};
+pub use box_qp::{BoxQp, BoxQpFactors, BoxQpOutcome, BoxQpStatus};
 pub use kkt::kkt_residual;

@@ -2,4 +2,4 @@
 
 mod steady_state;
 
-pub use steady_state::{TargetCalculator, TargetKind};
+pub use steady_state::{TargetCalculator, TargetDesign, TargetKind};

@@ -1,10 +1,12 @@
+use std::sync::Arc;
+
 use amb_core::augment::AugmentedModel;
-use amb_core::traits::{Target, TargetSolver, TargetStatus};
+use amb_core::traits::{incompatible_design, Redesign, Target, TargetSolver, TargetStatus};
 use amb_core::{CoreError, Dims};
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{MpcError, Result};
-use crate::qp::{BoxQp, BoxQpOutcome};
+use crate::qp::{BoxQp, BoxQpFactors, BoxQpOutcome};
 use crate::settings::{MpcSettings, TargetMode};
 
 /// How the unconstrained target is defined for the model's shape.
@@ -37,8 +39,22 @@ pub enum TargetKind {
 /// [`TargetStatus::Saturated`].
 ///
 /// For the paper's rig this is `x_T = [r, 0]`, `u_T = -(k_q r + d_hat)/k_i`.
+///
+/// The maps and the bounded problem's data are shared design data
+/// ([`TargetDesign`] behind an [`Arc`]); the calculator owns its buffers and
+/// the last target, so [`Redesign::swap_design`] exchanges the design of a
+/// running calculator without allocating.
 #[derive(Debug, Clone)]
 pub struct TargetCalculator {
+    d: Arc<TargetDesign>,
+    saturation: Option<SaturationScratch>,
+    stacked: DVector<f64>,
+    last: Target,
+}
+
+/// The design data of a [`TargetCalculator`].
+#[derive(Debug)]
+pub struct TargetDesign {
     dims: Dims,
     kind: TargetKind,
     /// `[x_T; u_T] = t_r r + t_d d`.
@@ -47,18 +63,22 @@ pub struct TargetCalculator {
     u_min: DVector<f64>,
     u_max: DVector<f64>,
     saturation: Option<Saturation>,
-    stacked: DVector<f64>,
-    last: Target,
 }
 
 /// Data of the bounded target problem in `u`:
 /// `e(u) = G u + G_d d - r`, `x = S_u u + S_d d`.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 struct Saturation {
     g_t_qs: DMatrix<f64>,
     g_d: DMatrix<f64>,
     s_u: DMatrix<f64>,
     s_d: DMatrix<f64>,
+    factors: Arc<BoxQpFactors>,
+}
+
+/// Buffers of the bounded target problem.
+#[derive(Debug, Clone)]
+struct SaturationScratch {
     qp: BoxQp,
     resid: DVector<f64>,
     q: DVector<f64>,
@@ -159,29 +179,41 @@ impl TargetCalculator {
                 // tiny input weight keeps the Hessian definite for nu > ny
                 let hess = g.transpose() * &qs * &g + &rs * (1e-12 * (g.norm_squared() + 1e-300));
                 BoxQp::new(amb_core::validate::symmetrise(&hess), 4 * nu as u32 + 8).map(|qp| {
-                    Saturation {
-                        g_t_qs: g.transpose() * &qs,
-                        g_d,
-                        s_u: s_u.clone(),
-                        s_d: s_d.clone(),
-                        qp,
-                        resid: DVector::zeros(ny),
-                        q: DVector::zeros(nu),
-                        u: DVector::zeros(nu),
-                    }
+                    (
+                        Saturation {
+                            g_t_qs: g.transpose() * &qs,
+                            g_d,
+                            s_u: s_u.clone(),
+                            s_d: s_d.clone(),
+                            factors: qp.factors().clone(),
+                        },
+                        SaturationScratch {
+                            qp,
+                            resid: DVector::zeros(ny),
+                            q: DVector::zeros(nu),
+                            u: DVector::zeros(nu),
+                        },
+                    )
                 })
             }
             _ => None,
         };
+        let (saturation, scratch) = match saturation {
+            Some((s, b)) => (Some(s), Some(b)),
+            None => (None, None),
+        };
 
         Ok(Self {
-            dims,
-            kind,
-            t_r,
-            t_d,
-            u_min: settings.u_min.clone(),
-            u_max: settings.u_max.clone(),
-            saturation,
+            d: Arc::new(TargetDesign {
+                dims,
+                kind,
+                t_r,
+                t_d,
+                u_min: settings.u_min.clone(),
+                u_max: settings.u_max.clone(),
+                saturation,
+            }),
+            saturation: scratch,
             stacked: DVector::zeros(nx + nu),
             last: Target::zeros(nx, nu),
         })
@@ -189,23 +221,48 @@ impl TargetCalculator {
 
     /// How the unconstrained target is defined.
     pub fn kind(&self) -> TargetKind {
-        self.kind
+        self.d.kind
     }
 
     /// `[x_T; u_T] = T_r r + T_d d`: the reference part.
     pub fn reference_map(&self) -> &DMatrix<f64> {
-        &self.t_r
+        &self.d.t_r
     }
 
     /// `[x_T; u_T] = T_r r + T_d d`: the disturbance part.
     pub fn disturbance_map(&self) -> &DMatrix<f64> {
-        &self.t_d
+        &self.d.t_d
+    }
+}
+
+impl Redesign for TargetCalculator {
+    type Design = Arc<TargetDesign>;
+
+    fn into_design(self) -> Self::Design {
+        self.d
+    }
+
+    fn accepts(&self, d: &Self::Design) -> bool {
+        d.dims == self.d.dims && d.saturation.is_some() == self.saturation.is_some()
+    }
+
+    fn swap_design(&mut self, d: &mut Self::Design) -> amb_core::Result<()> {
+        if !self.accepts(d) {
+            return Err(incompatible_design("target calculator design"));
+        }
+        if let (Some(s), Some(sat)) = (&mut self.saturation, &d.saturation) {
+            if !s.qp.set_factors(&sat.factors) {
+                return Err(incompatible_design("target calculator design"));
+            }
+        }
+        core::mem::swap(&mut self.d, d);
+        Ok(())
     }
 }
 
 impl TargetSolver for TargetCalculator {
     fn dims(&self) -> Dims {
-        self.dims
+        self.d.dims
     }
 
     #[track_caller]
@@ -215,7 +272,8 @@ impl TargetSolver for TargetCalculator {
         d_hat: &DVector<f64>,
         target: &mut Target,
     ) -> TargetStatus {
-        let Dims { nx, nu, ny, nd } = self.dims;
+        let d = &*self.d;
+        let Dims { nx, nu, ny, nd } = d.dims;
         assert!(
             r.len() == ny && d_hat.len() == nd,
             "TargetCalculator::solve: r must have length {ny}, d_hat {nd}"
@@ -225,37 +283,37 @@ impl TargetSolver for TargetCalculator {
             target.u.copy_from(&self.last.u);
             return TargetStatus::Rejected;
         }
-        self.stacked.gemv(1.0, &self.t_r, r, 0.0);
-        self.stacked.gemv(1.0, &self.t_d, d_hat, 1.0);
+        self.stacked.gemv(1.0, &d.t_r, r, 0.0);
+        self.stacked.gemv(1.0, &d.t_d, d_hat, 1.0);
         target.x.copy_from(&self.stacked.rows(0, nx));
         target.u.copy_from(&self.stacked.rows(nx, nu));
-        let mut status = match self.kind {
+        let mut status = match d.kind {
             TargetKind::LeastSquares => TargetStatus::LeastSquares,
             _ => TargetStatus::Exact,
         };
-        let violates = (0..nu).any(|i| target.u[i] < self.u_min[i] || target.u[i] > self.u_max[i]);
+        let violates = (0..nu).any(|i| target.u[i] < d.u_min[i] || target.u[i] > d.u_max[i]);
         if violates {
             status = TargetStatus::Saturated;
-            match &mut self.saturation {
-                Some(s) => {
+            match (&mut self.saturation, &d.saturation) {
+                (Some(s), Some(sd)) => {
                     // min 1/2 ||G u - (r - G_d d)||^2_Qs: q = -G' Qs (r - G_d d)
                     s.resid.copy_from(r);
-                    s.resid.gemv(-1.0, &s.g_d, d_hat, 1.0);
-                    s.q.gemv(-1.0, &s.g_t_qs, &s.resid, 0.0);
-                    let st = s.qp.solve(&s.q, &self.u_min, &self.u_max, &mut s.u);
+                    s.resid.gemv(-1.0, &sd.g_d, d_hat, 1.0);
+                    s.q.gemv(-1.0, &sd.g_t_qs, &s.resid, 0.0);
+                    let st = s.qp.solve(&s.q, &d.u_min, &d.u_max, &mut s.u);
                     if st.outcome == BoxQpOutcome::Failed {
                         for i in 0..nu {
-                            target.u[i] = target.u[i].clamp(self.u_min[i], self.u_max[i]);
+                            target.u[i] = target.u[i].clamp(d.u_min[i], d.u_max[i]);
                         }
                     } else {
                         target.u.copy_from(&s.u);
-                        target.x.gemv(1.0, &s.s_u, &s.u, 0.0);
-                        target.x.gemv(1.0, &s.s_d, d_hat, 1.0);
+                        target.x.gemv(1.0, &sd.s_u, &s.u, 0.0);
+                        target.x.gemv(1.0, &sd.s_d, d_hat, 1.0);
                     }
                 }
-                None => {
+                _ => {
                     for i in 0..nu {
-                        target.u[i] = target.u[i].clamp(self.u_min[i], self.u_max[i]);
+                        target.u[i] = target.u[i].clamp(d.u_min[i], d.u_max[i]);
                     }
                 }
             }
