@@ -7,6 +7,8 @@ use crate::error::Result;
 
 /// Which estimate `update` exposes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum EstimatorForm {
     /// One-step predictor of eq (13): after `update(u(k-1), y(k))` the
     /// estimate is `x_hat(k|k-1)`, built from measurements up to `y(k-1)`;
@@ -23,6 +25,7 @@ pub enum EstimatorForm {
 /// eq (10). Covariances are in the squared SI units of the states and outputs
 /// (Table 2: `W = diag(4e-10 m^2, 4e-10 (m/s)^2, 1 N^2)`, `V = 4e-10 m^2`).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct KalmanSettings {
     /// Covariance of `[w_x; w_d]` (`(nx+nd) x (nx+nd)`, symmetric PSD).
     pub w: DMatrix<f64>,
@@ -33,7 +36,9 @@ pub struct KalmanSettings {
     /// Predictor (eq 13) or filter form.
     pub form: EstimatorForm,
     /// A measurement with any `|y_i|` above this bound (units of `y`, e.g.
-    /// \[m\]) is rejected as out of range, like a non-finite one. Default: no bound.
+    /// \[m\]) is rejected as out of range, like a non-finite one. Default: no
+    /// bound (infinity; `null` in JSON, which has no infinity).
+    #[cfg_attr(feature = "serde", serde(with = "infinity_as_null"))]
     pub max_abs_measurement: f64,
     /// Initial covariance of the time-varying filter (`(nx+nd)^2`); `None`
     /// starts it at the steady-state covariance. Ignored by the steady-state
@@ -106,5 +111,23 @@ impl KalmanSettings {
             validate::psd("initial covariance P0", p0, n)?;
         }
         Ok(())
+    }
+}
+
+/// `+inf` as `null` (JSON has no infinity), any other number as itself.
+#[cfg(feature = "serde")]
+mod infinity_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if *v == f64::INFINITY {
+            s.serialize_none()
+        } else {
+            s.serialize_f64(*v)
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
     }
 }

@@ -7,6 +7,8 @@ use crate::error::{MpcError, Result};
 
 /// Where the MPC's targets come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum TargetMode {
     /// Offset-free: targets from eq (17), shifted by the disturbance estimate.
     #[default]
@@ -17,6 +19,7 @@ pub enum TargetMode {
 
 /// Settings of the constrained MPC of eq (15)-(16).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct MpcSettings {
     /// Prediction and control horizon `N` (Table 3: 12).
     pub horizon: usize,
@@ -55,6 +58,7 @@ pub struct MpcSettings {
 /// largest multiplier of the hard bounds, the soft problem has the same
 /// solution; otherwise the violation is the smallest the penalty allows.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SoftStateBounds {
     /// Lower bounds (`nx`, SI units of the states; `-inf` for none).
     pub x_min: DVector<f64>,

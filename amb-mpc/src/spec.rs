@@ -78,8 +78,7 @@ pub struct OfMpcSpec {
     pub w: Vec<f64>,
     /// Measurement-noise covariance: `V = v I` \[m^2\] (default 4e-10, Table 2).
     pub v: f64,
-    /// Estimator form (default the predictor of eq 13).
-    #[cfg_attr(feature = "serde", serde(with = "form_name"))]
+    /// Estimator form: `predictor` (eq 13, the default) or `filter`.
     pub form: EstimatorForm,
 }
 
@@ -94,29 +93,6 @@ impl Default for OfMpcSpec {
             w: vec![4e-10, 4e-10, 1.0],
             v: 4e-10,
             form: EstimatorForm::Predictor,
-        }
-    }
-}
-
-/// `form = "predictor"` or `"filter"` in serialised specs.
-#[cfg(feature = "serde")]
-mod form_name {
-    use amb_estimators::EstimatorForm;
-    use serde::{Deserialize, Deserializer, Serializer};
-
-    pub fn serialize<S: Serializer>(f: &EstimatorForm, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(super::form_str(*f))
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<EstimatorForm, D::Error> {
-        let s = String::deserialize(d)?;
-        match s.as_str() {
-            "predictor" => Ok(EstimatorForm::Predictor),
-            "filter" => Ok(EstimatorForm::Filter),
-            other => Err(serde::de::Error::invalid_value(
-                serde::de::Unexpected::Str(other),
-                &"\"predictor\" (eq 13) or \"filter\"",
-            )),
         }
     }
 }
