@@ -31,7 +31,10 @@ fn run_json(name: &str) -> Value {
 fn every_scenario_result_validates() {
     let validator = schema();
     let names = amb_rig::registry::names();
-    assert_eq!(names.len(), 9);
+    let mut unique = names.clone();
+    unique.sort_unstable();
+    unique.dedup();
+    assert_eq!(unique.len(), names.len(), "scenario names must be unique");
     for name in names {
         let v = run_json(name);
         let errors: Vec<String> = validator.iter_errors(&v).map(|e| e.to_string()).collect();
