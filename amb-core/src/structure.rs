@@ -17,16 +17,39 @@ pub const PBH_RTOL: f64 = 1e-9;
 pub const UNIT_CIRCLE_MARGIN: f64 = 1e-9;
 
 /// Spectral radius of a square matrix (largest eigenvalue magnitude).
-pub fn spectral_radius(a: &DMatrix<f64>) -> f64 {
-    eigenvalues(a).iter().map(|l| l.norm()).fold(0.0, f64::max)
+pub fn spectral_radius(a: &DMatrix<f64>) -> Result<f64> {
+    Ok(eigenvalues(a)?.iter().map(|l| l.norm()).fold(0.0, f64::max))
 }
 
-/// Eigenvalues of a real square matrix.
-pub fn eigenvalues(a: &DMatrix<f64>) -> Vec<Complex<f64>> {
+/// Eigenvalues of a real square matrix, by faer's real Schur
+/// decomposition, which caps its QR iterations (nalgebra 0.35's has no cap
+/// and does not return on some real matrices): a matrix it cannot reduce,
+/// or one with a non-finite entry, is [`CoreError::NoConvergence`] /
+/// [`CoreError::NonFinite`], never a hang.
+pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     if a.is_empty() {
-        return Vec::new();
+        return Ok(Vec::new());
     }
-    a.complex_eigenvalues().iter().copied().collect()
+    if !a.is_square() {
+        return Err(CoreError::DimensionMismatch {
+            what: "matrix of an eigenvalue problem",
+            expected_rows: a.ncols(),
+            expected_cols: a.ncols(),
+            rows: a.nrows(),
+            cols: a.ncols(),
+        });
+    }
+    crate::validate::finite("matrix of an eigenvalue problem", a)?;
+    let m = faer::Mat::<f64>::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
+    let values = m.eigenvalues().map_err(|_| CoreError::NoConvergence {
+        what: "eigenvalues (real Schur decomposition)",
+        iterations: 0,
+        change: f64::NAN,
+    })?;
+    Ok(values
+        .into_iter()
+        .map(|l| Complex::new(l.re, l.im))
+        .collect())
 }
 
 fn to_complex(m: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
@@ -69,26 +92,32 @@ fn a_minus_lambda(a: &DMatrix<f64>, lambda: Complex<f64>) -> DMatrix<Complex<f64
 }
 
 /// The first mode of `A` with `|lambda| >= 1` that `B` cannot move, if any.
-pub fn uncontrollable_unstable_mode(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Option<Complex<f64>> {
-    eigenvalues(a)
+pub fn uncontrollable_unstable_mode(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+) -> Result<Option<Complex<f64>>> {
+    Ok(eigenvalues(a)?
         .into_iter()
         .filter(|l| l.norm() >= 1.0 - UNIT_CIRCLE_MARGIN)
-        .find(|&l| rank_deficient(a_minus_lambda(a, l), to_complex(b)))
+        .find(|&l| rank_deficient(a_minus_lambda(a, l), to_complex(b))))
 }
 
 /// The first mode of `A` with `|lambda| >= 1` that `C` cannot see, if any.
-pub fn unobservable_unstable_mode(c: &DMatrix<f64>, a: &DMatrix<f64>) -> Option<Complex<f64>> {
+pub fn unobservable_unstable_mode(
+    c: &DMatrix<f64>,
+    a: &DMatrix<f64>,
+) -> Result<Option<Complex<f64>>> {
     let at = a.transpose();
-    eigenvalues(a)
+    Ok(eigenvalues(a)?
         .into_iter()
         .filter(|l| l.norm() >= 1.0 - UNIT_CIRCLE_MARGIN)
-        .find(|&l| rank_deficient(a_minus_lambda(&at, l.conj()), to_complex(&c.transpose())))
+        .find(|&l| rank_deficient(a_minus_lambda(&at, l.conj()), to_complex(&c.transpose()))))
 }
 
 /// `Ok` when `(A, B)` is stabilisable, else [`CoreError::NotStabilisable`]
 /// naming the mode.
 pub fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<()> {
-    match uncontrollable_unstable_mode(a, b) {
+    match uncontrollable_unstable_mode(a, b)? {
         Some(l) => Err(CoreError::NotStabilisable { re: l.re, im: l.im }),
         None => Ok(()),
     }
@@ -97,7 +126,7 @@ pub fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<()> {
 /// `Ok` when `(C, A)` is detectable, else [`CoreError::NotDetectable`]
 /// naming the pair (`pair`) and the mode.
 pub fn check_detectable(pair: &'static str, c: &DMatrix<f64>, a: &DMatrix<f64>) -> Result<()> {
-    match unobservable_unstable_mode(c, a) {
+    match unobservable_unstable_mode(c, a)? {
         Some(l) => Err(CoreError::NotDetectable {
             pair,
             re: l.re,

@@ -33,7 +33,7 @@ fn terminal_cost_matches_table_3() {
     assert!(s.residual <= 1e-10);
 
     let cl = a - b * &s.k;
-    for l in eigenvalues(&cl) {
+    for l in eigenvalues(&cl).unwrap() {
         assert!(l.norm() < 1.0, "closed-loop pole {l}");
     }
 }

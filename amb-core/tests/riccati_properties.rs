@@ -29,7 +29,7 @@ fn system() -> impl Strategy<Value = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, 
         )
             .prop_map(move |(a, b, g, h)| {
                 let a = DMatrix::from_vec(nx, nx, a);
-                let sr = spectral_radius(&a).max(1e-3);
+                let sr = spectral_radius(&a).unwrap().max(1e-3);
                 let a = a * (rho / sr);
                 let b = DMatrix::from_vec(nx, nu, b);
                 let g = DMatrix::from_vec(nx, nx, g);
@@ -62,7 +62,7 @@ proptest! {
         let s = solve_dare(&a, &b, &q, &r).unwrap();
         let res = independent_residual(&a, &b, &q, &r, &s.p);
         prop_assert!(res <= 1e-10, "residual {res:e}");
-        prop_assert!(spectral_radius(&(&a - &b * &s.k)) < 1.0);
+        prop_assert!(spectral_radius(&(&a - &b * &s.k)).unwrap() < 1.0);
         // P symmetric positive semidefinite
         prop_assert!((&s.p - s.p.transpose()).norm() <= 1e-12 * s.p.norm());
         prop_assert!(s.p.clone().symmetric_eigenvalues().min() >= -1e-9 * s.p.norm());

@@ -32,7 +32,7 @@ proptest! {
         r in -1.0f64..1.0,
     ) {
         let a = DMatrix::from_iterator(nx, nx, a.into_iter().take(nx * nx));
-        let sr = amb_core::structure::spectral_radius(&a).max(1e-3);
+        let sr = amb_core::structure::spectral_radius(&a).unwrap().max(1e-3);
         let a = a * (rho / sr);
         let b = DMatrix::from_iterator(nx, 1, b.into_iter().take(nx));
         let c = DMatrix::from_iterator(1, nx, c.into_iter().take(nx));

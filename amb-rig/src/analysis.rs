@@ -165,7 +165,7 @@ impl Loop {
     }
 
     /// Spectral radius of the sampled closed loop.
-    pub fn closed_loop_radius(&self) -> f64 {
+    pub fn closed_loop_radius(&self) -> Result<f64, RigError> {
         let (np, nk) = (self.plant.a().nrows(), self.comp.a.nrows());
         let mut m = DMatrix::zeros(np + nk, np + nk);
         m.view_mut((0, 0), (np, np)).copy_from(self.plant.a());
@@ -174,7 +174,7 @@ impl Loop {
         m.view_mut((np, 0), (nk, np))
             .copy_from(&(&self.comp.b_y * self.plant.c()));
         m.view_mut((np, np), (nk, nk)).copy_from(&self.comp.a);
-        spectral_radius(&m)
+        Ok(spectral_radius(&m)?)
     }
 }
 
@@ -271,7 +271,7 @@ pub fn analyse(cfg: &RigConfig) -> Result<AnalysisReport, RigError> {
         lower_gain_margin_db: m.lower_gain_margin_db,
         phase_margin_deg: m.phase_margin_deg,
         crossover_hz: m.crossover_hz,
-        closed_loop_radius: lp.closed_loop_radius(),
+        closed_loop_radius: lp.closed_loop_radius()?,
         current_loop_tau_s: lp.tau,
         frequency_response,
         injection,

@@ -64,10 +64,10 @@ pub fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     m.row_iter().map(|r| r.iter().copied().collect()).collect()
 }
 
-fn sorted_abs(m: &DMatrix<f64>) -> Vec<f64> {
-    let mut v: Vec<f64> = eigenvalues(m).iter().map(|l| l.norm()).collect();
+fn sorted_abs(m: &DMatrix<f64>) -> Result<Vec<f64>, RigError> {
+    let mut v: Vec<f64> = eigenvalues(m)?.iter().map(|l| l.norm()).collect();
     v.sort_by(|a, b| b.total_cmp(a));
-    v
+    Ok(v)
 }
 
 impl DesignReport {
@@ -103,12 +103,12 @@ impl DesignReport {
             bd: rows(plant.bd()),
             p: rows(problem.terminal_weight()),
             k: rows(problem.lq_gain()),
-            closed_loop_pole_abs: sorted_abs(&lq.closed_loop(plant.a(), plant.b())),
+            closed_loop_pole_abs: sorted_abs(&lq.closed_loop(plant.a(), plant.b()))?,
             riccati_residual: lq.residual,
             rank_eq12: d.model.rank_eq12(),
             l: rows(&gains.l_predictor),
             m_filter: rows(&gains.m_filter),
-            estimator_pole_abs: sorted_abs(&err_dyn),
+            estimator_pole_abs: sorted_abs(&err_dyn)?,
         })
     }
 }

@@ -1,6 +1,7 @@
 //! Every figure of the pre-redesign snapshot (`tests/snapshots/`, see its
 //! README) is reproduced by today's commands: same keys, same strings,
-//! numbers within 1e-9 relative. Keys added since are allowed (the common
+//! numbers within 1e-9 relative (closed-loop spectral radii 1e-6, see
+//! `EIGEN`). Keys added since are allowed (the common
 //! envelope of `docs/result.schema.json`).
 
 use std::path::Path;
@@ -13,6 +14,20 @@ const TIMING: [&str; 3] = [
     "solve_time_us",
     "real_time_factor",
     "controller_period_median_ns",
+];
+
+/// Spectral radii and pole magnitudes of closed loops. The loops of four
+/// near-identical bearing axes have clustered eigenvalues, which a
+/// double-precision eigensolver determines only to about 1e-7 relative;
+/// the snapshot was taken with nalgebra's eigensolver, the code now uses
+/// faer's (it caps its iterations), and the two agree to 1.4e-7. These keys
+/// are compared to 1e-6 relative, every other number to 1e-9.
+const EIGEN: [&str; 5] = [
+    "closed_loop_radius",
+    "centralised",
+    "decentralised",
+    "closed_loop_pole_abs",
+    "estimator_pole_abs",
 ];
 
 fn amb_rig(args: &[&str]) -> Value {
@@ -29,14 +44,23 @@ fn amb_rig(args: &[&str]) -> Value {
 }
 
 fn compare(path: &str, want: &Value, got: &Value, errors: &mut Vec<String>) {
+    compare_to(path, want, got, 1e-9, errors)
+}
+
+fn compare_to(path: &str, want: &Value, got: &Value, rel: f64, errors: &mut Vec<String>) {
     match (want, got) {
         (Value::Object(w), Value::Object(g)) => {
             for (k, wv) in w {
                 if TIMING.contains(&k.as_str()) {
                     continue;
                 }
+                let rel = if EIGEN.contains(&k.as_str()) {
+                    1e-6
+                } else {
+                    rel
+                };
                 match g.get(k) {
-                    Some(gv) => compare(&format!("{path}.{k}"), wv, gv, errors),
+                    Some(gv) => compare_to(&format!("{path}.{k}"), wv, gv, rel, errors),
                     None => errors.push(format!("{path}.{k}: missing")),
                 }
             }
@@ -47,7 +71,7 @@ fn compare(path: &str, want: &Value, got: &Value, errors: &mut Vec<String>) {
                 return;
             }
             for (i, (wv, gv)) in w.iter().zip(g).enumerate() {
-                compare(&format!("{path}[{i}]"), wv, gv, errors);
+                compare_to(&format!("{path}[{i}]"), wv, gv, rel, errors);
             }
         }
         (Value::Number(w), Value::Number(g)) => {
@@ -55,7 +79,7 @@ fn compare(path: &str, want: &Value, got: &Value, errors: &mut Vec<String>) {
                 w.as_f64().unwrap_or(f64::NAN),
                 g.as_f64().unwrap_or(f64::NAN),
             );
-            let tol = 1e-9 * w.abs().max(g.abs());
+            let tol = rel * w.abs().max(g.abs());
             if (w - g).abs() > tol || w.is_nan() != g.is_nan() {
                 errors.push(format!("{path}: {g:e}, snapshot {w:e}"));
             }

@@ -106,7 +106,7 @@ pub fn solve_dare_with_cross(
             (p, k, residual) = (p_next, k_next, res_next);
         }
     }
-    let closed_loop_radius = spectral_radius(&(a - b * &k));
+    let closed_loop_radius = spectral_radius(&(a - b * &k))?;
     if residual.is_nan() || residual > RESIDUAL_LIMIT {
         return Err(CoreError::Verification {
             what: "Riccati solution",

@@ -138,7 +138,7 @@ mod tests {
     fn open_loop_pole_is_sqrt_kq_over_m() {
         let p = OneDofParams::default();
         let model = p.linear_model().unwrap();
-        let poles = amb_core::structure::eigenvalues(model.a());
+        let poles = amb_core::structure::eigenvalues(model.a()).unwrap();
         let max = poles.iter().map(|l| l.re).fold(f64::MIN, f64::max);
         // the paper's unstable pole: sqrt(11400 / 3.41) = 57.82 rad/s
         assert!((max - 57.82).abs() < 0.01, "pole {max}");

@@ -102,6 +102,7 @@ mod tests {
             let w = rpm * 2.0 * core::f64::consts::PI / 60.0;
             let model = rotor_model(&p, w, 1.0, -k).unwrap();
             let mut freqs: Vec<f64> = eigenvalues(model.lti.a())
+                .unwrap()
                 .iter()
                 .filter(|l| l.im > 0.0)
                 .map(|l| l.im)

@@ -276,6 +276,7 @@ mod tests {
             let w = rpm * 2.0 * core::f64::consts::PI / 60.0;
             let model = rotor_model(&p, w, 1.0, -k).unwrap();
             let eig: Vec<f64> = amb_core::structure::eigenvalues(model.lti.a())
+                .unwrap()
                 .iter()
                 .filter(|l| l.im > 0.0)
                 .map(|l| l.im)

@@ -124,7 +124,7 @@ fn nearest_grid_index(grid: &[f64], rpm: f64) -> usize {
 }
 
 /// Spectral radius of `plant` in closed loop with `(A_k, B_y, C_k)`.
-fn closed_loop_radius(p: &StateSpace, k: &Compensator) -> f64 {
+fn closed_loop_radius(p: &StateSpace, k: &Compensator) -> Result<f64, RigError> {
     let (ak, bk, ck) = (&k.a, &k.b_y, &k.c);
     let (np, nk) = (p.a().nrows(), ak.nrows());
     let mut acl = DMatrix::zeros(np + nk, np + nk);
@@ -132,7 +132,7 @@ fn closed_loop_radius(p: &StateSpace, k: &Compensator) -> f64 {
     acl.view_mut((0, np), (np, nk)).copy_from(&(p.b() * ck));
     acl.view_mut((np, 0), (nk, np)).copy_from(&(bk * p.c()));
     acl.view_mut((np, np), (nk, nk)).copy_from(ak);
-    spectral_radius(&acl)
+    Ok(spectral_radius(&acl)?)
 }
 
 /// Spectral radius of the closed loop of `arch` at `rpm`.
@@ -145,7 +145,7 @@ pub fn spectral_radius_at(cfg: &RigConfig, arch: Architecture, rpm: f64) -> Resu
             centralised_compensator(cfg, grid[nearest_grid_index(grid, rpm)])?
         }
     };
-    Ok(closed_loop_radius(&p, &k))
+    closed_loop_radius(&p, &k)
 }
 
 /// Spectral radii of both architectures at each speed of `rpms`: each
@@ -164,8 +164,8 @@ pub fn sweep(cfg: &RigConfig, rpms: &[f64]) -> Result<Vec<StabilityPoint>, RigEr
             let k = cen[g].as_ref().expect("just designed");
             Ok(StabilityPoint {
                 rpm,
-                decentralised: closed_loop_radius(&p, &dec),
-                centralised: closed_loop_radius(&p, k),
+                decentralised: closed_loop_radius(&p, &dec)?,
+                centralised: closed_loop_radius(&p, k)?,
             })
         })
         .collect()
