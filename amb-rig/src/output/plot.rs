@@ -24,6 +24,28 @@ pub(crate) struct Panel {
     pub(crate) lines: Vec<Line>,
 }
 
+/// The font of every plot: DejaVu Sans, shipped in `assets/fonts` under its
+/// licence (Bitstream Vera, `LICENSE-DejaVu.txt`) and rendered by plotters'
+/// pure-Rust `ab_glyph` path, so plotting needs no system font library.
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+/// Registers [`FONT`] as plotters' `sans-serif` once; every drawing
+/// function calls this before it draws text (`path`: the plot, for the
+/// error).
+pub(crate) fn ensure_font(path: &Path) -> Result<(), RigError> {
+    static REGISTERED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok()
+    });
+    if !ok {
+        return Err(RigError::Plot {
+            path: path.to_path_buf(),
+            message: "the shipped font could not be read".into(),
+        });
+    }
+    Ok(())
+}
+
 pub(crate) fn err(path: &Path, e: impl std::fmt::Display) -> RigError {
     RigError::Plot {
         path: path.to_path_buf(),
@@ -52,6 +74,7 @@ pub(crate) fn draw_x(
     x_desc: &str,
 ) -> Result<(), RigError> {
     let h = 280 * panels.len() as u32 + 40;
+    ensure_font(path)?;
     let root = BitMapBackend::new(path, (1000, h)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
     let root = root
@@ -294,6 +317,7 @@ pub fn plot_analysis(dir: &Path, a: &crate::analysis::AnalysisReport) -> Result<
     let path = dir.join("sensitivity.png");
     let fr = &a.frequency_response;
     let (f0, f1) = (fr[0].f_hz, fr[fr.len() - 1].f_hz);
+    ensure_font(&path)?;
     let root = BitMapBackend::new(&path, (1000, 900)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&path, e))?;
     let root = root

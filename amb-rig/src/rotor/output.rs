@@ -114,6 +114,7 @@ fn plot_traces(path: &Path, title: &str, s: &[RotorSample]) -> Result<(), RigErr
 
 /// Orbits (y against x, equal scales) at bearings A and B after `from` \[s\].
 fn plot_orbits(path: &Path, title: &str, s: &[RotorSample], from: f64) -> Result<(), RigError> {
+    crate::output::plot::ensure_font(path)?;
     let root = BitMapBackend::new(path, (1000, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
     let root = root
