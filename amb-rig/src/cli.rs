@@ -10,10 +10,25 @@ use crate::error::RigError;
 use crate::output::{self, io_err};
 use crate::registry::{self, Entry};
 
-fn print_json(v: &impl serde::Serialize) -> Result<(), RigError> {
-    let text = serde_json::to_string(v)?;
-    println!("{text}");
-    Ok(())
+/// Writes `text` to standard output: a reader that closed the pipe ends the
+/// command quietly ([`RigError::ClosedPipe`]); any other write error is an
+/// output error naming stdout.
+pub fn emit(text: &str) -> Result<(), RigError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(|e| match e.kind() {
+            std::io::ErrorKind::BrokenPipe => RigError::ClosedPipe,
+            _ => io_err(Path::new("<stdout>"), e),
+        })
+}
+
+/// One JSON object and a newline on standard output.
+pub fn emit_json(v: &impl serde::Serialize) -> Result<(), RigError> {
+    let mut text = serde_json::to_string(v)?;
+    text.push('\n');
+    emit(&text)
 }
 
 /// `amb-rig list`: name, kind and description of every scenario.
@@ -28,12 +43,18 @@ pub fn list(json: bool) -> Result<(), RigError> {
                 })
             })
             .collect();
-        return print_json(&v);
+        return emit_json(&v);
     }
+    let mut text = String::new();
     for e in registry::entries() {
-        println!("{:<16} {:<7} {}", e.name, e.kind.name(), e.description);
+        text.push_str(&format!(
+            "{:<16} {:<7} {}\n",
+            e.name,
+            e.kind.name(),
+            e.description
+        ));
     }
-    Ok(())
+    emit(&text)
 }
 
 /// The options `amb-rig run` was given beyond the scenario name.
@@ -71,10 +92,9 @@ pub fn run(
         outcome.write(entry, dir, cfg)?;
     }
     if json {
-        print_json(&outcome.json(entry)?)
+        emit_json(&outcome.json(entry)?)
     } else {
-        print!("{}", outcome.summary());
-        Ok(())
+        emit(&outcome.summary())
     }
 }
 
@@ -87,7 +107,7 @@ pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
     for entry in registry::entries() {
         let outcome = entry.run(cfg, ControllerKind::OfMpc, BackendKind::Fast)?;
         outcome.write(entry, &out.join(entry.name), cfg)?;
-        println!("{}", outcome.summary());
+        emit(&format!("{}\n", outcome.summary()))?;
         outcomes.push((entry, outcome));
     }
     let analysis = crate::analysis::analyse(cfg)?;
@@ -95,18 +115,17 @@ pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
     std::fs::create_dir_all(&adir).map_err(|e| io_err(&adir, e))?;
     output::plot::plot_analysis(&adir, &analysis)?;
     let analysis_text = output::analysis_summary(&analysis);
-    print!("{analysis_text}");
+    emit(&analysis_text)?;
     let elapsed = start.elapsed().as_secs_f64();
     let path = out.join("report.md");
     let text = output::report::render(cfg, &outcomes, &analysis_text, elapsed);
     std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
-    println!(
-        "\nreproduced {} scenarios in {:.1} s; report: {}",
+    emit(&format!(
+        "\nreproduced {} scenarios in {:.1} s; report: {}\n",
         outcomes.len(),
         elapsed,
         path.display()
-    );
-    Ok(())
+    ))
 }
 
 /// `amb-rig analyse`.
@@ -120,9 +139,8 @@ pub fn analyse(cfg: &RigConfig, out: Option<&Path>, json: bool) -> Result<(), Ri
         std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
     }
     if json {
-        print_json(&a)
+        emit_json(&a)
     } else {
-        print!("{}", output::analysis_summary(&a));
-        Ok(())
+        emit(&output::analysis_summary(&a))
     }
 }

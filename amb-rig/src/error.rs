@@ -60,6 +60,10 @@ pub enum RigError {
         /// The plotting backend's message.
         message: String,
     },
+    /// Standard output was closed by its reader (e.g. `| head`): the
+    /// command stops quietly.
+    #[error("standard output closed")]
+    ClosedPipe,
     /// Encoding a result as JSON failed.
     #[error("JSON: {0}")]
     Json(#[from] serde_json::Error),

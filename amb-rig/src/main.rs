@@ -138,10 +138,7 @@ fn main() -> ExitCode {
         Command::Design { config, ts, json } => {
             load(&config).and_then(|cfg| design(&cfg, ts, json))
         }
-        Command::Config => {
-            print!("{}", RigConfig::default().to_toml());
-            Ok(())
-        }
+        Command::Config => amb_rig::cli::emit(&RigConfig::default().to_toml()),
         Command::List { json } => amb_rig::cli::list(json),
         Command::Run {
             name,
@@ -172,6 +169,8 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // the reader of our output went away: nothing to report
+        Err(RigError::ClosedPipe) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE
@@ -182,10 +181,8 @@ fn main() -> ExitCode {
 fn design(cfg: &RigConfig, ts: Option<f64>, json: bool) -> Result<(), RigError> {
     let report = DesignReport::compute(cfg, ts.unwrap_or(cfg.controller.ts))?;
     if json {
-        let s = serde_json::to_string(&report)?;
-        println!("{s}");
+        amb_rig::cli::emit_json(&report)
     } else {
-        print!("{}", amb_rig::design::render_table(&report));
+        amb_rig::cli::emit(&amb_rig::design::render_table(&report))
     }
-    Ok(())
 }

@@ -155,3 +155,33 @@ fn partial_tables_keep_their_section_defaults() {
     let text = RigConfig::default().to_toml();
     assert_eq!(RigConfig::from_toml(&text).unwrap(), default);
 }
+
+/// A reader that closes the pipe early (`amb-rig analyse --json | head -c 1`)
+/// ends the command quietly with success; a full disk is an error naming
+/// standard output, with exit code 1, never a panic.
+#[test]
+fn closed_pipes_and_full_disks_are_handled() {
+    use std::process::{Command, Stdio};
+    // analyse --json is about 100 kB, more than a pipe buffers
+    let mut child = Command::new(env!("CARGO_BIN_EXE_amb-rig"))
+        .args(["analyse", "--json"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    if let Ok(full) = std::fs::File::options().write(true).open("/dev/full") {
+        let out = Command::new(env!("CARGO_BIN_EXE_amb-rig"))
+            .args(["run", "fig3", "--json"])
+            .stdout(full)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(err.contains("writing <stdout>") && !err.contains("panicked"), "{err}");
+    }
+}
