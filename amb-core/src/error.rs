@@ -46,7 +46,7 @@ pub enum CoreError {
         value: f64,
     },
     /// A scalar parameter is outside its admissible range.
-    #[error("{what} = {value} is invalid: {rule}")]
+    #[error("{what} = {} is invalid: {rule}", readable(*value))]
     InvalidParameter {
         /// Name of the parameter (with its unit).
         what: &'static str,
@@ -159,3 +159,13 @@ pub enum CoreError {
 
 /// Result alias for `amb-core`.
 pub type Result<T, E = CoreError> = core::result::Result<T, E>;
+
+/// A number as a person reads it: plain between 1e-3 and 1e6, otherwise
+/// in scientific notation (`1e300`, not three hundred digits).
+pub fn readable(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}

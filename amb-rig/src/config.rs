@@ -219,7 +219,7 @@ pub(crate) fn core_to_config(section: &'static str, e: CoreError) -> ConfigError
     match e {
         CoreError::InvalidParameter { what, value, rule } => ConfigError::Value {
             key: section,
-            value: format!("{what} = {value}"),
+            value: format!("{what} = {}", amb_core::error::readable(value)),
             rule: rule.to_string(),
         },
         other => ConfigError::Value {

@@ -466,6 +466,11 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
             "plant.sensor",
         ),
         (
+            "current loops at 1e300 Hz (looped forever before)",
+            "[plant.current_loop]\nrate_hz = 1e300\n",
+            "plant.current_loop",
+        ),
+        (
             "zero current-loop gain",
             "[plant.current_loop]\nkp = 0.0\n",
             "plant.current_loop",

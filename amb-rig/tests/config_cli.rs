@@ -182,6 +182,9 @@ fn closed_pipes_and_full_disks_are_handled() {
             .unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{err}");
-        assert!(err.contains("writing <stdout>") && !err.contains("panicked"), "{err}");
+        assert!(
+            err.contains("writing <stdout>") && !err.contains("panicked"),
+            "{err}"
+        );
     }
 }

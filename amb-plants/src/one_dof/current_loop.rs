@@ -14,7 +14,9 @@ pub struct CurrentLoopParams {
     pub tau_i: Option<f64>,
     /// H-bridge output limit `|V| <= v_max` \[V\] (the paper's 24 V bus).
     pub v_max: f64,
-    /// Loop rate \[Hz\] (the paper: 20 kHz, the PWM frequency).
+    /// Loop rate \[Hz\] (the paper: 20 kHz, the PWM frequency); at most
+    /// [`MAX_RATE_HZ`](Self::MAX_RATE_HZ). The plants integrate one step per
+    /// loop period, so the rate is also their cost.
     pub rate_hz: f64,
 }
 
@@ -30,6 +32,10 @@ impl Default for CurrentLoopParams {
 }
 
 impl CurrentLoopParams {
+    /// The highest loop rate accepted \[Hz\]: 1 MHz, fifty times the paper's
+    /// PWM and above any H-bridge of a magnetic bearing.
+    pub const MAX_RATE_HZ: f64 = 1e6;
+
     /// Checks every value; the error names the parameter and the rule.
     pub fn validate(&self) -> amb_core::Result<()> {
         use amb_core::validate::positive;
@@ -38,7 +44,15 @@ impl CurrentLoopParams {
             positive("current loop tau_i [s]", t)?;
         }
         positive("H-bridge voltage limit [V]", self.v_max)?;
-        positive("current loop rate [Hz]", self.rate_hz)
+        positive("current loop rate [Hz]", self.rate_hz)?;
+        if self.rate_hz > Self::MAX_RATE_HZ {
+            return Err(amb_core::CoreError::InvalidParameter {
+                what: "current loop rate [Hz]",
+                value: self.rate_hz,
+                rule: "must be at most 1 MHz (the plants integrate one step per loop period)",
+            });
+        }
+        Ok(())
     }
 }
 

@@ -28,8 +28,14 @@ pub(crate) fn for_each_period(dt: f64, period: f64, mut step: impl FnMut(f64) ->
     if !(dt.is_finite() && dt > 0.0) {
         return touched;
     }
+    // at most ceil(dt / period) + 1 periods, whatever the rounding: a
+    // period too small to change `remaining` cannot loop forever
+    let max_periods = (dt / period).ceil().min(u32::MAX as f64) as u64 + 1;
     let mut remaining = dt;
-    while remaining > 1e-12 * dt {
+    for _ in 0..max_periods {
+        if remaining <= 1e-12 * dt {
+            break;
+        }
         let h = remaining.min(period);
         touched |= step(h);
         remaining -= h;
