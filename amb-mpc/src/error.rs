@@ -38,6 +38,16 @@ pub enum MpcError {
         /// Entries given.
         got: usize,
     },
+    /// The condensed problem would be too large to build.
+    #[error("horizon N = {horizon} with nu = {nu} inputs gives N nu > {max} decision variables")]
+    HorizonTooLong {
+        /// The horizon.
+        horizon: usize,
+        /// Inputs per stage.
+        nu: usize,
+        /// The largest `N nu` accepted.
+        max: usize,
+    },
     /// The horizon is zero.
     #[error("horizon N = {0} must be >= 1")]
     Horizon(usize),

@@ -98,10 +98,26 @@ impl MpcSettings {
         self
     }
 
+    /// The largest condensed problem accepted: `N nu <= 1000` decision
+    /// variables (a Hessian of 8 MB and seconds of design time; the paper's
+    /// is 12).
+    pub const MAX_DECISION_VARIABLES: usize = 1000;
+
     /// Checks every field against the model dimensions.
     pub fn validate(&self, dims: Dims) -> Result<()> {
         if self.horizon == 0 {
             return Err(MpcError::Horizon(0));
+        }
+        if self
+            .horizon
+            .checked_mul(dims.nu)
+            .is_none_or(|m| m > Self::MAX_DECISION_VARIABLES)
+        {
+            return Err(MpcError::HorizonTooLong {
+                horizon: self.horizon,
+                nu: dims.nu,
+                max: Self::MAX_DECISION_VARIABLES,
+            });
         }
         validate::psd("Q", &self.q, dims.nx)?;
         validate::pd("R", &self.r, dims.nu)?;

@@ -176,6 +176,23 @@ fn the_pipeline_builds_the_papers_controller() {
             ..
         })
     ));
+    // a horizon whose condensed problem cannot be built is refused up front
+    for horizon in [100_000, usize::MAX] {
+        let long = OfMpcSpec {
+            horizon,
+            ..OfMpcSpec::default()
+        };
+        assert!(matches!(
+            long.design(&model, 1.0, Formulation::OffsetFree),
+            Err(amb_mpc::MpcError::HorizonTooLong { .. })
+        ));
+        let mut s = common::table3(5.0);
+        s.horizon = horizon;
+        assert!(matches!(
+            MpcDesign::new(&common::model(200e-6), s),
+            Err(amb_mpc::MpcError::HorizonTooLong { .. })
+        ));
+    }
     // the per-axis replication repeats each entry in place
     let rep = OfMpcSpec::default().replicated(2);
     assert_eq!(rep.q, vec![5e6, 5e6, 0.1, 0.1]);

@@ -154,8 +154,13 @@ impl RigConfig {
                 "must be an integer multiple of the plant period 1/plant.current_loop.rate_hz",
             ));
         }
-        if c.horizon == 0 {
-            return Err(bad("controller.horizon", "0".into(), "must be >= 1"));
+        let max_n = amb_mpc::MpcSettings::MAX_DECISION_VARIABLES;
+        if c.horizon == 0 || c.horizon > max_n {
+            return Err(bad(
+                "controller.horizon",
+                c.horizon.to_string(),
+                &format!("must be in 1..={max_n} (the paper: 12)"),
+            ));
         }
         if c.q.len() != 2 {
             return Err(bad(

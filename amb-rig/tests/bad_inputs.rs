@@ -466,6 +466,21 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
             "plant.sensor",
         ),
         (
+            "horizon 100000 (aborted allocating 160 GB before)",
+            "[controller]\nhorizon = 100000\n",
+            "controller.horizon",
+        ),
+        (
+            "horizon 2^63 - 1 (capacity overflow before)",
+            "[controller]\nhorizon = 9223372036854775807\n",
+            "controller.horizon",
+        ),
+        (
+            "run-up of a million seconds (960 GB of trace before)",
+            "[rotor]\nrunup_duration = 1e6\n",
+            "rotor.runup_duration",
+        ),
+        (
             "current loops at 1e300 Hz (looped forever before)",
             "[plant.current_loop]\nrate_hz = 1e300\n",
             "plant.current_loop",

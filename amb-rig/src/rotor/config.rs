@@ -99,11 +99,14 @@ impl RotorSection {
                 return Err(bad(key, v.to_string(), "must be finite"));
             }
         }
-        if !(self.runup_duration.is_finite() && self.runup_duration > 0.0) {
+        if !(self.runup_duration.is_finite()
+            && self.runup_duration > 0.0
+            && self.runup_duration <= 60.0)
+        {
             return Err(bad(
                 "rotor.runup_duration",
                 self.runup_duration.to_string(),
-                "must be finite and > 0 s",
+                "must be > 0 s and at most 60 s (the trace is kept in memory, 5 kHz)",
             ));
         }
         let p = &self.plant;
