@@ -78,6 +78,7 @@ impl Plant for MaglevBall {
         PlantStatus {
             touchdown,
             input_rejected: rejected,
+            ..PlantStatus::default()
         }
     }
     fn measure(&mut self, y: &mut DVector<f64>) {

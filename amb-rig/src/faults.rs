@@ -64,7 +64,8 @@ impl<B: MpcBackend> MpcBackend for FailingBackend<B> {
 pub struct FaultResult {
     /// The case.
     pub name: String,
-    /// `"recovered"` or `"touchdown"`.
+    /// `"recovered"`, `"touchdown"` or `"diverged"` (the plant state became
+    /// non-finite).
     pub outcome: String,
     /// Expected by physics: `true` where the loop can survive the fault.
     pub survivable: bool,
@@ -219,10 +220,14 @@ pub fn run_all(cfg: &RigConfig) -> Result<Vec<FaultResult>, RigError> {
         let s = &result.samples;
         let after: Vec<_> = s.iter().filter(|x| x.t >= T_FAULT).collect();
         let peak = after.iter().map(|x| x.q.abs()).fold(0.0, f64::max);
-        let finite = s.iter().all(|x| {
-            x.u.is_finite() && x.q_hat.is_finite() && x.v_hat.is_finite() && x.d_hat.is_finite()
-        });
-        let time_to_recover_s = if result.touchdown_at.is_some() {
+        // the controller's signals and the plant's state
+        let finite = result.diverged_at.is_none()
+            && s.iter().all(|x| {
+                [x.u, x.q_hat, x.v_hat, x.d_hat, x.q, x.i1, x.i2]
+                    .iter()
+                    .all(|v| v.is_finite())
+            });
+        let time_to_recover_s = if result.touchdown_at.is_some() || result.diverged_at.is_some() {
             None
         } else {
             let last_out = s
@@ -236,7 +241,9 @@ pub fn run_all(cfg: &RigConfig) -> Result<Vec<FaultResult>, RigError> {
         };
         out.push(FaultResult {
             name: name.into(),
-            outcome: if result.touchdown_at.is_some() {
+            outcome: if result.diverged_at.is_some() {
+                "diverged"
+            } else if result.touchdown_at.is_some() {
                 "touchdown"
             } else {
                 "recovered"

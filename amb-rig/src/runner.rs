@@ -1,7 +1,7 @@
 //! One 1-DOF run: the library's multi-rate closed loop
 //! ([`amb_core::closed_loop`]: plant and current loops at 20 kHz,
 //! controller at its own rate, 5 kHz, as in Section 4.1) on the nonlinear
-//! plant, recorded per period, stopped at a touchdown.
+//! plant, recorded per period, stopped at a touchdown or a divergence.
 
 use amb_core::closed_loop::{self, Observer, Period};
 use amb_core::traits::{Control, Plant, PlantStatus};
@@ -49,6 +49,9 @@ pub struct RunResult {
     pub solve_times_ns: Vec<f64>,
     /// Time of the first touchdown \[s\], which ends the run.
     pub touchdown_at: Option<f64>,
+    /// Time the plant state became non-finite \[s\] (the model left its
+    /// range of validity), which ends the run.
+    pub diverged_at: Option<f64>,
     /// Simulated time / wall time.
     pub real_time_factor: f64,
 }
@@ -59,6 +62,7 @@ struct Recorder {
     samples: Vec<Sample>,
     solve_times_ns: Vec<f64>,
     touchdown_at: Option<f64>,
+    diverged_at: Option<f64>,
 }
 
 impl Observer<OneDofAmb> for Recorder {
@@ -90,7 +94,10 @@ impl Observer<OneDofAmb> for Recorder {
         if status.touchdown {
             self.touchdown_at = Some(plant.time());
         }
-        !status.touchdown
+        if status.diverged {
+            self.diverged_at = Some(plant.time());
+        }
+        !(status.touchdown || status.diverged)
     }
 }
 
@@ -113,6 +120,7 @@ pub fn run<C: Control + ?Sized>(
         samples: Vec::with_capacity(steps),
         solve_times_ns: Vec::with_capacity(steps),
         touchdown_at: None,
+        diverged_at: None,
     };
     let stats = closed_loop::run(&mut plant, controller, ts, steps, &mut rec);
     Ok(RunResult {
@@ -120,5 +128,6 @@ pub fn run<C: Control + ?Sized>(
         samples: rec.samples,
         solve_times_ns: rec.solve_times_ns,
         touchdown_at: rec.touchdown_at,
+        diverged_at: rec.diverged_at,
     })
 }

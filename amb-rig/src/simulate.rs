@@ -37,6 +37,10 @@ pub struct ScenarioReport {
     pub real_time_factor: f64,
     /// Touchdowns `(run label, time [s])`.
     pub touchdowns: Vec<(String, f64)>,
+    /// Runs whose plant state became non-finite `(run label, time [s])`:
+    /// the configuration drove the model beyond its validity; the run
+    /// ended there.
+    pub divergences: Vec<(String, f64)>,
 }
 
 /// A finished run with its spec.
@@ -63,6 +67,7 @@ pub fn simulate(
     let mut times = Vec::new();
     let (mut sim_time, mut wall_time) = (0.0, 0.0);
     let mut touchdowns = Vec::new();
+    let mut divergences = Vec::new();
     for spec in &scenario.runs {
         let k = spec.controller.unwrap_or(kind);
         let mut ctl = controller::build(cfg, k, backend)?;
@@ -86,6 +91,9 @@ pub fn simulate(
         times.extend_from_slice(&result.solve_times_ns);
         if let Some(t) = result.touchdown_at {
             touchdowns.push((spec.label.clone(), t));
+        }
+        if let Some(t) = result.diverged_at {
+            divergences.push((spec.label.clone(), t));
         }
         let metrics = spec
             .levels
@@ -113,6 +121,7 @@ pub fn simulate(
         solve_time_us,
         real_time_factor: sim_time / wall_time.max(1e-12),
         touchdowns,
+        divergences,
     };
     Ok((report, finished))
 }

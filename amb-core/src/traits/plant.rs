@@ -11,6 +11,10 @@ pub struct PlantStatus {
     /// The input contained a non-finite value; the plant used a safe value
     /// (its documented choice, e.g. zero control current) instead.
     pub input_rejected: bool,
+    /// The simulated state became non-finite (the model left its range of
+    /// validity, e.g. an absurd force or inductance): the plant keeps its
+    /// last finite state from then on, and a run should stop. Sticky.
+    pub diverged: bool,
 }
 
 /// A simulated (or real) plant: advances under a held input, produces

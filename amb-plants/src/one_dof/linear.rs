@@ -20,6 +20,8 @@ pub struct LinearOneDof {
     x: [f64; 2],
     t: f64,
     period: f64,
+    /// The state became non-finite once (sticky).
+    diverged: bool,
 }
 
 impl LinearOneDof {
@@ -33,6 +35,7 @@ impl LinearOneDof {
             x: [cfg.initial_displacement, 0.0],
             t: 0.0,
             period: 1.0 / cfg.current_loop.rate_hz,
+            diverged: false,
             cfg,
         })
     }
@@ -59,6 +62,7 @@ impl Plant for LinearOneDof {
         let p = self.cfg.params;
         status.touchdown = for_each_period(dt, self.period, |h| {
             let mut touched = false;
+            let before = self.x;
             let i = ic + self.cfg.disturbance_current.at(self.t);
             let f_d = self.cfg.external_force.at(self.t);
             let hs = h / self.cfg.substeps as f64;
@@ -73,10 +77,15 @@ impl Plant for LinearOneDof {
                 touched |= apply_stops(&mut q, &mut v, self.cfg.clearance);
                 self.x = [q, v];
             }
+            if !self.x.iter().all(|v| v.is_finite()) {
+                self.x = before;
+                self.diverged = true;
+            }
             self.sensor.track(self.x[0], h);
             self.t += h;
             touched
         });
+        status.diverged = self.diverged;
         status
     }
 

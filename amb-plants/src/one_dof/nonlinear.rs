@@ -60,6 +60,9 @@ pub struct OneDofAmb {
     u_last: f64,
     /// Last sample delivered outside a fault window \[m\].
     last_good: f64,
+    /// The state became non-finite once (sticky; the state is the last
+    /// finite one).
+    diverged: bool,
 }
 
 impl OneDofAmb {
@@ -86,6 +89,7 @@ impl OneDofAmb {
             period,
             u_last: 0.0,
             last_good: cfg.initial_displacement,
+            diverged: false,
             cfg,
         })
     }
@@ -117,8 +121,19 @@ impl OneDofAmb {
         }
     }
 
+    /// Whether the state became non-finite (and was held at its last finite
+    /// value): see [`PlantStatus::diverged`].
+    pub fn diverged(&self) -> bool {
+        self.diverged
+    }
+
     /// One current-loop period of length `h` \[s\] with control current `u` \[A\].
     fn inner_step(&mut self, u: f64, h: f64) -> bool {
+        if self.diverged {
+            self.t += h;
+            return false;
+        }
+        let before = self.x;
         let t = self.t;
         let cfg = &self.cfg;
         let i0 = cfg.bias_at(t).max(0.0);
@@ -161,6 +176,10 @@ impl OneDofAmb {
             self.x[0] = q;
             self.x[1] = v;
         }
+        if !self.x.iter().all(|v| v.is_finite()) {
+            self.x = before;
+            self.diverged = true;
+        }
         self.sensor.track(self.x[0], h);
         self.t += h;
         touched
@@ -182,6 +201,7 @@ impl Plant for OneDofAmb {
         let (ic, mut status) = held_input(u[0]);
         self.u_last = ic;
         status.touchdown = for_each_period(dt, self.period, |h| self.inner_step(ic, h));
+        status.diverged = self.diverged;
         status
     }
 

@@ -112,6 +112,9 @@ pub struct RotorAmb {
     block_v: [f64; 4],
     /// Sum of the periods' magnetic forces in it \[N\].
     force_sum: [f64; 4],
+    /// The body or a coil current became non-finite (sticky: the plant
+    /// stops advancing its dynamics).
+    diverged: bool,
 }
 
 impl core::fmt::Debug for RotorAmb {
@@ -173,6 +176,7 @@ impl RotorAmb {
             block_s: s,
             block_v: [0.0; 4],
             force_sum: [0.0; 4],
+            diverged: false,
             cfg,
         })
     }
@@ -180,6 +184,12 @@ impl RotorAmb {
     /// The configuration.
     pub fn config(&self) -> &RotorAmbConfig {
         &self.cfg
+    }
+
+    /// Whether the body or a coil current became non-finite: see
+    /// [`PlantStatus::diverged`].
+    pub fn diverged(&self) -> bool {
+        self.diverged
     }
 
     /// The rapier body.
@@ -251,6 +261,10 @@ impl RotorAmb {
     /// magnetic force of those periods, the contact forces, the loads and
     /// the drive torque.
     fn inner_step(&mut self, u: &[f64; 4], h: f64) -> bool {
+        if self.diverged {
+            self.t += h;
+            return false;
+        }
         if self.pending == 0 {
             // forces of the step are evaluated at its predicted midpoint
             let half = 0.5 * h * self.cfg.physics_step_periods as f64;
@@ -306,8 +320,16 @@ impl RotorAmb {
             self.pending = 0;
         }
         let s_now = self.body.displacements();
+        let v_now = self.body.velocities();
+        self.diverged = !(s_now.iter().chain(&v_now).all(|x| x.is_finite())
+            && self
+                .axes
+                .iter()
+                .all(|ax| ax.i.iter().all(|i| i.is_finite())));
         for (ax, &sk) in self.axes.iter_mut().zip(&s_now) {
-            ax.sensor.track(sk, h);
+            if sk.is_finite() {
+                ax.sensor.track(sk, h);
+            }
         }
         self.t += h;
         touched
@@ -345,6 +367,7 @@ impl Plant for RotorAmb {
         for _ in 0..periods {
             status.touchdown |= self.inner_step(&uc, self.period);
         }
+        status.diverged = self.diverged;
         status
     }
 

@@ -122,6 +122,12 @@ pub fn summary(sc: &Scenario, report: &ScenarioReport) -> String {
             "TOUCHDOWN in run '{run}' at t = {t:.4} s (the run ended there)"
         );
     }
+    for (run, t) in &report.divergences {
+        let _ = writeln!(
+            s,
+            "DIVERGED in run '{run}' at t = {t:.4} s: the plant state became non-finite, the configuration is outside the model's range (the run ended there)"
+        );
+    }
     s
 }
 

@@ -90,6 +90,12 @@ pub fn render(
                 "\nTouchdown in run '{run}' at t = {t:.4} s; the run ended there."
             );
         }
+        for (run, t) in &report.divergences {
+            let _ = writeln!(
+                s,
+                "\nIn run '{run}' the plant state became non-finite at t = {t:.4} s; the run ended there."
+            );
+        }
     }
     for (entry, outcome) in outcomes {
         if let Outcome::Faults(cases) = outcome {

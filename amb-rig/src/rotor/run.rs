@@ -1,7 +1,8 @@
 //! One rotor run: the library's closed loop ([`amb_core::closed_loop`])
 //! with the rotor plant at the current-loop rate and any [`Control`] at
 //! `controller.ts`, the measured spin speed as the scheduling parameter,
-//! recorded per period, stopped at the first touchdown after lift-off.
+//! recorded per period, stopped at the first touchdown after lift-off or a
+//! divergence.
 
 use amb_core::closed_loop::{self, Observer, Period};
 use amb_core::traits::{Control, Plant, PlantStatus};
@@ -76,6 +77,8 @@ pub struct RotorRunResult {
     /// First contact with a backup bearing after lift-off \[s\], which
     /// ends the run.
     pub touchdown_at: Option<f64>,
+    /// Time the plant state became non-finite \[s\], which ends the run.
+    pub diverged_at: Option<f64>,
     /// Periods in which a measurement was rejected.
     pub rejected_measurements: usize,
     /// Periods in which the fallback law acted.
@@ -96,6 +99,7 @@ struct Recorder {
     in_contact: bool,
     liftoff_at: Option<f64>,
     touchdown_at: Option<f64>,
+    diverged_at: Option<f64>,
     rejected: usize,
     fallback: usize,
 }
@@ -125,7 +129,11 @@ impl Observer<RotorAmb> for Recorder {
         });
     }
 
-    fn stepped(&mut self, plant: &RotorAmb, _status: PlantStatus) -> bool {
+    fn stepped(&mut self, plant: &RotorAmb, status: PlantStatus) -> bool {
+        if status.diverged {
+            self.diverged_at = Some(plant.time());
+            return false;
+        }
         let contact = plant.state().contact.iter().any(|&c| c);
         if self.liftoff_at.is_none() && !contact {
             self.liftoff_at = Some(plant.time());
@@ -167,6 +175,7 @@ pub fn run_rotor(
         in_contact,
         liftoff_at: (!in_contact).then_some(0.0),
         touchdown_at: None,
+        diverged_at: None,
         rejected: 0,
         fallback: 0,
     };
@@ -177,6 +186,7 @@ pub fn run_rotor(
         solve_times_ns: rec.solve_times_ns,
         liftoff_at: rec.liftoff_at,
         touchdown_at: rec.touchdown_at,
+        diverged_at: rec.diverged_at,
         rejected_measurements: rec.rejected,
         fallback_periods: rec.fallback,
     })

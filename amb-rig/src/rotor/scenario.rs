@@ -150,6 +150,8 @@ pub struct RotorRunReport {
     pub touchdown_s: Option<f64>,
     /// Spin speed at that touchdown \[rpm\].
     pub touchdown_rpm: Option<f64>,
+    /// Time the plant state became non-finite \[s\] (ends the run).
+    pub diverged_s: Option<f64>,
     /// Peak radial displacement after `SETTLED` = 0.4 s at A, B \[m\].
     pub peak_after_settling_m: [f64; 2],
     /// Window means.
@@ -286,6 +288,7 @@ fn evaluate(
         liftoff_s: r.liftoff_at,
         centred_s,
         touchdown_s: r.touchdown_at,
+        diverged_s: r.diverged_at,
         touchdown_rpm: r
             .touchdown_at
             .and_then(|_| s.last())
@@ -429,8 +432,11 @@ pub fn summary(r: &RotorReport) -> String {
             opt(run.liftoff_s),
             opt(run.centred_s),
             opt(run.touchdown_s),
-            run.touchdown_rpm
-                .map_or(String::new(), |r| format!(" at {r:.0} rpm (run ended)")),
+            match (run.touchdown_rpm, run.diverged_s) {
+                (_, Some(t)) => format!(", DIVERGED at {t:.4} s (the plant state became non-finite; run ended)"),
+                (Some(r), None) => format!(" at {r:.0} rpm (run ended)"),
+                (None, None) => String::new(),
+            },
             um(run.peak_after_settling_m[0]),
             um(run.peak_after_settling_m[1]),
             run.real_time_factor,
