@@ -64,6 +64,8 @@ pub struct RunOptions {
     pub controller: Option<ControllerKind>,
     /// `--backend`, if given.
     pub backend: Option<BackendKind>,
+    /// `--timing`: the wall-clock figures in the JSON result.
+    pub timing: bool,
 }
 
 /// `amb-rig run NAME`.
@@ -89,10 +91,14 @@ pub fn run(
         options.backend.unwrap_or(BackendKind::Fast),
     )?;
     if let Some(dir) = out {
-        outcome.write(entry, dir, cfg)?;
+        outcome.write(entry, dir, cfg, options.timing)?;
     }
     if json {
-        emit_json(&outcome.json(entry)?)
+        emit_json(&if options.timing {
+            outcome.json_with_timing(entry)?
+        } else {
+            outcome.json(entry)?
+        })
     } else {
         emit(&outcome.summary())
     }
@@ -106,7 +112,7 @@ pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
     let mut outcomes: Vec<(&'static Entry, _)> = Vec::new();
     for entry in registry::entries() {
         let outcome = entry.run(cfg, ControllerKind::OfMpc, BackendKind::Fast)?;
-        outcome.write(entry, &out.join(entry.name), cfg)?;
+        outcome.write(entry, &out.join(entry.name), cfg, false)?;
         emit(&format!("{}\n", outcome.summary()))?;
         outcomes.push((entry, outcome));
     }

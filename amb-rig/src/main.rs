@@ -80,6 +80,11 @@ enum Command {
         /// Print one JSON object with the metrics.
         #[arg(long)]
         json: bool,
+        /// Add the wall-clock figures (controller period times, real-time
+        /// factor) to the JSON result; without it the result is the same on
+        /// every run.
+        #[arg(long)]
+        timing: bool,
         /// Write the trace CSV, metrics JSON and plots here.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -146,9 +151,11 @@ fn main() -> ExitCode {
             backend,
             controller,
             json,
+            timing,
             out,
         } => load(&config).and_then(|cfg| {
             let options = amb_rig::cli::RunOptions {
+                timing,
                 backend: backend.map(|b| match b {
                     Backend::Fast => BackendKind::Fast,
                     Backend::Clarabel => BackendKind::Clarabel,

@@ -24,6 +24,28 @@ use crate::simulate::{simulate, FinishedRun, ScenarioReport};
 /// Version of the JSON result schema (`docs/result.schema.json`).
 pub const SCHEMA_VERSION: u32 = 1;
 
+/// The wall-clock keys of a result: how fast this machine ran, not what the
+/// scenario gives. [`Outcome::json`] leaves them out unless asked
+/// (`--timing`), so that a result is the same byte for byte on every run.
+pub const TIMING_KEYS: [&str; 3] = [
+    "solve_time_us",
+    "real_time_factor",
+    "controller_period_median_ns",
+];
+
+fn strip_timing(v: &mut Value) {
+    match v {
+        Value::Object(map) => {
+            for k in TIMING_KEYS {
+                map.remove(k);
+            }
+            map.values_mut().for_each(strip_timing);
+        }
+        Value::Array(items) => items.iter_mut().for_each(strip_timing),
+        _ => {}
+    }
+}
+
 /// A 1-DOF experiment of the paper.
 #[derive(Debug, Clone, Copy)]
 pub struct PaperEntry {
@@ -175,8 +197,15 @@ impl Entry {
 impl Outcome {
     /// The JSON result (`docs/result.schema.json`): `schema_version`,
     /// `scenario`, `description` and `kind` on every result, then the
-    /// kind's own keys.
+    /// kind's own keys; deterministic (the [`TIMING_KEYS`] left out).
     pub fn json(&self, entry: &Entry) -> Result<Value, RigError> {
+        let mut v = self.json_with_timing(entry)?;
+        strip_timing(&mut v);
+        Ok(v)
+    }
+
+    /// [`json`](Self::json) with the wall-clock figures ([`TIMING_KEYS`]).
+    pub fn json_with_timing(&self, entry: &Entry) -> Result<Value, RigError> {
         let mut v = match self {
             Outcome::Paper { report, .. } => to_value(report)?,
             Outcome::Rotor { report, .. } => to_value(report)?,
@@ -204,8 +233,15 @@ impl Outcome {
         }
     }
 
-    /// Writes the traces, plots and `result.json` into `dir`.
-    pub fn write(&self, entry: &Entry, dir: &Path, cfg: &RigConfig) -> Result<(), RigError> {
+    /// Writes the traces, plots and `result.json` (deterministic, or with
+    /// the wall-clock figures when `timing`) into `dir`.
+    pub fn write(
+        &self,
+        entry: &Entry,
+        dir: &Path,
+        cfg: &RigConfig,
+        timing: bool,
+    ) -> Result<(), RigError> {
         std::fs::create_dir_all(dir).map_err(|e| crate::output::io_err(dir, e))?;
         match self {
             Outcome::Paper { scenario, runs, .. } => {
@@ -217,7 +253,12 @@ impl Outcome {
             Outcome::Tables(_) | Outcome::Faults(_) => {}
         }
         let path = dir.join("result.json");
-        let text = serde_json::to_string_pretty(&self.json(entry)?)?;
+        let v = if timing {
+            self.json_with_timing(entry)?
+        } else {
+            self.json(entry)?
+        };
+        let text = serde_json::to_string_pretty(&v)?;
         std::fs::write(&path, text).map_err(|e| crate::output::io_err(&path, e))
     }
 }

@@ -57,7 +57,7 @@ fn unknown_keys_and_bad_values_name_the_key() {
 
 #[test]
 fn run_json_has_the_documented_keys() {
-    let out = amb_rig(&["run", "fig3", "--json"]);
+    let out = amb_rig(&["run", "fig3", "--json", "--timing"]);
     assert!(
         out.status.success(),
         "{}",
@@ -186,5 +186,21 @@ fn closed_pipes_and_full_disks_are_handled() {
             err.contains("writing <stdout>") && !err.contains("panicked"),
             "{err}"
         );
+    }
+}
+
+/// Without `--timing` a result is the same byte for byte on every run (the
+/// wall-clock figures are left out); with it they are there.
+#[test]
+fn results_are_deterministic_without_timing() {
+    for name in ["fig3", "rotor-levitate"] {
+        let a = amb_rig(&["run", name, "--json"]);
+        let b = amb_rig(&["run", name, "--json"]);
+        assert!(a.status.success() && b.status.success());
+        assert_eq!(a.stdout, b.stdout, "{name}");
+        let text = String::from_utf8_lossy(&a.stdout);
+        assert!(!text.contains("real_time_factor"), "{name}: {text}");
+        let timed = amb_rig(&["run", name, "--json", "--timing"]);
+        assert!(String::from_utf8_lossy(&timed.stdout).contains("real_time_factor"));
     }
 }
