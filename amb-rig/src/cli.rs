@@ -8,7 +8,7 @@ use crate::config::RigConfig;
 use crate::controller::{BackendKind, ControllerKind};
 use crate::error::RigError;
 use crate::output::{self, io_err};
-use crate::registry::{self, Entry};
+use crate::registry::{self, Entry, Kind};
 
 /// Writes `text` to standard output: a reader that closed the pipe ends the
 /// command quietly ([`RigError::ClosedPipe`]); any other write error is an
@@ -84,6 +84,13 @@ pub fn run(
             "'{name}' ({} scenario) runs the OF-MPC with the active-set backend; drop --controller / --backend",
             entry.kind.name()
         )));
+    }
+    if let (Kind::Paper(p), Some(_)) = (entry.kind, options.controller) {
+        if (p.build)(cfg)?.runs.iter().all(|r| r.controller.is_some()) {
+            return Err(RigError::Unsupported(format!(
+                "'{name}' runs its own controllers (every run names one); drop --controller"
+            )));
+        }
     }
     let outcome = entry.run(
         cfg,

@@ -563,6 +563,8 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         &["run", "fig3", "--config", "/does/not/exist.toml"],
         &["run", "rotor-load", "--backend", "clarabel"],
         &["run", "rotor-runup", "--controller", "mpc"],
+        &["run", "fig5", "--controller", "mpc"],
+        &["run", "tables", "--backend", "clarabel"],
         &["run", "rotor-spin"],
         &["frobnicate"],
     ] {
