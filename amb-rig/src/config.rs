@@ -68,6 +68,12 @@ pub enum ConfigError {
     },
 }
 
+/// The longest controller period accepted \[s\]: 10 ms. The rig's
+/// open-loop pole `sqrt(k_q / m)` = 58 rad/s (the rotor's are faster) must be
+/// sampled well within its time constant (17 ms) for the ZOH design and the
+/// Riccati equations to be meaningful; the paper runs at 0.2 ms.
+pub const MAX_TS: f64 = 0.01;
+
 pub(crate) fn bad(key: &'static str, value: String, rule: &str) -> ConfigError {
     ConfigError::Value {
         key,
@@ -139,11 +145,11 @@ impl RigConfig {
 
     fn validate_controller(&self) -> Result<(), ConfigError> {
         let c = &self.controller;
-        if !(c.ts.is_finite() && c.ts > 0.0) {
+        if !(c.ts.is_finite() && c.ts > 0.0 && c.ts <= MAX_TS) {
             return Err(bad(
                 "controller.ts",
                 c.ts.to_string(),
-                "must be finite and > 0 s",
+                "must be > 0 s and at most 0.01 s (the paper: 0.0002 s)",
             ));
         }
         let ratio = c.ts * self.plant.current_loop.rate_hz;

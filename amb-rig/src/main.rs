@@ -47,7 +47,7 @@ enum Command {
         config: Option<PathBuf>,
         /// Controller sample time in seconds, overriding controller.ts
         /// (e.g. 0.001 for the paper's Tables 2-3).
-        #[arg(long, value_parser = parse_ts, allow_negative_numbers = true)]
+        #[arg(long, value_parser = parse_ts, allow_hyphen_values = true)]
         ts: Option<f64>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
@@ -118,20 +118,39 @@ fn parse_ts(s: &str) -> Result<f64, String> {
     let v: f64 = s
         .parse()
         .map_err(|_| format!("'{s}' is not a number (seconds, e.g. 0.0002)"))?;
-    if !(v.is_finite() && v > 0.0) {
-        return Err(format!("the sample time must be finite and > 0 s, got {v}"));
+    let max = amb_rig::config::MAX_TS;
+    if !(v.is_finite() && v > 0.0 && v <= max) {
+        return Err(format!(
+            "the sample time must be > 0 s and at most {max} s, got {s}"
+        ));
     }
     Ok(v)
 }
+
+/// Largest configuration file read \[bytes\].
+const MAX_CONFIG_BYTES: u64 = 1 << 20;
 
 fn load(path: &Option<PathBuf>) -> Result<RigConfig, RigError> {
     match path {
         None => Ok(RigConfig::default()),
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|source| RigError::Input {
+            let input = |source| RigError::Input {
                 path: p.clone(),
                 source,
-            })?;
+            };
+            let meta = std::fs::metadata(p).map_err(input)?;
+            if !meta.is_file() {
+                return Err(input(std::io::Error::other(
+                    "not a regular file (a configuration is a TOML file)",
+                )));
+            }
+            if meta.len() > MAX_CONFIG_BYTES {
+                return Err(input(std::io::Error::other(format!(
+                    "{} bytes: a configuration is at most 1 MiB",
+                    meta.len()
+                ))));
+            }
+            let text = std::fs::read_to_string(p).map_err(input)?;
             Ok(RigConfig::from_toml(&text)?)
         }
     }

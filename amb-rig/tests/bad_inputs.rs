@@ -466,6 +466,11 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
             "plant.sensor",
         ),
         (
+            "a 1 s controller period",
+            "[controller]\nts = 1.0\n",
+            "controller.ts",
+        ),
+        (
             "horizon 100000 (aborted allocating 160 GB before)",
             "[controller]\nhorizon = 100000\n",
             "controller.horizon",
@@ -561,6 +566,10 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         &["run", "fig3", "--backend", "gurobi"],
         &["run", "fig3", "--controller", "pid"],
         &["run", "fig3", "--config", "/does/not/exist.toml"],
+        &["run", "fig3", "--config", "/dev/zero"],
+        &["run", "fig3", "--config", "/tmp"],
+        &["design", "--ts", "-inf"],
+        &["design", "--ts", "1e308"],
         &["run", "rotor-load", "--backend", "clarabel"],
         &["run", "rotor-runup", "--controller", "mpc"],
         &["run", "fig5", "--controller", "mpc"],

@@ -70,11 +70,17 @@ fn design_table_is_the_default_output() {
 
 #[test]
 fn bad_sample_times_are_clear_errors() {
-    for bad in ["-1", "0", "abc", "inf", "NaN"] {
+    // one message for every bad value, naming the range; -inf is a value,
+    // not a flag
+    for bad in ["-1", "0", "abc", "inf", "-inf", "NaN", "10", "0.5", "1e308"] {
         let out = amb_rig(&["design", "--ts", bad]);
         assert!(!out.status.success(), "--ts {bad} accepted");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains("--ts"), "--ts {bad}: {err}");
+        assert!(
+            err.contains("at most 0.01 s") || err.contains("is not a number"),
+            "--ts {bad}: {err}"
+        );
         assert!(!err.contains("panicked"), "--ts {bad}: {err}");
     }
 }
