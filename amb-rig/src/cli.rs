@@ -68,6 +68,15 @@ pub struct RunOptions {
     pub timing: bool,
 }
 
+/// How a command that ran simulations ended (its exit code).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Everything ran as expected (exit 0).
+    Clean,
+    /// It finished, but a run touched down or diverged (exit 3).
+    Tripped,
+}
+
 /// `amb-rig run NAME`.
 pub fn run(
     cfg: &RigConfig,
@@ -75,7 +84,7 @@ pub fn run(
     options: RunOptions,
     json: bool,
     out: Option<&Path>,
-) -> Result<(), RigError> {
+) -> Result<Verdict, RigError> {
     let entry = registry::find(name)?;
     if !entry.kind.takes_controller_options()
         && (options.controller.is_some() || options.backend.is_some())
@@ -105,10 +114,15 @@ pub fn run(
             outcome.json_with_timing(entry)?
         } else {
             outcome.json(entry)?
-        })
+        })?;
     } else {
-        emit(&outcome.summary())
+        emit(&outcome.summary())?;
     }
+    Ok(if outcome.tripped() {
+        Verdict::Tripped
+    } else {
+        Verdict::Clean
+    })
 }
 
 /// `amb-rig reproduce`: every scenario of the registry into `out/<name>/`,

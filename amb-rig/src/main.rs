@@ -13,7 +13,10 @@ use clap::{Parser, Subcommand, ValueEnum};
 #[command(
     name = "amb-rig",
     version,
-    about = "The paper's 1-DOF AMB rig: design, simulate, reproduce"
+    about = "The paper's 1-DOF AMB rig: design, simulate, reproduce",
+    after_help = "Exit codes: 0 success; 1 error (bad configuration, design failure, I/O); \
+                  2 usage (unknown command, option or value); 3 `run` finished but a run \
+                  touched down or diverged (for `faults`: a survivable case did not recover)."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -158,6 +161,7 @@ fn load(path: &Option<PathBuf>) -> Result<RigConfig, RigError> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let mut tripped = false;
     let result = match cli.command {
         Command::Design { config, ts, json } => {
             load(&config).and_then(|cfg| design(&cfg, ts, json))
@@ -184,7 +188,9 @@ fn main() -> ExitCode {
                     Controller::Mpc => ControllerKind::Mpc,
                 }),
             };
-            amb_rig::cli::run(&cfg, &name, options, json, out.as_deref())
+            amb_rig::cli::run(&cfg, &name, options, json, out.as_deref()).map(|v| {
+                tripped = v == amb_rig::cli::Verdict::Tripped;
+            })
         }),
         Command::Analyse { config, out, json } => {
             load(&config).and_then(|cfg| amb_rig::cli::analyse(&cfg, out.as_deref(), json))
@@ -194,6 +200,7 @@ fn main() -> ExitCode {
         }
     };
     match result {
+        Ok(()) if tripped => ExitCode::from(3),
         Ok(()) => ExitCode::SUCCESS,
         // the reader of our output went away: nothing to report
         Err(RigError::ClosedPipe) => ExitCode::SUCCESS,

@@ -221,6 +221,25 @@ impl Outcome {
         Ok(v)
     }
 
+    /// Whether the scenario finished but a run touched down or diverged
+    /// (for `faults`: a case expected to be survivable did not recover):
+    /// `amb-rig run` exits with code 3 then.
+    pub fn tripped(&self) -> bool {
+        match self {
+            Outcome::Paper { report, .. } => {
+                !report.touchdowns.is_empty() || !report.divergences.is_empty()
+            }
+            Outcome::Rotor { report, .. } => report
+                .runs
+                .iter()
+                .any(|r| r.touchdown_s.is_some() || r.diverged_s.is_some()),
+            Outcome::Tables(_) => false,
+            Outcome::Faults(cases) => cases
+                .iter()
+                .any(|c| c.survivable && c.outcome != "recovered"),
+        }
+    }
+
     /// A plain-text summary.
     pub fn summary(&self) -> String {
         match self {

@@ -204,3 +204,24 @@ fn results_are_deterministic_without_timing() {
         assert!(String::from_utf8_lossy(&timed.stdout).contains("real_time_factor"));
     }
 }
+
+/// Exit codes scripts can trust: 0 success, 1 error, 2 usage, 3 finished
+/// but tripped (a touchdown or a divergence).
+#[test]
+fn exit_codes_say_how_a_command_ended() {
+    let code = |args: &[&str]| amb_rig(args).status.code();
+    assert_eq!(code(&["run", "fig3"]), Some(0));
+    assert_eq!(code(&["frobnicate"]), Some(2));
+    assert_eq!(
+        code(&["run", "fig3", "--config", "/does/not/exist.toml"]),
+        Some(1)
+    );
+    let path = std::env::temp_dir().join(format!("amb-exit-{}.toml", std::process::id()));
+    // a force no electromagnet can hold: the 1-DOF runs touch down or diverge
+    std::fs::write(&path, "[scenarios]\nfig5_external_force = 1e100\n").unwrap();
+    assert_eq!(
+        code(&["run", "fig5", "--config", path.to_str().unwrap()]),
+        Some(3)
+    );
+    let _ = std::fs::remove_file(&path);
+}
