@@ -146,7 +146,7 @@ pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
     let elapsed = start.elapsed().as_secs_f64();
     let path = out.join("report.md");
     let text = output::report::render(cfg, &outcomes, &analysis_text, elapsed);
-    std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
+    output::write_text(&path, &text)?;
     emit(&format!(
         "\nreproduced {} scenarios in {:.1} s; report: {}\n",
         outcomes.len(),
@@ -163,7 +163,7 @@ pub fn analyse(cfg: &RigConfig, out: Option<&Path>, json: bool) -> Result<(), Ri
         output::plot::plot_analysis(dir, &a)?;
         let path = dir.join("analysis.json");
         let text = serde_json::to_string_pretty(&a)?;
-        std::fs::write(&path, text).map_err(|e| io_err(&path, e))?;
+        output::write_text(&path, &text)?;
     }
     if json {
         emit_json(&a)

@@ -278,6 +278,6 @@ impl Outcome {
             self.json(entry)?
         };
         let text = serde_json::to_string_pretty(&v)?;
-        std::fs::write(&path, text).map_err(|e| crate::output::io_err(&path, e))
+        crate::output::write_text(&path, &text)
     }
 }

@@ -35,8 +35,10 @@ fn amb_rig(args: &[&str]) -> Value {
         .args(args)
         .output()
         .expect("run amb-rig");
+    // 3: the scenario finished but a run tripped (rotor-runup's
+    // decentralised run touches down by design)
     assert!(
-        out.status.success(),
+        matches!(out.status.code(), Some(0 | 3)),
         "amb-rig {args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );

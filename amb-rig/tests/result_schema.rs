@@ -19,8 +19,10 @@ fn run_json(name: &str) -> Value {
         .args(["run", name, "--json"])
         .output()
         .expect("run amb-rig");
+    // 3: the scenario finished but a run tripped (rotor-runup's
+    // decentralised run touches down by design)
     assert!(
-        out.status.success(),
+        matches!(out.status.code(), Some(0 | 3)),
         "{name}: {}",
         String::from_utf8_lossy(&out.stderr)
     );

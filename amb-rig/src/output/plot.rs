@@ -66,13 +66,17 @@ fn draw(path: &Path, title: &str, panels: &[Panel]) -> Result<(), RigError> {
     draw_x(path, title, panels, "time [s]")
 }
 
-/// Stacked panels sharing the x axis `x_desc`.
+/// Stacked panels sharing the x axis `x_desc`, written atomically.
 pub(crate) fn draw_x(
     path: &Path,
     title: &str,
     panels: &[Panel],
     x_desc: &str,
 ) -> Result<(), RigError> {
+    super::atomic(path, |tmp| draw_x_to(tmp, title, panels, x_desc))
+}
+
+fn draw_x_to(path: &Path, title: &str, panels: &[Panel], x_desc: &str) -> Result<(), RigError> {
     let h = 280 * panels.len() as u32 + 40;
     ensure_font(path)?;
     let root = BitMapBackend::new(path, (1000, h)).into_drawing_area();
@@ -314,7 +318,11 @@ type Curve = (Vec<(f64, f64)>, RGBColor, String);
 
 /// Sensitivity and Bode plots of `amb-rig analyse` (log frequency axis).
 pub fn plot_analysis(dir: &Path, a: &crate::analysis::AnalysisReport) -> Result<(), RigError> {
-    let path = dir.join("sensitivity.png");
+    super::atomic(&dir.join("sensitivity.png"), |tmp| plot_analysis_to(tmp, a))
+}
+
+fn plot_analysis_to(path: &Path, a: &crate::analysis::AnalysisReport) -> Result<(), RigError> {
+    let path = path.to_path_buf();
     let fr = &a.frequency_response;
     let (f0, f1) = (fr[0].f_hz, fr[fr.len() - 1].f_hz);
     ensure_font(&path)?;

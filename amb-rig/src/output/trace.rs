@@ -23,6 +23,10 @@ pub const HEADER: [&str; 12] = [
 
 /// Writes `samples` as CSV with the column names of `HEADER` (units in the names).
 pub fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), RigError> {
+    super::atomic(path, |tmp| write_csv_to(tmp, samples))
+}
+
+fn write_csv_to(path: &Path, samples: &[Sample]) -> Result<(), RigError> {
     let err = |e: csv::Error| super::csv_err(path, e);
     let mut w = csv::Writer::from_path(path).map_err(err)?;
     w.write_record(HEADER).map_err(err)?;

@@ -44,6 +44,10 @@ pub const HEADER: [&str; 26] = [
 
 /// Writes the trace as CSV.
 pub fn write_csv(path: &Path, samples: &[RotorSample]) -> Result<(), RigError> {
+    crate::output::atomic(path, |tmp| write_csv_to(tmp, samples))
+}
+
+fn write_csv_to(path: &Path, samples: &[RotorSample]) -> Result<(), RigError> {
     let mut w = csv::Writer::from_path(path).map_err(|e| csv_err(path, e))?;
     w.write_record(HEADER).map_err(|e| csv_err(path, e))?;
     for s in samples {
@@ -114,6 +118,10 @@ fn plot_traces(path: &Path, title: &str, s: &[RotorSample]) -> Result<(), RigErr
 
 /// Orbits (y against x, equal scales) at bearings A and B after `from` \[s\].
 fn plot_orbits(path: &Path, title: &str, s: &[RotorSample], from: f64) -> Result<(), RigError> {
+    crate::output::atomic(path, |tmp| plot_orbits_to(tmp, title, s, from))
+}
+
+fn plot_orbits_to(path: &Path, title: &str, s: &[RotorSample], from: f64) -> Result<(), RigError> {
     crate::output::plot::ensure_font(path)?;
     let root = BitMapBackend::new(path, (1000, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(path, e))?;
