@@ -66,6 +66,9 @@ pub struct RunOptions {
     pub backend: Option<BackendKind>,
     /// `--timing`: the wall-clock figures in the JSON result.
     pub timing: bool,
+    /// `--force`: write into a non-empty `--out` folder that is not an
+    /// earlier amb-rig output.
+    pub force: bool,
 }
 
 /// How a command that ran simulations ended (its exit code).
@@ -107,6 +110,7 @@ pub fn run(
         options.backend.unwrap_or(BackendKind::Fast),
     )?;
     if let Some(dir) = out {
+        output::prepare_out(dir, options.force)?;
         outcome.write(entry, dir, cfg, options.timing)?;
     }
     if json {
@@ -126,10 +130,11 @@ pub fn run(
 }
 
 /// `amb-rig reproduce`: every scenario of the registry into `out/<name>/`,
-/// the loop analysis into `out/analysis/`, and `out/report.md`.
-pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
+/// the loop analysis into `out/analysis/`, and `out/report.md` (the folder
+/// prepared by [`output::prepare_out`]).
+pub fn reproduce(cfg: &RigConfig, out: &Path, force: bool) -> Result<(), RigError> {
     let start = Instant::now();
-    std::fs::create_dir_all(out).map_err(|e| io_err(out, e))?;
+    output::prepare_out(out, force)?;
     let mut outcomes: Vec<(&'static Entry, _)> = Vec::new();
     for entry in registry::entries() {
         let outcome = entry.run(cfg, ControllerKind::OfMpc, BackendKind::Fast)?;
@@ -156,10 +161,15 @@ pub fn reproduce(cfg: &RigConfig, out: &Path) -> Result<(), RigError> {
 }
 
 /// `amb-rig analyse`.
-pub fn analyse(cfg: &RigConfig, out: Option<&Path>, json: bool) -> Result<(), RigError> {
+pub fn analyse(
+    cfg: &RigConfig,
+    out: Option<&Path>,
+    json: bool,
+    force: bool,
+) -> Result<(), RigError> {
     let a = crate::analysis::analyse(cfg)?;
     if let Some(dir) = out {
-        std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+        output::prepare_out(dir, force)?;
         output::plot::plot_analysis(dir, &a)?;
         let path = dir.join("analysis.json");
         let text = serde_json::to_string_pretty(&a)?;

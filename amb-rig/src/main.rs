@@ -88,9 +88,14 @@ enum Command {
         /// every run.
         #[arg(long)]
         timing: bool,
-        /// Write the trace CSV, metrics JSON and plots here.
+        /// Write the trace CSV, result.json and plots here (a new or empty
+        /// folder, or an earlier amb-rig output, which is emptied first).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Write into a non-empty --out folder that is not an earlier
+        /// amb-rig output.
+        #[arg(long, requires = "out")]
+        force: bool,
     },
     /// Frequency-domain analysis of the designed loop: sensitivity peak and
     /// zone, margins, Bode plots, a simulated sine injection.
@@ -98,22 +103,32 @@ enum Command {
         /// Configuration file (TOML).
         #[arg(long)]
         config: Option<PathBuf>,
-        /// Write the Bode and sensitivity plots and analysis.json here.
+        /// Write the Bode and sensitivity plots and analysis.json here (a
+        /// new or empty folder, or an earlier amb-rig output).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
+        /// Write into a non-empty --out folder that is not an earlier
+        /// amb-rig output.
+        #[arg(long, requires = "out")]
+        force: bool,
     },
     /// Run every scenario and write DIR/report.md with plots and the
     /// comparison with the paper.
     Reproduce {
-        /// Output directory.
+        /// Output directory (a new or empty folder, or an earlier amb-rig
+        /// output, which is emptied first).
         #[arg(long, default_value = "out")]
         out: PathBuf,
         /// Configuration file (TOML).
         #[arg(long)]
         config: Option<PathBuf>,
+        /// Write into a non-empty folder that is not an earlier amb-rig
+        /// output.
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -176,9 +191,11 @@ fn main() -> ExitCode {
             json,
             timing,
             out,
+            force,
         } => load(&config).and_then(|cfg| {
             let options = amb_rig::cli::RunOptions {
                 timing,
+                force,
                 backend: backend.map(|b| match b {
                     Backend::Fast => BackendKind::Fast,
                     Backend::Clarabel => BackendKind::Clarabel,
@@ -192,11 +209,14 @@ fn main() -> ExitCode {
                 tripped = v == amb_rig::cli::Verdict::Tripped;
             })
         }),
-        Command::Analyse { config, out, json } => {
-            load(&config).and_then(|cfg| amb_rig::cli::analyse(&cfg, out.as_deref(), json))
-        }
-        Command::Reproduce { out, config } => {
-            load(&config).and_then(|cfg| amb_rig::cli::reproduce(&cfg, &out))
+        Command::Analyse {
+            config,
+            out,
+            json,
+            force,
+        } => load(&config).and_then(|cfg| amb_rig::cli::analyse(&cfg, out.as_deref(), json, force)),
+        Command::Reproduce { out, config, force } => {
+            load(&config).and_then(|cfg| amb_rig::cli::reproduce(&cfg, &out, force))
         }
     };
     match result {

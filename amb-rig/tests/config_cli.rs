@@ -225,3 +225,37 @@ fn exit_codes_say_how_a_command_ended() {
     );
     let _ = std::fs::remove_file(&path);
 }
+
+/// `--out` never mixes results: an earlier amb-rig output is emptied first,
+/// anyone else's non-empty folder is refused unless `--force`, and a forced
+/// folder is not marked (so that no later run empties it).
+#[test]
+fn out_folders_are_never_mixed() {
+    let base = std::env::temp_dir().join(format!("amb-out-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let ours = base.join("ours");
+    let d = ours.to_str().unwrap();
+    assert!(amb_rig(&["run", "fig4", "--out", d]).status.success());
+    assert!(ours.join("fig4_0.3_A.csv").is_file());
+    assert!(amb_rig(&["run", "fig3", "--out", d]).status.success());
+    assert!(
+        !ours.join("fig4_0.3_A.csv").exists(),
+        "fig4's files mixed in"
+    );
+    assert!(ours.join("fig3_noisy.csv").is_file());
+
+    let theirs = base.join("theirs");
+    std::fs::create_dir_all(&theirs).unwrap();
+    std::fs::write(theirs.join("notes.txt"), "keep me").unwrap();
+    let t = theirs.to_str().unwrap();
+    let refused = amb_rig(&["run", "fig3", "--out", t]);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--force"));
+    for _ in 0..2 {
+        assert!(amb_rig(&["run", "fig3", "--out", t, "--force"])
+            .status
+            .success());
+    }
+    assert!(theirs.join("notes.txt").is_file() && theirs.join("fig3_noisy.csv").is_file());
+    let _ = std::fs::remove_dir_all(&base);
+}

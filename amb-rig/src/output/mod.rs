@@ -64,6 +64,39 @@ pub(crate) fn atomic(
     })
 }
 
+/// The file that marks a folder as amb-rig's output.
+pub const OUTPUT_MARKER: &str = ".amb-rig-output";
+
+/// Prepares `dir` for a command's output. A new or empty folder is used as
+/// it is; a folder that holds an earlier amb-rig output (it has the
+/// [`OUTPUT_MARKER`]) is emptied first, so results never mix; any other
+/// non-empty folder is refused unless `force`, then written into as it is
+/// (and not marked, so that no later run empties it).
+pub fn prepare_out(dir: &Path, force: bool) -> Result<(), RigError> {
+    let has_files = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
+    if has_files {
+        if dir.join(OUTPUT_MARKER).is_file() {
+            std::fs::remove_dir_all(dir).map_err(|e| io_err(dir, e))?;
+        } else if force {
+            // someone else's folder: write into it, never mark it as ours
+            // (a marked folder is emptied by the next run)
+            return Ok(());
+        } else {
+            return Err(RigError::Unsupported(format!(
+                "{} is not empty and holds no earlier amb-rig output; choose another --out or pass --force",
+                dir.display()
+            )));
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+    let marker = dir.join(OUTPUT_MARKER);
+    std::fs::write(
+        &marker,
+        "written by amb-rig; the next amb-rig run into this folder empties it\n",
+    )
+    .map_err(|e| io_err(&marker, e))
+}
+
 /// Writes `text` to `path` atomically.
 pub(crate) fn write_text(path: &Path, text: &str) -> Result<(), RigError> {
     atomic(path, |tmp| {
