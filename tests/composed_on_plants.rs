@@ -69,6 +69,14 @@ impl<P: Plant> closed_loop::Observer<P> for Tail<P> {
     }
 }
 
+/// The sensor without noise (so that the tail means are exact).
+fn quiet() -> amb::plants::one_dof::SensorParams {
+    amb::plants::one_dof::SensorParams {
+        noise_rms: 0.0,
+        ..Default::default()
+    }
+}
+
 fn one_dof_design() -> amb::mpc::OfMpcDesign {
     let p = OneDofParams::default();
     OfMpcSpec::default()
@@ -87,10 +95,7 @@ fn one_dof_design() -> amb::mpc::OfMpcDesign {
 fn pipeline_controller_is_offset_free_on_the_nonlinear_rig() {
     let cfg = OneDofConfig {
         disturbance_current: Schedule::step_at(0.1, 0.0, 0.25).unwrap(),
-        sensor: amb::plants::one_dof::SensorParams {
-            noise_rms: 0.0,
-            ..Default::default()
-        },
+        sensor: quiet(),
         ..OneDofConfig::default()
     };
     let mut plant = OneDofAmb::new(cfg).unwrap();
@@ -114,10 +119,7 @@ fn pipeline_controller_is_offset_free_on_the_nonlinear_rig() {
 fn pipeline_controller_is_offset_free_on_the_linear_plant() {
     let cfg = OneDofConfig {
         external_force: Schedule::step_at(0.05, 0.0, 5.0).unwrap(),
-        sensor: amb::plants::one_dof::SensorParams {
-            noise_rms: 0.0,
-            ..Default::default()
-        },
+        sensor: quiet(),
         ..OneDofConfig::default()
     };
     let mut plant = LinearOneDof::new(cfg).unwrap();
@@ -140,10 +142,7 @@ fn both_rotor_architectures_carry_the_rotor_weight() {
     let m = 7850.0 * std::f64::consts::PI * (0.015f64.powi(2) * 0.4 + 0.075f64.powi(2) * 0.03);
     let share = -m * 9.81 / 2.0;
     let plant_cfg = RotorAmbConfig {
-        sensor: amb::plants::one_dof::SensorParams {
-            noise_rms: 0.0,
-            ..Default::default()
-        },
+        sensor: quiet(),
         ..RotorAmbConfig::default()
     };
     let spec = OfMpcSpec {

@@ -202,6 +202,17 @@ fn the_pipeline_builds_the_papers_controller() {
 /// After a switch the one controller of a schedule runs the new design
 /// exactly: its outputs equal those of a separate controller of that
 /// design started from the same estimate and last input.
+/// A fresh controller on eq (7) with `k_q`, started from the estimate and
+/// the last input of `s`.
+fn started_like(s: &Scheduled<ActiveSetOfMpc>, kq: f64) -> ActiveSetOfMpc {
+    let mut c = controller(kq);
+    c.estimator_mut()
+        .reset(&s.x_hat().clone_owned(), &s.d_hat().clone_owned())
+        .unwrap();
+    c.set_last_input(&s.last_input().clone_owned()).unwrap();
+    c
+}
+
 #[test]
 fn a_switch_runs_the_new_design_exactly() {
     let kqs = [9e3, 11.4e3, 13e3];
@@ -216,12 +227,7 @@ fn a_switch_runs_the_new_design_exactly() {
     }
     s.schedule(2.0);
     assert_eq!(s.schedule_index(), 2);
-    let mut fresh = controller(13e3);
-    fresh
-        .estimator_mut()
-        .reset(&s.x_hat().clone_owned(), &s.d_hat().clone_owned())
-        .unwrap();
-    fresh.set_last_input(&s.last_input().clone_owned()).unwrap();
+    let mut fresh = started_like(&s, 13e3);
     for k in 0..100 {
         // large readings make the bounds active: the QP factors are used too
         let y = dvector![2e-4 * (0.2 * k as f64).cos()];
@@ -233,12 +239,7 @@ fn a_switch_runs_the_new_design_exactly() {
     // and back: the parked design of grid point 0 was kept intact
     s.schedule(0.0);
     assert_eq!(s.schedule_index(), 0);
-    let mut first = controller(9e3);
-    first
-        .estimator_mut()
-        .reset(&s.x_hat().clone_owned(), &s.d_hat().clone_owned())
-        .unwrap();
-    first.set_last_input(&s.last_input().clone_owned()).unwrap();
+    let mut first = started_like(&s, 9e3);
     for k in 0..50 {
         let y = dvector![1e-4 * (0.1 * k as f64).sin()];
         s.step(&r, &y, &mut u);
