@@ -194,13 +194,8 @@ impl OfMpcSpec {
         if self.horizon == 0 {
             return Err(MpcError::Horizon(0));
         }
-        if self.horizon > MpcSettings::MAX_DECISION_VARIABLES {
-            return Err(MpcError::HorizonTooLong {
-                horizon: self.horizon,
-                nu: 1,
-                max: MpcSettings::MAX_DECISION_VARIABLES,
-            });
-        }
+        // N nu against MpcSettings::MAX_DECISION_VARIABLES is checked with
+        // the model's nu, before anything is allocated
         Ok(())
     }
 

@@ -1,13 +1,17 @@
 //! # amb-rig
 //!
-//! The paper's single-axis AMB rig as the reference configuration of `amb`.
+//! The experiment shell of `amb`: the paper's single-axis rig and the 4-DOF
+//! rotor as configurations, scenarios, reports and the `amb-rig` command.
+//! What a user composes in Rust (plants, estimators, the design pipeline,
+//! per-axis and scheduled controllers, the closed-loop runner) is in the
+//! library crates behind the facade `amb`; this crate builds on them.
 //!
 //! * [`config`]: the rig configuration (the library's parameter structs:
 //!   Tables 1-3, Section 4.1) with TOML loading; [`design`]: the design report
 //!   of `amb-rig design` (eq 18, eq 12, eq 13 gains).
 //! * [`controller`]: the OF-MPC (or the paper's plain MPC) built from a config.
-//! * [`runner`]: the multi-rate closed loop (plant and current loops at
-//!   20 kHz, controller at 5 kHz).
+//! * [`runner`]: one 1-DOF run through the library's closed loop
+//!   (`amb_core::closed_loop`), recorded per period.
 //! * [`registry`]: the one scenario registry (every name `amb-rig run`
 //!   takes), with [`scenario`], [`simulate`], [`metrics`]: the experiments of
 //!   Figs 3, 4, 5 and 7 and their figures of merit.
