@@ -23,6 +23,9 @@ pub use amb_core as core;
 pub use amb_estimators as estimators;
 pub use amb_mpc as mpc;
 pub use amb_plants as plants;
+/// The matrix crate of every public type (nalgebra 0.35): `amb::nalgebra`
+/// spares a user the version match.
+pub use nalgebra;
 
 pub mod rotor;
 

@@ -313,6 +313,28 @@ pub fn plot_fig5(path: &Path, of: &FinishedRun, plain: &FinishedRun) -> Result<(
     )
 }
 
+/// A phase curve in degrees made continuous: a jump of more than 180 deg
+/// between neighbouring frequencies is a wrap at +-180 deg and is undone
+/// by whole turns (the data stay wrapped in analysis.json).
+fn unwrap_deg(points: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut turns = 0.0;
+    let mut last: Option<f64> = None;
+    for (f, phase) in points {
+        if let Some(prev) = last {
+            let step = phase - prev;
+            if step > 180.0 {
+                turns -= 360.0 * (step / 360.0).round().max(1.0);
+            } else if step < -180.0 {
+                turns += 360.0 * (-step / 360.0).round().max(1.0);
+            }
+        }
+        last = Some(phase);
+        out.push((f, phase + turns));
+    }
+    out
+}
+
 /// A curve of the analysis plot: points, colour, legend.
 type Curve = (Vec<(f64, f64)>, RGBColor, String);
 
@@ -373,10 +395,10 @@ fn plot_analysis_to(path: &Path, a: &crate::analysis::AnalysisReport) -> Result<
             )],
         ),
         (
-            "(c) loop transfer phase",
+            "(c) loop transfer phase (unwrapped)",
             "phase [deg]",
             vec![(
-                fr.iter().map(|p| (p.f_hz, p.loop_phase_deg)).collect(),
+                unwrap_deg(fr.iter().map(|p| (p.f_hz, p.loop_phase_deg))),
                 BLUE_,
                 "arg L".into(),
             )],
@@ -452,4 +474,24 @@ fn plot_analysis_to(path: &Path, a: &crate::analysis::AnalysisReport) -> Result<
             .map_err(|e| err(&path, e))?;
     }
     root.present().map_err(|e| err(&path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::unwrap_deg;
+
+    #[test]
+    fn unwrap_undoes_wraps_at_180_degrees() {
+        // a phase falling steadily by 50 deg per point, wrapped into (-180, 180]
+        let wrapped: Vec<(f64, f64)> = (0..20)
+            .map(|k| {
+                let p = 170.0 - 50.0 * k as f64;
+                (k as f64, (p + 180.0).rem_euclid(360.0) - 180.0)
+            })
+            .collect();
+        let un = unwrap_deg(wrapped.into_iter());
+        for (k, (_, p)) in un.iter().enumerate() {
+            assert!((p - (170.0 - 50.0 * k as f64)).abs() < 1e-9, "{k}: {p}");
+        }
+    }
 }
