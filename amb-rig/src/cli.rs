@@ -89,6 +89,11 @@ pub fn run(
     out: Option<&Path>,
 ) -> Result<Verdict, RigError> {
     let entry = registry::find(name)?;
+    if options.timing && !json && out.is_none() {
+        return Err(RigError::Unsupported(
+            "--timing adds the wall-clock figures to the JSON result: use it with --json or --out (the text summary always shows them)".into(),
+        ));
+    }
     if !entry.kind.takes_controller_options()
         && (options.controller.is_some() || options.backend.is_some())
     {

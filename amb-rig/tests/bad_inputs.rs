@@ -574,6 +574,7 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         &["run", "rotor-runup", "--controller", "mpc"],
         &["run", "fig5", "--controller", "mpc"],
         &["run", "tables", "--backend", "clarabel"],
+        &["run", "fig3", "--timing"],
         &["run", "rotor-spin"],
         &["frobnicate"],
     ] {
