@@ -344,12 +344,11 @@ pub fn plot_analysis(dir: &Path, a: &crate::analysis::AnalysisReport) -> Result<
 }
 
 fn plot_analysis_to(path: &Path, a: &crate::analysis::AnalysisReport) -> Result<(), RigError> {
-    let path = path.to_path_buf();
     let fr = &a.frequency_response;
     let (f0, f1) = (fr[0].f_hz, fr[fr.len() - 1].f_hz);
-    ensure_font(&path)?;
-    let root = BitMapBackend::new(&path, (1000, 900)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&path, e))?;
+    ensure_font(path)?;
+    let root = BitMapBackend::new(path, (1000, 900)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(path, e))?;
     let root = root
         .titled(
             &format!(
@@ -358,7 +357,7 @@ fn plot_analysis_to(path: &Path, a: &crate::analysis::AnalysisReport) -> Result<
             ),
             ("sans-serif", 22),
         )
-        .map_err(|e| err(&path, e))?;
+        .map_err(|e| err(path, e))?;
     let areas = root.split_evenly((3, 1));
     let panels: [(&str, &str, Vec<Curve>); 3] = [
         (
@@ -425,13 +424,13 @@ fn plot_analysis_to(path: &Path, a: &crate::analysis::AnalysisReport) -> Result<
             .x_label_area_size(32)
             .y_label_area_size(70)
             .build_cartesian_2d((f0..f1).log_scale(), (y0 - pad)..(y1 + pad))
-            .map_err(|e| err(&path, e))?;
+            .map_err(|e| err(path, e))?;
         chart
             .configure_mesh()
             .x_desc("frequency [Hz]")
             .y_desc(ylabel)
             .draw()
-            .map_err(|e| err(&path, e))?;
+            .map_err(|e| err(path, e))?;
         for (pts, color, label) in lines {
             if label.contains("injection") {
                 chart
@@ -439,13 +438,13 @@ fn plot_analysis_to(path: &Path, a: &crate::analysis::AnalysisReport) -> Result<
                         pts.iter()
                             .map(|&(x, y)| Circle::new((x, y), 4, color.filled())),
                     )
-                    .map_err(|e| err(&path, e))?
+                    .map_err(|e| err(path, e))?
                     .label(label.as_str())
                     .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
             } else {
                 chart
                     .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                    .map_err(|e| err(&path, e))?
+                    .map_err(|e| err(path, e))?
                     .label(label.as_str())
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
@@ -462,7 +461,7 @@ fn plot_analysis_to(path: &Path, a: &crate::analysis::AnalysisReport) -> Result<
                         4,
                         GREY_.stroke_width(1),
                     ))
-                    .map_err(|e| err(&path, e))?;
+                    .map_err(|e| err(path, e))?;
             }
         }
         chart
@@ -471,9 +470,9 @@ fn plot_analysis_to(path: &Path, a: &crate::analysis::AnalysisReport) -> Result<
             .border_style(BLACK)
             .position(SeriesLabelPosition::LowerRight)
             .draw()
-            .map_err(|e| err(&path, e))?;
+            .map_err(|e| err(path, e))?;
     }
-    root.present().map_err(|e| err(&path, e))
+    root.present().map_err(|e| err(path, e))
 }
 
 #[cfg(test)]
