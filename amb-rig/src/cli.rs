@@ -4,6 +4,7 @@
 use std::path::Path;
 use std::time::Instant;
 
+use crate::budget::{self, Budget, Deadline};
 use crate::config::RigConfig;
 use crate::controller::{BackendKind, ControllerKind};
 use crate::error::RigError;
@@ -58,7 +59,7 @@ pub fn list(json: bool) -> Result<(), RigError> {
 }
 
 /// The options `amb-rig run` was given beyond the scenario name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct RunOptions {
     /// `--controller`, if given.
     pub controller: Option<ControllerKind>,
@@ -69,6 +70,8 @@ pub struct RunOptions {
     /// `--force`: write into a non-empty `--out` folder that is not an
     /// earlier amb-rig output.
     pub force: bool,
+    /// The time and memory the command may take (`--time-budget`).
+    pub budget: Budget,
 }
 
 /// How a command that ran simulations ended (its exit code).
@@ -109,10 +112,13 @@ pub fn run(
             )));
         }
     }
+    let backend = options.backend.unwrap_or(BackendKind::Fast);
+    budget::estimate(cfg, entry, backend)?.check(&options.budget)?;
+    let _deadline = Deadline::start(options.budget.seconds);
     let outcome = entry.run(
         cfg,
         options.controller.unwrap_or(ControllerKind::OfMpc),
-        options.backend.unwrap_or(BackendKind::Fast),
+        backend,
     )?;
     if let Some(dir) = out {
         output::prepare_out(dir, options.force)?;
@@ -137,8 +143,20 @@ pub fn run(
 /// `amb-rig reproduce`: every scenario of the registry into `out/<name>/`,
 /// the loop analysis into `out/analysis/`, and `out/report.md` (the folder
 /// prepared by [`output::prepare_out`]).
-pub fn reproduce(cfg: &RigConfig, out: &Path, force: bool) -> Result<(), RigError> {
+pub fn reproduce(
+    cfg: &RigConfig,
+    out: &Path,
+    force: bool,
+    budget: &Budget,
+) -> Result<(), RigError> {
     let start = Instant::now();
+    let mut cost = budget::Estimate::default();
+    for entry in registry::entries() {
+        cost.terms
+            .extend(budget::estimate(cfg, entry, BackendKind::Fast)?.terms);
+    }
+    cost.check(budget)?;
+    let _deadline = Deadline::start(budget.seconds);
     output::prepare_out(out, force)?;
     let mut outcomes: Vec<(&'static Entry, _)> = Vec::new();
     for entry in registry::entries() {

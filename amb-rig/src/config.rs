@@ -60,7 +60,7 @@ pub enum ConfigError {
     Value {
         /// The key, e.g. `controller.ts`, or the section when the library
         /// check names the quantity in `value`.
-        key: &'static str,
+        key: String,
         /// The value as written.
         value: String,
         /// The rule it broke.
@@ -74,9 +74,9 @@ pub enum ConfigError {
 /// Riccati equations to be meaningful; the paper runs at 0.2 ms.
 pub const MAX_TS: f64 = 0.01;
 
-pub(crate) fn bad(key: &'static str, value: String, rule: &str) -> ConfigError {
+pub(crate) fn bad(key: &str, value: String, rule: &str) -> ConfigError {
     ConfigError::Value {
-        key,
+        key: key.to_string(),
         value,
         rule: rule.to_string(),
     }
@@ -115,8 +115,12 @@ impl RigConfig {
         self.plant.clone()
     }
 
-    /// Checks every value; errors name the key.
+    /// Checks every value against its documented range
+    /// ([`crate::limits`]), then the relations between values; errors name
+    /// the key.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        let table = toml::Table::try_from(self).map_err(|e| ConfigError::Parse(e.to_string()))?;
+        crate::limits::check(&table)?;
         self.validate_controller()?;
         if !self.scenarios.fig5_external_force.is_finite() {
             return Err(bad(
@@ -132,6 +136,10 @@ impl RigConfig {
             .map_err(|e| core_to_config("plant.params", e))?;
         p.current_loop
             .validate()
+            .and_then(|()| {
+                p.current_loop
+                    .check_discrete(&p.params, p.tau_i(), p.substeps.max(1))
+            })
             .map_err(|e| core_to_config("plant.current_loop", e))?;
         p.sensor
             .validate()
@@ -198,14 +206,14 @@ impl RigConfig {
         c.kalman_settings(dims, self.plant.params.nominal_gap)
             .validate(dims)
             .map_err(|e| ConfigError::Value {
-                key: "controller.w / controller.v",
+                key: "controller.w / controller.v".into(),
                 value: String::new(),
                 rule: e.to_string(),
             })?;
         c.mpc_settings(dims, Formulation::OffsetFree)
             .validate(dims)
             .map_err(|e| ConfigError::Value {
-                key: "controller.q / controller.r",
+                key: "controller.q / controller.r".into(),
                 value: String::new(),
                 rule: e.to_string(),
             })?;
@@ -226,15 +234,15 @@ fn overlay(base: &mut toml::Table, user: toml::Table) {
     }
 }
 
-pub(crate) fn core_to_config(section: &'static str, e: CoreError) -> ConfigError {
+pub(crate) fn core_to_config(section: &str, e: CoreError) -> ConfigError {
     match e {
         CoreError::InvalidParameter { what, value, rule } => ConfigError::Value {
-            key: section,
+            key: section.to_string(),
             value: format!("{what} = {}", amb_core::error::readable(value)),
             rule: rule.to_string(),
         },
         other => ConfigError::Value {
-            key: section,
+            key: section.to_string(),
             value: String::new(),
             rule: other.to_string(),
         },

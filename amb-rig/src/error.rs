@@ -22,6 +22,10 @@ pub enum RigError {
     /// Unknown scenario name.
     #[error("unknown scenario '{0}' (known: {1})")]
     UnknownScenario(String, String),
+    /// The command would exceed its time or memory budget (refused before
+    /// it starts), or a run ran past the time budget (stopped).
+    #[error("budget: {0}")]
+    Budget(String),
     /// A combination of options that is not offered.
     #[error("unsupported: {0}")]
     Unsupported(String),

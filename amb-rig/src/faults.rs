@@ -81,7 +81,10 @@ pub struct FaultResult {
 }
 
 const T_FAULT: f64 = 0.2;
-const DURATION: f64 = 0.7;
+/// Duration of every fault case's run \[s\].
+pub const DURATION: f64 = 0.7;
+/// Number of fault cases.
+pub const CASES: usize = 9;
 
 fn sensor(kind: SensorFaultKind, length: f64) -> Vec<SensorFault> {
     vec![SensorFault {
@@ -186,6 +189,7 @@ pub fn run_all(cfg: &RigConfig) -> Result<Vec<FaultResult>, RigError> {
             failing_solver: None,
         },
     ];
+    debug_assert_eq!(cases.len(), CASES, "faults::CASES counts the cases");
     for Case {
         name,
         survivable,

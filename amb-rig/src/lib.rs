@@ -38,12 +38,14 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod budget;
 pub mod cli;
 pub mod config;
 pub mod controller;
 pub mod design;
 pub mod error;
 pub mod faults;
+pub mod limits;
 pub mod metrics;
 pub mod output;
 pub mod registry;

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use amb_rig::budget::Budget;
 use amb_rig::config::RigConfig;
 use amb_rig::controller::{BackendKind, ControllerKind};
 use amb_rig::design::DesignReport;
@@ -96,6 +97,11 @@ enum Command {
         /// amb-rig output.
         #[arg(long, requires = "out")]
         force: bool,
+        /// Longest the command may take, in seconds: a run estimated to
+        /// take longer is refused before it starts, one that does is
+        /// stopped.
+        #[arg(long, value_parser = parse_budget, default_value = "600")]
+        time_budget: f64,
     },
     /// Frequency-domain analysis of the designed loop: sensitivity peak and
     /// zone, margins, Bode plots, a simulated sine injection.
@@ -129,7 +135,22 @@ enum Command {
         /// output.
         #[arg(long)]
         force: bool,
+        /// Longest the command may take, in seconds (see `run --help`).
+        #[arg(long, value_parser = parse_budget, default_value = "600")]
+        time_budget: f64,
     },
+}
+
+fn parse_budget(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number (seconds, e.g. 600)"))?;
+    if !(v.is_finite() && v > 0.0 && v <= 30.0 * 86400.0) {
+        return Err(format!(
+            "the time budget must be > 0 s and at most 30 days (2592000 s), got {s}"
+        ));
+    }
+    Ok(v)
 }
 
 fn parse_ts(s: &str) -> Result<f64, String> {
@@ -192,10 +213,15 @@ fn main() -> ExitCode {
             timing,
             out,
             force,
+            time_budget,
         } => load(&config).and_then(|cfg| {
             let options = amb_rig::cli::RunOptions {
                 timing,
                 force,
+                budget: Budget {
+                    seconds: time_budget,
+                    ..Budget::default()
+                },
                 backend: backend.map(|b| match b {
                     Backend::Fast => BackendKind::Fast,
                     Backend::Clarabel => BackendKind::Clarabel,
@@ -215,9 +241,18 @@ fn main() -> ExitCode {
             json,
             force,
         } => load(&config).and_then(|cfg| amb_rig::cli::analyse(&cfg, out.as_deref(), json, force)),
-        Command::Reproduce { out, config, force } => {
-            load(&config).and_then(|cfg| amb_rig::cli::reproduce(&cfg, &out, force))
-        }
+        Command::Reproduce {
+            out,
+            config,
+            force,
+            time_budget,
+        } => load(&config).and_then(|cfg| {
+            let budget = Budget {
+                seconds: time_budget,
+                ..Budget::default()
+            };
+            amb_rig::cli::reproduce(&cfg, &out, force, &budget)
+        }),
     };
     match result {
         Ok(()) if tripped => ExitCode::from(3),

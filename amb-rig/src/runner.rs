@@ -63,6 +63,7 @@ struct Recorder {
     solve_times_ns: Vec<f64>,
     touchdown_at: Option<f64>,
     diverged_at: Option<f64>,
+    watch: crate::budget::Watch,
 }
 
 impl Observer<OneDofAmb> for Recorder {
@@ -74,6 +75,7 @@ impl Observer<OneDofAmb> for Recorder {
     fn period(&mut self, p: &Period<'_, OneDofAmb>) {
         let s = p.plant.state();
         self.solve_times_ns.push(p.controller_ns);
+        self.watch.note(p.controller_ns);
         self.samples.push(Sample {
             t: s.t,
             q: s.q,
@@ -97,7 +99,7 @@ impl Observer<OneDofAmb> for Recorder {
         if status.diverged {
             self.diverged_at = Some(plant.time());
         }
-        !(status.touchdown || status.diverged)
+        !(status.touchdown || status.diverged || self.watch.expired(plant.time()))
     }
 }
 
@@ -121,8 +123,10 @@ pub fn run<C: Control + ?Sized>(
         solve_times_ns: Vec::with_capacity(steps),
         touchdown_at: None,
         diverged_at: None,
+        watch: crate::budget::Watch::default(),
     };
     let stats = closed_loop::run(&mut plant, controller, ts, steps, &mut rec);
+    rec.watch.result(duration)?;
     Ok(RunResult {
         real_time_factor: plant.time() / stats.wall_s.max(1e-9),
         samples: rec.samples,

@@ -411,20 +411,14 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         "ts not a multiple",
         matches!(
             cfg("[controller]\nts = 0.00013\n"),
-            ConfigError::Value {
-                key: "controller.ts",
-                ..
-            }
+            ConfigError::Value { key, .. } if key == "controller.ts"
         ),
     );
     check(
         "q with 3 entries",
         matches!(
             cfg("[controller]\nq = [1.0, 2.0, 3.0]\n"),
-            ConfigError::Value {
-                key: "controller.q",
-                ..
-            }
+            ConfigError::Value { key, .. } if key == "controller.q"
         ),
     );
     check(
@@ -438,20 +432,14 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         "u_max 0",
         matches!(
             cfg("[controller]\nu_max = 0.0\n"),
-            ConfigError::Value {
-                key: "controller.u_max",
-                ..
-            }
+            ConfigError::Value { key, .. } if key == "controller.u_max"
         ),
     );
     check(
         "negative mass",
         matches!(
             cfg("[plant.params]\nmass = -3.0\n"),
-            ConfigError::Value {
-                key: "plant.params",
-                ..
-            }
+            ConfigError::Value { key, .. } if key == "plant.params.mass"
         ),
     );
     check(
@@ -463,7 +451,7 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         (
             "negative sensor noise",
             "[plant.sensor]\nnoise_rms = -1e-6\n",
-            "plant.sensor",
+            "plant.sensor.noise_rms",
         ),
         (
             "a 1 s controller period",
@@ -488,17 +476,17 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         (
             "current loops at 1e300 Hz (looped forever before)",
             "[plant.current_loop]\nrate_hz = 1e300\n",
-            "plant.current_loop",
+            "plant.current_loop.rate_hz",
         ),
         (
             "zero current-loop gain",
             "[plant.current_loop]\nkp = 0.0\n",
-            "plant.current_loop",
+            "plant.current_loop.kp",
         ),
         (
             "rotor electromagnet with no turns",
             "[rotor.plant.actuator]\nturns = 0.0\n",
-            "rotor.plant.actuator",
+            "rotor.plant.actuator.turns",
         ),
         (
             "rotor actuator mass (unused)",
@@ -529,12 +517,12 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         (
             "rotor zero shaft radius",
             "[rotor.plant.rotor]\nshaft_radius = 0.0\n",
-            "rotor.plant.rotor",
+            "rotor.plant.rotor.shaft_radius",
         ),
         (
             "rotor zero solver iterations",
             "[rotor.plant]\nsolver_iterations = 0\n",
-            "rotor.plant",
+            "rotor.plant.solver_iterations",
         ),
         (
             "rotor clearance beyond the gap",
@@ -544,7 +532,7 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
         (
             "rotor negative damping",
             "[rotor.plant.backup]\ndamping = -1.0\n",
-            "rotor.plant",
+            "rotor.plant.backup.damping",
         ),
     ] {
         check(

@@ -44,8 +44,8 @@ fn unknown_keys_and_bad_values_name_the_key() {
     }
     match RigConfig::from_toml("[plant.params]\nmass = -1.0\n") {
         Err(ConfigError::Value { key, value, .. }) => {
-            assert_eq!(key, "plant.params");
-            assert!(value.contains("mass"), "{value}");
+            assert_eq!(key, "plant.params.mass");
+            assert_eq!(value, "-1");
         }
         other => panic!("{other:?}"),
     }
@@ -217,8 +217,8 @@ fn exit_codes_say_how_a_command_ended() {
         Some(1)
     );
     let path = std::env::temp_dir().join(format!("amb-exit-{}.toml", std::process::id()));
-    // a force no electromagnet can hold: the 1-DOF runs touch down or diverge
-    std::fs::write(&path, "[scenarios]\nfig5_external_force = 1e100\n").unwrap();
+    // 1 kN: far beyond the rig's ~70 N, so the 1-DOF runs touch down
+    std::fs::write(&path, "[scenarios]\nfig5_external_force = 1000.0\n").unwrap();
     assert_eq!(
         code(&["run", "fig5", "--config", path.to_str().unwrap()]),
         Some(3)

@@ -2,7 +2,9 @@
 //! beyond its range made the state NaN while the run reported nothing
 //! wrong (no touchdown; the fault table "recovered, finite yes"). The
 //! plants now report a divergence, hold their last finite state, and the
-//! runs, the JSON and the fault table say so.
+//! runs, the JSON and the fault table say so; and the configuration file
+//! refuses the values that caused it (every key has a range, and the
+//! discrete current loop must be stable).
 
 use amb_core::traits::Plant;
 use amb_plants::one_dof::{OneDofAmb, OneDofConfig};
@@ -31,8 +33,11 @@ fn an_absurd_force_is_a_divergence_not_a_nan() {
 }
 
 #[test]
-fn runs_and_the_fault_table_report_the_divergence() {
-    let cfg = RigConfig::from_toml("[scenarios]\nfig5_external_force = 1e100\n").unwrap();
+fn runs_report_the_divergence() {
+    // a configuration file refuses this force (limits.rs); one built in
+    // code still reaches the plant, which reports the divergence
+    let mut cfg = RigConfig::default();
+    cfg.scenarios.fig5_external_force = 1e100;
     let entry = registry::find("fig5").unwrap();
     let out = entry
         .run(
@@ -43,10 +48,30 @@ fn runs_and_the_fault_table_report_the_divergence() {
         .unwrap();
     let json = out.json(entry).unwrap();
     assert_eq!(json["divergences"].as_array().unwrap().len(), 2, "{json}");
+    assert!(out.tripped());
+}
 
-    let cfg = RigConfig::from_toml("[plant.params]\ncoil_inductance = 1e-20\n").unwrap();
-    let cases = amb_rig::faults::run_all(&cfg).unwrap();
-    assert!(cases
-        .iter()
-        .all(|c| c.outcome == "diverged" && !c.finite_throughout));
+#[test]
+fn the_configurations_that_made_nan_are_refused_with_their_key() {
+    for (text, key) in [
+        (
+            "[scenarios]\nfig5_external_force = 1e100\n",
+            "scenarios.fig5_external_force",
+        ),
+        // a coil faster than any current loop: the PI loop was unstable
+        (
+            "[plant.params]\ncoil_inductance = 1e-20\n",
+            "plant.params.coil_inductance",
+        ),
+        // inside the range, but the discrete loop at 20 kHz is unstable
+        (
+            "[plant.params]\ncoil_inductance = 1e-4\n",
+            "plant.current_loop",
+        ),
+    ] {
+        match RigConfig::from_toml(text) {
+            Err(amb_rig::config::ConfigError::Value { key: k, .. }) => assert_eq!(k, key, "{text}"),
+            other => panic!("{text}: {other:?}"),
+        }
+    }
 }

@@ -114,6 +114,8 @@ impl OneDofConfig {
                 rule: "must be >= 1",
             });
         }
+        self.current_loop
+            .check_discrete(&self.params, self.tau_i(), self.substeps)?;
         if !(self.initial_displacement.is_finite()
             && self.initial_displacement.abs() < self.clearance)
         {

@@ -56,6 +56,50 @@ impl CurrentLoopParams {
     }
 }
 
+impl CurrentLoopParams {
+    /// Checks that this PI loop, run at [`rate_hz`](Self::rate_hz) on the
+    /// coil of `params` (resistance `R`, inductance `L0`) with integral time
+    /// `tau_i` \[s\] and `substeps` RK4 steps per loop period, is a stable
+    /// discrete system. With the voltage held over the period `h`, the coil
+    /// current obeys `i+ = a i + b V` with `a = exp(-R h / L0)` and
+    /// `b = (1 - a) / R`; the loop `V = K_p e + I`, `I+ = I + K_p h/tau_i e`
+    /// has the characteristic polynomial `z^2 - T z + D` with
+    /// `T = 1 + a - b K_p` and `D = a - b K_p + b K_p h / tau_i`, stable iff
+    /// `|D| < 1` and `|T| < 1 + D` (Jury). The RK4 step `h / substeps` must
+    /// also be inside RK4's real stability interval, `R h_s / L0 < 2.78`.
+    /// Without this check a loop gain too high for its coil (or an
+    /// inductance of 1e-20 H) drives the currents to infinity.
+    pub fn check_discrete(
+        &self,
+        params: &super::OneDofParams,
+        tau_i: f64,
+        substeps: usize,
+    ) -> amb_core::Result<()> {
+        let h = 1.0 / self.rate_hz;
+        let (r, l) = (params.coil_resistance, params.coil_inductance);
+        let x = r * h / (l * substeps.max(1) as f64);
+        if x.is_nan() || x >= 2.78 {
+            return Err(amb_core::CoreError::InvalidParameter {
+                what: "coil time constant L0/R per RK4 substep [s]",
+                value: l / r,
+                rule: "R h_sub / L0 must be below 2.78 (RK4's stability limit): raise the inductance, the loop rate or the substeps",
+            });
+        }
+        let a = (-r * h / l).exp();
+        let bk = (1.0 - a) / r * self.kp;
+        let t = 1.0 + a - bk;
+        let d = a - bk + bk * h / tau_i;
+        if !(d.abs() < 1.0 && t.abs() < 1.0 + d) {
+            return Err(amb_core::CoreError::InvalidParameter {
+                what: "current loop K_p [V/A]",
+                value: self.kp,
+                rule: "makes the discrete PI current loop unstable on this coil (Jury: |D| < 1 and |T| < 1 + D with a = exp(-R h/L0)): lower K_p or raise the loop rate",
+            });
+        }
+        Ok(())
+    }
+}
+
 /// A discrete PI current controller with anti-windup by conditional
 /// integration: `V = sat(K_p e + I)`, `I += K_p T/tau_i e` only while the
 /// output is not saturated in the direction of `e`.

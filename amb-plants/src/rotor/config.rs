@@ -226,6 +226,8 @@ impl RotorAmbConfig {
         self.rotor.validate()?;
         self.actuator.validate()?;
         self.current_loop.validate()?;
+        self.current_loop
+            .check_discrete(&self.actuator, self.tau_i(), 1)?;
         self.sensor.validate()?;
         if !(1..=100).contains(&self.physics_step_periods) {
             return Err(CoreError::InvalidParameter {
@@ -261,6 +263,13 @@ impl RotorAmbConfig {
         validate::positive("spin drive bandwidth [1/s]", self.spin.bandwidth)?;
         validate::positive("spin drive torque limit [N m]", self.spin.max_torque)?;
         validate::non_negative("unbalance eccentricity [m]", self.unbalance_eccentricity)?;
+        if self.unbalance_eccentricity >= b.clearance {
+            return Err(CoreError::InvalidParameter {
+                what: "unbalance eccentricity [m]",
+                value: self.unbalance_eccentricity,
+                rule: "must be smaller than the backup clearance (the centre of mass lies inside the rotor's journal)",
+            });
+        }
         let [x, y] = self.initial_offset;
         if !(x.is_finite() && y.is_finite() && x.hypot(y) <= b.clearance) {
             return Err(CoreError::InvalidParameter {

@@ -186,8 +186,9 @@ impl RotorAmb {
         &self.cfg
     }
 
-    /// Whether the body or a coil current became non-finite: see
-    /// [`PlantStatus::diverged`].
+    /// Whether the body or a coil current became non-finite, or a bearing
+    /// moved beyond the magnetic air gap (the backup bearings failed to
+    /// hold it): see [`PlantStatus::diverged`].
     pub fn diverged(&self) -> bool {
         self.diverged
     }
@@ -321,7 +322,11 @@ impl RotorAmb {
         }
         let s_now = self.body.displacements();
         let v_now = self.body.velocities();
+        // beyond the magnetic air gap the rotor would be inside the
+        // magnets: the contact model has failed, and so has the run
+        let gap = self.cfg.actuator.nominal_gap;
         self.diverged = !(s_now.iter().chain(&v_now).all(|x| x.is_finite())
+            && s_now.iter().all(|x| x.abs() < gap)
             && self
                 .axes
                 .iter()

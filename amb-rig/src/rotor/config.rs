@@ -126,6 +126,7 @@ impl RotorSection {
             .map_err(|e| core_to_config("rotor.plant.actuator", e))?;
         p.current_loop
             .validate()
+            .and_then(|()| p.current_loop.check_discrete(&p.actuator, p.tau_i(), 1))
             .map_err(|e| core_to_config("rotor.plant.current_loop", e))?;
         p.sensor
             .validate()

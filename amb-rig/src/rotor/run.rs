@@ -102,6 +102,7 @@ struct Recorder {
     diverged_at: Option<f64>,
     rejected: usize,
     fallback: usize,
+    watch: crate::budget::Watch,
 }
 
 impl Observer<RotorAmb> for Recorder {
@@ -114,6 +115,7 @@ impl Observer<RotorAmb> for Recorder {
     fn period(&mut self, p: &Period<'_, RotorAmb>) {
         let st = p.plant.state();
         self.solve_times_ns.push(p.controller_ns);
+        self.watch.note(p.controller_ns);
         self.rejected += usize::from(p.status.measurement_rejected());
         self.fallback += usize::from(p.status.backend_bypassed());
         self.samples.push(RotorSample {
@@ -130,6 +132,9 @@ impl Observer<RotorAmb> for Recorder {
     }
 
     fn stepped(&mut self, plant: &RotorAmb, status: PlantStatus) -> bool {
+        if self.watch.expired(plant.time()) {
+            return false;
+        }
         if status.diverged {
             self.diverged_at = Some(plant.time());
             return false;
@@ -178,8 +183,10 @@ pub fn run_rotor(
         diverged_at: None,
         rejected: 0,
         fallback: 0,
+        watch: crate::budget::Watch::default(),
     };
     let stats = closed_loop::run(&mut plant, controller, ts, steps, &mut rec);
+    rec.watch.result(duration)?;
     Ok(RotorRunResult {
         real_time_factor: plant.time() / stats.wall_s.max(1e-9),
         samples: rec.samples,

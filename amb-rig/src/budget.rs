@@ -1,0 +1,401 @@
+//! What a command will cost, counted before it starts, and the budget it
+//! must fit.
+//!
+//! [`estimate`] counts the work a scenario does for a configuration: plant
+//! integration steps (current-loop rate times substeps times simulated
+//! time), controller periods (each costing `O(n^2)` in the `n = N nu`
+//! decision variables, `O(n^3)` per interior-point iteration with
+//! Clarabel), designs (`O(n^3)` each) and rapier substeps for the rotor,
+//! and converts the counts to seconds with per-unit costs measured on the
+//! reference machine (2 cores, x86_64; `BENCHMARKS.md`) rounded up. It also
+//! counts the bytes of the traces and the condensed problems. A command
+//! whose estimate exceeds its [`Budget`] is refused before it starts, with
+//! the terms that dominate and the keys that set them.
+//!
+//! The active-set solve's iterations depend on how often the input bound
+//! binds, which only the run knows (a horizon of 500 with `u_max = 0.3 A`
+//! binds every period and takes 300 times its unconstrained time), so the
+//! estimate is backed by a [`Deadline`] that the runs check every period:
+//! a run still going at the end of the time budget stops with
+//! [`RigError::Budget`](crate::error::RigError::Budget).
+
+use std::cell::Cell;
+use std::fmt::Write;
+use std::time::{Duration, Instant};
+
+use crate::config::RigConfig;
+use crate::controller::BackendKind;
+use crate::error::RigError;
+use crate::registry::{Entry, Kind};
+
+/// The most a command may take.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Budget {
+    /// Wall-clock time \[s\] (`--time-budget`).
+    pub seconds: f64,
+    /// Memory for traces and condensed problems \[bytes\].
+    pub bytes: f64,
+}
+
+impl Budget {
+    /// The default time budget of one command \[s\]: ten minutes (the
+    /// whole reproduction takes about three seconds).
+    pub const DEFAULT_SECONDS: f64 = 600.0;
+    /// The memory budget \[bytes\]: 4 GiB.
+    pub const DEFAULT_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
+}
+
+impl Default for Budget {
+    fn default() -> Self {
+        Self {
+            seconds: Self::DEFAULT_SECONDS,
+            bytes: Self::DEFAULT_BYTES,
+        }
+    }
+}
+
+/// Per-unit costs on the reference machine, rounded up about twofold
+/// (`cargo test --release -p amb-rig --test budget -- --ignored --nocapture`
+/// prints the estimate beside the wall time of each scenario).
+mod unit {
+    /// One RK4 substep of the 1-DOF plant with its current loops \[s\].
+    pub const ONE_DOF_SUBSTEP: f64 = 100e-9;
+    /// Fixed cost of one controller period (estimator, targets) \[s\].
+    pub const PERIOD: f64 = 600e-9;
+    /// Per squared decision variable of one active-set period \[s\].
+    pub const PERIOD_N2: f64 = 0.3e-9;
+    /// Fixed cost of one Clarabel solve \[s\].
+    pub const CLARABEL: f64 = 150e-6;
+    /// Per cubed decision variable of one Clarabel solve \[s\] (about 20
+    /// iterations of a dense factorisation).
+    pub const CLARABEL_N3: f64 = 10e-9;
+    /// Fixed cost of one design (Riccati, Kalman, targets) \[s\].
+    pub const DESIGN: f64 = 2e-3;
+    /// Per cubed decision variable of one design (condensing, factors) \[s\].
+    pub const DESIGN_N3: f64 = 1e-9;
+    /// One current-loop period of one rotor axis \[s\].
+    pub const ROTOR_AXIS_STEP: f64 = 100e-9;
+    /// One rapier substep \[s\].
+    pub const RAPIER_SUBSTEP: f64 = 0.4e-6;
+    /// One linear stability point of the rotor (8-state eigenvalues) \[s\].
+    pub const STABILITY_POINT: f64 = 2e-3;
+    /// Bytes per recorded period of a 1-DOF run (sample, solve time).
+    pub const ONE_DOF_SAMPLE: f64 = 104.0;
+    /// Bytes per recorded period of a rotor run.
+    pub const ROTOR_SAMPLE: f64 = 400.0;
+    /// Bytes per squared decision variable of one condensed problem.
+    pub const DESIGN_N2: f64 = 64.0;
+}
+
+/// One term of an estimate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Term {
+    /// What is counted, e.g. `plant steps`.
+    pub what: String,
+    /// The keys that set it.
+    pub keys: &'static str,
+    /// Its time \[s\].
+    pub seconds: f64,
+    /// Its memory \[bytes\].
+    pub bytes: f64,
+}
+
+/// The cost of a command, term by term.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Estimate {
+    /// The terms.
+    pub terms: Vec<Term>,
+}
+
+impl Estimate {
+    /// Total time \[s\].
+    pub fn seconds(&self) -> f64 {
+        self.terms.iter().map(|t| t.seconds).sum()
+    }
+
+    /// Peak memory \[bytes\] (every term is held at once: conservative).
+    pub fn bytes(&self) -> f64 {
+        self.terms.iter().map(|t| t.bytes).sum()
+    }
+
+    fn add(&mut self, what: String, keys: &'static str, seconds: f64, bytes: f64) {
+        self.terms.push(Term {
+            what,
+            keys,
+            seconds,
+            bytes,
+        });
+    }
+
+    fn extend(&mut self, other: Estimate) {
+        self.terms.extend(other.terms);
+    }
+
+    /// Refuses the command if it exceeds `budget`, naming the largest
+    /// terms and their keys.
+    pub fn check(&self, budget: &Budget) -> Result<(), RigError> {
+        let (s, b) = (self.seconds(), self.bytes());
+        if s <= budget.seconds && b <= budget.bytes {
+            return Ok(());
+        }
+        let mut terms = self.terms.clone();
+        let by_time = s > budget.seconds;
+        terms.sort_by(|x, y| {
+            let (a, c) = if by_time {
+                (x.seconds, y.seconds)
+            } else {
+                (x.bytes, y.bytes)
+            };
+            c.total_cmp(&a)
+        });
+        let mut text = if by_time {
+            format!(
+                "estimated {} (budget {}; --time-budget raises it)",
+                seconds(s),
+                seconds(budget.seconds)
+            )
+        } else {
+            format!(
+                "estimated {} of memory (budget {})",
+                bytes(b),
+                bytes(budget.bytes)
+            )
+        };
+        for t in terms.iter().take(3) {
+            let _ = write!(
+                text,
+                "; {} {} from {}",
+                t.what,
+                if by_time {
+                    seconds(t.seconds)
+                } else {
+                    bytes(t.bytes)
+                },
+                t.keys
+            );
+        }
+        Err(RigError::Budget(text))
+    }
+}
+
+fn seconds(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.1} s")
+    } else if s < 7200.0 {
+        format!("{:.0} min", s / 60.0)
+    } else {
+        format!("{:.1e} h", s / 3600.0)
+    }
+}
+
+fn bytes(b: f64) -> String {
+    format!("{:.2} GiB", b / (1024.0 * 1024.0 * 1024.0))
+}
+
+/// Decision variables of the 1-DOF design and of the rotor's centralised
+/// design (four inputs).
+fn decision_variables(cfg: &RigConfig, nu: usize) -> f64 {
+    (cfg.controller.horizon * nu) as f64
+}
+
+fn design_terms(e: &mut Estimate, what: &str, designs: f64, n: f64) {
+    e.add(
+        format!("{designs} {what} designs of {n} variables"),
+        "controller.horizon",
+        designs * (unit::DESIGN + unit::DESIGN_N3 * n.powi(3)),
+        unit::DESIGN_N2 * n * n,
+    );
+}
+
+/// One 1-DOF closed-loop run of `duration` \[s\].
+fn one_dof_run(cfg: &RigConfig, duration: f64, backend: BackendKind) -> Estimate {
+    let mut e = Estimate::default();
+    let ts = cfg.controller.ts;
+    let periods = (duration / ts).ceil();
+    let steps = duration * cfg.plant.current_loop.rate_hz * cfg.plant.substeps as f64;
+    e.add(
+        format!("{steps:.2e} plant substeps"),
+        "plant.current_loop.rate_hz, plant.substeps",
+        steps * unit::ONE_DOF_SUBSTEP,
+        0.0,
+    );
+    let n = decision_variables(cfg, 1);
+    let per_period = match backend {
+        BackendKind::Fast => unit::PERIOD + unit::PERIOD_N2 * n * n,
+        BackendKind::Clarabel => unit::CLARABEL + unit::CLARABEL_N3 * n.powi(3),
+    };
+    e.add(
+        format!("{periods:.2e} controller periods"),
+        match backend {
+            BackendKind::Fast => "controller.ts, controller.horizon",
+            BackendKind::Clarabel => "controller.ts, controller.horizon, --backend clarabel",
+        },
+        periods * per_period,
+        periods * unit::ONE_DOF_SAMPLE,
+    );
+    design_terms(&mut e, "controller", 1.0, n);
+    e
+}
+
+/// One rotor run of `duration` \[s\] with a top speed of `rpm`.
+fn rotor_run(cfg: &RigConfig, duration: f64, rpm: f64) -> Estimate {
+    let mut e = Estimate::default();
+    let p = &cfg.rotor.plant;
+    let rate = p.current_loop.rate_hz;
+    let loop_steps = duration * rate;
+    e.add(
+        format!("{loop_steps:.2e} current-loop periods of 4 axes"),
+        "rotor.plant.current_loop.rate_hz",
+        4.0 * loop_steps * unit::ROTOR_AXIS_STEP,
+        0.0,
+    );
+    let physics_dt = p.physics_step_periods as f64 / rate;
+    let omega = crate::rotor::rpm_to_rad_s(rpm.abs());
+    let substeps = (omega * physics_dt / p.max_substep_spin_angle)
+        .ceil()
+        .clamp(p.solver_iterations as f64, 256.0);
+    let physics = duration / physics_dt * substeps;
+    e.add(
+        format!("{physics:.2e} rapier substeps"),
+        "rotor.plant.physics_step_periods, solver_iterations, max_substep_spin_angle",
+        physics * unit::RAPIER_SUBSTEP,
+        0.0,
+    );
+    let periods = (duration / cfg.controller.ts).ceil();
+    let n = decision_variables(cfg, 4);
+    e.add(
+        format!("{periods:.2e} controller periods"),
+        "controller.ts, controller.horizon",
+        periods * (4.0 * unit::PERIOD + unit::PERIOD_N2 * n * n),
+        periods * unit::ROTOR_SAMPLE,
+    );
+    e
+}
+
+/// The cost of running `entry` on `cfg` with `backend`.
+pub fn estimate(
+    cfg: &RigConfig,
+    entry: &Entry,
+    backend: BackendKind,
+) -> Result<Estimate, RigError> {
+    let mut e = Estimate::default();
+    match entry.kind {
+        Kind::Paper(p) => {
+            for run in (p.build)(cfg)?.runs {
+                e.extend(one_dof_run(cfg, run.duration, backend));
+            }
+        }
+        Kind::Faults => {
+            for _ in 0..crate::faults::CASES {
+                e.extend(one_dof_run(cfg, crate::faults::DURATION, BackendKind::Fast));
+            }
+        }
+        Kind::Tables => design_terms(&mut e, "Table 2-3", 2.0, decision_variables(cfg, 1)),
+        Kind::Rotor(setup) => {
+            let s = setup(cfg)?;
+            let rpm = s.runup.map_or(cfg.rotor.speed_rpm, |(_, top)| {
+                top.abs().max(cfg.rotor.speed_rpm.abs())
+            });
+            // two architectures
+            for _ in 0..2 {
+                e.extend(rotor_run(cfg, s.duration, rpm));
+            }
+            let grid = cfg.rotor.speed_grid_rpm.len() as f64;
+            let n = decision_variables(cfg, 4);
+            e.add(
+                format!("{grid} centralised designs of {n} variables"),
+                "rotor.speed_grid_rpm, controller.horizon",
+                grid * (unit::DESIGN + unit::DESIGN_N3 * n.powi(3)),
+                grid * unit::DESIGN_N2 * n * n,
+            );
+            if let Some((_, top)) = s.runup {
+                // the linear sweep every 500 rpm up to the top speed
+                let points = (top / 500.0).ceil().max(0.0) + 1.0;
+                e.add(
+                    format!("{points} stability points"),
+                    "rotor.runup_speed_rpm, controller.horizon",
+                    points * (unit::STABILITY_POINT + 2.0 * unit::DESIGN_N3 * n.powi(3)),
+                    0.0,
+                );
+            }
+        }
+    }
+    Ok(e)
+}
+
+thread_local! {
+    static DEADLINE: Cell<Option<Instant>> = const { Cell::new(None) };
+}
+
+/// The end of a command's time budget, for the runs of this thread to
+/// check. Dropping it lifts the deadline.
+#[derive(Debug)]
+pub struct Deadline {
+    previous: Option<Instant>,
+}
+
+impl Deadline {
+    /// Sets the deadline `seconds` from now for the runs of this thread.
+    pub fn start(seconds: f64) -> Self {
+        let end = Duration::try_from_secs_f64(seconds)
+            .ok()
+            .and_then(|d| Instant::now().checked_add(d));
+        Self {
+            previous: DEADLINE.with(|d| d.replace(end)),
+        }
+    }
+
+    /// Whether this thread's deadline has passed (never, without one).
+    pub fn passed() -> bool {
+        DEADLINE.with(|d| d.get().is_some_and(|end| Instant::now() >= end))
+    }
+}
+
+impl Drop for Deadline {
+    fn drop(&mut self) {
+        DEADLINE.with(|d| d.set(self.previous));
+    }
+}
+
+/// A cheap check of the [`Deadline`] inside a run: it reads the clock once
+/// every 1024 periods, or as soon as the controller has spent 2 ms since
+/// the last reading (a long horizon whose bound binds can take a second
+/// per period), so a run stops at most one period after its deadline.
+#[derive(Debug, Default)]
+pub(crate) struct Watch {
+    calls: u32,
+    controller_ns: f64,
+    /// Simulated time at which the deadline was found passed \[s\].
+    pub(crate) expired_at: Option<f64>,
+}
+
+impl Watch {
+    /// Counts a controller period that took `ns` \[ns\].
+    pub(crate) fn note(&mut self, ns: f64) {
+        self.controller_ns += ns;
+    }
+
+    /// Whether the deadline has passed; `t` is the simulated time \[s\].
+    pub(crate) fn expired(&mut self, t: f64) -> bool {
+        self.calls = self.calls.wrapping_add(1);
+        if self.calls.is_multiple_of(1024) || self.controller_ns > 2e6 {
+            self.controller_ns = 0.0;
+            if Deadline::passed() {
+                self.expired_at = Some(t);
+            }
+        }
+        self.expired_at.is_some()
+    }
+
+    /// The error of a run stopped at the deadline, if it was.
+    pub(crate) fn result(&self, duration: f64) -> Result<(), RigError> {
+        match self.expired_at {
+            Some(t) => Err(RigError::Budget(format!(
+                "stopped at the time budget after {t:.3} s of {duration:.3} s simulated \
+                 (the active-set iterations grow with controller.horizon and with how often \
+                 the input bound binds; --time-budget raises the budget)"
+            ))),
+            None => Ok(()),
+        }
+    }
+}
