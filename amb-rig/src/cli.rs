@@ -121,8 +121,9 @@ pub fn run(
         backend,
     )?;
     if let Some(dir) = out {
-        output::prepare_out(dir, options.force)?;
-        outcome.write(entry, dir, cfg, options.timing)?;
+        let staged = output::Staged::new(dir, options.force)?;
+        outcome.write(entry, staged.path(), cfg, options.timing)?;
+        staged.commit()?;
     }
     if json {
         emit_json(&if options.timing {
@@ -141,8 +142,9 @@ pub fn run(
 }
 
 /// `amb-rig reproduce`: every scenario of the registry into `out/<name>/`,
-/// the loop analysis into `out/analysis/`, and `out/report.md` (the folder
-/// prepared by [`output::prepare_out`]).
+/// the loop analysis into `out/analysis/`, and `out/report.md`, all put in
+/// place at the end ([`output::Staged`]): a reproduction that fails leaves
+/// `out` as it was.
 pub fn reproduce(
     cfg: &RigConfig,
     out: &Path,
@@ -157,24 +159,26 @@ pub fn reproduce(
     }
     cost.check(budget)?;
     let _deadline = Deadline::start(budget.seconds);
-    output::prepare_out(out, force)?;
+    let staged = output::Staged::new(out, force)?;
+    let dir = staged.path();
     let mut outcomes: Vec<(&'static Entry, _)> = Vec::new();
     for entry in registry::entries() {
         let outcome = entry.run(cfg, ControllerKind::OfMpc, BackendKind::Fast)?;
-        outcome.write(entry, &out.join(entry.name), cfg, false)?;
+        outcome.write(entry, &dir.join(entry.name), cfg, false)?;
         emit(&format!("{}\n", outcome.summary()))?;
         outcomes.push((entry, outcome));
     }
     let analysis = crate::analysis::analyse(cfg)?;
-    let adir = out.join("analysis");
+    let adir = dir.join("analysis");
     std::fs::create_dir_all(&adir).map_err(|e| io_err(&adir, e))?;
     output::plot::plot_analysis(&adir, &analysis)?;
     let analysis_text = output::analysis_summary(&analysis);
     emit(&analysis_text)?;
     let elapsed = start.elapsed().as_secs_f64();
-    let path = out.join("report.md");
     let text = output::report::render(cfg, &outcomes, &analysis_text, elapsed);
-    output::write_text(&path, &text)?;
+    output::write_text(&dir.join("report.md"), &text)?;
+    staged.commit()?;
+    let path = out.join("report.md");
     emit(&format!(
         "\nreproduced {} scenarios in {:.1} s; report: {}\n",
         outcomes.len(),
@@ -192,11 +196,11 @@ pub fn analyse(
 ) -> Result<(), RigError> {
     let a = crate::analysis::analyse(cfg)?;
     if let Some(dir) = out {
-        output::prepare_out(dir, force)?;
-        output::plot::plot_analysis(dir, &a)?;
-        let path = dir.join("analysis.json");
+        let staged = output::Staged::new(dir, force)?;
+        output::plot::plot_analysis(staged.path(), &a)?;
         let text = serde_json::to_string_pretty(&a)?;
-        output::write_text(&path, &text)?;
+        output::write_text(&staged.path().join("analysis.json"), &text)?;
+        staged.commit()?;
     }
     if json {
         emit_json(&a)

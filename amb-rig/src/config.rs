@@ -105,6 +105,36 @@ impl RigConfig {
         toml::to_string(self).unwrap_or_default()
     }
 
+    /// The configuration as TOML with a comment above every key: its
+    /// unit, valid range and meaning ([`crate::limits`]). What
+    /// `amb-rig config` prints; it reads back as the same configuration.
+    pub fn to_commented_toml(&self) -> String {
+        let mut out = String::from(
+            "# amb-rig configuration: every key with its unit and valid range.\n\
+             # Missing keys take these defaults; `amb-rig run NAME --config FILE`.\n",
+        );
+        let mut section = String::new();
+        for line in self.to_toml().lines() {
+            if let Some(name) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+                section = name.to_string();
+                if !out.ends_with("\n\n") {
+                    out.push('\n');
+                }
+            } else if let Some((key, _)) = line.split_once(" = ") {
+                if let Some(l) = crate::limits::find(&section, key) {
+                    out.push_str(&format!("# {}: {}\n", l.range(), l.why));
+                } else if key == "form" {
+                    out.push_str("# \"predictor\" (eq 13, the paper) or \"filter\"\n");
+                } else {
+                    out.push_str("# true or false\n");
+                }
+            }
+            out.push_str(line);
+            out.push('\n');
+        }
+        out
+    }
+
     /// Physical parameters of the 1-DOF rig (Table 1).
     pub fn params(&self) -> OneDofParams {
         self.plant.params

@@ -15,7 +15,8 @@ use clap::{Parser, Subcommand, ValueEnum};
     name = "amb-rig",
     version,
     about = "The paper's 1-DOF AMB rig: design, simulate, reproduce",
-    after_help = "Exit codes: 0 success; 1 error (bad configuration, design failure, I/O); \
+    after_help = "Exit codes: 0 success; 1 error (bad configuration, design failure, I/O, \
+                  over the time budget); \
                   2 usage (unknown command, option or value); 3 `run` finished but a run \
                   touched down or diverged (for `faults`: a survivable case did not recover)."
 )]
@@ -57,7 +58,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Print the default configuration as TOML.
+    /// Print the default configuration as TOML, each key with its unit
+    /// and valid range.
     Config,
     /// List the scenarios: name, kind, description.
     List {
@@ -100,7 +102,7 @@ enum Command {
         /// Longest the command may take, in seconds: a run estimated to
         /// take longer is refused before it starts, one that does is
         /// stopped.
-        #[arg(long, value_parser = parse_budget, default_value = "600")]
+        #[arg(long, value_parser = parse_budget, default_value = "600", allow_hyphen_values = true)]
         time_budget: f64,
     },
     /// Frequency-domain analysis of the designed loop: sensitivity peak and
@@ -136,7 +138,7 @@ enum Command {
         #[arg(long)]
         force: bool,
         /// Longest the command may take, in seconds (see `run --help`).
-        #[arg(long, value_parser = parse_budget, default_value = "600")]
+        #[arg(long, value_parser = parse_budget, default_value = "600", allow_hyphen_values = true)]
         time_budget: f64,
     },
 }
@@ -202,7 +204,7 @@ fn main() -> ExitCode {
         Command::Design { config, ts, json } => {
             load(&config).and_then(|cfg| design(&cfg, ts, json))
         }
-        Command::Config => amb_rig::cli::emit(&RigConfig::default().to_toml()),
+        Command::Config => amb_rig::cli::emit(&RigConfig::default().to_commented_toml()),
         Command::List { json } => amb_rig::cli::list(json),
         Command::Run {
             name,

@@ -578,3 +578,126 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
     assert!(checked >= 30, "only {checked} bad inputs");
     eprintln!("{checked} bad inputs rejected");
 }
+
+/// Every key of the configuration refuses values outside its documented
+/// range ([`amb_rig::limits`]) with an error naming exactly that key: just
+/// below the minimum (or the minimum itself where it is excluded), above
+/// the maximum, NaN and both infinities.
+#[test]
+fn every_key_refuses_values_outside_its_range() {
+    let defaults = toml::Table::try_from(RigConfig::default()).unwrap();
+    let mut checked = 0;
+    for (section, limits) in amb_rig::limits::SECTIONS {
+        let mut t = &defaults;
+        for part in section.split('.') {
+            t = t[part].as_table().unwrap();
+        }
+        for l in *limits {
+            let integer = matches!(t.get(l.name), Some(toml::Value::Integer(_)));
+            let below = if l.above_min {
+                l.min
+            } else if l.min > 0.0 {
+                l.min / 2.0
+            } else if l.min < 0.0 {
+                l.min * 2.0
+            } else {
+                -1.0
+            };
+            let mut values = vec![below, l.max * 2.0 + 1.0];
+            if !integer {
+                values.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY]);
+            }
+            for v in values {
+                if integer && v < 0.0 {
+                    // an unsigned key: the parser refuses a negative count
+                    continue;
+                }
+                let written = if integer {
+                    format!("{}", v.floor() as i64)
+                } else if v.is_nan() {
+                    "nan".into()
+                } else if v.is_infinite() {
+                    (if v > 0.0 { "inf" } else { "-inf" }).into()
+                } else {
+                    format!("{v:e}")
+                };
+                let value = match l.name {
+                    "q" => format!("[{written}, 0.1]"),
+                    "w" => format!("[{written}, 4e-10, 1.0]"),
+                    "speed_grid_rpm" => format!("[{written}]"),
+                    _ => written,
+                };
+                let text = format!("[{section}]\n{} = {value}\n", l.name);
+                let key = format!("{section}.{}", l.name);
+                match RigConfig::from_toml(&text) {
+                    Err(ConfigError::Value { key: k, rule, .. }) => {
+                        assert_eq!(k, key, "{text}");
+                        assert!(rule.contains(&l.range()), "{text}: {rule}");
+                    }
+                    other => panic!("{text}: {other:?}"),
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 300, "only {checked}");
+    eprintln!("{checked} out-of-range values refused, each naming its key");
+}
+
+/// The examples of issue 18, class by class, as a user would meet them:
+/// each is refused with its key, or runs and says what happened.
+#[test]
+fn the_reported_bad_inputs_behave_as_documented() {
+    let refused = [
+        ("[plant.current_loop]\nrate_hz = 1e300\n", "plant.current_loop.rate_hz"),
+        ("[plant.current_loop]\nrate_hz = 1e9\n", "plant.current_loop.rate_hz"),
+        ("[controller]\nhorizon = 100000\n", "controller.horizon"),
+        ("[controller]\nhorizon = 9223372036854775807\n", "controller.horizon"),
+        ("[controller]\nhorizon = 5000\n", "controller.horizon"),
+        ("[rotor]\nrunup_duration = 1e6\n", "rotor.runup_duration"),
+        ("[scenarios]\nfig5_external_force = 1e100\n", "scenarios.fig5_external_force"),
+        ("[plant.params]\ncoil_inductance = 1e-20\n", "plant.params.coil_inductance"),
+        ("[rotor.plant]\nunbalance_eccentricity = 1.0\n", "rotor.plant.unbalance_eccentricity"),
+        // inside the range, outside a 40 um backup clearance
+        (
+            "[rotor.plant]\nunbalance_eccentricity = 0.00005\n[rotor.plant.backup]\nclearance = 0.00004\n",
+            "rotor.plant",
+        ),
+        ("[plant.sensor]\nquantisation = 5e-324\n", "plant.sensor.quantisation"),
+        ("[plant.params]\nmass = 1e308\n", "plant.params.mass"),
+        ("[rotor.plant.actuator]\nturns = 1e200\n", "rotor.plant.actuator.turns"),
+        ("[plant]\nsubsteps = 1000000000\n", "plant.substeps"),
+        ("[plant.current_loop]\nkp = 5000.0\n", "plant.current_loop"),
+        ("[rotor.plant.current_loop]\nkp = 5000.0\n", "rotor.plant.current_loop"),
+        ("[rotor.plant]\nmax_substep_spin_angle = 1e-300\n", "rotor.plant.max_substep_spin_angle"),
+        ("[rotor]\nspeed_rpm = 1e9\n", "rotor.speed_rpm"),
+    ];
+    for (text, key) in refused {
+        match RigConfig::from_toml(text) {
+            Err(ConfigError::Value { key: k, .. }) => assert_eq!(k, key, "{text}"),
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+    let rig = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_amb-rig"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    // budgets: refused as usage (bad value) or before starting (error)
+    for (args, code) in [
+        (&["run", "fig3", "--time-budget", "0"][..], 2),
+        (&["run", "fig3", "--time-budget", "nan"], 2),
+        (&["run", "fig3", "--time-budget", "-1"], 2),
+        (&["reproduce", "--time-budget", "inf"], 2),
+        (&["run", "fig7", "--time-budget", "0.001"], 1),
+    ] {
+        let out = rig(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{args:?}: {err}");
+        assert!(
+            !err.contains("panicked") && err.contains("budget"),
+            "{args:?}: {err}"
+        );
+    }
+}

@@ -259,3 +259,73 @@ fn out_folders_are_never_mixed() {
     assert!(theirs.join("notes.txt").is_file() && theirs.join("fig3_noisy.csv").is_file());
     let _ = std::fs::remove_dir_all(&base);
 }
+
+/// The documented ranges: `docs/config.md` is the table of `limits.rs`,
+/// every limit names a key of the configuration, and `amb-rig config`
+/// (defaults with a comment per key) reads back as the defaults.
+#[test]
+fn every_key_has_a_documented_range() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/config.md");
+    if std::env::var_os("AMB_WRITE_DOCS").is_some() {
+        std::fs::write(path, amb_rig::limits::markdown()).unwrap();
+    }
+    let doc = std::fs::read_to_string(path).unwrap();
+    assert_eq!(
+        doc,
+        amb_rig::limits::markdown(),
+        "docs/config.md is out of date: rerun this test with AMB_WRITE_DOCS=1"
+    );
+    let table = toml::Table::try_from(RigConfig::default()).unwrap();
+    for (section, limits) in amb_rig::limits::SECTIONS {
+        let mut t = &table;
+        for part in section.split('.') {
+            t = t[part].as_table().unwrap();
+        }
+        for l in *limits {
+            // the optional keys are absent from the defaults
+            let optional = matches!(l.name, "tau_i" | "bandwidth_hz");
+            assert!(optional || t.contains_key(l.name), "{section}.{}", l.name);
+            assert!(l.min <= l.max && !l.why.is_empty(), "{section}.{}", l.name);
+        }
+    }
+    let text = RigConfig::default().to_commented_toml();
+    assert_eq!(RigConfig::from_toml(&text).unwrap(), RigConfig::default());
+    let keys = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && l.contains(" = "))
+        .count();
+    let comments = text.lines().filter(|l| l.starts_with("# ")).count();
+    assert!(comments >= keys, "{comments} comments for {keys} keys");
+}
+
+/// A reproduction that fails half-way (the rotor design, after the 1-DOF
+/// scenarios) leaves the earlier complete output as it was, and no
+/// partial folder beside it.
+#[test]
+fn a_failed_reproduction_keeps_the_earlier_output() {
+    let base = std::env::temp_dir().join(format!("amb-repro-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    std::fs::create_dir_all(&base).unwrap();
+    let out = base.join("out");
+    let d = out.to_str().unwrap();
+    assert!(amb_rig(&["reproduce", "--out", d]).status.success());
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // bearings 1 mm from the centre of mass: the tilt is unobservable
+    let cfg = base.join("bad.toml");
+    std::fs::write(&cfg, "[rotor.plant.rotor]\na = 0.001\nb = 0.001\n").unwrap();
+    let failed = amb_rig(&["reproduce", "--out", d, "--config", cfg.to_str().unwrap()]);
+    assert_eq!(failed.status.code(), Some(1));
+    // the 1-DOF scenarios ran before the rotor failed
+    assert!(String::from_utf8_lossy(&failed.stdout).contains("fig3"));
+    assert_eq!(
+        std::fs::read_to_string(out.join("report.md")).unwrap(),
+        report
+    );
+    assert!(out.join("fig3").join("result.json").is_file());
+    let names: Vec<_> = std::fs::read_dir(&base)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.contains("partial")), "{names:?}");
+    let _ = std::fs::remove_dir_all(&base);
+}

@@ -23,3 +23,43 @@ fn the_stability_sweep_of_a_two_point_grid_finishes() {
         assert_eq!(p.decentralised, q.decentralised, "{} rpm", p.rpm);
     }
 }
+
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngSeed};
+
+fn sweep_config() -> Config {
+    Config {
+        cases: 16,
+        rng_seed: RngSeed::Fixed(0x0e16_e4a1),
+        failure_persistence: None,
+        ..Config::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(sweep_config())]
+
+    /// Random speed grids and bias currents (the two inputs that hung the
+    /// Schur iteration): every accepted configuration's stability sweep
+    /// finishes, with finite radii or a typed design error.
+    #[test]
+    fn random_grids_and_bias_currents_finish(
+        grid in prop::collection::vec(0.0f64..40_000.0, 1..5),
+        bias in 0.001f64..4.0,
+    ) {
+        let mut grid = grid;
+        grid.sort_by(f64::total_cmp);
+        grid.dedup();
+        let text = format!(
+            "[rotor]\nspeed_grid_rpm = {grid:?}\n[rotor.plant.actuator]\nbias_current = {bias:e}\n"
+        );
+        let Ok(cfg) = RigConfig::from_toml(&text) else { return Ok(()) };
+        let rpms: Vec<f64> = (0..=12).map(|k| 2500.0 * k as f64).collect();
+        if let Ok(points) = sweep(&cfg, &rpms) {
+            prop_assert_eq!(points.len(), rpms.len());
+            prop_assert!(points
+                .iter()
+                .all(|p| p.centralised.is_finite() && p.decentralised.is_finite()));
+        }
+    }
+}

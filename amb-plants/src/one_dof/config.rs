@@ -76,7 +76,7 @@ impl Default for OneDofConfig {
     fn default() -> Self {
         let params = OneDofParams::default();
         Self {
-            clearance: params.nominal_gap - 0.1e-3,
+            clearance: 0.5e-3,
             params,
             current_loop: CurrentLoopParams::default(),
             sensor: SensorParams::default(),

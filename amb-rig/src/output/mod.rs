@@ -3,6 +3,7 @@
 
 pub mod plot;
 pub mod report;
+mod staged;
 pub mod tables;
 mod trace;
 
@@ -14,6 +15,7 @@ use crate::error::RigError;
 use crate::scenario::Scenario;
 use crate::simulate::{FinishedRun, ScenarioReport};
 
+pub use staged::Staged;
 pub use trace::write_csv;
 
 /// An output error naming the file.

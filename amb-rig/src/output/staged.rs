@@ -1,0 +1,92 @@
+//! An output folder written all at once: a command writes into a hidden
+//! sibling folder, which replaces the requested folder only when every
+//! file is written. A command that fails (a design error half-way through
+//! `reproduce`, a full disk, the time budget) leaves the folder as it was:
+//! the earlier complete results, or nothing.
+
+use std::path::{Path, PathBuf};
+
+use super::{io_err, prepare_out, OUTPUT_MARKER};
+use crate::error::RigError;
+
+/// A folder being written; [`commit`](Self::commit) puts it in place, and
+/// dropping it uncommitted removes what was written.
+#[derive(Debug)]
+pub struct Staged {
+    dir: PathBuf,
+    work: PathBuf,
+    /// Written in place (a `--force`d folder that is not ours, or a path
+    /// with no name such as `.`): nothing to move, nothing to remove.
+    in_place: bool,
+    committed: bool,
+}
+
+impl Staged {
+    /// Prepares to write `dir`, with the rules of [`prepare_out`]: a new,
+    /// empty or earlier amb-rig folder is replaced at the end; any other
+    /// non-empty folder is refused unless `force`, and then written into.
+    pub fn new(dir: &Path, force: bool) -> Result<Self, RigError> {
+        let has_files = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
+        let ours = dir.join(OUTPUT_MARKER).is_file();
+        let name = dir.file_name().filter(|n| *n != "." && *n != "..");
+        let in_place = (has_files && !ours) || name.is_none();
+        if in_place {
+            prepare_out(dir, force)?;
+            return Ok(Self {
+                dir: dir.to_path_buf(),
+                work: dir.to_path_buf(),
+                in_place,
+                committed: false,
+            });
+        }
+        let name = name.map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        let work = dir.with_file_name(format!(".{name}.amb-rig-partial-{}", std::process::id()));
+        if work.exists() {
+            std::fs::remove_dir_all(&work).map_err(|e| io_err(&work, e))?;
+        }
+        std::fs::create_dir_all(&work).map_err(|e| io_err(&work, e))?;
+        let marker = work.join(OUTPUT_MARKER);
+        std::fs::write(
+            &marker,
+            "written by amb-rig; the next amb-rig run into this folder empties it\n",
+        )
+        .map_err(|e| io_err(&marker, e))?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            work,
+            in_place,
+            committed: false,
+        })
+    }
+
+    /// Where to write the files now.
+    pub fn path(&self) -> &Path {
+        &self.work
+    }
+
+    /// The folder the files end up in.
+    pub fn target(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Puts the written folder in place of the target (an earlier amb-rig
+    /// output there is removed first).
+    pub fn commit(mut self) -> Result<(), RigError> {
+        self.committed = true;
+        if self.in_place {
+            return Ok(());
+        }
+        if self.dir.exists() {
+            std::fs::remove_dir_all(&self.dir).map_err(|e| io_err(&self.dir, e))?;
+        }
+        std::fs::rename(&self.work, &self.dir).map_err(|e| io_err(&self.dir, e))
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if !self.committed && !self.in_place {
+            let _ = std::fs::remove_dir_all(&self.work);
+        }
+    }
+}
