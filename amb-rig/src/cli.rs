@@ -123,7 +123,8 @@ pub fn run(
     if let Some(dir) = out {
         let staged = output::Staged::new(dir, options.force)?;
         outcome.write(entry, staged.path(), cfg, options.timing)?;
-        staged.commit()?;
+        let files = staged.commit()?;
+        eprint!("{}", output::wrote_line(dir, &files));
     }
     if json {
         emit_json(&if options.timing {
@@ -177,7 +178,8 @@ pub fn reproduce(
     let elapsed = start.elapsed().as_secs_f64();
     let text = output::report::render(cfg, &outcomes, &analysis_text, elapsed);
     output::write_text(&dir.join("report.md"), &text)?;
-    staged.commit()?;
+    let files = staged.commit()?;
+    eprint!("{}", output::wrote_line(out, &files));
     let path = out.join("report.md");
     emit(&format!(
         "\nreproduced {} scenarios in {:.1} s; report: {}\n",
@@ -200,7 +202,8 @@ pub fn analyse(
         output::plot::plot_analysis(staged.path(), &a)?;
         let text = serde_json::to_string_pretty(&a)?;
         output::write_text(&staged.path().join("analysis.json"), &text)?;
-        staged.commit()?;
+        let files = staged.commit()?;
+        eprint!("{}", output::wrote_line(dir, &files));
     }
     if json {
         emit_json(&a)

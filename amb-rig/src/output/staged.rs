@@ -70,16 +70,21 @@ impl Staged {
     }
 
     /// Puts the written folder in place of the target (an earlier amb-rig
-    /// output there is removed first).
-    pub fn commit(mut self) -> Result<(), RigError> {
+    /// output there is removed first); returns the files written, relative
+    /// to the target, sorted.
+    pub fn commit(mut self) -> Result<Vec<PathBuf>, RigError> {
+        let mut files = Vec::new();
+        list_files(&self.work, Path::new(""), &mut files);
+        files.retain(|f| f.as_os_str() != OUTPUT_MARKER);
+        files.sort();
         self.committed = true;
-        if self.in_place {
-            return Ok(());
+        if !self.in_place {
+            if self.dir.exists() {
+                std::fs::remove_dir_all(&self.dir).map_err(|e| io_err(&self.dir, e))?;
+            }
+            std::fs::rename(&self.work, &self.dir).map_err(|e| io_err(&self.dir, e))?;
         }
-        if self.dir.exists() {
-            std::fs::remove_dir_all(&self.dir).map_err(|e| io_err(&self.dir, e))?;
-        }
-        std::fs::rename(&self.work, &self.dir).map_err(|e| io_err(&self.dir, e))
+        Ok(files)
     }
 }
 
@@ -89,4 +94,29 @@ impl Drop for Staged {
             let _ = std::fs::remove_dir_all(&self.work);
         }
     }
+}
+
+fn list_files(root: &Path, rel: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(root.join(rel)) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let path = rel.join(e.file_name());
+        if e.file_type().is_ok_and(|t| t.is_dir()) {
+            list_files(root, &path, out);
+        } else {
+            out.push(path);
+        }
+    }
+}
+
+/// The line a command prints (on standard error) after writing `dir`.
+pub fn wrote_line(dir: &Path, files: &[PathBuf]) -> String {
+    let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    format!(
+        "wrote {} files to {}: {}\n",
+        files.len(),
+        dir.display(),
+        names.join(", ")
+    )
 }
