@@ -10,6 +10,8 @@
 //! * [`mpc`] (`amb-mpc`): target calculation, MPC backends, the design
 //!   pipeline ([`mpc::OfMpcSpec`]), per-axis banks and scheduled controllers;
 //! * [`plants`] (`amb-plants`): 1-DOF AMB and 4-DOF rigid-rotor plants;
+//! * [`embedded`] (`amb-embedded`): the `no_std`, allocation-free run time
+//!   of an exported design ([`mpc::DesignArtefact`]), for controller boards;
 //!
 //! and adds [`rotor`], the decentralised and centralised controllers of the
 //! 4-DOF rotor, where the plant and the controller crates meet.
@@ -20,6 +22,7 @@
 #![warn(missing_docs)]
 
 pub use amb_core as core;
+pub use amb_embedded as embedded;
 pub use amb_estimators as estimators;
 pub use amb_mpc as mpc;
 pub use amb_plants as plants;

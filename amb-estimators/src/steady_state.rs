@@ -145,6 +145,15 @@ impl SteadyStateKalman {
         }
     }
 
+    /// The two matrices of the run-time product `o = Psi w` (see the
+    /// `kernel` module): `(Psi, Psi_0)`, for a period that uses the
+    /// measurement and one that does not, each `(n + ny) x (n + nu + 2 ny)`
+    /// with `w = [z; u; y; e_prev]`, `o = [z_next; e_next]`. What an
+    /// exported design carries to the `amb-embedded` run time.
+    pub fn kernel_matrices(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        fused_matrices(&self.rt.design, self.layout)
+    }
+
     /// The full augmented estimate `[x_hat; d_hat]`.
     pub fn augmented_state(&self) -> DVectorView<'_, f64> {
         DVectorView::from_slice(&self.w[..self.layout.n], self.layout.n)

@@ -58,6 +58,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod artefact;
 pub mod backend;
 pub mod compose;
 pub mod design;
@@ -68,6 +69,7 @@ pub mod settings;
 pub mod spec;
 pub mod targets;
 
+pub use artefact::DesignArtefact;
 pub use backend::{ActiveSetBackend, ClarabelBackend, LqBackend};
 pub use compose::{PerAxis, Scheduled};
 pub use design::{MpcDesign, OffsetFreeMpc};

@@ -113,6 +113,11 @@ impl BoxQp {
         self.f.max_iterations
     }
 
+    /// `H^-1`.
+    pub fn hessian_inverse(&self) -> &DMatrix<f64> {
+        &self.f.h_inv
+    }
+
     /// The shared factors.
     pub fn factors(&self) -> &Arc<BoxQpFactors> {
         &self.f

@@ -1,0 +1,365 @@
+//! One control period on a [`Design`]: the steady-state Kalman update, the
+//! targets, the condensed QP and the fallback law.
+
+use crate::design::{Design, DesignError, Fused};
+use crate::linalg::{finite, mul, mul_add, mul_sub};
+use crate::qp::{BoxQp, QpOutcome, QpStatus};
+use crate::status::{EstimatorStatus, Status, TargetStatus};
+
+/// The run-time state of one controller (a few hundred bytes to a few
+/// kilobytes: see the crate docs); the design is borrowed, typically from
+/// a `static` or `const`.
+#[derive(Debug, Clone)]
+pub struct Controller<
+    'd,
+    const NX: usize,
+    const ND: usize,
+    const NA: usize,
+    const NU: usize,
+    const NY: usize,
+    const NZ: usize,
+> {
+    d: &'d Design<NX, ND, NA, NU, NY, NZ>,
+    // estimator: w = [za; u; y; e], za = [x_hat; d_hat]
+    za: [f64; NA],
+    wu: [f64; NU],
+    wy: [f64; NY],
+    we: [f64; NY],
+    pending_valid: bool,
+    // targets
+    x_t: [f64; NX],
+    u_t: [f64; NU],
+    sat_qp: BoxQp<NU>,
+    // MPC
+    qp: BoxQp<NZ>,
+    z_u: [f64; NZ],
+    z: [f64; NZ],
+    lb: [f64; NZ],
+    ub: [f64; NZ],
+    u: [f64; NU],
+}
+
+impl<
+        'd,
+        const NX: usize,
+        const ND: usize,
+        const NA: usize,
+        const NU: usize,
+        const NY: usize,
+        const NZ: usize,
+    > Controller<'d, NX, ND, NA, NU, NY, NZ>
+{
+    /// A controller at rest (zero estimate, targets and input) on
+    /// `design`, which is checked first.
+    pub fn new(design: &'d Design<NX, ND, NA, NU, NY, NZ>) -> Result<Self, DesignError> {
+        design.check()?;
+        Ok(Self {
+            d: design,
+            za: [0.0; NA],
+            wu: [0.0; NU],
+            wy: [0.0; NY],
+            we: [0.0; NY],
+            pending_valid: false,
+            x_t: [0.0; NX],
+            u_t: [0.0; NU],
+            sat_qp: BoxQp::new(),
+            qp: BoxQp::new(),
+            z_u: [0.0; NZ],
+            z: [0.0; NZ],
+            lb: [0.0; NZ],
+            ub: [0.0; NZ],
+            u: [0.0; NU],
+        })
+    }
+
+    /// The design.
+    pub fn design(&self) -> &'d Design<NX, ND, NA, NU, NY, NZ> {
+        self.d
+    }
+
+    /// One period: the measurement `y` and the reference `r` (units of
+    /// `y`, e.g. \[m\]) give the input `u(k)` (e.g. \[A\]) and the status.
+    /// Never panics; a non-finite `y` or `r` is reported in the status.
+    pub fn step(&mut self, r: &[f64; NY], y: &[f64; NY]) -> ([f64; NU], Status) {
+        let estimator = self.estimate(y);
+        let target = self.targets(r);
+        let solve = self.solve();
+        let mut usable = matches!(
+            solve.outcome,
+            QpOutcome::Unconstrained | QpOutcome::Optimal | QpOutcome::IterationLimit
+        );
+        let mut candidate = [0.0; NU];
+        if usable {
+            for ((c, &ut), &dz) in candidate.iter_mut().zip(&self.u_t).zip(&self.z) {
+                *c = ut + dz;
+            }
+            usable = finite(&candidate);
+        }
+        let mut fallback_used = false;
+        if !usable && self.d.has_fallback {
+            usable = self.lq(&mut candidate);
+            fallback_used = usable;
+        }
+        if usable {
+            self.u = candidate;
+        }
+        (
+            self.u,
+            Status {
+                estimator,
+                target,
+                solve,
+                fallback_used,
+                held_previous_input: !usable,
+            },
+        )
+    }
+
+    /// The estimate `x_hat` (the predictor's `x_hat(k|k-1)` or the filter's
+    /// `x_hat(k|k)`).
+    pub fn x_hat(&self) -> [f64; NX] {
+        let mut x = [0.0; NX];
+        for (o, &v) in x.iter_mut().zip(&self.za) {
+            *o = v;
+        }
+        x
+    }
+
+    /// The disturbance estimate `d_hat`.
+    pub fn d_hat(&self) -> [f64; ND] {
+        let mut d = [0.0; ND];
+        for (o, &v) in d.iter_mut().zip(self.za.iter().skip(NX)) {
+            *o = v;
+        }
+        d
+    }
+
+    /// The input of the last period.
+    pub fn last_input(&self) -> [f64; NU] {
+        self.u
+    }
+
+    /// The targets `(x_T, u_T)` of the last period.
+    pub fn last_target(&self) -> ([f64; NX], [f64; NU]) {
+        (self.x_t, self.u_t)
+    }
+
+    /// Restarts the estimator at `(x_hat, d_hat)` (the next period predicts
+    /// from it without a pending measurement). Returns `false` and changes
+    /// nothing if a value is not finite.
+    pub fn reset(&mut self, x_hat: &[f64; NX], d_hat: &[f64; ND]) -> bool {
+        if !(finite(x_hat) && finite(d_hat)) {
+            return false;
+        }
+        for (o, &v) in self.za.iter_mut().zip(x_hat.iter().chain(d_hat)) {
+            *o = v;
+        }
+        self.pending_valid = false;
+        true
+    }
+
+    /// Sets the input the estimator is told was applied last. Returns
+    /// `false` and changes nothing if a value is not finite.
+    pub fn set_last_input(&mut self, u: &[f64; NU]) -> bool {
+        if !finite(u) {
+            return false;
+        }
+        self.u = *u;
+        true
+    }
+
+    fn estimate(&mut self, y: &[f64; NY]) -> EstimatorStatus {
+        let d = self.d;
+        let fault = if !finite(y) {
+            Some(EstimatorStatus::NonFinite)
+        } else if y.iter().any(|v| v.abs() > d.max_abs_measurement) {
+            Some(EstimatorStatus::OutOfRange)
+        } else {
+            None
+        };
+        let use_y = fault.is_none();
+        let u_ok = finite(&self.u);
+        self.wu = if u_ok { self.u } else { [0.0; NU] };
+        if d.filter && !self.pending_valid {
+            self.we = [0.0; NY];
+        }
+        if d.filter && use_y {
+            self.wy = *y;
+        }
+        let corrected = if d.filter { use_y } else { self.pending_valid };
+        let psi = if corrected {
+            &d.corrected
+        } else {
+            &d.open_loop
+        };
+        let (mut z_next, mut e_next) = ([0.0; NA], [0.0; NY]);
+        apply(
+            psi,
+            &self.za,
+            &self.wu,
+            &self.wy,
+            &self.we,
+            &mut z_next,
+            &mut e_next,
+        );
+        if !(finite(&z_next) && finite(&e_next)) {
+            self.pending_valid = false;
+            return EstimatorStatus::OutOfRange;
+        }
+        self.za = z_next;
+        if use_y {
+            if d.filter {
+                self.we = e_next;
+            } else {
+                self.wy = *y;
+            }
+        }
+        self.pending_valid = use_y;
+        match (fault, u_ok) {
+            (Some(f), _) => f,
+            (None, false) => EstimatorStatus::InputRejected,
+            (None, true) => EstimatorStatus::Corrected,
+        }
+    }
+
+    fn targets(&mut self, r: &[f64; NY]) -> TargetStatus {
+        let d = self.d;
+        let dh = self.d_hat();
+        if !(finite(r) && finite(&dh)) {
+            return TargetStatus::Rejected;
+        }
+        mul(&d.t_xr, r, &mut self.x_t);
+        mul_add(&d.t_xd, &dh, &mut self.x_t);
+        mul(&d.t_ur, r, &mut self.u_t);
+        mul_add(&d.t_ud, &dh, &mut self.u_t);
+        let mut status = if d.least_squares {
+            TargetStatus::LeastSquares
+        } else {
+            TargetStatus::Exact
+        };
+        let violates = self
+            .u_t
+            .iter()
+            .zip(d.u_min.iter().zip(&d.u_max))
+            .any(|(u, (l, h))| u < l || u > h);
+        if violates {
+            status = TargetStatus::Saturated;
+            let mut solved = false;
+            if let Some(s) = &d.saturation {
+                // q = -G' Qs (r - G_d d); the unconstrained minimiser -H^-1 q
+                let mut resid = *r;
+                mul_sub(&s.g_d, &dh, &mut resid);
+                let mut q = [0.0; NU];
+                mul_sub(&s.g_t_qs, &resid, &mut q);
+                let mut u_unc = [0.0; NU];
+                mul_sub(&s.h_inv, &q, &mut u_unc);
+                let mut u = [0.0; NU];
+                let st = self.sat_qp.solve(
+                    &s.h_inv,
+                    &u_unc,
+                    &d.u_min,
+                    &d.u_max,
+                    s.max_iterations,
+                    &mut u,
+                );
+                if st.outcome != QpOutcome::Failed {
+                    self.u_t = u;
+                    mul(&s.s_u, &u, &mut self.x_t);
+                    mul_add(&s.s_d, &dh, &mut self.x_t);
+                    solved = true;
+                }
+            }
+            if !solved {
+                for (u, (l, h)) in self.u_t.iter_mut().zip(d.u_min.iter().zip(&d.u_max)) {
+                    *u = u.clamp(*l, *h);
+                }
+            }
+        }
+        status
+    }
+
+    fn solve(&mut self) -> QpStatus {
+        let d = self.d;
+        let failed = QpStatus {
+            outcome: QpOutcome::Failed,
+            iterations: 0,
+        };
+        let (x, dh) = (self.x_hat(), self.d_hat());
+        if !(finite(&x) && finite(&dh) && finite(&self.x_t) && finite(&self.u_t)) {
+            return failed;
+        }
+        // dx0 = x_hat - x_T;  c = A x_T + B u_T + B_d d_hat - x_T
+        let mut dx0 = x;
+        for (o, &t) in dx0.iter_mut().zip(&self.x_t) {
+            *o -= t;
+        }
+        let mut c = [0.0; NX];
+        mul(&d.a, &self.x_t, &mut c);
+        mul_add(&d.b, &self.u_t, &mut c);
+        if d.disturbance_in_prediction {
+            mul_add(&d.bd, &dh, &mut c);
+        }
+        for (o, &t) in c.iter_mut().zip(&self.x_t) {
+            *o -= t;
+        }
+        // z_u = -(H^-1 F dx0 + H^-1 F_c c)
+        self.z_u = [0.0; NZ];
+        mul_sub(&d.hinv_f, &dx0, &mut self.z_u);
+        mul_sub(&d.hinv_f_c, &c, &mut self.z_u);
+        let bounds = d.u_min.iter().zip(&d.u_max).zip(&self.u_t).cycle();
+        for ((lb, ub), ((l, h), ut)) in self.lb.iter_mut().zip(self.ub.iter_mut()).zip(bounds) {
+            *lb = l - ut;
+            *ub = h - ut;
+        }
+        if !finite(&self.z_u) {
+            return failed;
+        }
+        self.qp.solve(
+            &d.h_inv,
+            &self.z_u,
+            &self.lb,
+            &self.ub,
+            d.max_iterations,
+            &mut self.z,
+        )
+    }
+
+    /// The clipped LQ law into `u`; `false` if it is not finite.
+    fn lq(&self, u: &mut [f64; NU]) -> bool {
+        let d = self.d;
+        let mut dx = self.x_hat();
+        for (o, &t) in dx.iter_mut().zip(&self.x_t) {
+            *o -= t;
+        }
+        *u = self.u_t;
+        mul_sub(&d.lq_gain, &dx, u);
+        if !finite(u) {
+            return false;
+        }
+        for (v, (l, h)) in u.iter_mut().zip(d.u_min.iter().zip(&d.u_max)) {
+            *v = v.clamp(*l, *h);
+        }
+        true
+    }
+}
+
+/// `[z_next; e_next] = Psi [z; u; y; e]`, each output summed over the
+/// columns in order (as the `amb-estimators` kernel does).
+fn apply<const NA: usize, const NU: usize, const NY: usize>(
+    psi: &Fused<NA, NU, NY>,
+    z: &[f64; NA],
+    u: &[f64; NU],
+    y: &[f64; NY],
+    e: &[f64; NY],
+    z_next: &mut [f64; NA],
+    e_next: &mut [f64; NY],
+) {
+    mul(&psi.zz, z, z_next);
+    mul_add(&psi.zu, u, z_next);
+    mul_add(&psi.zy, y, z_next);
+    mul_add(&psi.ze, e, z_next);
+    mul(&psi.ez, z, e_next);
+    mul_add(&psi.eu, u, e_next);
+    mul_add(&psi.ey, y, e_next);
+    mul_add(&psi.ee, e, e_next);
+}

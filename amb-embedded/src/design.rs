@@ -1,0 +1,177 @@
+//! The design data of one controller, as fixed-size arrays (row-major:
+//! `m[i][j]` is row `i`, column `j`).
+
+/// The fused estimator matrix of one period, `o = Psi w` with
+/// `w = [z; u; y; e_prev]` and `o = [z_next; e_next]`, in blocks (rows `z`
+/// and `e`, columns `z`, `u`, `y`, `e`). See `amb_estimators`'s kernel for
+/// how the predictor (eq 13) and filter forms are written this way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fused<const NA: usize, const NU: usize, const NY: usize> {
+    /// `z` rows, `z` columns.
+    pub zz: [[f64; NA]; NA],
+    /// `z` rows, `u` columns.
+    pub zu: [[f64; NU]; NA],
+    /// `z` rows, `y` columns.
+    pub zy: [[f64; NY]; NA],
+    /// `z` rows, `e` columns.
+    pub ze: [[f64; NY]; NA],
+    /// `e` rows, `z` columns.
+    pub ez: [[f64; NA]; NY],
+    /// `e` rows, `u` columns.
+    pub eu: [[f64; NU]; NY],
+    /// `e` rows, `y` columns.
+    pub ey: [[f64; NY]; NY],
+    /// `e` rows, `e` columns.
+    pub ee: [[f64; NY]; NY],
+}
+
+/// The bounded target problem: `min 1/2 ||G u + G_d d - r||^2_Qs` over the
+/// input bounds, `x_T = S_u u + S_d d`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Saturation<const NX: usize, const ND: usize, const NU: usize, const NY: usize> {
+    /// Inverse of the problem's Hessian (`NU x NU`).
+    pub h_inv: [[f64; NU]; NU],
+    /// `G' Q_s` (`NU x NY`).
+    pub g_t_qs: [[f64; NY]; NU],
+    /// `G_d` (`NY x ND`).
+    pub g_d: [[f64; ND]; NY],
+    /// `S_u` (`NX x NU`).
+    pub s_u: [[f64; NU]; NX],
+    /// `S_d` (`NX x ND`).
+    pub s_d: [[f64; ND]; NX],
+    /// Active-set iteration cap.
+    pub max_iterations: u32,
+}
+
+/// Everything one period needs, made at design time (`amb-mpc`) and
+/// exported by `amb-rig export`. Units as in the design: SI (`m`, `m/s`,
+/// `N`, `A`, `s`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Design<
+    const NX: usize,
+    const ND: usize,
+    const NA: usize,
+    const NU: usize,
+    const NY: usize,
+    const NZ: usize,
+> {
+    /// Controller period `Ts` \[s\].
+    pub ts: f64,
+    /// Estimator in filter form (`false`: the predictor form of eq 13).
+    pub filter: bool,
+    /// Measurements with `|y_i|` above this are rejected (units of `y`;
+    /// infinite: no check).
+    pub max_abs_measurement: f64,
+    /// The estimator's period with the measurement.
+    pub corrected: Fused<NA, NU, NY>,
+    /// The estimator's period without it (prediction only).
+    pub open_loop: Fused<NA, NU, NY>,
+    /// `x_T = T_xr r + T_xd d_hat` (eq 17).
+    pub t_xr: [[f64; NY]; NX],
+    /// See `t_xr`.
+    pub t_xd: [[f64; ND]; NX],
+    /// `u_T = T_ur r + T_ud d_hat` (eq 17).
+    pub t_ur: [[f64; NY]; NU],
+    /// See `t_ur`.
+    pub t_ud: [[f64; ND]; NU],
+    /// The target is a least-squares one (status `LeastSquares`).
+    pub least_squares: bool,
+    /// The bounded target problem, if the model has one.
+    pub saturation: Option<Saturation<NX, ND, NU, NY>>,
+    /// Input bounds \[A\].
+    pub u_min: [f64; NU],
+    /// See `u_min`.
+    pub u_max: [f64; NU],
+    /// Prediction model `A` (eq 9).
+    pub a: [[f64; NX]; NX],
+    /// Prediction model `B`.
+    pub b: [[f64; NU]; NX],
+    /// Prediction model `B_d`.
+    pub bd: [[f64; ND]; NX],
+    /// The disturbance enters the prediction (`c` of the condensed QP).
+    pub disturbance_in_prediction: bool,
+    /// `H^-1 F` of the condensed QP (eq 15-16).
+    pub hinv_f: [[f64; NX]; NZ],
+    /// `H^-1 F_c`.
+    pub hinv_f_c: [[f64; NX]; NZ],
+    /// `H^-1`.
+    pub h_inv: [[f64; NZ]; NZ],
+    /// Active-set iteration cap.
+    pub max_iterations: u32,
+    /// The LQ gain `K` of eq (18) (`u = u_T - K (x - x_T)`, clipped): the
+    /// fallback law.
+    pub lq_gain: [[f64; NX]; NU],
+    /// Use the fallback law when the QP fails.
+    pub has_fallback: bool,
+}
+
+/// Why a design cannot run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DesignError {
+    /// `NA != NX + ND`, or `NZ` is not a multiple of `NU`.
+    Sizes,
+    /// A number is not finite (`max_abs_measurement` may be infinite), or
+    /// `ts <= 0`, or `u_min > u_max`.
+    Values,
+}
+
+impl<
+        const NX: usize,
+        const ND: usize,
+        const NA: usize,
+        const NU: usize,
+        const NY: usize,
+        const NZ: usize,
+    > Design<NX, ND, NA, NU, NY, NZ>
+{
+    /// Checks the sizes and values before a controller runs it.
+    pub fn check(&self) -> Result<(), DesignError> {
+        if NA != NX + ND || NU == 0 || NZ == 0 || !NZ.is_multiple_of(NU) {
+            return Err(DesignError::Sizes);
+        }
+        let mut ok = self.ts.is_finite() && self.ts > 0.0 && !self.max_abs_measurement.is_nan();
+        let mut all = |v: &[f64]| ok &= v.iter().all(|x| x.is_finite());
+        for f in [&self.corrected, &self.open_loop] {
+            f.zz.iter().for_each(|r| all(r));
+            f.zu.iter().for_each(|r| all(r));
+            f.zy.iter().for_each(|r| all(r));
+            f.ze.iter().for_each(|r| all(r));
+            f.ez.iter().for_each(|r| all(r));
+            f.eu.iter().for_each(|r| all(r));
+            f.ey.iter().for_each(|r| all(r));
+            f.ee.iter().for_each(|r| all(r));
+        }
+        self.t_xr.iter().for_each(|r| all(r));
+        self.t_xd.iter().for_each(|r| all(r));
+        self.t_ur.iter().for_each(|r| all(r));
+        self.t_ud.iter().for_each(|r| all(r));
+        self.a.iter().for_each(|r| all(r));
+        self.b.iter().for_each(|r| all(r));
+        self.bd.iter().for_each(|r| all(r));
+        self.hinv_f.iter().for_each(|r| all(r));
+        self.hinv_f_c.iter().for_each(|r| all(r));
+        self.h_inv.iter().for_each(|r| all(r));
+        self.lq_gain.iter().for_each(|r| all(r));
+        if let Some(s) = &self.saturation {
+            s.h_inv.iter().for_each(|r| all(r));
+            s.g_t_qs.iter().for_each(|r| all(r));
+            s.g_d.iter().for_each(|r| all(r));
+            s.s_u.iter().for_each(|r| all(r));
+            s.s_d.iter().for_each(|r| all(r));
+        }
+        let bounds = self
+            .u_min
+            .iter()
+            .zip(&self.u_max)
+            .all(|(l, u)| !l.is_nan() && !u.is_nan() && l <= u);
+        if !(ok && bounds) {
+            return Err(DesignError::Values);
+        }
+        Ok(())
+    }
+
+    /// The horizon `N = NZ / NU`.
+    pub const fn horizon(&self) -> usize {
+        NZ / NU
+    }
+}

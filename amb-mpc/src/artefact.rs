@@ -1,0 +1,554 @@
+//! The deployable design: everything one control period needs, as plain
+//! numbers, with its provenance. Written as JSON for outside tools
+//! (`docs/design.schema.json`), as bytes for a firmware that loads its
+//! design at start-up, or as a Rust `const` for one that compiles it in;
+//! the `amb-embedded` crate runs it without `std` or a heap.
+//!
+//! Every matrix is a flat row-major list; its shape follows from `dims`
+//! and `horizon` (`n_aug = nx + nd`, `nz = horizon nu`):
+//!
+//! | key | shape | what |
+//! |---|---|---|
+//! | `estimator.gain` | `n_aug x ny` | the predictor gain `L` of eq (13) |
+//! | `estimator.filter_gain` | `n_aug x ny` | the filter gain `M` |
+//! | `estimator.corrected`, `estimator.open_loop` | `(n_aug + ny) x (n_aug + nu + 2 ny)` | the fused period `[z+; e+] = Psi [z; u; y; e]` |
+//! | `lq_gain` | `nu x nx` | `K` of eq (18), the fallback law |
+//! | `target.t_r`, `target.t_d` | `(nx + nu) x ny`, `(nx + nu) x nd` | `[x_T; u_T] = T_r r + T_d d_hat` (eq 17) |
+//! | `qp.h_inv` | `nz x nz` | inverse condensed Hessian (eq 15-16) |
+//! | `qp.hinv_f`, `qp.hinv_f_c` | `nz x nx` | `H^-1 F`, `H^-1 F_c` |
+//! | `model.a`, `model.b`, `model.bd` | `nx x nx`, `nx x nu`, `nx x nd` | the prediction model (eq 9) |
+
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+use nalgebra::DMatrix;
+
+use crate::error::{MpcError, Result};
+use crate::spec::{OfMpcDesign, OfMpcSpec};
+use crate::targets::TargetKind;
+
+/// Version of the artefact's layout (JSON keys and the byte layout).
+pub const ARTEFACT_SCHEMA_VERSION: u32 = 1;
+
+/// The model's sizes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ArtefactDims {
+    /// Plant states.
+    pub nx: usize,
+    /// Inputs.
+    pub nu: usize,
+    /// Outputs.
+    pub ny: usize,
+    /// Disturbances.
+    pub nd: usize,
+}
+
+/// The steady-state Kalman estimator (eq 13).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct EstimatorArtefact {
+    /// `"predictor"` (eq 13) or `"filter"`.
+    pub form: String,
+    /// Predictor gain `L` (`n_aug x ny`, row-major).
+    pub gain: Vec<f64>,
+    /// Filter gain `M` (`n_aug x ny`, row-major).
+    pub filter_gain: Vec<f64>,
+    /// Measurements beyond this are rejected (units of `y`; `null`: none).
+    pub max_abs_measurement: Option<f64>,
+    /// `Psi` of a period with the measurement (row-major).
+    pub corrected: Vec<f64>,
+    /// `Psi_0` of a period without it (row-major).
+    pub open_loop: Vec<f64>,
+}
+
+/// The bounded target problem.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct SaturationArtefact {
+    /// Inverse Hessian (`nu x nu`).
+    pub h_inv: Vec<f64>,
+    /// `G' Q_s` (`nu x ny`).
+    pub g_t_qs: Vec<f64>,
+    /// `G_d` (`ny x nd`).
+    pub g_d: Vec<f64>,
+    /// `S_u` (`nx x nu`).
+    pub s_u: Vec<f64>,
+    /// `S_d` (`nx x nd`).
+    pub s_d: Vec<f64>,
+    /// Active-set iteration cap.
+    pub max_iterations: u32,
+}
+
+/// The target calculation (eq 17).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct TargetArtefact {
+    /// `"square"`, `"minimum-norm"`, `"least-squares"` or `"origin"`.
+    pub kind: String,
+    /// `T_r` (`(nx + nu) x ny`).
+    pub t_r: Vec<f64>,
+    /// `T_d` (`(nx + nu) x nd`).
+    pub t_d: Vec<f64>,
+    /// The bounded target problem, used when `u_T` violates the bounds.
+    pub saturation: Option<SaturationArtefact>,
+}
+
+/// The condensed QP (eq 15-16).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct QpArtefact {
+    /// `H^-1` (`nz x nz`).
+    pub h_inv: Vec<f64>,
+    /// `H^-1 F` (`nz x nx`).
+    pub hinv_f: Vec<f64>,
+    /// `H^-1 F_c` (`nz x nx`).
+    pub hinv_f_c: Vec<f64>,
+    /// Active-set iteration cap.
+    pub max_iterations: u32,
+    /// The disturbance estimate enters the prediction.
+    pub disturbance_in_prediction: bool,
+}
+
+/// The prediction model (eq 9).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct ModelArtefact {
+    /// `A` (`nx x nx`).
+    pub a: Vec<f64>,
+    /// `B` (`nx x nu`).
+    pub b: Vec<f64>,
+    /// `B_d` (`nx x nd`).
+    pub bd: Vec<f64>,
+}
+
+/// Where a design came from.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Provenance {
+    /// The `amb-mpc` version that made it.
+    pub crate_version: String,
+    /// The spec it was designed from, if known.
+    pub spec: Option<OfMpcSpec>,
+    /// The plant parameters (name and SI value), if given.
+    pub plant: BTreeMap<String, f64>,
+}
+
+/// A whole controller design, ready to deploy.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct DesignArtefact {
+    /// [`ARTEFACT_SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Controller period \[s\].
+    pub ts_s: f64,
+    /// Prediction horizon `N`.
+    pub horizon: usize,
+    /// Sizes.
+    pub dims: ArtefactDims,
+    /// Input bounds \[units of u\].
+    pub u_min: Vec<f64>,
+    /// See `u_min`.
+    pub u_max: Vec<f64>,
+    /// The LQ gain `K` of eq (18) (`nu x nx`): the unconstrained MPC's
+    /// first move and the fallback law.
+    pub lq_gain: Vec<f64>,
+    /// The fallback law (the clipped LQ law) is used when the QP fails.
+    pub fallback: bool,
+    /// The estimator.
+    pub estimator: EstimatorArtefact,
+    /// The targets.
+    pub target: TargetArtefact,
+    /// The QP.
+    pub qp: QpArtefact,
+    /// The prediction model.
+    pub model: ModelArtefact,
+    /// Provenance.
+    pub provenance: Provenance,
+}
+
+fn flat(m: &DMatrix<f64>) -> Vec<f64> {
+    // row-major
+    let mut v = Vec::with_capacity(m.len());
+    for i in 0..m.nrows() {
+        v.extend(m.row(i).iter());
+    }
+    v
+}
+
+impl DesignArtefact {
+    /// The artefact of `design` (its estimator, targets, condensed QP with
+    /// the active-set cap of `ActiveSetBackend::new`, and the LQ fallback),
+    /// designed at `ts` \[s\] from `spec` (if known) for a plant described by
+    /// `plant` (name, SI value).
+    pub fn new(
+        design: &OfMpcDesign,
+        ts: f64,
+        spec: Option<OfMpcSpec>,
+        plant: BTreeMap<String, f64>,
+    ) -> Result<Self> {
+        let kalman = &design.kalman;
+        let kd = kalman.design();
+        let dims = kd.dims();
+        let problem = design.mpc.problem();
+        let targets = design.mpc.target_calculator();
+        let settings = problem.settings();
+        let (corrected, open_loop) = kalman.kernel_matrices();
+        let h_inv = problem
+            .hessian()
+            .clone()
+            .cholesky()
+            .ok_or(MpcError::Core(amb_core::CoreError::Singular {
+                what: "condensed Hessian H",
+            }))?
+            .inverse();
+        let kind = match targets.kind() {
+            TargetKind::Square => "square",
+            TargetKind::MinimumNorm => "minimum-norm",
+            TargetKind::LeastSquares => "least-squares",
+            TargetKind::Origin => "origin",
+        };
+        let saturation =
+            targets
+                .saturation_data()
+                .map(|(hi, gq, gd, su, sd, it)| SaturationArtefact {
+                    h_inv: flat(hi),
+                    g_t_qs: flat(gq),
+                    g_d: flat(gd),
+                    s_u: flat(su),
+                    s_d: flat(sd),
+                    max_iterations: it,
+                });
+        let limit = kd.settings().max_abs_measurement;
+        Ok(Self {
+            schema_version: ARTEFACT_SCHEMA_VERSION,
+            ts_s: ts,
+            horizon: problem.horizon(),
+            dims: ArtefactDims {
+                nx: dims.nx,
+                nu: dims.nu,
+                ny: dims.ny,
+                nd: dims.nd,
+            },
+            u_min: settings.u_min.iter().copied().collect(),
+            u_max: settings.u_max.iter().copied().collect(),
+            lq_gain: flat(problem.lq_gain()),
+            fallback: true,
+            estimator: EstimatorArtefact {
+                form: crate::spec::form_str(kd.settings().form).into(),
+                gain: flat(kd.predictor_gain()),
+                filter_gain: flat(kd.filter_gain()),
+                max_abs_measurement: limit.is_finite().then_some(limit),
+                corrected: flat(&corrected),
+                open_loop: flat(&open_loop),
+            },
+            target: TargetArtefact {
+                kind: kind.into(),
+                t_r: flat(targets.reference_map()),
+                t_d: flat(targets.disturbance_map()),
+                saturation,
+            },
+            qp: QpArtefact {
+                h_inv: flat(&h_inv),
+                hinv_f: flat(&problem.hinv_f),
+                hinv_f_c: flat(&problem.hinv_f_c),
+                max_iterations: 4 * (problem.horizon() * dims.nu) as u32,
+                disturbance_in_prediction: settings.disturbance_in_prediction,
+            },
+            model: ModelArtefact {
+                a: flat(problem.model_a()),
+                b: flat(problem.model_b()),
+                bd: flat(problem.model_bd()),
+            },
+            provenance: Provenance {
+                crate_version: env!("CARGO_PKG_VERSION").into(),
+                spec,
+                plant,
+            },
+        })
+    }
+
+    /// `n_aug`, `nz`.
+    fn sizes(&self) -> (usize, usize) {
+        let d = self.dims;
+        (d.nx + d.nd, self.horizon * d.nu)
+    }
+
+    /// The estimator blocks of one fused matrix, in the byte layout's
+    /// order `zz zu zy ze ez eu ey ee` (each row-major).
+    fn fused_blocks(&self, psi: &[f64]) -> Vec<Vec<f64>> {
+        let d = self.dims;
+        let (na, _) = self.sizes();
+        let width = na + d.nu + 2 * d.ny;
+        let cols = [
+            (0, na),
+            (na, d.nu),
+            (na + d.nu, d.ny),
+            (na + d.nu + d.ny, d.ny),
+        ];
+        let mut out = Vec::new();
+        for (r0, rows) in [(0, na), (na, d.ny)] {
+            for (c0, ncols) in cols {
+                let mut block = Vec::with_capacity(rows * ncols);
+                for r in r0..r0 + rows {
+                    block.extend_from_slice(&psi[r * width + c0..r * width + c0 + ncols]);
+                }
+                out.push(block);
+            }
+        }
+        out
+    }
+
+    /// The target maps split into `(T_xr, T_xd, T_ur, T_ud)`.
+    fn target_blocks(&self) -> [Vec<f64>; 4] {
+        let d = self.dims;
+        let split = |m: &[f64], cols: usize| {
+            let (x, u) = m.split_at(d.nx * cols);
+            (x.to_vec(), u.to_vec())
+        };
+        let (xr, ur) = split(&self.target.t_r, d.ny);
+        let (xd, ud) = split(&self.target.t_d, d.nd);
+        [xr, xd, ur, ud]
+    }
+
+    fn flags(&self) -> u32 {
+        let mut f = 0;
+        if self.estimator.form == "filter" {
+            f |= 1;
+        }
+        if self.target.saturation.is_some() {
+            f |= 2;
+        }
+        if self.target.kind == "least-squares" {
+            f |= 4;
+        }
+        if self.qp.disturbance_in_prediction {
+            f |= 8;
+        }
+        if self.fallback {
+            f |= 16;
+        }
+        f
+    }
+
+    /// The numbers in the byte layout's order (see `amb-embedded`'s
+    /// `bytes` module), each with its name, after the header.
+    fn sections(&self) -> Vec<(&'static str, Vec<f64>)> {
+        const FUSED: [&str; 8] = ["zz", "zu", "zy", "ze", "ez", "eu", "ey", "ee"];
+        let mut s: Vec<(&'static str, Vec<f64>)> = vec![
+            ("ts", vec![self.ts_s]),
+            (
+                "max_abs_measurement",
+                vec![self.estimator.max_abs_measurement.unwrap_or(f64::INFINITY)],
+            ),
+        ];
+        for (name, b) in FUSED
+            .iter()
+            .zip(self.fused_blocks(&self.estimator.corrected))
+        {
+            s.push((name, b));
+        }
+        for (name, b) in FUSED
+            .iter()
+            .zip(self.fused_blocks(&self.estimator.open_loop))
+        {
+            s.push((name, b));
+        }
+        let [xr, xd, ur, ud] = self.target_blocks();
+        s.extend([
+            ("t_xr", xr),
+            ("t_xd", xd),
+            ("t_ur", ur),
+            ("t_ud", ud),
+            ("u_min", self.u_min.clone()),
+            ("u_max", self.u_max.clone()),
+            ("a", self.model.a.clone()),
+            ("b", self.model.b.clone()),
+            ("bd", self.model.bd.clone()),
+            ("hinv_f", self.qp.hinv_f.clone()),
+            ("hinv_f_c", self.qp.hinv_f_c.clone()),
+            ("h_inv", self.qp.h_inv.clone()),
+            ("lq_gain", self.lq_gain.clone()),
+        ]);
+        if let Some(sat) = &self.target.saturation {
+            s.extend([
+                ("sat.h_inv", sat.h_inv.clone()),
+                ("sat.g_t_qs", sat.g_t_qs.clone()),
+                ("sat.g_d", sat.g_d.clone()),
+                ("sat.s_u", sat.s_u.clone()),
+                ("sat.s_d", sat.s_d.clone()),
+            ]);
+        }
+        s
+    }
+
+    /// The design as bytes for `amb_embedded::Design::from_bytes` (layout
+    /// version 1, little-endian).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let d = self.dims;
+        let (_, nz) = self.sizes();
+        let mut out = b"AMBD".to_vec();
+        let sat_it = self
+            .target
+            .saturation
+            .as_ref()
+            .map_or(0, |s| s.max_iterations);
+        for v in [
+            ARTEFACT_SCHEMA_VERSION,
+            d.nx as u32,
+            d.nd as u32,
+            d.nu as u32,
+            d.ny as u32,
+            nz as u32,
+            self.flags(),
+            self.qp.max_iterations,
+            sat_it,
+        ] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        for (_, values) in self.sections() {
+            for v in values {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        out
+    }
+
+    /// The `amb_embedded::Design` type of this artefact, e.g.
+    /// `amb_embedded::Design<2, 1, 3, 1, 1, 12>`.
+    pub fn embedded_type(&self) -> String {
+        let d = self.dims;
+        let (na, nz) = self.sizes();
+        format!(
+            "amb_embedded::Design<{}, {}, {na}, {}, {}, {nz}>",
+            d.nx, d.nd, d.nu, d.ny
+        )
+    }
+
+    /// The design as Rust source: `pub static DESIGN: amb_embedded::Design<..>`
+    /// with every number written exactly (`{:?}` round-trips an `f64`),
+    /// for a firmware crate to `include!`.
+    pub fn to_rust(&self) -> String {
+        let d = self.dims;
+        let (na, nz) = self.sizes();
+        let num = |v: f64| -> String {
+            if v.is_finite() {
+                format!("{v:?}")
+            } else if v > 0.0 {
+                "f64::INFINITY".into()
+            } else if v < 0.0 {
+                "f64::NEG_INFINITY".into()
+            } else {
+                "f64::NAN".into()
+            }
+        };
+        let mat = |v: &[f64], rows: usize, cols: usize| -> String {
+            let mut s = String::from("[");
+            for r in 0..rows {
+                s.push('[');
+                for c in 0..cols {
+                    if c > 0 {
+                        s.push_str(", ");
+                    }
+                    s.push_str(&num(v[r * cols + c]));
+                }
+                s.push_str("], ");
+            }
+            s.push(']');
+            s
+        };
+        let vecs = |v: &[f64]| -> String {
+            let items: Vec<String> = v.iter().map(|&x| num(x)).collect();
+            format!("[{}]", items.join(", "))
+        };
+        let fused = |psi: &[f64]| -> String {
+            let b = self.fused_blocks(psi);
+            let shapes = [
+                (na, na),
+                (na, d.nu),
+                (na, d.ny),
+                (na, d.ny),
+                (d.ny, na),
+                (d.ny, d.nu),
+                (d.ny, d.ny),
+                (d.ny, d.ny),
+            ];
+            let names = ["zz", "zu", "zy", "ze", "ez", "eu", "ey", "ee"];
+            let mut s = String::from("amb_embedded::Fused {\n");
+            for ((name, blk), (r, c)) in names.iter().zip(&b).zip(shapes) {
+                let _ = writeln!(s, "        {name}: {},", mat(blk, r, c));
+            }
+            s.push_str("    }");
+            s
+        };
+        let [xr, xd, ur, ud] = self.target_blocks();
+        let saturation = match &self.target.saturation {
+            None => "None".to_string(),
+            Some(sat) => format!(
+                "Some(amb_embedded::Saturation {{\n        h_inv: {},\n        g_t_qs: {},\n        g_d: {},\n        s_u: {},\n        s_d: {},\n        max_iterations: {},\n    }})",
+                mat(&sat.h_inv, d.nu, d.nu),
+                mat(&sat.g_t_qs, d.nu, d.ny),
+                mat(&sat.g_d, d.ny, d.nd),
+                mat(&sat.s_u, d.nx, d.nu),
+                mat(&sat.s_d, d.nx, d.nd),
+                sat.max_iterations
+            ),
+        };
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "// Generated by amb-rig export --format rust (amb-mpc {}, artefact schema {}).\n\
+             // Ts = {} s, horizon {}, nx {}, nu {}, ny {}, nd {}. Do not edit: export again.\n\
+             #[rustfmt::skip]\n\
+             pub static DESIGN: {} = amb_embedded::Design {{",
+            self.provenance.crate_version,
+            self.schema_version,
+            self.ts_s,
+            self.horizon,
+            d.nx,
+            d.nu,
+            d.ny,
+            d.nd,
+            self.embedded_type()
+        );
+        let lines = [
+            ("ts", num(self.ts_s)),
+            ("filter", (self.estimator.form == "filter").to_string()),
+            (
+                "max_abs_measurement",
+                num(self.estimator.max_abs_measurement.unwrap_or(f64::INFINITY)),
+            ),
+            ("corrected", fused(&self.estimator.corrected)),
+            ("open_loop", fused(&self.estimator.open_loop)),
+            ("t_xr", mat(&xr, d.nx, d.ny)),
+            ("t_xd", mat(&xd, d.nx, d.nd)),
+            ("t_ur", mat(&ur, d.nu, d.ny)),
+            ("t_ud", mat(&ud, d.nu, d.nd)),
+            (
+                "least_squares",
+                (self.target.kind == "least-squares").to_string(),
+            ),
+            ("saturation", saturation),
+            ("u_min", vecs(&self.u_min)),
+            ("u_max", vecs(&self.u_max)),
+            ("a", mat(&self.model.a, d.nx, d.nx)),
+            ("b", mat(&self.model.b, d.nx, d.nu)),
+            ("bd", mat(&self.model.bd, d.nx, d.nd)),
+            (
+                "disturbance_in_prediction",
+                self.qp.disturbance_in_prediction.to_string(),
+            ),
+            ("hinv_f", mat(&self.qp.hinv_f, nz, d.nx)),
+            ("hinv_f_c", mat(&self.qp.hinv_f_c, nz, d.nx)),
+            ("h_inv", mat(&self.qp.h_inv, nz, nz)),
+            ("max_iterations", self.qp.max_iterations.to_string()),
+            ("lq_gain", mat(&self.lq_gain, d.nu, d.nx)),
+            ("has_fallback", self.fallback.to_string()),
+        ];
+        for (name, value) in lines {
+            let _ = writeln!(s, "    {name}: {value},");
+        }
+        s.push_str("};\n");
+        s
+    }
+}
