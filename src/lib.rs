@@ -30,6 +30,7 @@ pub use amb_plants as plants;
 /// spares a user the version match.
 pub use nalgebra;
 
+pub mod deploy;
 pub mod rotor;
 
 /// The names most users need.

@@ -1,17 +1,20 @@
 //! One control period on a [`Design`]: the steady-state Kalman update, the
 //! targets, the condensed QP and the fallback law.
 
+use core::ops::Deref;
+
 use crate::design::{Design, DesignError, Fused};
 use crate::linalg::{finite, mul, mul_add, mul_sub};
 use crate::qp::{BoxQp, QpOutcome, QpStatus};
 use crate::status::{EstimatorStatus, Status, TargetStatus};
 
 /// The run-time state of one controller (a few hundred bytes to a few
-/// kilobytes: see the crate docs); the design is borrowed, typically from
-/// a `static` or `const`.
+/// kilobytes: see the crate docs) and its design `D`: a reference, on a
+/// board typically to a `static` (`&'static Design<..>`), or any owner
+/// that dereferences to the design (a `Box` where there is a heap).
 #[derive(Debug, Clone)]
 pub struct Controller<
-    'd,
+    D,
     const NX: usize,
     const ND: usize,
     const NA: usize,
@@ -19,7 +22,7 @@ pub struct Controller<
     const NY: usize,
     const NZ: usize,
 > {
-    d: &'d Design<NX, ND, NA, NU, NY, NZ>,
+    d: D,
     // estimator: w = [za; u; y; e], za = [x_hat; d_hat]
     za: [f64; NA],
     wu: [f64; NU],
@@ -40,18 +43,18 @@ pub struct Controller<
 }
 
 impl<
-        'd,
+        D: Deref<Target = Design<NX, ND, NA, NU, NY, NZ>>,
         const NX: usize,
         const ND: usize,
         const NA: usize,
         const NU: usize,
         const NY: usize,
         const NZ: usize,
-    > Controller<'d, NX, ND, NA, NU, NY, NZ>
+    > Controller<D, NX, ND, NA, NU, NY, NZ>
 {
     /// A controller at rest (zero estimate, targets and input) on
     /// `design`, which is checked first.
-    pub fn new(design: &'d Design<NX, ND, NA, NU, NY, NZ>) -> Result<Self, DesignError> {
+    pub fn new(design: D) -> Result<Self, DesignError> {
         design.check()?;
         Ok(Self {
             d: design,
@@ -73,8 +76,8 @@ impl<
     }
 
     /// The design.
-    pub fn design(&self) -> &'d Design<NX, ND, NA, NU, NY, NZ> {
-        self.d
+    pub fn design(&self) -> &Design<NX, ND, NA, NU, NY, NZ> {
+        &self.d
     }
 
     /// One period: the measurement `y` and the reference `r` (units of
@@ -169,7 +172,7 @@ impl<
     }
 
     fn estimate(&mut self, y: &[f64; NY]) -> EstimatorStatus {
-        let d = self.d;
+        let d = &*self.d;
         let fault = if !finite(y) {
             Some(EstimatorStatus::NonFinite)
         } else if y.iter().any(|v| v.abs() > d.max_abs_measurement) {
@@ -223,7 +226,7 @@ impl<
     }
 
     fn targets(&mut self, r: &[f64; NY]) -> TargetStatus {
-        let d = self.d;
+        let d = &*self.d;
         let dh = self.d_hat();
         if !(finite(r) && finite(&dh)) {
             return TargetStatus::Rejected;
@@ -279,7 +282,7 @@ impl<
     }
 
     fn solve(&mut self) -> QpStatus {
-        let d = self.d;
+        let d = &*self.d;
         let failed = QpStatus {
             outcome: QpOutcome::Failed,
             iterations: 0,
@@ -326,7 +329,7 @@ impl<
 
     /// The clipped LQ law into `u`; `false` if it is not finite.
     fn lq(&self, u: &mut [f64; NU]) -> bool {
-        let d = self.d;
+        let d = &*self.d;
         let mut dx = self.x_hat();
         for (o, &t) in dx.iter_mut().zip(&self.x_t) {
             *o -= t;

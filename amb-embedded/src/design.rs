@@ -175,3 +175,16 @@ impl<
         NZ / NU
     }
 }
+
+/// A design held by value inside the controller (`Controller<Inline<Design<..>>, ..>`),
+/// for storage that must not point elsewhere, e.g. a block of memory a C
+/// program owns and may move.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inline<T>(pub T);
+
+impl<T> core::ops::Deref for Inline<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        &self.0
+    }
+}

@@ -28,19 +28,23 @@
 //! (`2, 1, 3, 1, 1, 12`); the rotor's centralised design is
 //! `Design<8, 4, 12, 4, 4, 48>`.
 //!
-//! # Footprint (f64 entries, 8 bytes each)
+//! # Footprint
 //!
-//! Design data: the two fused estimator matrices `2 (NA + NY)(NA + NU + 2 NY)`,
-//! the target maps `(NX + NU)(NY + ND)`, the model `NX (NX + NU + ND)`, the
-//! QP maps `2 NZ NX + NZ^2`, the LQ gain `NU NX`, bounds `2 NU` and the
-//! bounded-target data `NU (2 NU + NY) + NY ND + NX (NU + ND)`.
-//! Run-time state: the estimator `NA + NU + 2 NY`, targets `NX + NU`, the
-//! QP vectors `4 NZ + NX` and its scratch `NZ^2 + 4 NZ` plus `NZ` indices.
-//! For the paper's rig (N = 12) that is 4,208 bytes of design
-//! (`size_of::<PaperDesign>()`) and 1,880 bytes of controller state
-//! beside it; for the rotor's centralised design (N = 12, 48 variables)
-//! 44,000 and 22,000 bytes. `cargo test -p amb-embedded` prints and checks
-//! both.
+//! Design data, in `f64` (8 bytes): the two fused estimator matrices
+//! `2 (NA + NY)(NA + NU + 2 NY)`, the target maps `(NX + NU)(NY + ND)`, the
+//! model `NX (NX + NU + ND)`, the QP maps `2 NZ NX + NZ^2`, the LQ gain
+//! `NU NX`, the bounds `2 NU`, the bounded-target data
+//! `NU (NU + NY) + NY ND + NX (NU + ND)`, and `Ts` and the measurement
+//! limit; a few flags and counts beside. Run-time state: the estimator
+//! `NA + NU + 2 NY`, targets `NX + NU`, the QP vectors `4 NZ` and the input
+//! `NU`, the active-set scratch `NZ^2 + 2 NZ` (and `NU^2 + 2 NU` for the
+//! bounded target) plus `NZ + NU` indices and flags. Measured with
+//! `size_of` (`cargo test -p amb-embedded --test const_design -- --nocapture`):
+//!
+//! | design | design data | controller state |
+//! |---|---|---|
+//! | the paper's rig, N = 12 ([`PaperDesign`]) | 2,160 bytes | 1,976 bytes |
+//! | the rotor's centralised design, N = 12 (`Design<8, 4, 12, 4, 4, 48>`) | 33,768 bytes | 21,736 bytes |
 //!
 //! # Building for a microcontroller
 //!
@@ -79,7 +83,7 @@ mod status;
 
 pub use bytes::{LoadError, FORMAT_VERSION, MAGIC};
 pub use controller::Controller;
-pub use design::{Design, DesignError, Fused, Saturation};
+pub use design::{Design, DesignError, Fused, Inline, Saturation};
 pub use qp::{BoxQp, QpOutcome, QpStatus};
 pub use status::{EstimatorStatus, Status, TargetStatus};
 
@@ -87,5 +91,5 @@ pub use status::{EstimatorStatus, Status, TargetStatus};
 /// N = 12.
 pub type PaperDesign = Design<2, 1, 3, 1, 1, 12>;
 
-/// The controller of [`PaperDesign`].
-pub type PaperController<'d> = Controller<'d, 2, 1, 3, 1, 1, 12>;
+/// The controller of a [`PaperDesign`] it borrows.
+pub type PaperController<'d> = Controller<&'d PaperDesign, 2, 1, 3, 1, 1, 12>;

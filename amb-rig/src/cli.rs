@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use crate::budget::{self, Budget, Deadline};
 use crate::config::RigConfig;
-use crate::controller::{BackendKind, ControllerKind};
+use crate::controller::{BackendKind, ControllerKind, Runtime};
 use crate::error::RigError;
 use crate::output::{self, io_err};
 use crate::registry::{self, Entry, Kind};
@@ -65,6 +65,8 @@ pub struct RunOptions {
     pub controller: Option<ControllerKind>,
     /// `--backend`, if given.
     pub backend: Option<BackendKind>,
+    /// `--runtime`, if given.
+    pub runtime: Option<Runtime>,
     /// `--timing`: the wall-clock figures in the JSON result.
     pub timing: bool,
     /// `--force`: write into a non-empty `--out` folder that is not an
@@ -98,12 +100,18 @@ pub fn run(
         ));
     }
     if !entry.kind.takes_controller_options()
-        && (options.controller.is_some() || options.backend.is_some())
+        && (options.controller.is_some() || options.backend.is_some() || options.runtime.is_some())
     {
         return Err(RigError::Unsupported(format!(
-            "'{name}' ({} scenario) runs the OF-MPC with the active-set backend; drop --controller / --backend",
+            "'{name}' ({} scenario) runs the std OF-MPC with the active-set backend; drop --controller / --backend / --runtime",
             entry.kind.name()
         )));
+    }
+    if options.runtime == Some(Runtime::Embedded) && options.backend == Some(BackendKind::Clarabel)
+    {
+        return Err(RigError::Unsupported(
+            "--runtime embedded runs its own active set: drop --backend clarabel".into(),
+        ));
     }
     if let (Kind::Paper(p), Some(_)) = (entry.kind, options.controller) {
         if (p.build)(cfg)?.runs.iter().all(|r| r.controller.is_some()) {
@@ -115,10 +123,11 @@ pub fn run(
     let backend = options.backend.unwrap_or(BackendKind::Fast);
     budget::estimate(cfg, entry, backend)?.check(&options.budget)?;
     let _deadline = Deadline::start(options.budget.seconds);
-    let outcome = entry.run(
+    let outcome = entry.run_on(
         cfg,
         options.controller.unwrap_or(ControllerKind::OfMpc),
         backend,
+        options.runtime.unwrap_or_default(),
     )?;
     if let Some(dir) = out {
         let staged = output::Staged::new(dir, options.force)?;

@@ -1,7 +1,7 @@
 //! Building the paper's controller (or the plain MPC) from a [`RigConfig`]
 //! through the library's one design pipeline ([`OfMpcSpec::design`]).
 
-use amb_core::traits::MpcBackend;
+use amb_core::traits::{Control, MpcBackend};
 use amb_estimators::SteadyStateKalman;
 use amb_mpc::{Formulation, OfMpcDesign, OfMpcSpec, OffsetFreeMpc};
 
@@ -51,6 +51,28 @@ impl BackendKind {
     }
 }
 
+/// Which code runs the controller's period.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Runtime {
+    /// The std controller of `amb-mpc` (nalgebra, heap buffers).
+    #[default]
+    Std,
+    /// The exported design on the `no_std` run time of `amb-embedded`, the
+    /// code a controller board runs (active set only; the paper's shape,
+    /// N = 12).
+    Embedded,
+}
+
+impl Runtime {
+    /// The name used on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Std => "std",
+            Self::Embedded => "embedded",
+        }
+    }
+}
+
 /// The rig's controller: Kalman predictor, eq (17) targets, a boxed backend.
 pub type RigController = OffsetFreeMpc<SteadyStateKalman, Box<dyn MpcBackend>>;
 
@@ -86,4 +108,37 @@ pub fn build(
         BackendKind::Clarabel => Box::new(d.mpc.clarabel_backend()?),
     };
     Ok(d.controller_with(backend)?)
+}
+
+/// The controller of a run on `runtime`: [`build`] for the std run time;
+/// for the embedded one the design exported as bytes
+/// ([`crate::export::artefact`]) and loaded by `amb-embedded`, which runs
+/// the active set (`backend` must be [`BackendKind::Fast`]) and is compiled
+/// for the paper's shape with N = 12.
+pub fn build_control(
+    cfg: &RigConfig,
+    kind: ControllerKind,
+    backend: BackendKind,
+    runtime: Runtime,
+) -> Result<Box<dyn Control>, RigError> {
+    match runtime {
+        Runtime::Std => Ok(Box::new(build(cfg, kind, backend)?)),
+        Runtime::Embedded => {
+            if backend != BackendKind::Fast {
+                return Err(RigError::Unsupported(
+                    "--runtime embedded runs its own active set: drop --backend clarabel".into(),
+                ));
+            }
+            if cfg.controller.horizon != 12 {
+                return Err(RigError::Unsupported(format!(
+                    "--runtime embedded is built for the paper's horizon N = 12 (amb_embedded::PaperDesign), controller.horizon is {}",
+                    cfg.controller.horizon
+                )));
+            }
+            let bytes = crate::export::artefact(cfg, kind)?.to_bytes();
+            Ok(Box::new(amb::deploy::EmbeddedPaperControl::from_bytes(
+                &bytes,
+            )?))
+        }
+    }
 }

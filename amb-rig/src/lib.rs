@@ -44,6 +44,7 @@ pub mod config;
 pub mod controller;
 pub mod design;
 pub mod error;
+pub mod export;
 pub mod faults;
 pub mod limits;
 pub mod metrics;

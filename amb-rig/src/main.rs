@@ -34,6 +34,24 @@ enum Backend {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum RuntimeArg {
+    /// The std controller (amb-mpc).
+    Std,
+    /// The exported design on the no_std run time (amb-embedded).
+    Embedded,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ExportFormat {
+    /// JSON, for outside tools (docs/design.schema.json).
+    Json,
+    /// Rust source: `pub static DESIGN: amb_embedded::Design<..>`.
+    Rust,
+    /// The byte layout of amb_embedded::Design::from_bytes.
+    Bin,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
 enum Controller {
     /// Offset-free MPC.
     OfMpc,
@@ -57,6 +75,19 @@ enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
+    },
+    /// Write the configuration's design as a deployable artefact: JSON,
+    /// Rust const data for a firmware crate, or bytes for amb-embedded.
+    Export {
+        /// Configuration file (TOML).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// File format.
+        #[arg(long, value_enum, default_value = "json")]
+        format: ExportFormat,
+        /// The file to write.
+        #[arg(long)]
+        out: PathBuf,
     },
     /// Print the default configuration as TOML, each key with its unit
     /// and valid range.
@@ -83,6 +114,11 @@ enum Command {
         /// both); refused by the others.
         #[arg(long, value_enum)]
         controller: Option<Controller>,
+        /// Run the controller on the std run time (default) or as the
+        /// exported design on the no_std run time of amb-embedded (paper
+        /// scenarios; active set, N = 12).
+        #[arg(long, value_enum)]
+        runtime: Option<RuntimeArg>,
         /// Print one JSON object with the metrics.
         #[arg(long)]
         json: bool,
@@ -204,6 +240,20 @@ fn main() -> ExitCode {
         Command::Design { config, ts, json } => {
             load(&config).and_then(|cfg| design(&cfg, ts, json))
         }
+        Command::Export {
+            config,
+            format,
+            out,
+        } => load(&config).and_then(|cfg| {
+            let format = match format {
+                ExportFormat::Json => amb_rig::export::Format::Json,
+                ExportFormat::Rust => amb_rig::export::Format::Rust,
+                ExportFormat::Bin => amb_rig::export::Format::Bin,
+            };
+            amb_rig::export::export(&cfg, format, &out)?;
+            eprintln!("wrote {}", out.display());
+            Ok(())
+        }),
         Command::Config => amb_rig::cli::emit(&RigConfig::default().to_commented_toml()),
         Command::List { json } => amb_rig::cli::list(json),
         Command::Run {
@@ -211,6 +261,7 @@ fn main() -> ExitCode {
             config,
             backend,
             controller,
+            runtime,
             json,
             timing,
             out,
@@ -218,6 +269,10 @@ fn main() -> ExitCode {
             time_budget,
         } => load(&config).and_then(|cfg| {
             let options = amb_rig::cli::RunOptions {
+                runtime: runtime.map(|r| match r {
+                    RuntimeArg::Std => amb_rig::controller::Runtime::Std,
+                    RuntimeArg::Embedded => amb_rig::controller::Runtime::Embedded,
+                }),
                 timing,
                 force,
                 budget: Budget {

@@ -13,13 +13,13 @@ use std::path::Path;
 use serde_json::Value;
 
 use crate::config::RigConfig;
-use crate::controller::{BackendKind, ControllerKind};
+use crate::controller::{BackendKind, ControllerKind, Runtime};
 use crate::error::RigError;
 use crate::faults::FaultResult;
 use crate::output::tables::Tables;
 use crate::rotor::scenario::{FinishedRotorRun, RotorReport, RotorSetup};
 use crate::scenario::Scenario;
-use crate::simulate::{simulate, FinishedRun, ScenarioReport};
+use crate::simulate::{simulate_on, FinishedRun, ScenarioReport};
 
 /// Version of the JSON result schema (`docs/result.schema.json`).
 pub const SCHEMA_VERSION: u32 = 1;
@@ -174,10 +174,22 @@ impl Entry {
         controller: ControllerKind,
         backend: BackendKind,
     ) -> Result<Outcome, RigError> {
+        self.run_on(cfg, controller, backend, Runtime::Std)
+    }
+
+    /// [`run`](Self::run) with the paper scenarios' controllers on
+    /// `runtime`.
+    pub fn run_on(
+        &self,
+        cfg: &RigConfig,
+        controller: ControllerKind,
+        backend: BackendKind,
+        runtime: Runtime,
+    ) -> Result<Outcome, RigError> {
         Ok(match self.kind {
             Kind::Paper(p) => {
                 let scenario = (p.build)(cfg)?;
-                let (report, runs) = simulate(cfg, &scenario, controller, backend)?;
+                let (report, runs) = simulate_on(cfg, &scenario, controller, backend, runtime)?;
                 Outcome::Paper {
                     scenario,
                     report,

@@ -3,7 +3,7 @@
 use serde::Serialize;
 
 use crate::config::RigConfig;
-use crate::controller::{self, BackendKind, ControllerKind};
+use crate::controller::{self, BackendKind, ControllerKind, Runtime};
 use crate::error::RigError;
 use crate::metrics::{evaluate, LevelMetrics};
 use crate::runner::{run, RunResult};
@@ -27,6 +27,9 @@ pub struct ScenarioReport {
     pub controller: String,
     /// Backend (`fast` or `clarabel`).
     pub backend: String,
+    /// Run time of the controller (`std`, or `embedded`: the exported
+    /// design on `amb-embedded`).
+    pub runtime: String,
     /// Controller sample time \[s\].
     pub ts_s: f64,
     /// Levels in the scenario's order.
@@ -56,12 +59,23 @@ pub struct FinishedRun {
     pub metrics: Vec<LevelMetrics>,
 }
 
-/// Runs every run of `scenario`.
+/// Runs every run of `scenario` on the std controller.
 pub fn simulate(
     cfg: &RigConfig,
     scenario: &Scenario,
     kind: ControllerKind,
     backend: BackendKind,
+) -> Result<(ScenarioReport, Vec<FinishedRun>), RigError> {
+    simulate_on(cfg, scenario, kind, backend, Runtime::Std)
+}
+
+/// Runs every run of `scenario` with the controller on `runtime`.
+pub fn simulate_on(
+    cfg: &RigConfig,
+    scenario: &Scenario,
+    kind: ControllerKind,
+    backend: BackendKind,
+    runtime: Runtime,
 ) -> Result<(ScenarioReport, Vec<FinishedRun>), RigError> {
     let mut finished = Vec::new();
     let mut times = Vec::new();
@@ -70,7 +84,7 @@ pub fn simulate(
     let mut divergences = Vec::new();
     for spec in &scenario.runs {
         let k = spec.controller.unwrap_or(kind);
-        let mut ctl = controller::build(cfg, k, backend)?;
+        let mut ctl = controller::build_control(cfg, k, backend, runtime)?;
         let mut plant = cfg.one_dof_config();
         plant.disturbance_current = spec.disturbance_current.clone();
         plant.external_force = spec.external_force.clone();
@@ -116,6 +130,7 @@ pub fn simulate(
         scenario: scenario.name.into(),
         controller: kind.name().into(),
         backend: backend.name().into(),
+        runtime: runtime.name().into(),
         ts_s: cfg.controller.ts,
         levels: finished.iter().flat_map(|f| f.metrics.clone()).collect(),
         solve_time_us,

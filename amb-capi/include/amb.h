@@ -1,0 +1,67 @@
+/*
+ * amb.h: the C ABI of the amb-embedded run time (offset-free MPC of a
+ * magnetic bearing axis), for the paper's shape: 2 states, 1 disturbance,
+ * 1 input, 1 output, horizon N = 12. No heap: the caller owns the storage.
+ *
+ * Build the static library:
+ *   cargo build --manifest-path amb-capi/Cargo.toml --release
+ *   -> amb-capi/target/release/libamb_capi.a
+ * Export a design:
+ *   amb-rig export --format bin --out design.bin
+ * Link:
+ *   cc main.c -I amb-capi/include amb-capi/target/release/libamb_capi.a -lm
+ *
+ * Kept by hand; amb-rig's test c_abi.rs checks it against the Rust
+ * signatures and AMB_PAPER_BYTES against the library.
+ */
+#ifndef AMB_H
+#define AMB_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Bytes of the controller storage (design and state), 8-byte aligned. */
+#define AMB_PAPER_BYTES 4352
+
+typedef union {
+    unsigned char bytes[AMB_PAPER_BYTES];
+    double align_;
+} amb_paper_t;
+
+/* What happened in one period. */
+typedef struct {
+    int32_t estimator;           /* 0 corrected, 1 input rejected, 2 non-finite y, 3 y out of range */
+    int32_t target;              /* 0 exact, 1 least squares, 2 saturated, 3 rejected */
+    int32_t solve;               /* 0 unconstrained, 1 optimal, 2 iteration limit, 3 failed */
+    uint32_t iterations;         /* active-set iterations */
+    int32_t fallback_used;       /* 1: the clipped LQ law gave the input */
+    int32_t held_previous_input; /* 1: the previous input was held */
+} amb_status_t;
+
+/* sizeof the storage the library uses (<= AMB_PAPER_BYTES). */
+size_t amb_paper_size(void);
+
+/* Reads a design (amb-rig export --format bin) and starts at rest.
+ * 0 ok; -1 null pointer; -2 not a design of this shape; -3 non-finite design. */
+int32_t amb_paper_init(amb_paper_t *storage, const uint8_t *design, size_t len);
+
+/* One period: reference r and measurement y [m] in, current u [A] out.
+ * status may be NULL. 0 ok; -1 not initialised or u NULL. */
+int32_t amb_paper_step(amb_paper_t *storage, double r, double y, double *u, amb_status_t *status);
+
+/* Restarts the estimator at position q [m], velocity v [m/s], force d [N].
+ * 0 ok; -1 not initialised; -2 non-finite value. */
+int32_t amb_paper_reset(amb_paper_t *storage, double q, double v, double d);
+
+/* The estimate after the last period: q [m], v [m/s], d [N] into out[0..3]. */
+int32_t amb_paper_estimate(amb_paper_t *storage, double *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* AMB_H */

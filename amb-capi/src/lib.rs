@@ -1,0 +1,210 @@
+//! The C ABI of the `amb-embedded` run time for the paper's shape
+//! (`nx = 2`, `nd = nu = ny = 1`, N = 12): a `no_std` static library with
+//! no heap, declared in `include/amb.h`.
+//!
+//! The C program owns the storage (`amb_paper_t`, [`AMB_PAPER_BYTES`]
+//! bytes, 8-byte aligned); [`amb_paper_init`] reads a design from the bytes
+//! of `amb-rig export --format bin` into it, [`amb_paper_step`] runs one
+//! period. The design is held inside the storage, so the storage may be
+//! copied or moved after `init`.
+//!
+//! Building this crate proves the run time needs neither `std` nor
+//! `alloc`: it is `#![no_std]` with its own panic handler, which would
+//! clash with `std`'s if any dependency linked it.
+
+#![no_std]
+#![warn(missing_docs)]
+
+use core::mem::{align_of, size_of};
+
+use amb_embedded::{Controller, EstimatorStatus, Inline, PaperDesign, QpOutcome, TargetStatus};
+
+type Paper = Controller<Inline<PaperDesign>, 2, 1, 3, 1, 1, 12>;
+
+/// What the storage holds: a tag (initialised or not) and the controller.
+#[repr(C)]
+struct Storage {
+    tag: u64,
+    ctl: Paper,
+}
+
+const TAG: u64 = 0x616d_622d_7061_7072; // "amb-papr"
+
+/// Bytes of `amb_paper_t` (`AMB_PAPER_BYTES` in the header).
+pub const AMB_PAPER_BYTES: usize = 4352;
+
+const _: () = assert!(size_of::<Storage>() <= AMB_PAPER_BYTES);
+const _: () = assert!(align_of::<Storage>() <= 8);
+
+/// The status of one period, as C integers (see `amb.h`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AmbStatus {
+    /// 0 corrected, 1 input rejected, 2 non-finite measurement, 3 out of range.
+    pub estimator: i32,
+    /// 0 exact, 1 least squares, 2 saturated, 3 rejected.
+    pub target: i32,
+    /// 0 unconstrained, 1 optimal, 2 iteration limit, 3 failed.
+    pub solve: i32,
+    /// Active-set iterations.
+    pub iterations: u32,
+    /// 1 when the clipped LQ law gave the input.
+    pub fallback_used: i32,
+    /// 1 when the previous input was held.
+    pub held_previous_input: i32,
+}
+
+/// Size of the storage the library needs, for a run-time check against
+/// `AMB_PAPER_BYTES`.
+#[no_mangle]
+pub extern "C" fn amb_paper_size() -> usize {
+    size_of::<Storage>()
+}
+
+/// Reads the design (`len` bytes at `design`) into `storage` and starts the
+/// controller at rest. Returns 0, or -1 for a null pointer, -2 for bytes
+/// that are not a design of this shape, -3 for a design with non-finite
+/// numbers.
+///
+/// # Safety
+/// `storage` points to `AMB_PAPER_BYTES` writable bytes aligned to 8;
+/// `design` to `len` readable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn amb_paper_init(storage: *mut u8, design: *const u8, len: usize) -> i32 {
+    if storage.is_null() || design.is_null() {
+        return -1;
+    }
+    // SAFETY: the caller gives `len` readable bytes at `design`.
+    let bytes = unsafe { core::slice::from_raw_parts(design, len) };
+    let Ok(d) = PaperDesign::from_bytes(bytes) else {
+        return -2;
+    };
+    let Ok(ctl) = Controller::new(Inline(d)) else {
+        return -3;
+    };
+    // SAFETY: the caller gives AMB_PAPER_BYTES writable, 8-aligned bytes,
+    // and Storage fits (checked at compile time above).
+    unsafe { core::ptr::write(storage.cast::<Storage>(), Storage { tag: TAG, ctl }) };
+    0
+}
+
+fn storage<'a>(p: *mut u8) -> Option<&'a mut Storage> {
+    if p.is_null() {
+        return None;
+    }
+    // SAFETY: the pointer came from the C caller as an amb_paper_t; the tag
+    // tells an initialised one from a zeroed one.
+    let s = unsafe { &mut *p.cast::<Storage>() };
+    (s.tag == TAG).then_some(s)
+}
+
+/// One period: reference `r` and measurement `y` \[m\] in, the control
+/// current \[A\] written to `*u`, the status to `*status` (may be null).
+/// Returns 0, or -1 if the storage is not initialised or `u` is null.
+///
+/// # Safety
+/// `storage` is an `amb_paper_t` given to [`amb_paper_init`] (or zeroed);
+/// `u` points to a writable double; `status` is null or points to a
+/// writable `amb_status_t`.
+#[no_mangle]
+pub unsafe extern "C" fn amb_paper_step(
+    storage_ptr: *mut u8,
+    r: f64,
+    y: f64,
+    u: *mut f64,
+    status: *mut AmbStatus,
+) -> i32 {
+    let Some(s) = storage(storage_ptr) else {
+        return -1;
+    };
+    if u.is_null() {
+        return -1;
+    }
+    let (out, st) = s.ctl.step(&[r], &[y]);
+    // SAFETY: checked non-null; the caller gives a writable double.
+    unsafe { *u = out[0] };
+    if !status.is_null() {
+        let c = AmbStatus {
+            estimator: match st.estimator {
+                EstimatorStatus::Corrected => 0,
+                EstimatorStatus::InputRejected => 1,
+                EstimatorStatus::NonFinite => 2,
+                EstimatorStatus::OutOfRange => 3,
+            },
+            target: match st.target {
+                TargetStatus::Exact => 0,
+                TargetStatus::LeastSquares => 1,
+                TargetStatus::Saturated => 2,
+                TargetStatus::Rejected => 3,
+            },
+            solve: match st.solve.outcome {
+                QpOutcome::Unconstrained => 0,
+                QpOutcome::Optimal => 1,
+                QpOutcome::IterationLimit => 2,
+                QpOutcome::Failed => 3,
+            },
+            iterations: st.solve.iterations,
+            fallback_used: i32::from(st.fallback_used),
+            held_previous_input: i32::from(st.held_previous_input),
+        };
+        // SAFETY: checked non-null; the caller gives a writable amb_status_t.
+        unsafe { *status = c };
+    }
+    0
+}
+
+/// Restarts the estimator at position `q` \[m\], velocity `v` \[m/s\] and
+/// disturbance force `d` \[N\]. Returns 0, -1 if not initialised, -2 for a
+/// non-finite value.
+///
+/// # Safety
+/// As [`amb_paper_step`].
+#[no_mangle]
+pub unsafe extern "C" fn amb_paper_reset(storage_ptr: *mut u8, q: f64, v: f64, d: f64) -> i32 {
+    let Some(s) = storage(storage_ptr) else {
+        return -1;
+    };
+    if s.ctl.reset(&[q, v], &[d]) {
+        0
+    } else {
+        -2
+    }
+}
+
+/// The estimate after the last period: position \[m\], velocity \[m/s\],
+/// disturbance force \[N\] into `out[0..3]`. Returns 0 or -1.
+///
+/// # Safety
+/// As [`amb_paper_step`]; `out` points to 3 writable doubles.
+#[no_mangle]
+pub unsafe extern "C" fn amb_paper_estimate(storage_ptr: *mut u8, out: *mut f64) -> i32 {
+    let Some(s) = storage(storage_ptr) else {
+        return -1;
+    };
+    if out.is_null() {
+        return -1;
+    }
+    let (x, d) = (s.ctl.x_hat(), s.ctl.d_hat());
+    // SAFETY: the caller gives 3 writable doubles at `out`.
+    unsafe {
+        *out = x[0];
+        *out.add(1) = x[1];
+        *out.add(2) = d[0];
+    }
+    0
+}
+
+/// The host's precompiled `core` is built for unwinding and refers to the
+/// personality routine from its unwind tables; with `panic = "abort"`
+/// nothing unwinds, so nothing calls it. (A bare-metal target's `core`
+/// needs no such symbol.)
+#[cfg(not(target_os = "none"))]
+#[no_mangle]
+pub extern "C" fn rust_eh_personality() {}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    // amb-embedded has no panic path (clippy denies them); this is never
+    // reached, and a controller board would reset here
+    loop {}
+}

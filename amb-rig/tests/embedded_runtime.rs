@@ -1,0 +1,140 @@
+//! The exported design on the `no_std` run time, in closed loop on the
+//! nonlinear rig (`run NAME --runtime embedded`): Figs 3, 5 and 7 give the
+//! std controller's input in every period to 1e-12 A, and the exported
+//! files are what `amb-embedded`'s tests compile and load.
+
+use amb_rig::config::RigConfig;
+use amb_rig::controller::{BackendKind, ControllerKind, Runtime};
+use amb_rig::registry::{self, Outcome};
+
+fn inputs(name: &str, runtime: Runtime) -> Vec<Vec<f64>> {
+    let entry = registry::find(name).unwrap();
+    match entry
+        .run_on(
+            &RigConfig::default(),
+            ControllerKind::OfMpc,
+            BackendKind::Fast,
+            runtime,
+        )
+        .unwrap()
+    {
+        Outcome::Paper { runs, .. } => runs
+            .iter()
+            .map(|r| r.result.samples.iter().map(|s| s.u).collect())
+            .collect(),
+        _ => unreachable!(),
+    }
+}
+
+#[test]
+fn figs_3_5_7_match_the_std_controller_period_by_period() {
+    for name in ["fig3", "fig5", "fig7"] {
+        let (a, b) = (inputs(name, Runtime::Std), inputs(name, Runtime::Embedded));
+        assert_eq!(a.len(), b.len());
+        let mut worst = 0.0f64;
+        let mut periods = 0;
+        for (ra, rb) in a.iter().zip(&b) {
+            assert_eq!(ra.len(), rb.len(), "{name}");
+            for (x, y) in ra.iter().zip(rb) {
+                worst = worst.max((x - y).abs());
+                periods += 1;
+            }
+        }
+        eprintln!("{name}: {periods} periods, largest |u_std - u_embedded| = {worst:e} A");
+        assert!(worst <= 1e-12, "{name}: {worst}");
+    }
+}
+
+/// `amb-embedded/tests/data/` holds the default configuration's export as
+/// bytes and as Rust source; `amb-embedded`'s own test compiles the source
+/// and checks it against the bytes. Here: both are today's export
+/// (`AMB_WRITE_DOCS=1` rewrites them).
+#[test]
+fn the_committed_exports_are_todays() {
+    let a = amb_rig::export::artefact(&RigConfig::default(), ControllerKind::OfMpc).unwrap();
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../amb-embedded/tests/data");
+    let (bin, rs) = (
+        format!("{dir}/paper_design.bin"),
+        format!("{dir}/paper_design.rs"),
+    );
+    if std::env::var_os("AMB_WRITE_DOCS").is_some() {
+        std::fs::create_dir_all(dir).unwrap();
+        std::fs::write(&bin, a.to_bytes()).unwrap();
+        std::fs::write(&rs, a.to_rust()).unwrap();
+    }
+    assert_eq!(
+        std::fs::read(&bin).unwrap(),
+        a.to_bytes(),
+        "rerun with AMB_WRITE_DOCS=1"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&rs).unwrap(),
+        a.to_rust(),
+        "rerun with AMB_WRITE_DOCS=1"
+    );
+}
+
+/// `amb-rig export` for the default configuration: the keys the issue
+/// names, validated against `docs/design.schema.json`, with every matrix
+/// of the shape its dims give; the JSON reads back as the same artefact.
+#[test]
+fn export_json_validates_and_reads_back() {
+    let dir = std::env::temp_dir().join(format!("amb-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("d.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_amb-rig"))
+        .args(["export", "--out", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let schema: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../docs/design.schema.json"
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    let validator = jsonschema::validator_for(&schema).unwrap();
+    let errors: Vec<String> = validator.iter_errors(&v).map(|e| e.to_string()).collect();
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(v["schema_version"], 1);
+    assert_eq!(v["ts_s"], 0.0002);
+    assert_eq!(v["horizon"], 12);
+    // Table 2-3's design at 5 kHz; independent figures in the issue
+    let near = |key: &serde_json::Value, want: &[f64], rel: f64| {
+        let got: Vec<f64> = key
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.iter().zip(want) {
+            assert!(((g - w) / w).abs() < rel, "{got:?} vs {want:?}");
+        }
+    };
+    near(&v["estimator"]["gain"], &[0.6525, 108.69, 30374.9], 1e-4);
+    near(&v["lq_gain"], &[3184.08, 39.804], 1e-5);
+    let (nx, nu, ny, nd) = (2, 1, 1, 1);
+    let (na, nz) = (nx + nd, 12 * nu);
+    for (key, len) in [
+        (&v["estimator"]["corrected"], (na + ny) * (na + nu + 2 * ny)),
+        (&v["target"]["t_r"], (nx + nu) * ny),
+        (&v["qp"]["h_inv"], nz * nz),
+        (&v["qp"]["hinv_f"], nz * nx),
+        (&v["model"]["a"], nx * nx),
+    ] {
+        assert_eq!(key.as_array().unwrap().len(), len);
+    }
+    let back: amb_mpc::DesignArtefact = serde_json::from_str(&text).unwrap();
+    let a = amb_rig::export::artefact(&RigConfig::default(), ControllerKind::OfMpc).unwrap();
+    assert_eq!(back, a);
+    let _ = std::fs::remove_dir_all(&dir);
+}

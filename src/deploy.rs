@@ -1,0 +1,156 @@
+//! The exported design run by the `no_std` run time ([`amb_embedded`])
+//! behind the std [`Control`] trait, so that the simulator (and any std
+//! program) can run exactly the code a controller board runs.
+
+use amb_core::traits::{
+    Control, EstimatorStatus, MeasurementFault, SolveOutcome, SolveStatus, TargetStatus,
+};
+use amb_core::{controller::PeriodStatus, CoreError, Dims, Result};
+use amb_embedded as emb;
+use nalgebra::DVector;
+
+/// The paper's shape (`nx = 2`, `nd = nu = ny = 1`, N = 12) on the
+/// embedded run time, as a [`Control`].
+#[derive(Debug, Clone)]
+pub struct EmbeddedPaperControl {
+    inner: emb::Controller<Box<emb::PaperDesign>, 2, 1, 3, 1, 1, 12>,
+    x_hat: DVector<f64>,
+    d_hat: DVector<f64>,
+    u: DVector<f64>,
+}
+
+impl EmbeddedPaperControl {
+    /// Loads the design from the bytes of
+    /// [`DesignArtefact::to_bytes`](amb_mpc::DesignArtefact::to_bytes).
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        let design =
+            emb::PaperDesign::from_bytes(bytes).map_err(|e| CoreError::InvalidParameter {
+                what: "embedded design bytes (the paper's shape: nx 2, nd 1, nu 1, ny 1, N 12)",
+                value: f64::NAN,
+                rule: match e {
+                    emb::LoadError::Magic => "do not start with AMBD",
+                    emb::LoadError::Version(_) => "have another layout version",
+                    emb::LoadError::Sizes => "are of another shape",
+                    emb::LoadError::Length => "have the wrong length",
+                },
+            })?;
+        let inner =
+            emb::Controller::new(Box::new(design)).map_err(|_| CoreError::InvalidParameter {
+                what: "embedded design",
+                value: f64::NAN,
+                rule: "has non-finite numbers or crossed bounds",
+            })?;
+        Ok(Self {
+            inner,
+            x_hat: DVector::zeros(2),
+            d_hat: DVector::zeros(1),
+            u: DVector::zeros(1),
+        })
+    }
+
+    fn publish(&mut self) {
+        self.x_hat.copy_from_slice(&self.inner.x_hat());
+        self.d_hat.copy_from_slice(&self.inner.d_hat());
+        self.u.copy_from_slice(&self.inner.last_input());
+    }
+}
+
+/// The std status of an embedded period.
+pub fn period_status(s: &emb::Status) -> PeriodStatus {
+    PeriodStatus {
+        estimator: match s.estimator {
+            emb::EstimatorStatus::Corrected => EstimatorStatus::Corrected,
+            emb::EstimatorStatus::InputRejected => EstimatorStatus::InputRejected,
+            emb::EstimatorStatus::NonFinite => {
+                EstimatorStatus::PredictedOnly(MeasurementFault::NonFinite)
+            }
+            emb::EstimatorStatus::OutOfRange => {
+                EstimatorStatus::PredictedOnly(MeasurementFault::OutOfRange)
+            }
+        },
+        target: match s.target {
+            emb::TargetStatus::Exact => TargetStatus::Exact,
+            emb::TargetStatus::LeastSquares => TargetStatus::LeastSquares,
+            emb::TargetStatus::Saturated => TargetStatus::Saturated,
+            emb::TargetStatus::Rejected => TargetStatus::Rejected,
+        },
+        solve: SolveStatus {
+            outcome: match s.solve.outcome {
+                emb::QpOutcome::Unconstrained => SolveOutcome::Unconstrained,
+                emb::QpOutcome::Optimal => SolveOutcome::Optimal,
+                emb::QpOutcome::IterationLimit => SolveOutcome::IterationLimit,
+                emb::QpOutcome::Failed => SolveOutcome::Failed,
+            },
+            iterations: s.solve.iterations,
+        },
+        fallback_used: s.fallback_used,
+        held_previous_input: s.held_previous_input,
+    }
+}
+
+fn one(v: &DVector<f64>, what: &'static str) -> Result<f64> {
+    match v.as_slice() {
+        [x] if x.is_finite() => Ok(*x),
+        _ => Err(CoreError::InvalidParameter {
+            what,
+            value: v.iter().copied().next().unwrap_or(f64::NAN),
+            rule: "must be one finite value",
+        }),
+    }
+}
+
+impl Control for EmbeddedPaperControl {
+    fn dims(&self) -> Dims {
+        Dims {
+            nx: 2,
+            nu: 1,
+            ny: 1,
+            nd: 1,
+        }
+    }
+
+    #[track_caller]
+    fn step(&mut self, r: &DVector<f64>, y: &DVector<f64>, u: &mut DVector<f64>) -> PeriodStatus {
+        assert!(
+            r.len() == 1 && y.len() == 1 && u.len() == 1,
+            "EmbeddedPaperControl::step: r, y and u have length 1"
+        );
+        let (out, status) = self.inner.step(&[r[0]], &[y[0]]);
+        u[0] = out[0];
+        self.publish();
+        period_status(&status)
+    }
+
+    fn x_hat(&self) -> &DVector<f64> {
+        &self.x_hat
+    }
+
+    fn d_hat(&self) -> &DVector<f64> {
+        &self.d_hat
+    }
+
+    fn reset(&mut self, x_hat: &DVector<f64>, d_hat: &DVector<f64>) -> Result<()> {
+        if x_hat.len() != 2 || !x_hat.iter().all(|v| v.is_finite()) {
+            return Err(CoreError::InvalidParameter {
+                what: "x_hat",
+                value: f64::NAN,
+                rule: "must be 2 finite values",
+            });
+        }
+        let d = one(d_hat, "d_hat")?;
+        self.inner.reset(&[x_hat[0], x_hat[1]], &[d]);
+        self.publish();
+        Ok(())
+    }
+
+    fn last_input(&self) -> &DVector<f64> {
+        &self.u
+    }
+
+    fn set_last_input(&mut self, u: &DVector<f64>) -> Result<()> {
+        let v = one(u, "last input u")?;
+        self.inner.set_last_input(&[v]);
+        self.publish();
+        Ok(())
+    }
+}
