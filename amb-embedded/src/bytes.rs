@@ -7,8 +7,8 @@
 //! `max_iterations`, `saturation max_iterations`; then `f64`s `ts`,
 //! `max_abs_measurement`, the corrected and the open-loop estimator blocks
 //! (`zz zu zy ze ez eu ey ee` each), `t_xr t_xd t_ur t_ud u_min u_max a b
-//! bd hinv_f hinv_f_c h_inv lq_gain`, and with a bounded target its
-//! `h_inv g_t_qs g_d s_u s_d`. Every matrix is row-major. `amb-mpc`'s
+//! bd hinv_f hinv_f_c h_inv h lq_gain`, and with a bounded target its
+//! `h_inv h g_t_qs g_d s_u s_d`. Every matrix is row-major. `amb-mpc`'s
 //! `DesignArtefact::to_bytes` writes it.
 
 use crate::design::{Design, Fused, Saturation};
@@ -132,6 +132,7 @@ impl<
         hinv_f: [[0.0; NX]; NZ],
         hinv_f_c: [[0.0; NX]; NZ],
         h_inv: [[0.0; NZ]; NZ],
+        h: [[0.0; NZ]; NZ],
         max_iterations: 0,
         lq_gain: [[0.0; NX]; NU],
         has_fallback: false,
@@ -182,10 +183,12 @@ impl<
         r.mat(&mut self.hinv_f);
         r.mat(&mut self.hinv_f_c);
         r.mat(&mut self.h_inv);
+        r.mat(&mut self.h);
         r.mat(&mut self.lq_gain);
         self.saturation = if bounded {
             let mut s = Saturation {
                 h_inv: [[0.0; NU]; NU],
+                h: [[0.0; NU]; NU],
                 g_t_qs: [[0.0; NY]; NU],
                 g_d: [[0.0; ND]; NY],
                 s_u: [[0.0; NU]; NX],
@@ -193,6 +196,7 @@ impl<
                 max_iterations: sat_iterations,
             };
             r.mat(&mut s.h_inv);
+            r.mat(&mut s.h);
             r.mat(&mut s.g_t_qs);
             r.mat(&mut s.g_d);
             r.mat(&mut s.s_u);

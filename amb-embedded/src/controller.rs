@@ -258,6 +258,7 @@ impl<
                 mul_sub(&s.h_inv, &q, &mut u_unc);
                 let mut u = [0.0; NU];
                 let st = self.sat_qp.solve(
+                    &s.h,
                     &s.h_inv,
                     &u_unc,
                     &d.u_min,
@@ -305,19 +306,46 @@ impl<
         for (o, &t) in c.iter_mut().zip(&self.x_t) {
             *o -= t;
         }
-        // z_u = -(H^-1 F dx0 + H^-1 F_c c)
-        self.z_u = [0.0; NZ];
-        mul_sub(&d.hinv_f, &dx0, &mut self.z_u);
-        mul_sub(&d.hinv_f_c, &c, &mut self.z_u);
-        let bounds = d.u_min.iter().zip(&d.u_max).zip(&self.u_t).cycle();
-        for ((lb, ub), ((l, h), ut)) in self.lb.iter_mut().zip(self.ub.iter_mut()).zip(bounds) {
-            *lb = l - ut;
-            *ub = h - ut;
+        // z_u = -(H^-1 F dx0 + H^-1 F_c c), the bounds u_min - u_T <= z <= u_max - u_T,
+        // and whether z_u is inside them (the common, unconstrained period)
+        let mut inside = true;
+        let rows = d.hinv_f.iter().zip(&d.hinv_f_c);
+        let stages = self.lb.chunks_mut(NU).zip(self.ub.chunks_mut(NU));
+        let mut zs = self.z_u.iter_mut().zip(rows);
+        for (lbs, ubs) in stages {
+            for ((l, h), ((lo, hi), ut)) in lbs
+                .iter_mut()
+                .zip(ubs.iter_mut())
+                .zip(d.u_min.iter().zip(&d.u_max).zip(&self.u_t))
+            {
+                *l = lo - ut;
+                *h = hi - ut;
+                if let Some((z, (f, fc))) = zs.next() {
+                    let mut s = 0.0;
+                    for (a, x) in f.iter().zip(&dx0) {
+                        s += a * x;
+                    }
+                    let mut sc = 0.0;
+                    for (a, x) in fc.iter().zip(&c) {
+                        sc += a * x;
+                    }
+                    *z = -s - sc;
+                    inside &= *z >= *l && *z <= *h;
+                }
+            }
         }
         if !finite(&self.z_u) {
             return failed;
         }
+        if inside {
+            self.z = self.z_u;
+            return QpStatus {
+                outcome: QpOutcome::Unconstrained,
+                iterations: 0,
+            };
+        }
         self.qp.solve(
+            &d.h,
             &d.h_inv,
             &self.z_u,
             &self.lb,

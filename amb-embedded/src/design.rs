@@ -31,6 +31,8 @@ pub struct Fused<const NA: usize, const NU: usize, const NY: usize> {
 pub struct Saturation<const NX: usize, const ND: usize, const NU: usize, const NY: usize> {
     /// Inverse of the problem's Hessian (`NU x NU`).
     pub h_inv: [[f64; NU]; NU],
+    /// The Hessian (`NU x NU`).
+    pub h: [[f64; NU]; NU],
     /// `G' Q_s` (`NU x NY`).
     pub g_t_qs: [[f64; NY]; NU],
     /// `G_d` (`NY x ND`).
@@ -96,6 +98,8 @@ pub struct Design<
     pub hinv_f_c: [[f64; NX]; NZ],
     /// `H^-1`.
     pub h_inv: [[f64; NZ]; NZ],
+    /// The condensed Hessian `H`.
+    pub h: [[f64; NZ]; NZ],
     /// Active-set iteration cap.
     pub max_iterations: u32,
     /// The LQ gain `K` of eq (18) (`u = u_T - K (x - x_T)`, clipped): the
@@ -151,9 +155,11 @@ impl<
         self.hinv_f.iter().for_each(|r| all(r));
         self.hinv_f_c.iter().for_each(|r| all(r));
         self.h_inv.iter().for_each(|r| all(r));
+        self.h.iter().for_each(|r| all(r));
         self.lq_gain.iter().for_each(|r| all(r));
         if let Some(s) = &self.saturation {
             s.h_inv.iter().for_each(|r| all(r));
+            s.h.iter().for_each(|r| all(r));
             s.g_t_qs.iter().for_each(|r| all(r));
             s.g_d.iter().for_each(|r| all(r));
             s.s_u.iter().for_each(|r| all(r));

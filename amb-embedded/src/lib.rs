@@ -32,19 +32,20 @@
 //!
 //! Design data, in `f64` (8 bytes): the two fused estimator matrices
 //! `2 (NA + NY)(NA + NU + 2 NY)`, the target maps `(NX + NU)(NY + ND)`, the
-//! model `NX (NX + NU + ND)`, the QP maps `2 NZ NX + NZ^2`, the LQ gain
+//! model `NX (NX + NU + ND)`, the QP's maps and Hessian with its inverse
+//! `2 NZ NX + 2 NZ^2`, the LQ gain
 //! `NU NX`, the bounds `2 NU`, the bounded-target data
-//! `NU (NU + NY) + NY ND + NX (NU + ND)`, and `Ts` and the measurement
+//! `NU (2 NU + NY) + NY ND + NX (NU + ND)`, and `Ts` and the measurement
 //! limit; a few flags and counts beside. Run-time state: the estimator
 //! `NA + NU + 2 NY`, targets `NX + NU`, the QP vectors `4 NZ` and the input
-//! `NU`, the active-set scratch `NZ^2 + 2 NZ` (and `NU^2 + 2 NU` for the
-//! bounded target) plus `NZ + NU` indices and flags. Measured with
+//! `NU`, the active-set scratch `NZ^2 + 3 NZ` (and `NU^2 + 3 NU` for the
+//! bounded target) plus `2 (NZ + NU)` indices and flags. Measured with
 //! `size_of` (`cargo test -p amb-embedded --test const_design -- --nocapture`):
 //!
 //! | design | design data | controller state |
 //! |---|---|---|
-//! | the paper's rig, N = 12 ([`PaperDesign`]) | 2,160 bytes | 1,976 bytes |
-//! | the rotor's centralised design, N = 12 (`Design<8, 4, 12, 4, 4, 48>`) | 33,768 bytes | 21,736 bytes |
+//! | the paper's rig, N = 12 ([`PaperDesign`]) | 3,320 bytes | 2,184 bytes |
+//! | the rotor's centralised design, N = 12 (`Design<8, 4, 12, 4, 4, 48>`) | 52,328 bytes | 22,576 bytes |
 //!
 //! # Building for a microcontroller
 //!
@@ -66,8 +67,9 @@
 //! ```
 //!
 //! Every run-time function is bounded: the active set runs at most
-//! [`Design::max_iterations`] iterations, each `O(NZ b^2)` with `b` bounds
-//! active. The crate denies clippy's `panic`, `unwrap_used`,
+//! [`Design::max_iterations`] iterations, each `O(m^3 + NZ m)` with `m` the
+//! smaller of the active and the free bounds
+//! active (at most `NZ/2` of them are factorised). The crate denies clippy's `panic`, `unwrap_used`,
 //! `expect_used` and `indexing_slicing` lints: no index can be out of
 //! range and no non-finite sensor value can make it panic.
 

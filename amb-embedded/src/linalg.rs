@@ -50,13 +50,6 @@ pub(crate) fn finite<const N: usize>(v: &[f64; N]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-/// `m[i][j]`, or NaN out of range (never reached: indices come from
-/// `0..N` loops; NaN makes the caller report a failure instead of a panic).
-#[inline]
-pub(crate) fn at<const R: usize, const C: usize>(m: &[[f64; C]; R], i: usize, j: usize) -> f64 {
-    m.get(i).and_then(|r| r.get(j)).copied().unwrap_or(f64::NAN)
-}
-
 /// `v[i]`, or NaN out of range.
 #[inline]
 pub(crate) fn get<const N: usize>(v: &[f64; N], i: usize) -> f64 {

@@ -100,15 +100,15 @@ fn counted(nx: usize, nd: usize, nu: usize, ny: usize, nz: usize) -> (usize, usi
         + (nx + nu) * (ny + nd)
         + nx * (nx + nu + nd)
         + 2 * nz * nx
-        + nz * nz
+        + 2 * nz * nz
         + nu * nx
         + 2 * nu
-        + nu * (nu + ny)
+        + nu * (2 * nu + ny)
         + ny * nd
         + nx * (nu + nd)
         + 2;
-    let state = (na + nu + 2 * ny) + (nx + nu) + 4 * nz + nu + nz * nz + 2 * nz + nu * nu + 2 * nu;
-    (8 * design, 8 * state + 8 * (nz + nu))
+    let state = (na + nu + 2 * ny) + (nx + nu) + 4 * nz + nu + nz * nz + 3 * nz + nu * nu + 3 * nu;
+    (8 * design, 8 * state + 16 * (nz + nu))
 }
 
 #[test]

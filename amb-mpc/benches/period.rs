@@ -3,6 +3,10 @@
 //! unconstrained and a constrained state; then the distribution of the
 //! solve time alone over 10,000 seeded random states (median, p99, max).
 //!
+//! Last: one whole period (estimator, targets, QP) over 10,000 seeded
+//! states for the std controller and for the same design exported to the
+//! `no_std` run time of `amb-embedded`, at |u| <= 5 A and <= 1 A.
+//!
 //! Run: `cargo bench -p amb-mpc --bench period`
 //! With OSQP as a peer (needs cmake): `cargo bench -p amb-mpc --bench period --features osqp-peer`
 
@@ -114,7 +118,107 @@ fn distribution(
     );
 }
 
+/// The whole-period distribution over 10,000 seeded states: the
+/// controller is reset to the state, stepped once untimed (so that the
+/// predictor holds a pending measurement) and the next period timed, once
+/// and as the fastest of 5 repeats.
+fn whole_period(label: &str, mut step: impl FnMut([f64; 2], f64, f64, f64) -> f64) {
+    let mut rng = StdRng::seed_from_u64(7);
+    let mut times = Vec::with_capacity(10_000);
+    let mut best = Vec::with_capacity(10_000);
+    for _ in 0..10_000 {
+        let x = [rng.random_range(-6e-4..6e-4), rng.random_range(-0.1..0.1)];
+        let d = rng.random_range(-20.0..20.0);
+        let u_prev = rng.random_range(-1.0..1.0);
+        let mut fastest = f64::INFINITY;
+        for rep in 0..5 {
+            let ns = step(x, d, u_prev, x[0]);
+            if rep == 0 {
+                times.push(ns);
+            }
+            fastest = fastest.min(ns);
+        }
+        best.push(fastest);
+    }
+    for v in [&mut times, &mut best] {
+        v.sort_by(|a, b| a.total_cmp(b));
+    }
+    let pct = |v: &[f64], p: f64| v[((v.len() - 1) as f64 * p) as usize];
+    println!(
+        "| {label} | {:.0} ns | {:.0} ns | {:.0} ns | {:.0} ns | {:.0} ns |",
+        pct(&times, 0.5),
+        pct(&times, 0.99),
+        times[times.len() - 1],
+        pct(&best, 0.5),
+        best[best.len() - 1]
+    );
+}
+
+fn periods_side_by_side() {
+    use amb_embedded::{PaperController, PaperDesign};
+    use amb_mpc::{DesignArtefact, Formulation, OfMpcSpec};
+    println!("\nOne whole period (estimator + targets + QP) over 10,000 seeded states (|q| < 0.6 mm, |v| < 0.1 m/s, |d| < 20 N), std and embedded measured in this one run:\n");
+    println!("| run time, bound | median | p99 | max | median of best of 5 | max of best of 5 |\n|---|---|---|---|---|---|");
+    // the clock itself: a timed region with nothing in it
+    whole_period("nothing (the timer's own cost)", |x, _, _, _| {
+        let start = Instant::now();
+        black_box(x);
+        start.elapsed().as_nanos() as f64
+    });
+    for u_max in [5.0, 1.0] {
+        let spec = OfMpcSpec {
+            u_max,
+            ..OfMpcSpec::default()
+        };
+        let ss = StateSpace::new(
+            dmatrix![0.0, 1.0; 11400.0 / 3.41, 0.0],
+            dmatrix![0.0; 13.65 / 3.41],
+            dmatrix![0.0; 1.0 / 3.41],
+            dmatrix![1.0, 0.0],
+            dmatrix![0.0],
+        )
+        .unwrap();
+        let d = spec
+            .design(&ContinuousLti::new(ss), 6e-4, Formulation::OffsetFree)
+            .unwrap();
+        let artefact =
+            DesignArtefact::new(&d, spec.ts, Some(spec.clone()), Default::default()).unwrap();
+        let mut std_ctl = d.controller().unwrap();
+        let (mut r, mut y, mut u) = (dvector![0.0], dvector![0.0], DVector::zeros(1));
+        whole_period(
+            &format!("std (amb-mpc), |u| <= {u_max} A"),
+            |x, dh, up, meas| {
+                std_ctl.reset(&dvector![x[0], x[1]], &dvector![dh]).unwrap();
+                std_ctl.set_last_input(&dvector![up]).unwrap();
+                y[0] = meas;
+                r[0] = 0.0;
+                let _ = std_ctl.step(&r, &y, &mut u);
+                let start = Instant::now();
+                black_box(std_ctl.step(black_box(&r), black_box(&y), &mut u));
+                start.elapsed().as_nanos() as f64
+            },
+        );
+        let design = Box::new(PaperDesign::from_bytes(&artefact.to_bytes()).unwrap());
+        let mut emb = PaperController::new(&design).unwrap();
+        whole_period(
+            &format!("embedded (amb-embedded), |u| <= {u_max} A"),
+            |x, dh, up, meas| {
+                emb.reset(&x, &[dh]);
+                emb.set_last_input(&[up]);
+                let _ = emb.step(&[0.0], &[meas]);
+                let start = Instant::now();
+                let _ = black_box(emb.step(black_box(&[0.0]), black_box(&[meas])));
+                start.elapsed().as_nanos() as f64
+            },
+        );
+    }
+}
+
 fn main() {
+    if std::env::args().any(|a| a == "--periods-only") {
+        periods_side_by_side();
+        return;
+    }
     let design = MpcDesign::new(&model(), settings()).unwrap();
     let mut c = Criterion::default().configure_from_args();
     // 50 um at rest: the LQ law is well inside 5 A; 0.5 mm moving at 0.1 m/s
@@ -178,6 +282,7 @@ fn main() {
             os.solve(x, d, t, u);
         });
     }
+    periods_side_by_side();
 }
 
 #[cfg(feature = "osqp-peer")]

@@ -14,7 +14,7 @@
 //! | `estimator.corrected`, `estimator.open_loop` | `(n_aug + ny) x (n_aug + nu + 2 ny)` | the fused period `[z+; e+] = Psi [z; u; y; e]` |
 //! | `lq_gain` | `nu x nx` | `K` of eq (18), the fallback law |
 //! | `target.t_r`, `target.t_d` | `(nx + nu) x ny`, `(nx + nu) x nd` | `[x_T; u_T] = T_r r + T_d d_hat` (eq 17) |
-//! | `qp.h_inv` | `nz x nz` | inverse condensed Hessian (eq 15-16) |
+//! | `qp.h_inv`, `qp.hessian` | `nz x nz` | the condensed Hessian `H` of eq (15-16) and its inverse |
 //! | `qp.hinv_f`, `qp.hinv_f_c` | `nz x nx` | `H^-1 F`, `H^-1 F_c` |
 //! | `model.a`, `model.b`, `model.bd` | `nx x nx`, `nx x nu`, `nx x nd` | the prediction model (eq 9) |
 
@@ -68,6 +68,8 @@ pub struct EstimatorArtefact {
 pub struct SaturationArtefact {
     /// Inverse Hessian (`nu x nu`).
     pub h_inv: Vec<f64>,
+    /// Hessian (`nu x nu`).
+    pub hessian: Vec<f64>,
     /// `G' Q_s` (`nu x ny`).
     pub g_t_qs: Vec<f64>,
     /// `G_d` (`ny x nd`).
@@ -100,6 +102,8 @@ pub struct TargetArtefact {
 pub struct QpArtefact {
     /// `H^-1` (`nz x nz`).
     pub h_inv: Vec<f64>,
+    /// The condensed Hessian `H` (`nz x nz`).
+    pub hessian: Vec<f64>,
     /// `H^-1 F` (`nz x nx`).
     pub hinv_f: Vec<f64>,
     /// `H^-1 F_c` (`nz x nx`).
@@ -208,17 +212,17 @@ impl DesignArtefact {
             TargetKind::LeastSquares => "least-squares",
             TargetKind::Origin => "origin",
         };
-        let saturation =
-            targets
-                .saturation_data()
-                .map(|(hi, gq, gd, su, sd, it)| SaturationArtefact {
-                    h_inv: flat(hi),
-                    g_t_qs: flat(gq),
-                    g_d: flat(gd),
-                    s_u: flat(su),
-                    s_d: flat(sd),
-                    max_iterations: it,
-                });
+        let saturation = targets
+            .saturation_data()
+            .map(|(h, hi, gq, gd, su, sd, it)| SaturationArtefact {
+                h_inv: flat(hi),
+                hessian: flat(h),
+                g_t_qs: flat(gq),
+                g_d: flat(gd),
+                s_u: flat(su),
+                s_d: flat(sd),
+                max_iterations: it,
+            });
         let limit = kd.settings().max_abs_measurement;
         Ok(Self {
             schema_version: ARTEFACT_SCHEMA_VERSION,
@@ -250,6 +254,7 @@ impl DesignArtefact {
             },
             qp: QpArtefact {
                 h_inv: flat(&h_inv),
+                hessian: flat(problem.hessian()),
                 hinv_f: flat(&problem.hinv_f),
                 hinv_f_c: flat(&problem.hinv_f_c),
                 max_iterations: 4 * (problem.horizon() * dims.nu) as u32,
@@ -368,11 +373,13 @@ impl DesignArtefact {
             ("hinv_f", self.qp.hinv_f.clone()),
             ("hinv_f_c", self.qp.hinv_f_c.clone()),
             ("h_inv", self.qp.h_inv.clone()),
+            ("h", self.qp.hessian.clone()),
             ("lq_gain", self.lq_gain.clone()),
         ]);
         if let Some(sat) = &self.target.saturation {
             s.extend([
                 ("sat.h_inv", sat.h_inv.clone()),
+                ("sat.h", sat.hessian.clone()),
                 ("sat.g_t_qs", sat.g_t_qs.clone()),
                 ("sat.g_d", sat.g_d.clone()),
                 ("sat.s_u", sat.s_u.clone()),
@@ -485,8 +492,9 @@ impl DesignArtefact {
         let saturation = match &self.target.saturation {
             None => "None".to_string(),
             Some(sat) => format!(
-                "Some(amb_embedded::Saturation {{\n        h_inv: {},\n        g_t_qs: {},\n        g_d: {},\n        s_u: {},\n        s_d: {},\n        max_iterations: {},\n    }})",
+                "Some(amb_embedded::Saturation {{\n        h_inv: {},\n        h: {},\n        g_t_qs: {},\n        g_d: {},\n        s_u: {},\n        s_d: {},\n        max_iterations: {},\n    }})",
                 mat(&sat.h_inv, d.nu, d.nu),
+                mat(&sat.hessian, d.nu, d.nu),
                 mat(&sat.g_t_qs, d.nu, d.ny),
                 mat(&sat.g_d, d.ny, d.nd),
                 mat(&sat.s_u, d.nx, d.nu),
@@ -541,6 +549,7 @@ impl DesignArtefact {
             ("hinv_f", mat(&self.qp.hinv_f, nz, d.nx)),
             ("hinv_f_c", mat(&self.qp.hinv_f_c, nz, d.nx)),
             ("h_inv", mat(&self.qp.h_inv, nz, nz)),
+            ("h", mat(&self.qp.hessian, nz, nz)),
             ("max_iterations", self.qp.max_iterations.to_string()),
             ("lq_gain", mat(&self.lq_gain, d.nu, d.nx)),
             ("has_fallback", self.fallback.to_string()),

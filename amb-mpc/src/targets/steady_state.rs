@@ -234,8 +234,8 @@ impl TargetCalculator {
         &self.d.t_d
     }
 
-    /// The bounded target problem, if there is one: `(H^-1, G' Q_s, G_d,
-    /// S_u, S_d, iteration cap)` of `min 1/2 ||G u + G_d d - r||^2_Qs` over
+    /// The bounded target problem, if there is one: `(H, H^-1, G' Q_s,
+    /// G_d, S_u, S_d, iteration cap)` of `min 1/2 ||G u + G_d d - r||^2_Qs` over
     /// the bounds, `x_T = S_u u + S_d d`.
     #[allow(clippy::type_complexity)]
     pub(crate) fn saturation_data(
@@ -246,10 +246,12 @@ impl TargetCalculator {
         &DMatrix<f64>,
         &DMatrix<f64>,
         &DMatrix<f64>,
+        &DMatrix<f64>,
         u32,
     )> {
         let (sat, scratch) = (self.d.saturation.as_ref()?, self.saturation.as_ref()?);
         Some((
+            scratch.qp.hessian(),
             scratch.qp.hessian_inverse(),
             &sat.g_t_qs,
             &sat.g_d,
