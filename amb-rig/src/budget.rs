@@ -17,7 +17,7 @@
 //! binds every period and takes 300 times its unconstrained time), so the
 //! estimate is backed by a [`Deadline`] that the runs check every period:
 //! a run still going at the end of the time budget stops with
-//! [`RigError::Budget`](crate::error::RigError::Budget).
+//! [`RigError::Budget`].
 
 use std::cell::Cell;
 use std::fmt::Write;
