@@ -133,7 +133,7 @@ pub fn run(
         let staged = output::Staged::new(dir, options.force)?;
         outcome.write(entry, staged.path(), cfg, options.timing)?;
         let files = staged.commit()?;
-        eprint!("{}", output::wrote_line(dir, &files));
+        tracing::info!("{}", output::wrote_line(dir, &files));
     }
     if json {
         emit_json(&if options.timing {
@@ -160,6 +160,7 @@ pub fn reproduce(
     out: &Path,
     force: bool,
     budget: &Budget,
+    json: bool,
 ) -> Result<(), RigError> {
     let start = Instant::now();
     let mut cost = budget::Estimate::default();
@@ -175,7 +176,9 @@ pub fn reproduce(
     for entry in registry::entries() {
         let outcome = entry.run(cfg, ControllerKind::OfMpc, BackendKind::Fast)?;
         outcome.write(entry, &dir.join(entry.name), cfg, false)?;
-        emit(&format!("{}\n", outcome.summary()))?;
+        if !json {
+            emit(&format!("{}\n", outcome.summary()))?;
+        }
         outcomes.push((entry, outcome));
     }
     let analysis = crate::analysis::analyse(cfg)?;
@@ -183,13 +186,34 @@ pub fn reproduce(
     std::fs::create_dir_all(&adir).map_err(|e| io_err(&adir, e))?;
     output::plot::plot_analysis(&adir, &analysis)?;
     let analysis_text = output::analysis_summary(&analysis);
-    emit(&analysis_text)?;
+    if !json {
+        emit(&analysis_text)?;
+    }
     let elapsed = start.elapsed().as_secs_f64();
     let text = output::report::render(cfg, &outcomes, &analysis_text, elapsed);
     output::write_text(&dir.join("report.md"), &text)?;
     let files = staged.commit()?;
-    eprint!("{}", output::wrote_line(out, &files));
+    tracing::info!("{}", output::wrote_line(out, &files));
     let path = out.join("report.md");
+    if json {
+        // deterministic: no wall-clock figures
+        let mut results = Vec::new();
+        let mut tripped = Vec::new();
+        for (entry, outcome) in &outcomes {
+            results.push(outcome.json(entry)?);
+            if outcome.tripped() {
+                tripped.push(entry.name);
+            }
+        }
+        return emit_json(&serde_json::json!({
+            "schema_version": registry::SCHEMA_VERSION,
+            "out": out.display().to_string(),
+            "report": path.display().to_string(),
+            "tripped": tripped,
+            "scenarios": results,
+            "analysis": serde_json::to_value(&analysis)?,
+        }));
+    }
     emit(&format!(
         "\nreproduced {} scenarios in {:.1} s; report: {}\n",
         outcomes.len(),
@@ -212,7 +236,7 @@ pub fn analyse(
         let text = serde_json::to_string_pretty(&a)?;
         output::write_text(&staged.path().join("analysis.json"), &text)?;
         let files = staged.commit()?;
-        eprint!("{}", output::wrote_line(dir, &files));
+        tracing::info!("{}", output::wrote_line(dir, &files));
     }
     if json {
         emit_json(&a)

@@ -13,7 +13,7 @@ use crate::config::RigConfig;
 use crate::controller::{self, ControllerKind};
 use crate::error::RigError;
 use crate::metrics::SETTLING_BAND;
-use crate::runner::run;
+use crate::runner::run_named;
 
 /// A backend that fails in a window of periods (to exercise the fallback).
 pub struct FailingBackend<B> {
@@ -210,7 +210,14 @@ pub fn run_all(cfg: &RigConfig) -> Result<Vec<FaultResult>, RigError> {
                     (b / ts) as usize,
                 );
                 let mut ctl = design.controller_with(backend)?;
-                run(&mut ctl, plant, ts, DURATION, 0.0)?
+                run_named(
+                    &format!("faults/{name}"),
+                    &mut ctl,
+                    plant,
+                    ts,
+                    DURATION,
+                    0.0,
+                )?
             }
             None => {
                 let mut ctl = controller::build(
@@ -218,7 +225,14 @@ pub fn run_all(cfg: &RigConfig) -> Result<Vec<FaultResult>, RigError> {
                     ControllerKind::OfMpc,
                     crate::controller::BackendKind::Fast,
                 )?;
-                run(&mut ctl, plant, ts, DURATION, 0.0)?
+                run_named(
+                    &format!("faults/{name}"),
+                    &mut ctl,
+                    plant,
+                    ts,
+                    DURATION,
+                    0.0,
+                )?
             }
         };
         let s = &result.samples;

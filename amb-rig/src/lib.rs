@@ -44,6 +44,7 @@ pub mod config;
 pub mod controller;
 pub mod design;
 pub mod error;
+mod events;
 pub mod export;
 pub mod faults;
 pub mod limits;

@@ -23,6 +23,14 @@ use clap::{Parser, Subcommand, ValueEnum};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Print only errors and warnings (no list of the files written).
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Also print what happened during the runs, with its simulated time:
+    /// rejected measurements, fallback and held inputs, design switches
+    /// (touchdowns and divergences are always printed).
+    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    verbose: u8,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -119,6 +127,10 @@ enum Command {
         /// scenarios; active set, N = 12).
         #[arg(long, value_enum)]
         runtime: Option<RuntimeArg>,
+        /// Seed of the sensor noise (plant.sensor.seed and
+        /// rotor.plant.sensor.seed), overriding the configuration.
+        #[arg(long)]
+        seed: Option<u64>,
         /// Print one JSON object with the metrics.
         #[arg(long)]
         json: bool,
@@ -176,7 +188,22 @@ enum Command {
         /// Longest the command may take, in seconds (see `run --help`).
         #[arg(long, value_parser = parse_budget, default_value = "600", allow_hyphen_values = true)]
         time_budget: f64,
+        /// Seed of the sensor noise (see `run --help`).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Print one JSON object: every scenario's result and the loop
+        /// analysis (the files are written as without it).
+        #[arg(long)]
+        json: bool,
     },
+}
+
+fn with_seed(mut cfg: RigConfig, seed: Option<u64>) -> RigConfig {
+    if let Some(s) = seed {
+        cfg.plant.sensor.seed = s;
+        cfg.rotor.plant.sensor.seed = s;
+    }
+    cfg
 }
 
 fn parse_budget(s: &str) -> Result<f64, String> {
@@ -235,6 +262,19 @@ fn load(path: &Option<PathBuf>) -> Result<RigConfig, RigError> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let level = match (cli.quiet, cli.verbose) {
+        (true, _) => tracing::Level::WARN,
+        (false, 0) => tracing::Level::INFO,
+        (false, _) => tracing::Level::DEBUG,
+    };
+    tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_max_level(level)
+        .without_time()
+        .with_target(false)
+        .with_level(false)
+        .with_ansi(false)
+        .init();
     let mut tripped = false;
     let result = match cli.command {
         Command::Design { config, ts, json } => {
@@ -251,7 +291,7 @@ fn main() -> ExitCode {
                 ExportFormat::Bin => amb_rig::export::Format::Bin,
             };
             amb_rig::export::export(&cfg, format, &out)?;
-            eprintln!("wrote {}", out.display());
+            tracing::info!("wrote {}", out.display());
             Ok(())
         }),
         Command::Config => amb_rig::cli::emit(&RigConfig::default().to_commented_toml()),
@@ -262,12 +302,13 @@ fn main() -> ExitCode {
             backend,
             controller,
             runtime,
+            seed,
             json,
             timing,
             out,
             force,
             time_budget,
-        } => load(&config).and_then(|cfg| {
+        } => load(&config).map(|c| with_seed(c, seed)).and_then(|cfg| {
             let options = amb_rig::cli::RunOptions {
                 runtime: runtime.map(|r| match r {
                     RuntimeArg::Std => amb_rig::controller::Runtime::Std,
@@ -303,12 +344,14 @@ fn main() -> ExitCode {
             config,
             force,
             time_budget,
-        } => load(&config).and_then(|cfg| {
+            seed,
+            json,
+        } => load(&config).map(|c| with_seed(c, seed)).and_then(|cfg| {
             let budget = Budget {
                 seconds: time_budget,
                 ..Budget::default()
             };
-            amb_rig::cli::reproduce(&cfg, &out, force, &budget)
+            amb_rig::cli::reproduce(&cfg, &out, force, &budget, json)
         }),
     };
     match result {

@@ -64,6 +64,7 @@ struct Recorder {
     touchdown_at: Option<f64>,
     diverged_at: Option<f64>,
     watch: crate::budget::Watch,
+    events: crate::events::EventLog,
 }
 
 impl Observer<OneDofAmb> for Recorder {
@@ -76,6 +77,7 @@ impl Observer<OneDofAmb> for Recorder {
         let s = p.plant.state();
         self.solve_times_ns.push(p.controller_ns);
         self.watch.note(p.controller_ns);
+        self.events.period(s.t, &p.status, p.schedule_index);
         self.samples.push(Sample {
             t: s.t,
             q: s.q,
@@ -95,9 +97,11 @@ impl Observer<OneDofAmb> for Recorder {
     fn stepped(&mut self, plant: &OneDofAmb, status: PlantStatus) -> bool {
         if status.touchdown {
             self.touchdown_at = Some(plant.time());
+            self.events.touchdown(plant.time());
         }
         if status.diverged {
             self.diverged_at = Some(plant.time());
+            self.events.diverged(plant.time());
         }
         !(status.touchdown || status.diverged || self.watch.expired(plant.time()))
     }
@@ -115,6 +119,18 @@ pub fn run<C: Control + ?Sized>(
     duration: f64,
     r: f64,
 ) -> Result<RunResult, RigError> {
+    run_named("run", controller, plant_cfg, ts, duration, r)
+}
+
+/// [`run`], its events (`amb-rig -v`) labelled `label`.
+pub fn run_named<C: Control + ?Sized>(
+    label: &str,
+    controller: &mut C,
+    plant_cfg: OneDofConfig,
+    ts: f64,
+    duration: f64,
+    r: f64,
+) -> Result<RunResult, RigError> {
     let mut plant = OneDofAmb::new(plant_cfg)?;
     let steps = (duration / ts).round() as usize;
     let mut rec = Recorder {
@@ -124,8 +140,10 @@ pub fn run<C: Control + ?Sized>(
         touchdown_at: None,
         diverged_at: None,
         watch: crate::budget::Watch::default(),
+        events: crate::events::EventLog::new(label),
     };
     let stats = closed_loop::run(&mut plant, controller, ts, steps, &mut rec);
+    rec.events.finish(plant.time());
     rec.watch.result(duration)?;
     Ok(RunResult {
         real_time_factor: plant.time() / stats.wall_s.max(1e-9),

@@ -6,7 +6,7 @@ use crate::config::RigConfig;
 use crate::controller::{self, BackendKind, ControllerKind, Runtime};
 use crate::error::RigError;
 use crate::metrics::{evaluate, LevelMetrics};
-use crate::runner::{run, RunResult};
+use crate::runner::{run_named, RunResult};
 use crate::scenario::{RunSpec, Scenario};
 
 /// Solve-time statistics \[us\].
@@ -92,7 +92,8 @@ pub fn simulate_on(
         if !spec.noise {
             plant.sensor.noise_rms = 0.0;
         }
-        let result = run(
+        let result = run_named(
+            &format!("{}/{}", scenario.name, spec.label),
             &mut ctl,
             plant,
             cfg.controller.ts,

@@ -329,3 +329,52 @@ fn a_failed_reproduction_keeps_the_earlier_output() {
     assert!(names.iter().all(|n| !n.contains("partial")), "{names:?}");
     let _ = std::fs::remove_dir_all(&base);
 }
+
+/// `-v` prints what happened in the runs with its simulated time, `-q`
+/// nothing but warnings, `--seed` chooses the sensor noise, and
+/// `reproduce --json` prints one object with every scenario's result.
+#[test]
+fn verbosity_seed_and_reproduce_json() {
+    let out = amb_rig(&["-v", "run", "faults"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("faults/sensor dropout (20 ms): t = 0.2002 s: measurement rejected begins"),
+        "{err}"
+    );
+    assert!(err.contains("(from t = 0.2002 s, 100 periods)"), "{err}");
+    assert!(err.contains("fallback law"), "{err}");
+    assert!(err.contains("touchdown on the backup bearing"), "{err}");
+    let quiet = amb_rig(&["-q", "run", "fig3"]);
+    assert!(
+        quiet.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&quiet.stderr)
+    );
+
+    let json = |args: &[&str]| String::from_utf8(amb_rig(args).stdout).unwrap();
+    let default = json(&["run", "fig3", "--json"]);
+    assert_eq!(
+        json(&["run", "fig3", "--json", "--seed", "1"]),
+        default,
+        "the default seed is 1"
+    );
+    assert_ne!(json(&["run", "fig3", "--json", "--seed", "2"]), default);
+
+    let base = std::env::temp_dir().join(format!("amb-rj-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let d = base.join("out");
+    let out = amb_rig(&["-q", "reproduce", "--json", "--out", d.to_str().unwrap()]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let names: Vec<&str> = v["scenarios"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["scenario"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, amb_rig::registry::names());
+    assert_eq!(v["tripped"], serde_json::json!(["rotor-runup"]));
+    assert!(v["analysis"]["peak_sensitivity"].as_f64().unwrap() > 1.0);
+    assert!(d.join("report.md").is_file());
+    let _ = std::fs::remove_dir_all(&base);
+}

@@ -192,6 +192,11 @@ pub fn levels_table(report: &ScenarioReport) -> String {
 pub fn summary(sc: &Scenario, report: &ScenarioReport) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "\n## {} — {}\n", sc.name, sc.description);
+    let _ = writeln!(
+        s,
+        "controller {}, backend {}, run time {}, Ts = {} s\n",
+        report.controller, report.backend, report.runtime, report.ts_s
+    );
     s.push_str(&levels_table(report));
     let _ = writeln!(
         s,

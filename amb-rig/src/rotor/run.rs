@@ -103,6 +103,7 @@ struct Recorder {
     rejected: usize,
     fallback: usize,
     watch: crate::budget::Watch,
+    events: crate::events::EventLog,
 }
 
 impl Observer<RotorAmb> for Recorder {
@@ -116,6 +117,8 @@ impl Observer<RotorAmb> for Recorder {
         let st = p.plant.state();
         self.solve_times_ns.push(p.controller_ns);
         self.watch.note(p.controller_ns);
+        self.events
+            .period(p.plant.time(), &p.status, p.schedule_index);
         self.rejected += usize::from(p.status.measurement_rejected());
         self.fallback += usize::from(p.status.backend_bypassed());
         self.samples.push(RotorSample {
@@ -137,6 +140,7 @@ impl Observer<RotorAmb> for Recorder {
         }
         if status.diverged {
             self.diverged_at = Some(plant.time());
+            self.events.diverged(plant.time());
             return false;
         }
         let contact = plant.state().contact.iter().any(|&c| c);
@@ -145,6 +149,7 @@ impl Observer<RotorAmb> for Recorder {
         } else if self.liftoff_at.is_some() && contact && !self.in_contact {
             // a touchdown trips the machine: the run ends, as on the 1-DOF rig
             self.touchdown_at = Some(plant.time());
+            self.events.touchdown(plant.time());
             return false;
         }
         self.in_contact = contact;
@@ -159,6 +164,18 @@ impl Observer<RotorAmb> for Recorder {
 /// run that starts on the backup bearings is "lifted off" once neither
 /// bearing touches; the first touchdown after that ends the run (a trip).
 pub fn run_rotor(
+    controller: &mut dyn Control,
+    plant_cfg: RotorAmbConfig,
+    ts: f64,
+    duration: f64,
+    reference: ReferenceRamp,
+) -> Result<RotorRunResult, RigError> {
+    run_rotor_named("rotor", controller, plant_cfg, ts, duration, reference)
+}
+
+/// [`run_rotor`], its events (`amb-rig -v`) labelled `label`.
+pub fn run_rotor_named(
+    label: &str,
     controller: &mut dyn Control,
     plant_cfg: RotorAmbConfig,
     ts: f64,
@@ -184,8 +201,10 @@ pub fn run_rotor(
         rejected: 0,
         fallback: 0,
         watch: crate::budget::Watch::default(),
+        events: crate::events::EventLog::new(label),
     };
     let stats = closed_loop::run(&mut plant, controller, ts, steps, &mut rec);
+    rec.events.finish(plant.time());
     rec.watch.result(duration)?;
     Ok(RotorRunResult {
         real_time_factor: plant.time() / stats.wall_s.max(1e-9),

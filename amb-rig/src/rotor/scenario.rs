@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use super::config::rpm_to_rad_s;
 use super::control::{build, Architecture};
-use super::run::{run_rotor, ReferenceRamp, RotorRunResult, RotorSample};
+use super::run::{ReferenceRamp, RotorRunResult, RotorSample};
 use super::stability::{first_unstable, sweep, StabilityPoint};
 use crate::config::RigConfig;
 use crate::error::RigError;
@@ -351,7 +351,8 @@ pub fn run_scenario(
     let mut runs = Vec::new();
     for arch in Architecture::ALL {
         let mut controller = build(cfg, arch)?;
-        let result = run_rotor(
+        let result = crate::rotor::run::run_rotor_named(
+            &format!("{name}/{}", arch.name()),
             controller.as_mut(),
             setup.plant.clone(),
             cfg.controller.ts,
