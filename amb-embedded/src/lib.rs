@@ -86,7 +86,7 @@ mod status;
 pub use bytes::{LoadError, FORMAT_VERSION, MAGIC};
 pub use controller::Controller;
 pub use design::{Design, DesignError, Fused, Inline, Saturation};
-pub use qp::{BoxQp, QpOutcome, QpStatus};
+pub use qp::{solve_slices, BoundState, BoxQp, QpOutcome, QpStatus, Workspace};
 pub use status::{EstimatorStatus, Status, TargetStatus};
 
 /// The paper's 1-DOF rig: 2 states, 1 disturbance, 1 input, 1 output,

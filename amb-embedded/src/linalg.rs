@@ -49,9 +49,3 @@ pub(crate) fn mul_sub<const R: usize, const C: usize>(
 pub(crate) fn finite<const N: usize>(v: &[f64; N]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
-
-/// `v[i]`, or NaN out of range.
-#[inline]
-pub(crate) fn get<const N: usize>(v: &[f64; N], i: usize) -> f64 {
-    v.get(i).copied().unwrap_or(f64::NAN)
-}
