@@ -116,7 +116,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ball.load = 0.1; // a 0.1 N load step at 1.5 s
         }
         ball.measure(&mut y);
-        ctl.step(&r, &y, &mut u);
+        let _ = ctl.step(&r, &y, &mut u);
         if ball.step(&u, ts).touchdown {
             return Err(format!("the ball hit a stop at t = {:.3} s", ball.time()).into());
         }

@@ -32,7 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for k in 0..8000 {
         let t = k as f64 * ts;
         plant.measure(&mut y);
-        ctl.step(&r, &y, &mut u); // estimate, targets, MPC: Section 4.1
+        let _ = ctl.step(&r, &y, &mut u); // estimate, targets, MPC: Section 4.1
         let q_true = plant.state().q;
         if t > 0.1 && t < 0.6 && q_true.abs() > 5e-6 {
             settled_at = t + ts; // last time outside the 5 um band

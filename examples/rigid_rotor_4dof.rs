@@ -57,7 +57,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 0.0
             };
             y1[0] = y[i];
-            c.step(&r1, &y1, &mut u1);
+            let _ = c.step(&r1, &y1, &mut u1);
             u[i] = u1[0];
         }
         if t >= 0.7 {

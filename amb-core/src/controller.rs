@@ -16,6 +16,7 @@ use crate::traits::{
 };
 
 /// What happened in one control period.
+#[must_use = "a period reports rejected measurements, fallbacks and held inputs"]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PeriodStatus {
     /// Whether the measurement was used.

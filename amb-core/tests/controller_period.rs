@@ -114,7 +114,7 @@ fn one_period_flows_estimator_target_backend() {
     assert_eq!(st.target, TargetStatus::Exact);
     assert!(!st.held_previous_input);
     // the estimator sees the input of the previous period
-    c.step(&r, &DVector::from_element(1, 0.0), &mut u);
+    let _ = c.step(&r, &DVector::from_element(1, 0.0), &mut u);
     assert_eq!(c.estimator().x_hat()[1], -10.5);
 }
 
@@ -174,7 +174,7 @@ fn boxed_plug_ins_compose() {
         )
         .unwrap();
     let mut u = DVector::zeros(1);
-    c.step(&DVector::zeros(1), &DVector::from_element(1, 0.1), &mut u);
+    let _ = c.step(&DVector::zeros(1), &DVector::from_element(1, 0.1), &mut u);
     assert!((u[0] - (-1.1)).abs() < 1e-15);
 }
 
@@ -184,7 +184,7 @@ fn step_does_not_allocate() {
     let r = DVector::from_element(1, 0.0);
     let mut y = DVector::from_element(1, 1e-6);
     let mut u = DVector::zeros(1);
-    c.step(&r, &y, &mut u);
+    let _ = c.step(&r, &y, &mut u);
     let before = allocations();
     for k in 0..1000 {
         y[0] = if k % 7 == 0 {
@@ -192,7 +192,7 @@ fn step_does_not_allocate() {
         } else {
             1e-6 * k as f64
         };
-        c.step(&r, &y, &mut u);
+        let _ = c.step(&r, &y, &mut u);
     }
     assert_eq!(allocations() - before, 0);
 }
@@ -211,7 +211,7 @@ fn a_failed_solve_uses_the_fallback_law() {
     let (r, y) = (DVector::zeros(1), DVector::from_element(1, 1.0));
     let before = allocations();
     for _ in 0..100 {
-        c.step(&r, &y, &mut u);
+        let _ = c.step(&r, &y, &mut u);
     }
     assert_eq!(allocations() - before, 0);
 }

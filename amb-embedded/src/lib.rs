@@ -38,14 +38,14 @@
 //! `NU (2 NU + NY) + NY ND + NX (NU + ND)`, and `Ts` and the measurement
 //! limit; a few flags and counts beside. Run-time state: the estimator
 //! `NA + NU + 2 NY`, targets `NX + NU`, the QP vectors `4 NZ` and the input
-//! `NU`, the active-set scratch `NZ^2 + 3 NZ` (and `NU^2 + 3 NU` for the
-//! bounded target) plus `2 (NZ + NU)` indices and flags. Measured with
+//! `NU`, the active-set scratch `NZ^2 + 5 NZ` (and `NU^2 + 5 NU` for the
+//! bounded target) plus `2 (NZ + NU)` indices and `NZ + NU` flags. Measured with
 //! `size_of` (`cargo test -p amb-embedded --test const_design -- --nocapture`):
 //!
 //! | design | design data | controller state |
 //! |---|---|---|
-//! | the paper's rig, N = 12 ([`PaperDesign`]) | 3,320 bytes | 2,184 bytes |
-//! | the rotor's centralised design, N = 12 (`Design<8, 4, 12, 4, 4, 48>`) | 52,328 bytes | 22,576 bytes |
+//! | the paper's rig, N = 12 ([`PaperDesign`]) | 3,320 bytes | 2,392 bytes |
+//! | the rotor's centralised design, N = 12 (`Design<8, 4, 12, 4, 4, 48>`) | 52,328 bytes | 23,400 bytes |
 //!
 //! # Building for a microcontroller
 //!

@@ -40,6 +40,7 @@ pub enum QpOutcome {
 }
 
 /// Outcome and iteration count of a solve.
+#[must_use = "a QP solve reports whether its point is optimal"]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct QpStatus {
     /// How the solve ended.

@@ -107,7 +107,7 @@ fn counted(nx: usize, nd: usize, nu: usize, ny: usize, nz: usize) -> (usize, usi
         + ny * nd
         + nx * (nu + nd)
         + 2;
-    let state = (na + nu + 2 * ny) + (nx + nu) + 4 * nz + nu + nz * nz + 3 * nz + nu * nu + 3 * nu;
+    let state = (na + nu + 2 * ny) + (nx + nu) + 4 * nz + nu + nz * nz + 5 * nz + nu * nu + 5 * nu;
     (8 * design, 8 * state + 16 * (nz + nu))
 }
 

@@ -31,7 +31,7 @@ fn simulate<E: Estimator>(
     let mut out = Vec::with_capacity(steps);
     for _ in 0..steps {
         let y = DVector::from_element(1, x[0] + y_offset + noise.sample(&mut rng));
-        est.update(&u_prev, &y);
+        let _ = est.update(&u_prev, &y);
         out.push((x.clone(), est.x_hat().clone(), est.d_hat().clone()));
         let u = -(&k * &x);
         x = plant.a() * &x + plant.b() * &u + plant.bd() * DVector::from_element(1, d_true);
@@ -121,7 +121,7 @@ fn monte_carlo_error_covariance_matches_the_riccati_prediction() {
     let mut cov = DMatrix::<f64>::zeros(3, 3);
     for step in 0..steps {
         let y = model.c() * &z + DVector::from_element(1, std_v * unit.sample(&mut rng));
-        kf.update(&u_prev, &y);
+        let _ = kf.update(&u_prev, &y);
         // predictor form: the estimate is z(k|k-1), compare with z(k)
         if step >= burn_in {
             let e = &z - kf.augmented_state();
@@ -159,9 +159,9 @@ fn filter_and_predictor_forms_agree_as_theory_says() {
     for k in 0..500 {
         let y = DVector::from_element(1, 1e-5 * (k as f64 * 0.05).sin() + noise.sample(&mut rng));
         let u = DVector::from_element(1, 0.1 * (k as f64 * 0.03).cos());
-        filt.update(&u_prev, &y);
-        tv_filt.update(&u_prev, &y);
-        pred.update(&u_prev, &y); // pred now holds z(k|k-1)
+        let _ = filt.update(&u_prev, &y);
+        let _ = tv_filt.update(&u_prev, &y);
+        let _ = pred.update(&u_prev, &y); // pred now holds z(k|k-1)
         if let Some(e) = &expected_next {
             let err = (pred.augmented_state() - e).norm() / e.norm().max(1e-12);
             assert!(err < 1e-10, "step {k}: relative difference {err:e}");
@@ -190,7 +190,7 @@ fn bad_measurements_only_predict_and_never_reach_the_state() {
         for est in ests {
             let u = DVector::from_element(1, 0.1);
             for _ in 0..10 {
-                est.update(&u, &DVector::from_element(1, 1e-5));
+                let _ = est.update(&u, &DVector::from_element(1, 1e-5));
             }
             let before = est.x_hat().clone();
             let cases = [
@@ -238,9 +238,9 @@ fn a_rejected_measurement_is_pure_model_prediction() {
     let mut kf =
         SteadyStateKalman::new(&model, common::table2().with_form(EstimatorForm::Filter)).unwrap();
     let u = DVector::from_element(1, 0.2);
-    kf.update(&u, &DVector::from_element(1, 1e-5));
+    let _ = kf.update(&u, &DVector::from_element(1, 1e-5));
     let z0 = kf.augmented_state().clone_owned();
-    kf.update(&u, &DVector::from_element(1, f64::NAN));
+    let _ = kf.update(&u, &DVector::from_element(1, f64::NAN));
     let expect = model.a() * &z0 + model.b() * &u;
     assert!((kf.augmented_state() - expect).norm() <= 1e-15 * z0.norm().max(1.0));
 }

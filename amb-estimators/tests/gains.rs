@@ -29,7 +29,7 @@ fn run_tv(form: EstimatorForm) -> (TimeVaryingKalman, SteadyStateKalman) {
     let u = DVector::zeros(1);
     for k in 0..4000 {
         let y = DVector::from_element(1, 1e-6 * ((k as f64) * 0.01).sin());
-        tv.update(&u, &y);
+        let _ = tv.update(&u, &y);
     }
     (tv, ss)
 }
@@ -66,7 +66,7 @@ fn cross_covariance_gain_is_l_equals_a_m_plus_n_sinv() {
     let mut tv = TimeVaryingKalman::new(&model, settings).unwrap();
     let u = DVector::zeros(1);
     for _ in 0..3000 {
-        tv.update(&u, &DVector::from_element(1, 1e-6));
+        let _ = tv.update(&u, &DVector::from_element(1, 1e-6));
     }
     let dl = (tv.predictor_gain() - &g.l_predictor).norm() / g.l_predictor.norm();
     assert!(dl < 1e-8, "{dl:e}");

@@ -15,7 +15,7 @@ static GLOBAL: CountingAllocator = CountingAllocator;
 fn exercise(est: &mut dyn Estimator) -> usize {
     let mut u = DVector::zeros(1);
     let mut y = DVector::zeros(1);
-    est.update(&u, &y);
+    let _ = est.update(&u, &y);
     let before = allocations();
     for k in 0..2000 {
         y[0] = match k % 11 {
@@ -24,7 +24,7 @@ fn exercise(est: &mut dyn Estimator) -> usize {
             _ => 1e-6 * (k as f64 * 0.01).sin(),
         };
         u[0] = if k % 13 == 5 { f64::INFINITY } else { 0.1 };
-        est.update(&u, &y);
+        let _ = est.update(&u, &y);
     }
     allocations() - before
 }

@@ -91,7 +91,7 @@ fn distribution(
     for _ in 0..10_000 {
         let x = dvector![rng.random_range(-6e-4..6e-4), rng.random_range(-0.1..0.1)];
         let d = dvector![rng.random_range(-20.0..20.0)];
-        tc.solve(&dvector![0.0], &d, &mut t);
+        let _ = tc.solve(&dvector![0.0], &d, &mut t);
         let mut fastest = f64::INFINITY;
         for rep in 0..5 {
             let start = Instant::now();
@@ -194,7 +194,7 @@ fn periods_side_by_side() {
                 r[0] = 0.0;
                 let _ = std_ctl.step(&r, &y, &mut u);
                 let start = Instant::now();
-                black_box(std_ctl.step(black_box(&r), black_box(&y), &mut u));
+                let _ = black_box(std_ctl.step(black_box(&r), black_box(&y), &mut u));
                 start.elapsed().as_nanos() as f64
             },
         );
@@ -265,15 +265,15 @@ fn main() {
     );
     let mut fast = design.active_set_backend().unwrap();
     distribution("active set", &design, |x, d, t, u| {
-        fast.solve(x, d, t, u);
+        let _ = fast.solve(x, d, t, u);
     });
     let mut cl = design.clarabel_backend().unwrap();
     distribution("clarabel", &design, |x, d, t, u| {
-        cl.solve(x, d, t, u);
+        let _ = cl.solve(x, d, t, u);
     });
     let mut lq = design.lq_backend();
     distribution("LQ (clipped)", &design, |x, d, t, u| {
-        lq.solve(x, d, t, u);
+        let _ = lq.solve(x, d, t, u);
     });
     #[cfg(feature = "osqp-peer")]
     {

@@ -23,7 +23,7 @@ fn unconstrained_mpc_equals_the_lq_law() {
         let x = dvector![rng.random_range(-2e-4..2e-4), rng.random_range(-0.02..0.02)];
         let d = dvector![rng.random_range(-5.0..5.0)];
         let r = dvector![rng.random_range(-5e-5..5e-5)];
-        tc.solve(&r, &d, &mut t);
+        let _ = tc.solve(&r, &d, &mut t);
         let st = fast.solve(&x, &d, &t, &mut u);
         let lq = t.u[0] - (&k * (&x - &t.x))[0];
         if lq.abs() < 4.0 {
@@ -56,7 +56,7 @@ fn fast_matches_clarabel_and_satisfies_kkt_on_10000_random_states() {
         let x = dvector![rng.random_range(-3e-4..3e-4), rng.random_range(-0.05..0.05)];
         let d = dvector![rng.random_range(-8.0..8.0)];
         let r = dvector![rng.random_range(-1e-4..1e-4)];
-        tc.solve(&r, &d, &mut t);
+        let _ = tc.solve(&r, &d, &mut t);
         let sf = fast.solve(&x, &d, &t, &mut u_fast);
         let sr = reference.solve(&x, &d, &t, &mut u_ref);
         assert!(sf.is_usable() && sr.is_usable(), "{sf:?} {sr:?}");

@@ -44,9 +44,9 @@ fn a_bank_equals_its_axes_run_alone() {
         let t = k as f64;
         let y = dvector![1e-5 * (0.1 * t).sin(), -2e-5, 3e-5 * (0.05 * t).cos()];
         let r = dvector![0.0, 1e-6, -1e-6];
-        bank.step(&r, &y, &mut u);
+        let _ = bank.step(&r, &y, &mut u);
         for (a, c) in alone.iter_mut().enumerate() {
-            c.step(&dvector![r[a]], &dvector![y[a]], &mut u1);
+            let _ = c.step(&dvector![r[a]], &dvector![y[a]], &mut u1);
             assert_eq!(u[a], u1[0], "input of axis {a} at period {k}");
             // states quantity-major: q of every axis, then v
             assert_eq!(bank.x_hat()[a], c.estimator().x_hat()[0]);
@@ -68,7 +68,7 @@ fn a_bank_reports_the_worst_axis_and_keeps_going() {
     let y = dvector![3e-5, -1e-3];
     let before = allocations();
     for _ in 0..100 {
-        bank.step(&r, &y, &mut u);
+        let _ = bank.step(&r, &y, &mut u);
     }
     assert_eq!(allocations() - before, 0);
     // far from the centre both axes saturate at the bound
@@ -117,7 +117,7 @@ fn a_schedule_hands_the_estimate_over_without_allocating() {
     let (r, mut u) = (DVector::zeros(1), DVector::zeros(1));
     let y = dvector![2e-5];
     for _ in 0..50 {
-        s.step(&r, &y, &mut u);
+        let _ = s.step(&r, &y, &mut u);
     }
     let (x0, d0, u0) = (s.x_hat().clone_owned(), s.d_hat()[0], s.last_input()[0]);
     let before = allocations();
@@ -131,7 +131,7 @@ fn a_schedule_hands_the_estimate_over_without_allocating() {
     let before = allocations();
     for k in 0..300 {
         s.schedule(k as f64 / 100.0);
-        s.step(&r, &y, &mut u);
+        let _ = s.step(&r, &y, &mut u);
     }
     assert_eq!(allocations() - before, 0);
     assert_eq!(s.schedule_index(), 2);
@@ -159,8 +159,8 @@ fn the_pipeline_builds_the_papers_controller() {
     let (r, mut u1, mut u2) = (DVector::zeros(1), DVector::zeros(1), DVector::zeros(1));
     for k in 0..100 {
         let y = dvector![1e-5 * (k as f64 * 0.2).sin()];
-        from_spec.step(&r, &y, &mut u1);
-        by_hand.step(&r, &y, &mut u2);
+        let _ = from_spec.step(&r, &y, &mut u1);
+        let _ = by_hand.step(&r, &y, &mut u2);
         assert_eq!(u1, u2, "period {k}");
     }
     // a spec whose weights do not fit the model is a typed error
@@ -223,7 +223,7 @@ fn a_switch_runs_the_new_design_exactly() {
     .unwrap();
     let (r, mut u, mut u_ref) = (DVector::zeros(1), DVector::zeros(1), DVector::zeros(1));
     for k in 0..40 {
-        s.step(&r, &dvector![1e-5 * (0.3 * k as f64).sin()], &mut u);
+        let _ = s.step(&r, &dvector![1e-5 * (0.3 * k as f64).sin()], &mut u);
     }
     s.schedule(2.0);
     assert_eq!(s.schedule_index(), 2);
@@ -231,8 +231,8 @@ fn a_switch_runs_the_new_design_exactly() {
     for k in 0..100 {
         // large readings make the bounds active: the QP factors are used too
         let y = dvector![2e-4 * (0.2 * k as f64).cos()];
-        s.step(&r, &y, &mut u);
-        fresh.step(&r, &y, &mut u_ref);
+        let _ = s.step(&r, &y, &mut u);
+        let _ = fresh.step(&r, &y, &mut u_ref);
         assert_eq!(u, u_ref, "period {k}");
         assert_eq!(s.x_hat(), fresh.estimator().x_hat());
     }
@@ -242,8 +242,8 @@ fn a_switch_runs_the_new_design_exactly() {
     let mut first = started_like(&s, 9e3);
     for k in 0..50 {
         let y = dvector![1e-4 * (0.1 * k as f64).sin()];
-        s.step(&r, &y, &mut u);
-        first.step(&r, &y, &mut u_ref);
+        let _ = s.step(&r, &y, &mut u);
+        let _ = first.step(&r, &y, &mut u_ref);
         assert_eq!(u, u_ref, "period {k} after switching back");
     }
 }

@@ -33,7 +33,7 @@ fn control_period_does_not_allocate() {
         .unwrap();
     let r = dvector![0.0];
     let (mut y, mut u) = (DVector::zeros(1), DVector::zeros(1));
-    ctl.step(&r, &y, &mut u);
+    let _ = ctl.step(&r, &y, &mut u);
     let before = allocations();
     let mut constrained = 0;
     for k in 0..5000 {
@@ -63,8 +63,8 @@ fn lq_backend_and_targets_do_not_allocate() {
     for k in 0..1000 {
         d[0] = if k % 3 == 0 { 50.0 } else { 1.0 }; // 50 N saturates the target
         x[0] = measurement(k);
-        tc.solve(&r, &d, &mut t);
-        lq.solve(&x, &d, &t, &mut u);
+        let _ = tc.solve(&r, &d, &mut t);
+        let _ = lq.solve(&x, &d, &t, &mut u);
     }
     assert_eq!(allocations() - before, 0);
 }

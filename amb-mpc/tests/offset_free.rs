@@ -29,7 +29,7 @@ fn final_error(settings: MpcSettings, ki_scale: f64, kq_scale: f64, steps: usize
     let (mut y, mut u) = (DVector::zeros(1), DVector::zeros(1));
     for _ in 0..steps {
         y[0] = x[0];
-        ctl.step(&r, &y, &mut u);
+        let _ = ctl.step(&r, &y, &mut u);
         x = truth.a() * &x + truth.b() * &u + truth.bd() * &f_d;
     }
     ((x[0] - r[0]).abs(), ctl.estimator().d_hat()[0])

@@ -52,7 +52,7 @@ proptest! {
         let mut peak = 0.0f64;
         for _ in 0..4000 {
             y.copy_from(&(plant.c() * &x));
-            ctl.step(&rv, &y, &mut u);
+            let _ = ctl.step(&rv, &y, &mut u);
             x = plant.a() * &x + plant.b() * &u + plant.bd() * DVector::from_element(1, d_true);
             peak = peak.max(x.amax());
         }

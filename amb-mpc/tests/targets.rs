@@ -53,7 +53,7 @@ fn plain_mpc_targets_are_the_origin() {
     let model = common::model(200e-6);
     let mut tc = TargetCalculator::new(&model, &common::table3(5.0).plain()).unwrap();
     let mut t = Target::zeros(2, 1);
-    tc.solve(&dvector![1e-4], &dvector![3.0], &mut t);
+    let _ = tc.solve(&dvector![1e-4], &dvector![3.0], &mut t);
     assert_eq!(t, Target::zeros(2, 1));
     assert_eq!(tc.kind(), TargetKind::Origin);
 }

@@ -179,7 +179,7 @@ fn linear_plant_matches_the_exact_zoh_of_eq_7() {
     let mut x = dvector![5e-6, 0.0];
     for k in 0..50 {
         let u = DVector::from_element(1, 0.05 * (k as f64 * 0.3).sin());
-        plant.step(&u, 200e-6);
+        let _ = plant.step(&u, 200e-6);
         x = disc.a() * &x + disc.b() * &u;
         let (q, v) = plant.position_velocity();
         assert!(
@@ -200,10 +200,10 @@ fn disturbance_current_and_bias_schedule_are_applied() {
     })
     .unwrap();
     let u = DVector::zeros(1);
-    plant.step(&u, 0.9e-3);
+    let _ = plant.step(&u, 0.9e-3);
     assert_eq!(plant.state().disturbance_current, 0.0);
     for _ in 0..5 {
-        plant.step(&u, 200e-6);
+        let _ = plant.step(&u, 200e-6);
     }
     let s = plant.state();
     assert_eq!(s.disturbance_current, 0.25);
@@ -212,7 +212,7 @@ fn disturbance_current_and_bias_schedule_are_applied() {
         (s.i1 - 0.75).abs() < 0.01 && (s.i2 - 0.25).abs() < 0.01,
         "{s:?}"
     );
-    plant.step(&u, 1e-3);
+    let _ = plant.step(&u, 1e-3);
     assert_eq!(plant.state().bias_current, 0.3);
 }
 
@@ -312,7 +312,7 @@ fn step_never_allocates_and_survives_nan_input() {
     let mut plant = OneDofAmb::new(OneDofConfig::default()).unwrap();
     let mut u = DVector::zeros(1);
     let mut y = DVector::zeros(1);
-    plant.step(&u, 200e-6);
+    let _ = plant.step(&u, 200e-6);
     let before = allocations();
     for k in 0..2000 {
         u[0] = if k % 10 == 3 { f64::NAN } else { 0.0 };

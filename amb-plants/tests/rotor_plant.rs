@@ -92,7 +92,7 @@ fn spin_drive_reaches_the_commanded_speed() {
     let mut plant = RotorAmb::new(cfg).unwrap();
     let u = DVector::zeros(4);
     for _ in 0..1500 {
-        plant.step(&u, 200e-6);
+        let _ = plant.step(&u, 200e-6);
     }
     let s = plant.state();
     assert!((s.spin - 200.0).abs() < 2.0, "spin {}", s.spin);
@@ -111,7 +111,7 @@ fn non_finite_input_is_rejected_per_axis() {
     assert!(plant.step(&DVector::zeros(2), 200e-6).input_rejected);
     // a bad dt does nothing
     let t = plant.time();
-    plant.step(&DVector::zeros(4), f64::NAN);
+    let _ = plant.step(&DVector::zeros(4), f64::NAN);
     assert_eq!(plant.time(), t);
 }
 
@@ -127,11 +127,11 @@ fn allocations_per_step_are_bounded_by_rapier_steps() {
     let mut plant = RotorAmb::new(cfg).unwrap();
     let u = DVector::from_column_slice(&[0.0, 0.0, 0.57, 0.57]);
     let mut y = DVector::zeros(4);
-    plant.step(&u, 200e-6);
+    let _ = plant.step(&u, 200e-6);
     let mut counts = Vec::with_capacity(100);
     for _ in 0..100 {
         let before = allocations();
-        plant.step(&u, 200e-6);
+        let _ = plant.step(&u, 200e-6);
         plant.measure(&mut y);
         counts.push(allocations() - before);
     }
@@ -218,7 +218,7 @@ fn small_motion_follows_the_linear_model_with_current_loops() {
         .copy_from_slice(&plant.state().displacement);
     let (mut worst, mut peak) = (0.0f64, 0.0f64);
     for _ in 0..30 {
-        plant.step(&u, ts);
+        let _ = plant.step(&u, ts);
         x = d.a() * &x + d.b() * &u;
         let s = plant.state().displacement;
         for k in 0..4 {

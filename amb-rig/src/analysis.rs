@@ -204,7 +204,7 @@ pub fn inject(cfg: &RigConfig, f: f64, amp: f64) -> Result<f64, RigError> {
         plant.measure(&mut y);
         let n = amp * (w * t).sin();
         y[0] += n;
-        ctl.step(&r, &y, &mut u);
+        let _ = ctl.step(&r, &y, &mut u);
         if t >= settle {
             let e = Complex::from_polar(1.0, -w * t);
             xn += e * n;

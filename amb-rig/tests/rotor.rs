@@ -248,12 +248,12 @@ fn rotor_controllers_do_not_allocate() {
         start(c.as_mut());
         let (r, mut u) = (DVector::zeros(4), DVector::zeros(4));
         let y = DVector::from_column_slice(&[1e-6, -2e-6, 3e-6, 0.5e-6]);
-        step(c.as_mut(), &r, &y, 0.0, &mut u);
+        let _ = step(c.as_mut(), &r, &y, 0.0, &mut u);
         let before = allocations();
         let mut used = [false; 31];
         for k in 0..3000 {
             let spin = rpm_to_rad_s(10.0 * k as f64);
-            step(c.as_mut(), &r, &y, spin, &mut u);
+            let _ = step(c.as_mut(), &r, &y, spin, &mut u);
             used[c.schedule_index()] = true;
         }
         assert_eq!(allocations() - before, 0, "{}", arch.name());
@@ -275,12 +275,12 @@ fn centralised_switches_to_the_nearest_grid_design() {
     assert_eq!(c.grid().len(), 31);
     start(&mut c);
     let (r, y, mut u) = (DVector::zeros(4), DVector::zeros(4), DVector::zeros(4));
-    step(&mut c, &r, &y, rpm_to_rad_s(12_400.0), &mut u);
+    let _ = step(&mut c, &r, &y, rpm_to_rad_s(12_400.0), &mut u);
     assert_eq!(c.schedule_index(), 12);
-    step(&mut c, &r, &y, rpm_to_rad_s(12_600.0), &mut u);
+    let _ = step(&mut c, &r, &y, rpm_to_rad_s(12_600.0), &mut u);
     assert_eq!(c.schedule_index(), 13);
     // a non-finite speed keeps the active design
-    step(&mut c, &r, &y, f64::NAN, &mut u);
+    let _ = step(&mut c, &r, &y, f64::NAN, &mut u);
     assert_eq!(c.schedule_index(), 13);
     assert_eq!(c.switches(), 2);
 }

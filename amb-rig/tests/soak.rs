@@ -46,7 +46,7 @@ fn one_hour_with_random_load_steps() {
         let (mut d_sum, mut n) = (0.0, 0usize);
         for j in 0..per_level {
             plant.measure(&mut y);
-            ctl.step(&r, &y, &mut u);
+            let _ = ctl.step(&r, &y, &mut u);
             assert!(!plant.step(&u, ts).touchdown, "touchdown in level {k}");
             if k > 0 {
                 worst_q = worst_q.max(plant.state().q.abs());

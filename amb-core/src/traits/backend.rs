@@ -21,6 +21,7 @@ pub enum SolveOutcome {
 }
 
 /// Outcome and cost of one MPC solve.
+#[must_use = "an MPC solve reports whether its input is usable"]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SolveStatus {
     /// How the solve ended.

@@ -13,6 +13,7 @@ pub enum MeasurementFault {
 }
 
 /// Outcome of one [`Estimator::update`].
+#[must_use = "an estimator update reports whether the measurement was used"]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EstimatorStatus {
     /// Prediction and correction with the measurement.

@@ -4,6 +4,7 @@ use crate::error::Result;
 use crate::model::ContinuousLti;
 
 /// What happened during one [`Plant::step`].
+#[must_use = "a plant step reports touchdowns, rejected inputs and divergence"]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct PlantStatus {
     /// The moving part touched a backup (touchdown) bearing during the step.

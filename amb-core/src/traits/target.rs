@@ -23,6 +23,7 @@ impl Target {
 }
 
 /// How a target was obtained.
+#[must_use = "a target solve reports whether the target is exact, bounded or kept"]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TargetStatus {
     /// Eq (17) solved exactly.

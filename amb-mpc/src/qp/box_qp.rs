@@ -37,6 +37,7 @@ pub enum BoxQpOutcome {
 }
 
 /// Outcome and iteration count of a box-QP solve.
+#[must_use = "a QP solve reports whether its point is optimal"]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct BoxQpStatus {
     /// How the solve ended.
