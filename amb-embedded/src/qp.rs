@@ -88,6 +88,7 @@ const FAILED: QpStatus = QpStatus {
 /// most `max_iterations` iterations; `z` receives the solution (feasible
 /// unless the outcome is [`QpOutcome::Failed`]).
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub fn solve_slices(
     n: usize,
     h: &[f64],
@@ -307,6 +308,7 @@ impl Solver<'_> {
     /// multipliers into `mu` (indexed like `fixed`); returns the size of
     /// the working set, or `None` if the factorised block is not positive
     /// definite or a number is not finite.
+    #[inline(always)]
     fn candidate(&mut self) -> Option<usize> {
         let (mut b, mut k) = (0, 0);
         for (i, st) in self.state.iter().enumerate() {
@@ -352,6 +354,7 @@ impl Solver<'_> {
     }
 
     /// `W_BB mu = z_u[B] - v_B`, then `cand_F = z_u[F] - W_FB mu`.
+    #[inline(always)]
     fn w_route(&mut self, b: usize, k: usize) -> bool {
         let n = self.n;
         for (r, &ir) in self.fixed.iter().enumerate().take(b) {
@@ -384,6 +387,7 @@ impl Solver<'_> {
 
     /// `H_FF delta_F = -H_FB delta_B` with `delta = z - z_u` and
     /// `delta_B = v_B - z_u[B]`, then `mu = -(H delta)_B`.
+    #[inline(always)]
     fn h_route(&mut self, b: usize, k: usize) -> bool {
         let n = self.n;
         self.delta.fill(0.0);
@@ -432,6 +436,7 @@ impl Solver<'_> {
 /// symmetric) as `L D L'` in place (`L` below the diagonal; `D` into
 /// `diag`) and solves `a x = rhs` into `rhs`; `false` if the block is not
 /// positive definite.
+#[inline(always)]
 fn ldl_solve(a: &mut [f64], n: usize, diag: &mut [f64], rhs: &mut [f64], m: usize) -> bool {
     for r in 0..m {
         let (done, rest) = a.split_at_mut(r * n);
