@@ -15,10 +15,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                      // Design on the nominal model of eq (7) (Table 1), input-disturbance model.
     let params = OneDofParams::default();
     let model = AugmentedModel::new(zoh(&params.linear_model()?, ts)?)?;
-    let w = DMatrix::from_diagonal(&dvector![4e-10, 4e-10, 1.0]); // Table 2
-    let kalman = SteadyStateKalman::new(&model, KalmanSettings::new(w, dmatrix![4e-10]))?;
-    let q = DMatrix::from_diagonal(&dvector![5e6, 0.1]); // Table 3
-    let design = MpcDesign::new(&model, MpcSettings::new(12, q, dmatrix![1.0], 5.0))?;
+    let kalman_settings =
+        KalmanSettings::builder() // Table 2
+            .process_noise(DMatrix::from_diagonal(&dvector![4e-10, 4e-10, 1.0]))
+            .measurement_noise(dmatrix![4e-10])
+            .build()?;
+    let kalman = SteadyStateKalman::new(&model, kalman_settings)?;
+    let mpc_settings = MpcSettings::builder() // Table 3
+        .horizon(12)
+        .state_weight(DMatrix::from_diagonal(&dvector![5e6, 0.1]))
+        .input_weight(dmatrix![1.0])
+        .input_bound(5.0) // |u| <= 5 A
+        .build()?;
+    let design = MpcDesign::new(&model, mpc_settings)?;
     let mut ctl = design.controller(kalman, design.active_set_backend()?)?;
 
     // The simulated rig: eq (2) actuator, coils, PI loops at 20 kHz, 1.12 um noise.

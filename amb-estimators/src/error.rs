@@ -15,6 +15,9 @@ pub enum EstimatorError {
     /// names the matrix and the rule).
     #[error(transparent)]
     Core(#[from] CoreError),
+    /// A builder was not given a required field.
+    #[error("Kalman settings: `{0}` is required")]
+    Incomplete(&'static str),
 }
 
 /// Result alias for `amb-estimators`.

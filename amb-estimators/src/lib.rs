@@ -49,6 +49,7 @@
 
 #![warn(missing_docs)]
 
+mod builder;
 mod design;
 mod error;
 mod estimate;
@@ -58,6 +59,7 @@ mod settings;
 mod steady_state;
 mod time_varying;
 
+pub use builder::KalmanSettingsBuilder;
 pub use design::KalmanDesign;
 pub use error::{EstimatorError, Result};
 pub use measurement::classify as classify_measurement;

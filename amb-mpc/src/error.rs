@@ -15,6 +15,9 @@ pub enum MpcError {
     /// A model, weight or bound check failed.
     #[error(transparent)]
     Core(#[from] CoreError),
+    /// A builder was not given a required field.
+    #[error("MPC settings: `{0}` is required")]
+    Incomplete(&'static str),
     /// A bound pair is empty: `u_min[index] >= u_max[index]`.
     #[error("input bounds: u_min[{index}] = {min} must be < u_max[{index}] = {max}")]
     EmptyBounds {

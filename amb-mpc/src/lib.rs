@@ -60,6 +60,7 @@
 pub mod analysis;
 pub mod artefact;
 pub mod backend;
+pub mod builder;
 pub mod compose;
 pub mod design;
 pub mod error;
@@ -71,6 +72,7 @@ pub mod targets;
 
 pub use artefact::DesignArtefact;
 pub use backend::{ActiveSetBackend, ClarabelBackend, LqBackend};
+pub use builder::MpcSettingsBuilder;
 pub use compose::{PerAxis, Scheduled};
 pub use design::{MpcDesign, OffsetFreeMpc};
 pub use error::{MpcError, Result};
