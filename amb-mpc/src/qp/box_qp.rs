@@ -1,26 +1,22 @@
 //! An exact primal active-set method for small dense box-constrained QPs,
-//! with every buffer preallocated: the iteration of
-//! [`amb_embedded::solve_slices`], the same code the `no_std` run time
-//! runs, over buffers sized at run time.
+//! with every buffer preallocated.
 //!
 //! The iterate is always feasible. Each iteration solves the
-//! equality-constrained problem with the working set fixed, through the
-//! smaller of two systems (the `b x b` block of `H^-1` with `b` bounds
-//! active, or the free block of `H`; an `LDL'` of at most `n/2`
-//! variables), then either steps to it, stopping at the first bound it
-//! would cross (that bound joins the working set), or, when it is
-//! feasible, releases the bound whose multiplier has the wrong sign. With
-//! a positive definite `H` the method terminates in finitely many
-//! iterations at the exact optimum; an iteration cap bounds the run time,
-//! and if it is hit the current (feasible) iterate is returned with
+//! equality-constrained problem on the free set (a Cholesky factorisation of
+//! `H_FF`, at most `n^3/6` flops), then either steps to it, stopping at the
+//! first bound it would cross (that bound joins the working set), or, when
+//! it is feasible, checks the multipliers of the fixed variables and
+//! releases the one with the most negative multiplier. With a positive
+//! definite `H` the method terminates in finitely many iterations at the
+//! exact optimum; an iteration cap bounds the run time, and if it is hit the
+//! current (feasible) iterate is returned with
 //! [`BoxQpOutcome::IterationLimit`].
 //!
-//! Memory: `3 n^2 + 6 n` floats and `3 n` indices and flags, allocated in
+//! Memory: `4 n^2 + 2 n` floats, `n` indices and `n` flags, allocated in
 //! [`BoxQp::new`].
 
 use std::sync::Arc;
 
-use amb_embedded::{BoundState, QpOutcome, Workspace};
 use nalgebra::{DMatrix, DVector};
 
 /// How a box-QP solve ended.
@@ -32,7 +28,7 @@ pub enum BoxQpOutcome {
     Optimal,
     /// The iteration cap was hit; the returned point is feasible.
     IterationLimit,
-    /// Non-finite data, or a block of `H` not positive definite.
+    /// Non-finite data, or `H_FF` not positive definite.
     Failed,
 }
 
@@ -46,17 +42,22 @@ pub struct BoxQpStatus {
     pub iterations: u32,
 }
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Bound {
+    Free,
+    Lower,
+    Upper,
+}
+
 /// The design data of a [`BoxQp`]: `H`, its inverse and the iteration cap,
 /// shared between solvers of the same problem.
 #[derive(Debug)]
 pub struct BoxQpFactors {
     n: usize,
     h: DMatrix<f64>,
-    /// `H` row-major (symmetric: the same as column-major).
+    /// `H` column-major as a flat slice (symmetric: column j is row j).
     h_flat: Vec<f64>,
     h_inv: DMatrix<f64>,
-    /// `H^-1` row-major.
-    h_inv_rows: Vec<f64>,
     max_iterations: u32,
 }
 
@@ -70,12 +71,11 @@ pub struct BoxQp {
     f: Arc<BoxQpFactors>,
     n: usize,
     // scratch
-    state: Vec<BoundState>,
-    fixed: Vec<usize>,
+    chol: Vec<f64>,
     free: Vec<usize>,
-    ldl: Vec<f64>,
-    vectors: Vec<f64>,
-    z_u: Vec<f64>,
+    state: Vec<Bound>,
+    rhs: Vec<f64>,
+    cand: Vec<f64>,
 }
 
 impl BoxQp {
@@ -87,23 +87,20 @@ impl BoxQp {
         let n = h.nrows();
         let h_inv = h.clone().cholesky()?.inverse();
         let h_flat = h.as_slice().to_vec();
-        let h_inv_rows = h_inv.transpose().as_slice().to_vec();
         Some(Self {
             f: Arc::new(BoxQpFactors {
                 n,
                 h,
                 h_flat,
                 h_inv,
-                h_inv_rows,
                 max_iterations,
             }),
             n,
-            state: vec![BoundState::Free; n],
-            fixed: vec![0; n],
-            free: vec![0; n],
-            ldl: vec![0.0; n * n],
-            vectors: vec![0.0; 5 * n],
-            z_u: vec![0.0; n],
+            chol: vec![0.0; n * n],
+            free: Vec::with_capacity(n),
+            state: vec![Bound::Free; n],
+            rhs: vec![0.0; n],
+            cand: vec![0.0; n],
         })
     }
 
@@ -176,7 +173,6 @@ impl BoxQp {
     /// As [`solve`](Self::solve), with `z` already holding the unconstrained
     /// minimiser `-H^-1 q` (callers that can form it more cheaply than
     /// `H^-1 q` do so, e.g. the MPC backend from precomputed `H^-1 F`).
-    /// `q` is only checked to be finite.
     #[track_caller]
     pub fn solve_from_unconstrained(
         &mut self,
@@ -187,40 +183,175 @@ impl BoxQp {
     ) -> BoxQpStatus {
         let n = self.n;
         assert!(q.len() == n && lb.len() == n && ub.len() == n && z.len() == n);
-        if q.iter().any(|v| !v.is_finite()) {
+        let failed = BoxQpStatus {
+            outcome: BoxQpOutcome::Failed,
+            iterations: 0,
+        };
+        if z.iter().chain(q.iter()).any(|v| !v.is_finite())
+            || lb
+                .iter()
+                .zip(ub.iter())
+                .any(|(l, u)| l.is_nan() || u.is_nan() || l > u)
+        {
+            return failed;
+        }
+        let mut clamped = false;
+        for i in 0..n {
+            if z[i] < lb[i] {
+                z[i] = lb[i];
+                self.state[i] = Bound::Lower;
+                clamped = true;
+            } else if z[i] > ub[i] {
+                z[i] = ub[i];
+                self.state[i] = Bound::Upper;
+                clamped = true;
+            } else {
+                self.state[i] = Bound::Free;
+            }
+        }
+        if !clamped {
             return BoxQpStatus {
-                outcome: BoxQpOutcome::Failed,
+                outcome: BoxQpOutcome::Unconstrained,
                 iterations: 0,
             };
         }
-        self.z_u.copy_from_slice(z.as_slice());
-        let mut ws = Workspace {
-            state: &mut self.state,
-            fixed: &mut self.fixed,
-            free: &mut self.free,
-            ldl: &mut self.ldl,
-            vectors: &mut self.vectors,
-        };
-        let st = amb_embedded::solve_slices(
-            n,
-            &self.f.h_flat,
-            &self.f.h_inv_rows,
-            &self.z_u,
-            lb.as_slice(),
-            ub.as_slice(),
-            self.f.max_iterations,
-            z.as_mut_slice(),
-            &mut ws,
-        );
-        BoxQpStatus {
-            outcome: match st.outcome {
-                QpOutcome::Unconstrained => BoxQpOutcome::Unconstrained,
-                QpOutcome::Optimal => BoxQpOutcome::Optimal,
-                QpOutcome::IterationLimit => BoxQpOutcome::IterationLimit,
-                QpOutcome::Failed => BoxQpOutcome::Failed,
-            },
-            iterations: st.iterations,
+        let mut it = 0;
+        while it < self.f.max_iterations {
+            it += 1;
+            if !self.free_subproblem(q, z) {
+                return BoxQpStatus {
+                    outcome: BoxQpOutcome::Failed,
+                    iterations: it,
+                };
+            }
+            // step length towards the candidate, limited by the first bound
+            let mut alpha = 1.0f64;
+            let mut blocking: Option<(usize, Bound)> = None;
+            for (k, &i) in self.free.iter().enumerate() {
+                let d = self.cand[k] - z[i];
+                if d < 0.0 && self.cand[k] < lb[i] {
+                    let a = (lb[i] - z[i]) / d;
+                    if a < alpha {
+                        alpha = a.max(0.0);
+                        blocking = Some((i, Bound::Lower));
+                    }
+                } else if d > 0.0 && self.cand[k] > ub[i] {
+                    let a = (ub[i] - z[i]) / d;
+                    if a < alpha {
+                        alpha = a.max(0.0);
+                        blocking = Some((i, Bound::Upper));
+                    }
+                }
+            }
+            for (k, &i) in self.free.iter().enumerate() {
+                z[i] += alpha * (self.cand[k] - z[i]);
+                z[i] = z[i].clamp(lb[i], ub[i]);
+            }
+            if let Some((i, b)) = blocking {
+                z[i] = if b == Bound::Lower { lb[i] } else { ub[i] };
+                self.state[i] = b;
+                continue;
+            }
+            // at the subproblem optimum: multipliers g_i = (H z + q)_i of
+            // the fixed variables
+            let zs = z.as_slice();
+            let mut release: Option<usize> = None;
+            let mut worst = 0.0;
+            for i in 0..n {
+                let sign = match self.state[i] {
+                    Bound::Lower => -1.0,
+                    Bound::Upper => 1.0,
+                    Bound::Free => continue,
+                };
+                let row = &self.f.h_flat[i * n..(i + 1) * n];
+                let g = q[i] + row.iter().zip(zs).map(|(h, z)| h * z).sum::<f64>();
+                let violation = sign * g;
+                if violation > worst {
+                    worst = violation;
+                    release = Some(i);
+                }
+            }
+            match release {
+                // tolerance: multipliers this small are rounding noise
+                Some(i) if worst > 1e-14 * (1.0 + q.amax()) => {
+                    self.state[i] = Bound::Free;
+                }
+                _ => {
+                    return BoxQpStatus {
+                        outcome: BoxQpOutcome::Optimal,
+                        iterations: it,
+                    }
+                }
+            }
         }
+        BoxQpStatus {
+            outcome: BoxQpOutcome::IterationLimit,
+            iterations: it,
+        }
+    }
+
+    /// Solves `H_FF z_F = -(q_F + H_FB z_B)` into `cand` (indexed like
+    /// `free`). Returns `false` if `H_FF` is not positive definite.
+    fn free_subproblem(&mut self, q: &DVector<f64>, z: &DVector<f64>) -> bool {
+        let n = self.n;
+        self.free.clear();
+        for i in 0..n {
+            if self.state[i] == Bound::Free {
+                self.free.push(i);
+            }
+        }
+        let k = self.free.len();
+        // rhs = -(q_F + H_FB z_B) and H_FF (column-major k x k in chol)
+        let zs = z.as_slice();
+        for (a, &i) in self.free.iter().enumerate() {
+            let row = &self.f.h_flat[i * n..(i + 1) * n];
+            let mut r = -q[i];
+            for ((hij, zj), st) in row.iter().zip(zs).zip(&self.state) {
+                if *st != Bound::Free {
+                    r -= hij * zj;
+                }
+            }
+            self.rhs[a] = r;
+            let col = &mut self.chol[a * k..(a + 1) * k];
+            for (c, &j) in col.iter_mut().zip(&self.free) {
+                *c = row[j];
+            }
+        }
+        // Cholesky of the leading k x k block, lower triangle
+        for j in 0..k {
+            let mut d = self.chol[j * k + j];
+            for p in 0..j {
+                d -= self.chol[p * k + j] * self.chol[p * k + j];
+            }
+            if !(d > 0.0 && d.is_finite()) {
+                return false;
+            }
+            let d = d.sqrt();
+            self.chol[j * k + j] = d;
+            for i in (j + 1)..k {
+                let mut s = self.chol[j * k + i];
+                for p in 0..j {
+                    s -= self.chol[p * k + i] * self.chol[p * k + j];
+                }
+                self.chol[j * k + i] = s / d;
+            }
+        }
+        // forward and back substitution
+        for i in 0..k {
+            let mut s = self.rhs[i];
+            for p in 0..i {
+                s -= self.chol[p * k + i] * self.cand[p];
+            }
+            self.cand[i] = s / self.chol[i * k + i];
+        }
+        for i in (0..k).rev() {
+            let mut s = self.cand[i];
+            for p in (i + 1)..k {
+                s -= self.chol[i * k + p] * self.cand[p];
+            }
+            self.cand[i] = s / self.chol[i * k + i];
+        }
+        true
     }
 }
 
