@@ -21,9 +21,9 @@
 //! whose multiplier has the wrong sign. With `H` positive definite the
 //! method ends at the exact optimum; the iteration cap bounds the run time.
 //!
-//! The method works on slices ([`solve_slices`], with a [`Workspace`]), so
-//! that fixed-size callers ([`BoxQp`]) and callers with a size known only
-//! at run time (`amb-mpc`'s std backend) run the same code.
+//! The method works on slices ([`solve_slices`], with a [`Workspace`]), for
+//! callers with a size known only at run time; [`BoxQp`] runs it on arrays,
+//! where it inlines with the size as a constant.
 
 /// How a solve ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
