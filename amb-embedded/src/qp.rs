@@ -119,12 +119,11 @@ pub fn solve_slices(
     {
         return FAILED;
     }
-    if z_u.iter().any(|v| !v.is_finite())
-        || lb
-            .iter()
-            .zip(ub)
-            .any(|(l, u)| l.is_nan() || u.is_nan() || l > u)
-    {
+    // no early exit: the compiler checks the vectors in wide steps
+    // (`l <= u` is false for a NaN bound)
+    let finite = z_u.iter().fold(true, |ok, v| ok & v.is_finite());
+    let ordered = lb.iter().zip(ub).fold(true, |ok, (l, u)| ok & (l <= u));
+    if !(finite && ordered) {
         return FAILED;
     }
     let mut clamped = false;
@@ -341,13 +340,8 @@ impl Solver<'_> {
         } else {
             self.h_route(b, k)
         };
-        if !ok
-            || self
-                .cand
-                .iter()
-                .chain(self.mu.iter().take(b))
-                .any(|v| !v.is_finite())
-        {
+        let finite = |v: &[f64]| v.iter().fold(true, |ok, x| ok & x.is_finite());
+        if !(ok && finite(self.cand) && finite(self.mu.get(..b).unwrap_or_default())) {
             return None;
         }
         Some(b)
