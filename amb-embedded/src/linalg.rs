@@ -47,5 +47,5 @@ pub(crate) fn mul_sub<const R: usize, const C: usize>(
 /// Whether every entry is finite.
 #[inline]
 pub(crate) fn finite<const N: usize>(v: &[f64; N]) -> bool {
-    v.iter().fold(true, |ok, x| ok & x.is_finite())
+    v.iter().all(|x| x.is_finite())
 }

@@ -153,6 +153,14 @@ pub fn solve_slices(
             iterations: 0,
         };
     }
+    if n == 1 {
+        // a convex parabola on an interval: the clamped minimiser is the
+        // optimum (the one iteration the general method would take)
+        return QpStatus {
+            outcome: QpOutcome::Optimal,
+            iterations: 1,
+        };
+    }
     let (diag, rest) = ws.vectors.split_at_mut(n);
     let (mu, rest) = rest.split_at_mut(n);
     let (cand, rest) = rest.split_at_mut(n);
