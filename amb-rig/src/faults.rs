@@ -201,6 +201,7 @@ pub fn run_all(cfg: &RigConfig) -> Result<Vec<FaultResult>, RigError> {
         let mut plant = cfg.one_dof_config();
         plant.external_force = load.clone();
         modify(&mut plant);
+        let label = format!("faults/{name}");
         let result = match failing {
             Some((a, b)) => {
                 let design = controller::design(cfg, ControllerKind::OfMpc)?;
@@ -210,14 +211,7 @@ pub fn run_all(cfg: &RigConfig) -> Result<Vec<FaultResult>, RigError> {
                     (b / ts) as usize,
                 );
                 let mut ctl = design.controller_with(backend)?;
-                run_named(
-                    &format!("faults/{name}"),
-                    &mut ctl,
-                    plant,
-                    ts,
-                    DURATION,
-                    0.0,
-                )?
+                run_named(&label, &mut ctl, plant, ts, DURATION, 0.0)?
             }
             None => {
                 let mut ctl = controller::build(
@@ -225,14 +219,7 @@ pub fn run_all(cfg: &RigConfig) -> Result<Vec<FaultResult>, RigError> {
                     ControllerKind::OfMpc,
                     crate::controller::BackendKind::Fast,
                 )?;
-                run_named(
-                    &format!("faults/{name}"),
-                    &mut ctl,
-                    plant,
-                    ts,
-                    DURATION,
-                    0.0,
-                )?
+                run_named(&label, &mut ctl, plant, ts, DURATION, 0.0)?
             }
         };
         let s = &result.samples;
