@@ -367,10 +367,38 @@ fn main() -> ExitCode {
 }
 
 fn design(cfg: &RigConfig, ts: Option<f64>, json: bool) -> Result<(), RigError> {
-    let report = DesignReport::compute(cfg, ts.unwrap_or(cfg.controller.ts))?;
+    use amb_rig::output::tables::{is_paper_config, Tables};
+    let ts = ts.unwrap_or(cfg.controller.ts);
+    let report = DesignReport::compute(cfg, ts)?;
+    // the paper's Tables 2-3 are at 1 ms; beside them when this is the
+    // paper's configuration at that rate
+    let paper = (is_paper_config(cfg) && ts == 1e-3)
+        .then(|| Tables::compute(cfg))
+        .transpose()?;
     if json {
-        amb_rig::cli::emit_json(&report)
-    } else {
-        amb_rig::cli::emit(&amb_rig::design::render_table(&report))
+        let mut v = serde_json::to_value(&report)?;
+        if let (Some(t), serde_json::Value::Object(map)) = (&paper, &mut v) {
+            map.insert(
+                "paper_tables".into(),
+                serde_json::json!({
+                    "paper_p": t.paper_p,
+                    "paper_l": t.paper_l,
+                    "note": amb_rig::output::tables::L_X1_NOTE,
+                }),
+            );
+        }
+        return amb_rig::cli::emit_json(&v);
     }
+    let mut text = amb_rig::design::render_table(&report);
+    match &paper {
+        Some(t) => {
+            text.push_str("\nThe paper's Tables 2-3 beside this design:\n\n");
+            text.push_str(&t.markdown());
+        }
+        None if is_paper_config(cfg) => text.push_str(
+            "\nThe paper's Tables 2-3 hold at Ts = 1 ms: `amb-rig design --ts 0.001` prints them beside the design.\n",
+        ),
+        None => {}
+    }
+    amb_rig::cli::emit(&text)
 }

@@ -188,3 +188,41 @@ fn design_follows_the_config_and_tables_agree() {
     assert_eq!(t["at_controller_rate"]["p"], d["p"]);
     assert_eq!(t["at_controller_rate"]["k"], d["k"]);
 }
+
+/// `design` on the paper's configuration at the paper's 1 ms prints
+/// Tables 2-3 beside its own values with the L_x1 note (JSON: the
+/// `paper_tables` key); another configuration gets no such block.
+#[test]
+fn design_shows_the_papers_tables_beside_its_own() {
+    let run = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_amb-rig"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let text = run(&["design", "--ts", "0.001"]);
+    assert!(text.contains("Tables 2-3 beside this design"), "{text}");
+    assert!(
+        text.contains("| P11 (Table 3) | 98255756 | 98338729 |"),
+        "{text}"
+    );
+    assert!(text.contains("| L_x1 (Table 2) | 1 | 0.793 |"), "{text}");
+    assert!(text.contains("L_x1: the paper prints 1"), "{text}");
+    let json: serde_json::Value =
+        serde_json::from_str(&run(&["design", "--ts", "0.001", "--json"])).unwrap();
+    assert_eq!(json["paper_tables"]["paper_l"][2], 28325.0);
+    assert!(run(&["design"]).contains("design --ts 0.001` prints them"));
+    let path = std::env::temp_dir().join(format!("amb-design-{}.toml", std::process::id()));
+    std::fs::write(&path, "[controller]\nq = [1e6, 0.1]\n").unwrap();
+    let other = run(&[
+        "design",
+        "--ts",
+        "0.001",
+        "--config",
+        path.to_str().unwrap(),
+    ]);
+    assert!(!other.contains("Table 3"), "{other}");
+    let _ = std::fs::remove_file(&path);
+}
