@@ -100,6 +100,10 @@ fn one(v: &DVector<f64>, what: &'static str) -> Result<f64> {
 }
 
 impl Control for EmbeddedPaperControl {
+    fn sample_time(&self) -> Option<f64> {
+        Some(self.inner.design().ts)
+    }
+
     fn dims(&self) -> Dims {
         Dims {
             nx: 2,

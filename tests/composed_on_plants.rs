@@ -176,3 +176,23 @@ fn both_rotor_architectures_carry_the_rotor_weight() {
         }
     }
 }
+
+/// A controller designed at 5 kHz, stepped at 1 kHz, is refused by the
+/// checked runner with a typed error (the design predicts the wrong
+/// plant); at its own period it runs.
+#[test]
+fn the_checked_runner_refuses_a_period_the_design_was_not_made_for() {
+    let design = one_dof_design();
+    let mut ctl = design.controller().unwrap();
+    assert_eq!(ctl.sample_time(), Some(200e-6));
+    let mut plant = OneDofAmb::new(OneDofConfig::default()).unwrap();
+    let mut tail = Tail::new(0.0, 1, |p: &OneDofAmb| vec![p.state().q]);
+    match closed_loop::try_run(&mut plant, &mut ctl, 1e-3, 10, &mut tail) {
+        Err(CoreError::InvalidParameter { value, .. }) => assert_eq!(value, 1e-3),
+        other => panic!("{other:?}"),
+    }
+    assert!(closed_loop::try_run(&mut plant, &mut ctl, 200e-6, 10, &mut tail).is_ok());
+    // a bank of per-axis controllers says the same
+    let bank = amb::mpc::PerAxis::new(vec![design.controller().unwrap()]).unwrap();
+    assert_eq!(bank.sample_time(), Some(200e-6));
+}

@@ -64,6 +64,42 @@ pub trait Observer<P: ?Sized> {
     fn stepped(&mut self, plant: &P, status: PlantStatus) -> bool;
 }
 
+/// [`run`], after checking that the controller was designed for the
+/// period `ts` \[s\] it is stepped at (when it says: [`Control::sample_time`]):
+/// a design discretised at another rate predicts the wrong plant, which is
+/// an error, not a run. A relative difference up to 1e-9 is rounding.
+#[track_caller]
+pub fn try_run<P, C, O>(
+    plant: &mut P,
+    controller: &mut C,
+    ts: f64,
+    periods: usize,
+    observer: &mut O,
+) -> crate::Result<LoopStats>
+where
+    P: Plant + ?Sized,
+    C: Control + ?Sized,
+    O: Observer<P> + ?Sized,
+{
+    check_sample_time(controller, ts)?;
+    Ok(run(plant, controller, ts, periods, observer))
+}
+
+/// Checks that `controller` was designed for the period `ts` \[s\] (or does
+/// not say what it was designed for).
+pub fn check_sample_time<C: Control + ?Sized>(controller: &C, ts: f64) -> crate::Result<()> {
+    match controller.sample_time() {
+        Some(design) if !(ts.is_finite() && (ts - design).abs() <= 1e-9 * design.abs()) => {
+            Err(crate::CoreError::InvalidParameter {
+                what: "closed-loop period Ts [s]",
+                value: ts,
+                rule: "differs from the sample time the controller was designed for (Control::sample_time)",
+            })
+        }
+        _ => Ok(()),
+    }
+}
+
 /// How a run went.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoopStats {

@@ -281,6 +281,9 @@ impl<E: Estimator, T: TargetSolver, M: MpcBackend> Control for Controller<E, T, 
     fn dims(&self) -> Dims {
         self.estimator.dims()
     }
+    fn sample_time(&self) -> Option<f64> {
+        self.backend.sample_time()
+    }
     fn step(&mut self, r: &DVector<f64>, y: &DVector<f64>, u: &mut DVector<f64>) -> PeriodStatus {
         Controller::step(self, r, y, u)
     }

@@ -33,6 +33,8 @@ use crate::settings::MpcSettings;
 pub struct CondensedMpc {
     pub(crate) dims: Dims,
     pub(crate) horizon: usize,
+    /// Sample time of the model \[s\].
+    pub(crate) ts: f64,
     pub(crate) a: DMatrix<f64>,
     pub(crate) b: DMatrix<f64>,
     pub(crate) bd: DMatrix<f64>,
@@ -108,6 +110,7 @@ impl CondensedMpc {
         Ok(Self {
             dims,
             horizon: n,
+            ts: model.ts(),
             a: a.clone(),
             b: b.clone(),
             bd: bd.clone(),
@@ -132,6 +135,10 @@ impl CondensedMpc {
     /// Horizon `N`.
     pub fn horizon(&self) -> usize {
         self.horizon
+    }
+    /// Sample time of the prediction model \[s\].
+    pub fn sample_time(&self) -> f64 {
+        self.ts
     }
     /// Condensed Hessian `H` (`N nu x N nu`).
     pub fn hessian(&self) -> &DMatrix<f64> {

@@ -39,6 +39,9 @@ impl<B: MpcBackend> MpcBackend for FailingBackend<B> {
     fn dims(&self) -> Dims {
         self.inner.dims()
     }
+    fn sample_time(&self) -> Option<f64> {
+        self.inner.sample_time()
+    }
     fn solve(
         &mut self,
         x: &DVector<f64>,

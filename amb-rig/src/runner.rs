@@ -142,7 +142,7 @@ pub fn run_named<C: Control + ?Sized>(
         watch: crate::budget::Watch::default(),
         events: crate::events::EventLog::new(label),
     };
-    let stats = closed_loop::run(&mut plant, controller, ts, steps, &mut rec);
+    let stats = closed_loop::try_run(&mut plant, controller, ts, steps, &mut rec)?;
     rec.events.finish(plant.time());
     rec.watch.result(duration)?;
     Ok(RunResult {

@@ -68,6 +68,12 @@ impl SolveStatus {
 pub trait MpcBackend {
     /// Dimensions of the model it was designed for.
     fn dims(&self) -> Dims;
+    /// The sample time its prediction model was discretised at \[s\], if
+    /// it knows one (the default: `None`). A runner compares it with the
+    /// period it steps at ([`closed_loop::try_run`](crate::closed_loop::try_run)).
+    fn sample_time(&self) -> Option<f64> {
+        None
+    }
     /// Solves for the first input of the optimal sequence and writes it to `u`
     /// (`nu`, e.g. control current \[A\]).
     fn solve(
@@ -82,6 +88,9 @@ pub trait MpcBackend {
 impl<M: MpcBackend + ?Sized> MpcBackend for Box<M> {
     fn dims(&self) -> Dims {
         (**self).dims()
+    }
+    fn sample_time(&self) -> Option<f64> {
+        (**self).sample_time()
     }
     fn solve(
         &mut self,

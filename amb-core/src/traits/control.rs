@@ -20,6 +20,12 @@ pub trait Control {
     /// lengths `nx`, `nd` of [`x_hat`](Control::x_hat) and
     /// [`d_hat`](Control::d_hat).
     fn dims(&self) -> Dims;
+    /// The sample time the controller was designed for \[s\], if it knows
+    /// one (the default: `None`); see
+    /// [`closed_loop::try_run`](crate::closed_loop::try_run).
+    fn sample_time(&self) -> Option<f64> {
+        None
+    }
     /// One control period: reference `r` (`ny`, e.g. \[m\]) and measurement
     /// `y` (`ny`, \[m\]) in, the input `u(k)` (`nu`, e.g. \[A\]) written into `u`.
     fn step(&mut self, r: &DVector<f64>, y: &DVector<f64>, u: &mut DVector<f64>) -> PeriodStatus;
@@ -52,6 +58,9 @@ pub trait Control {
 impl<C: Control + ?Sized> Control for Box<C> {
     fn dims(&self) -> Dims {
         (**self).dims()
+    }
+    fn sample_time(&self) -> Option<f64> {
+        (**self).sample_time()
     }
     fn step(&mut self, r: &DVector<f64>, y: &DVector<f64>, u: &mut DVector<f64>) -> PeriodStatus {
         (**self).step(r, y, u)

@@ -119,6 +119,10 @@ impl MpcBackend for ActiveSetBackend {
         self.problem.dims()
     }
 
+    fn sample_time(&self) -> Option<f64> {
+        Some(self.problem.sample_time())
+    }
+
     #[track_caller]
     fn solve(
         &mut self,

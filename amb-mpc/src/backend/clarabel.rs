@@ -206,6 +206,10 @@ impl MpcBackend for ClarabelBackend {
         self.problem.dims()
     }
 
+    fn sample_time(&self) -> Option<f64> {
+        Some(self.problem.sample_time())
+    }
+
     fn solve(
         &mut self,
         x_hat: &DVector<f64>,

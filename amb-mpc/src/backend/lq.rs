@@ -11,6 +11,7 @@ use crate::problem::CondensedMpc;
 #[derive(Debug, Clone)]
 pub struct LqBackend {
     dims: Dims,
+    ts: f64,
     k: DMatrix<f64>,
     u_min: DVector<f64>,
     u_max: DVector<f64>,
@@ -23,6 +24,7 @@ impl LqBackend {
         let s = problem.settings();
         Self {
             dims: problem.dims(),
+            ts: problem.sample_time(),
             k: problem.lq_gain().clone(),
             u_min: s.u_min.clone(),
             u_max: s.u_max.clone(),
@@ -39,6 +41,10 @@ impl LqBackend {
 impl MpcBackend for LqBackend {
     fn dims(&self) -> Dims {
         self.dims
+    }
+
+    fn sample_time(&self) -> Option<f64> {
+        Some(self.ts)
     }
 
     fn solve(

@@ -105,6 +105,10 @@ fn take(from: &DVector<f64>, k: usize, n: usize, into: &mut DVector<f64>) {
 }
 
 impl<C: Control> Control for PerAxis<C> {
+    fn sample_time(&self) -> Option<f64> {
+        self.axes.first().and_then(|a| a.sample_time())
+    }
+
     fn dims(&self) -> Dims {
         let n = self.axes.len();
         Dims {

@@ -156,6 +156,10 @@ impl<C: Control + Redesign> Control for Scheduled<C> {
         self.controller.dims()
     }
 
+    fn sample_time(&self) -> Option<f64> {
+        self.controller.sample_time()
+    }
+
     fn step(&mut self, r: &DVector<f64>, y: &DVector<f64>, u: &mut DVector<f64>) -> PeriodStatus {
         self.controller.step(r, y, u)
     }
