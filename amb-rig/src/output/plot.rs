@@ -214,21 +214,34 @@ fn currents_panel(s: &[Sample]) -> Panel {
     }
 }
 
-/// The plot of one run, panels chosen by scenario.
+/// The plot of one run of a scenario, panels chosen by the scenario.
 pub fn plot_run(
     path: &Path,
     scenario: &Scenario,
     cfg: &RigConfig,
     run: &FinishedRun,
 ) -> Result<(), RigError> {
-    let s = &run.result.samples;
     let title = format!(
         "{}: {} ({})",
         scenario.name,
         run.spec.label,
         run.controller.name()
     );
-    let panels = match scenario.plot {
+    plot_samples(path, &title, cfg, &run.result.samples, scenario.plot)
+}
+
+/// The plot of any 1-DOF run's samples (e.g. the `samples` of
+/// [`crate::runner::run`] with a controller of your own) to the PNG at
+/// `path`, with `title` and the panels of `layout`; `cfg` gives the
+/// current-force factor of the nominal-force trace.
+pub fn plot_samples(
+    path: &Path,
+    title: &str,
+    cfg: &RigConfig,
+    s: &[crate::runner::Sample],
+    layout: PlotLayout,
+) -> Result<(), RigError> {
+    let panels = match layout {
         PlotLayout::LoadStaircase => vec![
             force_panel(cfg, s, "(a) applied load vs estimated force"),
             command_panel(s, "(b) MPC command"),
@@ -262,7 +275,7 @@ pub fn plot_run(
             displacement_panel(s, "(c) displacement: sensor vs Kalman estimate"),
         ],
     };
-    draw(path, &title, &panels)
+    draw(path, title, &panels)
 }
 
 /// Fig. 5 as in the paper: OF-MPC displacement, MPC displacement, d_hat, bias.
