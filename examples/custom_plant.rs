@@ -3,7 +3,10 @@
 //! The plant implements `Plant` in user code; its nominal model goes through
 //! discretisation, the Kalman design, eq (17) targets and the MPC; the loop
 //! lifts the ball from 0.5 mm off its set point, rejects a 0.1 N load step
-//! without offset, and checks that it stays levitated.
+//! without offset, and checks that it stays levitated. The loop is the
+//! library's generic runner, `closed_loop::try_run`, which drives any
+//! `Plant` with any `Control` (and refuses a period the design was not
+//! made for).
 //!
 //! Run: `cargo run --release --example custom_plant`
 
@@ -26,8 +29,8 @@ struct MaglevBall {
     i_max: f64,
     z_min: f64,
     z_max: f64,
-    state: [f64; 2], // [z, dz/dt]
-    load: f64,       // extra downward force [N]
+    state: [f64; 2],       // [z, dz/dt]
+    load_step: (f64, f64), // an extra downward force [N] from a time [s] on
     t: f64,
 }
 
@@ -43,7 +46,7 @@ impl MaglevBall {
             z_min: 1e-3,
             z_max: 10e-3,
             state: [z0 + 0.5e-3, 0.0],
-            load: 0.0,
+            load_step: (1.5, 0.1), // a 0.1 N load step at 1.5 s
             t: 0.0,
         }
     }
@@ -62,7 +65,9 @@ impl Plant for MaglevBall {
     fn step(&mut self, u: &DVector<f64>, dt: f64) -> PlantStatus {
         let rejected = !u[0].is_finite();
         let i = (self.i0 + if rejected { 0.0 } else { u[0] }).clamp(0.0, self.i_max);
-        let (m, k, load) = (self.m, self.k, self.load);
+        let (at, force) = self.load_step;
+        let load = if self.t >= at { force } else { 0.0 };
+        let (m, k) = (self.m, self.k);
         let mut touchdown = false;
         for _ in 0..10 {
             rk4(&mut self.state, dt / 10.0, |s| {
@@ -99,6 +104,33 @@ impl Plant for MaglevBall {
     }
 }
 
+/// What the run shows: the last and the largest measurement after 1 s
+/// [m], and a touchdown, which ends it.
+struct Watch {
+    worst: f64,
+    last: f64,
+    touchdown: Option<f64>,
+}
+
+impl closed_loop::Observer<MaglevBall> for Watch {
+    fn reference(&mut self, _: &MaglevBall, r: &mut DVector<f64>) -> Option<f64> {
+        r[0] = 0.0; // the set point
+        None
+    }
+    fn period(&mut self, p: &closed_loop::Period<'_, MaglevBall>) {
+        self.last = p.y[0];
+        if p.plant.time() > 1.0 {
+            self.worst = self.worst.max(p.y[0].abs());
+        }
+    }
+    fn stepped(&mut self, plant: &MaglevBall, status: PlantStatus) -> bool {
+        if status.touchdown {
+            self.touchdown = Some(plant.time());
+        }
+        !status.touchdown
+    }
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let ts = 1e-3;
     let mut ball = MaglevBall::new(5e-3, 1.0);
@@ -109,24 +141,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let design = MpcDesign::new(&model, MpcSettings::new(15, q, dmatrix![1.0], 1.0))?;
     let mut ctl = design.controller(kalman, design.active_set_backend()?)?;
 
-    let (r, mut y, mut u) = (dvector![0.0], DVector::zeros(1), DVector::zeros(1));
-    let mut worst = 0.0f64;
-    for k in 0..3000 {
-        if k == 1500 {
-            ball.load = 0.1; // a 0.1 N load step at 1.5 s
-        }
-        ball.measure(&mut y);
-        let _ = ctl.step(&r, &y, &mut u);
-        if ball.step(&u, ts).touchdown {
-            return Err(format!("the ball hit a stop at t = {:.3} s", ball.time()).into());
-        }
-        if k > 1000 {
-            worst = worst.max(y[0].abs());
-        }
+    let mut watch = Watch {
+        worst: 0.0,
+        last: 0.0,
+        touchdown: None,
+    };
+    closed_loop::try_run(&mut ball, &mut ctl, ts, 3000, &mut watch)?;
+    if let Some(t) = watch.touchdown {
+        return Err(format!("the ball hit a stop at t = {t:.3} s").into());
     }
     let d_hat = ctl.estimator().d_hat()[0];
-    println!("levitated 3 s: final offset {:.3} um, largest excursion after 1 s {:.1} um, d_hat {d_hat:.4} N (load 0.1 N)", y[0] * 1e6, worst * 1e6);
-    if y[0].abs() > 1e-6 || worst > 1e-3 {
+    println!(
+        "levitated 3 s: final offset {:.3} um, largest excursion after 1 s {:.1} um, d_hat {d_hat:.4} N (load 0.1 N)",
+        watch.last * 1e6,
+        watch.worst * 1e6
+    );
+    if watch.last.abs() > 1e-6 || watch.worst > 1e-3 {
         return Err("the ball is not held at its set point".into());
     }
     Ok(())
