@@ -132,8 +132,7 @@ pub fn run(
     if let Some(dir) = out {
         let staged = output::Staged::new(dir, options.force)?;
         outcome.write(entry, staged.path(), cfg, options.timing)?;
-        let files = staged.commit()?;
-        tracing::info!("{}", output::wrote_line(dir, &files));
+        staged.commit()?;
     }
     if json {
         emit_json(&if options.timing {
@@ -192,8 +191,7 @@ pub fn reproduce(
     let elapsed = start.elapsed().as_secs_f64();
     let text = output::report::render(cfg, &outcomes, &analysis_text, elapsed);
     output::write_text(&dir.join("report.md"), &text)?;
-    let files = staged.commit()?;
-    tracing::info!("{}", output::wrote_line(out, &files));
+    staged.commit()?;
     let path = out.join("report.md");
     if json {
         // deterministic: no wall-clock figures
@@ -235,8 +233,7 @@ pub fn analyse(
         output::plot::plot_analysis(staged.path(), &a)?;
         let text = serde_json::to_string_pretty(&a)?;
         output::write_text(&staged.path().join("analysis.json"), &text)?;
-        let files = staged.commit()?;
-        tracing::info!("{}", output::wrote_line(dir, &files));
+        staged.commit()?;
     }
     if json {
         emit_json(&a)

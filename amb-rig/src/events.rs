@@ -7,16 +7,23 @@
 
 use amb_core::controller::PeriodStatus;
 
-/// One kind of episode: when it started and how many periods it has lasted.
-#[derive(Debug, Default)]
+/// One kind of episode (named `what`): when it started and how many
+/// periods it has lasted.
+#[derive(Debug)]
 struct Episode {
+    what: &'static str,
     since: Option<(f64, usize)>,
 }
 
 impl Episode {
+    const fn new(what: &'static str) -> Self {
+        Self { what, since: None }
+    }
+
     /// Advances by one period in which the condition is `on` at time `t`
-    /// \[s\]; `what` names it.
-    fn step(&mut self, on: bool, t: f64, run: &str, what: &str) {
+    /// \[s\].
+    fn step(&mut self, on: bool, t: f64, run: &str) {
+        let what = self.what;
         match (&mut self.since, on) {
             (None, true) => {
                 tracing::debug!("{run}: t = {t:.4} s: {what} begins");
@@ -35,7 +42,7 @@ impl Episode {
 }
 
 /// The events of one run.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub(crate) struct EventLog {
     run: String,
     rejected: Episode,
@@ -49,31 +56,19 @@ impl EventLog {
     pub(crate) fn new(run: &str) -> Self {
         Self {
             run: run.to_string(),
-            ..Self::default()
+            rejected: Episode::new("measurement rejected"),
+            fallback: Episode::new("fallback law (the QP gave no input)"),
+            held: Episode::new("previous input held (no usable input)"),
+            design: None,
         }
     }
 
     /// One controller period at time `t` \[s\].
     pub(crate) fn period(&mut self, t: f64, status: &PeriodStatus, schedule_index: usize) {
         let run = &self.run;
-        self.rejected.step(
-            status.measurement_rejected(),
-            t,
-            run,
-            "measurement rejected",
-        );
-        self.fallback.step(
-            status.fallback_used,
-            t,
-            run,
-            "fallback law (the QP gave no input)",
-        );
-        self.held.step(
-            status.held_previous_input,
-            t,
-            run,
-            "previous input held (no usable input)",
-        );
+        self.rejected.step(status.measurement_rejected(), t, run);
+        self.fallback.step(status.fallback_used, t, run);
+        self.held.step(status.held_previous_input, t, run);
         if let Some(old) = self.design.filter(|&d| d != schedule_index) {
             tracing::debug!("{run}: t = {t:.4} s: design {old} -> {schedule_index} (schedule)");
         }
@@ -98,11 +93,9 @@ impl EventLog {
 
     /// The end of the run at time `t` \[s\]: open episodes are closed.
     pub(crate) fn finish(&mut self, t: f64) {
-        let run = self.run.clone();
-        self.rejected.step(false, t, &run, "measurement rejected");
-        self.fallback
-            .step(false, t, &run, "fallback law (the QP gave no input)");
-        self.held
-            .step(false, t, &run, "previous input held (no usable input)");
+        let run = &self.run;
+        for e in [&mut self.rejected, &mut self.fallback, &mut self.held] {
+            e.step(false, t, run);
+        }
     }
 }

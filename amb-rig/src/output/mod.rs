@@ -15,7 +15,7 @@ use crate::error::RigError;
 use crate::scenario::Scenario;
 use crate::simulate::{FinishedRun, ScenarioReport};
 
-pub use staged::{wrote_line, Staged};
+pub use staged::Staged;
 pub use trace::write_csv;
 
 /// An output error naming the file.

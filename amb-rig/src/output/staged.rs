@@ -70,9 +70,9 @@ impl Staged {
     }
 
     /// Puts the written folder in place of the target (an earlier amb-rig
-    /// output there is removed first); returns the files written, relative
-    /// to the target, sorted.
-    pub fn commit(mut self) -> Result<Vec<PathBuf>, RigError> {
+    /// output there is removed first) and reports the files written
+    /// (relative to the target, sorted) as a `tracing` info event.
+    pub fn commit(mut self) -> Result<(), RigError> {
         let mut files = Vec::new();
         list_files(&self.work, Path::new(""), &mut files);
         files.retain(|f| f.as_os_str() != OUTPUT_MARKER);
@@ -84,7 +84,8 @@ impl Staged {
             }
             std::fs::rename(&self.work, &self.dir).map_err(|e| io_err(&self.dir, e))?;
         }
-        Ok(files)
+        tracing::info!("{}", wrote_line(&self.dir, &files));
+        Ok(())
     }
 }
 
@@ -111,7 +112,7 @@ fn list_files(root: &Path, rel: &Path, out: &mut Vec<PathBuf>) {
 }
 
 /// The line a command prints (on standard error) after writing `dir`.
-pub fn wrote_line(dir: &Path, files: &[PathBuf]) -> String {
+fn wrote_line(dir: &Path, files: &[PathBuf]) -> String {
     let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
     format!(
         "wrote {} files to {}: {}\n",
