@@ -183,7 +183,7 @@ pub fn reproduce(
     let analysis = crate::analysis::analyse(cfg)?;
     let adir = dir.join("analysis");
     std::fs::create_dir_all(&adir).map_err(|e| io_err(&adir, e))?;
-    output::plot::plot_analysis(&adir, &analysis)?;
+    output::bode::plot_analysis(&adir, &analysis)?;
     let analysis_text = output::analysis_summary(&analysis);
     if !json {
         emit(&analysis_text)?;
@@ -230,7 +230,7 @@ pub fn analyse(
     let a = crate::analysis::analyse(cfg)?;
     if let Some(dir) = out {
         let staged = output::Staged::new(dir, force)?;
-        output::plot::plot_analysis(staged.path(), &a)?;
+        output::bode::plot_analysis(staged.path(), &a)?;
         let text = serde_json::to_string_pretty(&a)?;
         output::write_text(&staged.path().join("analysis.json"), &text)?;
         staged.commit()?;

@@ -21,8 +21,9 @@ use crate::rotor::scenario::{FinishedRotorRun, RotorReport, RotorSetup};
 use crate::scenario::Scenario;
 use crate::simulate::{simulate_on, FinishedRun, ScenarioReport};
 
-/// Version of the JSON result schema (`docs/result.schema.json`).
-pub const SCHEMA_VERSION: u32 = 1;
+/// Version of the JSON result schema (`docs/result.schema.json`); 2 added
+/// `backup_clearance_m` to the rotor results.
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// The wall-clock keys of a result: how fast this machine ran, not what the
 /// scenario gives. [`Outcome::json`] leaves them out unless asked

@@ -60,8 +60,18 @@ pub struct Scenario {
     pub runs: Vec<RunSpec>,
     /// The panels of each run's plot.
     pub plot: PlotLayout,
-    /// Also plot the first two runs over each other (Fig. 5: OF-MPC vs MPC).
-    pub overlay: bool,
+    /// Also draw the runs in one figure, and how.
+    pub overlay: Option<Overlay>,
+}
+
+/// How the runs of a scenario share one figure (`<scenario>.png`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Overlay {
+    /// Every run's force, displacement and command over each other
+    /// (Fig. 4: the three amplitudes).
+    Runs,
+    /// Two runs, OF-MPC then plain MPC, panel by panel (Fig. 5).
+    Controllers,
 }
 
 fn base(label: &str, duration: f64) -> RunSpec {
@@ -130,7 +140,7 @@ fn scenario(
         description,
         runs,
         plot,
-        overlay: false,
+        overlay: None,
     })
 }
 
@@ -150,7 +160,9 @@ fn fig4(cfg: &RigConfig) -> Result<Scenario, RigError> {
         .iter()
         .map(|&i| disturbance_current_run(&format!("{i} A"), cfg, i, 0.6, true))
         .collect::<Result<_, _>>()?;
-    scenario("fig4", runs, PlotLayout::Disturbance)
+    let mut sc = scenario("fig4", runs, PlotLayout::Disturbance)?;
+    sc.overlay = Some(Overlay::Runs);
+    Ok(sc)
 }
 
 fn fig5(cfg: &RigConfig) -> Result<Scenario, RigError> {
@@ -188,7 +200,7 @@ fn fig5(cfg: &RigConfig) -> Result<Scenario, RigError> {
         ],
         PlotLayout::BiasSweep,
     )?;
-    sc.overlay = true;
+    sc.overlay = Some(Overlay::Controllers);
     Ok(sc)
 }
 

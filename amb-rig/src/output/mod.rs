@@ -1,6 +1,8 @@
 //! Files a scenario writes (trace CSV, metrics JSON, plots) and the
 //! console summary; the reproduction report.
 
+pub mod bode;
+pub(crate) mod figure;
 pub mod plot;
 pub mod report;
 mod staged;
@@ -12,7 +14,7 @@ use std::path::Path;
 
 use crate::config::RigConfig;
 use crate::error::RigError;
-use crate::scenario::Scenario;
+use crate::scenario::{Overlay, Scenario};
 use crate::simulate::{FinishedRun, ScenarioReport};
 
 pub use staged::Staged;
@@ -131,9 +133,9 @@ pub fn run_stem(scenario: &str, run: &FinishedRun) -> String {
     format!("{scenario}_{label}")
 }
 
-/// Writes `dir/<scenario>_<run>.csv` and `.png` for every run, and
-/// `dir/<scenario>.png` with the first two runs overlaid where the
-/// scenario asks for it (Fig. 5).
+/// Writes `dir/<scenario>_<run>.csv`, `.png` and `.svg` for every run,
+/// and `dir/<scenario>.png` (and `.svg`) with the runs overlaid where the
+/// scenario asks for it (Figs 4 and 5).
 pub fn write_scenario(
     dir: &Path,
     cfg: &RigConfig,
@@ -146,12 +148,11 @@ pub fn write_scenario(
         write_csv(&dir.join(format!("{stem}.csv")), &run.result.samples)?;
         plot::plot_run(&dir.join(format!("{stem}.png")), scenario, cfg, run)?;
     }
-    if scenario.overlay && runs.len() == 2 {
-        plot::plot_fig5(
-            &dir.join(format!("{}.png", scenario.name)),
-            &runs[0],
-            &runs[1],
-        )?;
+    let path = dir.join(format!("{}.png", scenario.name));
+    match (scenario.overlay, runs) {
+        (Some(Overlay::Controllers), [of, plain]) => plot::plot_fig5(&path, cfg, of, plain)?,
+        (Some(Overlay::Runs), runs) if !runs.is_empty() => plot::plot_fig4(&path, cfg, runs)?,
+        _ => {}
     }
     Ok(())
 }

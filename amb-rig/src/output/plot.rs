@@ -1,50 +1,19 @@
-//! PNG plots laid out like the paper's figures (plotters).
+//! The 1-DOF figures laid out like the paper's (PNG and SVG, see
+//! [`super::figure`]): one figure per run, Fig. 4's three amplitudes
+//! overlaid and Fig. 5's two controllers side by side.
 
 use std::path::Path;
 
-use plotters::prelude::*;
+use amb_plants::one_dof::ElectromagnetPair;
 
+use super::figure::{
+    self, Figure, Line, Mark, Panel, Stroke, BLUE, GREEN, GREY, ORANGE, PURPLE, RED,
+};
 use crate::config::RigConfig;
 use crate::error::RigError;
 use crate::runner::Sample;
 use crate::scenario::{PlotLayout, Scenario};
 use crate::simulate::FinishedRun;
-
-/// One line of a panel.
-pub(crate) struct Line {
-    pub(crate) label: String,
-    pub(crate) color: RGBColor,
-    pub(crate) points: Vec<(f64, f64)>,
-}
-
-/// One panel: a y label and its lines.
-pub(crate) struct Panel {
-    pub(crate) title: String,
-    pub(crate) y_label: String,
-    pub(crate) lines: Vec<Line>,
-}
-
-/// The font of every plot: DejaVu Sans, shipped in `assets/fonts` under its
-/// licence (Bitstream Vera, `LICENSE-DejaVu.txt`) and rendered by plotters'
-/// pure-Rust `ab_glyph` path, so plotting needs no system font library.
-static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-
-/// Registers [`FONT`] as plotters' `sans-serif` once; every drawing
-/// function calls this before it draws text (`path`: the plot, for the
-/// error).
-pub(crate) fn ensure_font(path: &Path) -> Result<(), RigError> {
-    static REGISTERED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| {
-        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok()
-    });
-    if !ok {
-        return Err(RigError::Plot {
-            path: path.to_path_buf(),
-            message: "the shipped font could not be read".into(),
-        });
-    }
-    Ok(())
-}
 
 pub(crate) fn err(path: &Path, e: impl std::fmt::Display) -> RigError {
     RigError::Plot {
@@ -57,164 +26,207 @@ fn series(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
     samples.iter().map(|s| (s.t, f(s))).collect()
 }
 
-pub(crate) const BLUE_: RGBColor = RGBColor(31, 119, 180);
-pub(crate) const ORANGE_: RGBColor = RGBColor(255, 127, 14);
-pub(crate) const GREEN_: RGBColor = RGBColor(44, 160, 44);
-pub(crate) const GREY_: RGBColor = RGBColor(90, 90, 90);
-
-fn draw(path: &Path, title: &str, panels: &[Panel]) -> Result<(), RigError> {
-    draw_x(path, title, panels, "time [s]")
+/// The force the disturbance input of the design model stands for, from
+/// the nonlinear force law (eq 2) at the sample's coil currents:
+/// `F(i1, i2, q) + F_ext - k_i u - k_q q` \[N\] (the paper's Fig. 3a
+/// "force from model simulation"). It holds the disturbance current's
+/// force, the external load and the plant-model mismatch; an ideal
+/// estimator's `d_hat` converges to it.
+fn model_force(cfg: &RigConfig, pair: &ElectromagnetPair, s: &Sample) -> f64 {
+    let p = &cfg.plant.params;
+    pair.force(s.i1, s.i2, s.q) + s.f_ext
+        - p.force_current_factor * s.u
+        - p.negative_stiffness * s.q
 }
 
-/// Stacked panels sharing the x axis `x_desc`, written atomically.
-pub(crate) fn draw_x(
-    path: &Path,
-    title: &str,
-    panels: &[Panel],
-    x_desc: &str,
-) -> Result<(), RigError> {
-    super::atomic(path, |tmp| draw_x_to(tmp, title, panels, x_desc))
+/// The nominal force applied, `k_i i_d + F_ext` \[N\].
+fn nominal_force(cfg: &RigConfig, s: &Sample) -> f64 {
+    cfg.plant.params.force_current_factor * s.i_d + s.f_ext
 }
 
-fn draw_x_to(path: &Path, title: &str, panels: &[Panel], x_desc: &str) -> Result<(), RigError> {
-    let h = 280 * panels.len() as u32 + 40;
-    ensure_font(path)?;
-    let root = BitMapBackend::new(path, (1000, h)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let root = root
-        .titled(title, ("sans-serif", 22))
-        .map_err(|e| err(path, e))?;
-    let areas = root.split_evenly((panels.len(), 1));
-    for (area, panel) in areas.iter().zip(panels) {
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for l in &panel.lines {
-            for &(x, y) in &l.points {
-                if x.is_finite() && y.is_finite() {
-                    x0 = x0.min(x);
-                    x1 = x1.max(x);
-                    y0 = y0.min(y);
-                    y1 = y1.max(y);
-                }
-            }
-        }
-        if x0 >= x1 {
-            x1 = x0 + 1.0;
-        }
-        let pad = ((y1 - y0) * 0.08).max(1e-9);
-        let (y0, y1) = (y0 - pad, y1 + pad);
-        let mut chart = ChartBuilder::on(area)
-            .caption(&panel.title, ("sans-serif", 16))
-            .margin(8)
-            .x_label_area_size(32)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| err(path, e))?;
-        chart
-            .configure_mesh()
-            .x_desc(x_desc)
-            .y_desc(panel.y_label.as_str())
-            .draw()
-            .map_err(|e| err(path, e))?;
-        for l in &panel.lines {
-            let color = l.color;
-            chart
-                .draw_series(LineSeries::new(
-                    l.points.iter().copied(),
-                    color.stroke_width(2),
-                ))
-                .map_err(|e| err(path, e))?
-                .label(l.label.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(|e| err(path, e))?;
+/// The centred moving mean of `points` over `window` \[s\] (the
+/// force-law trace carries the sensor noise through `q` and the coil
+/// currents; its mean is what the paper's noise-free simulation shows).
+fn moving_mean(points: Vec<(f64, f64)>, window: f64) -> Vec<(f64, f64)> {
+    if points.len() < 2 {
+        return points;
     }
-    root.present().map_err(|e| err(path, e))
+    let dt = points[1].0 - points[0].0;
+    let half = if dt > 0.0 {
+        (window / dt / 2.0).round() as usize
+    } else {
+        0
+    };
+    let mut prefix = Vec::with_capacity(points.len() + 1);
+    prefix.push(0.0);
+    for &(_, y) in &points {
+        prefix.push(prefix[prefix.len() - 1] + y);
+    }
+    (0..points.len())
+        .map(|k| {
+            let (a, b) = (k.saturating_sub(half), (k + half + 1).min(points.len()));
+            (points[k].0, (prefix[b] - prefix[a]) / (b - a) as f64)
+        })
+        .collect()
+}
+
+/// Averaging window of the force-law trace \[s\].
+const FORCE_LAW_WINDOW: f64 = 5e-3;
+
+fn force_law_line(cfg: &RigConfig, s: &[Sample]) -> Line {
+    let pair = ElectromagnetPair::new(&cfg.plant.params);
+    Line::new(
+        "from the force law (eq 2), 5 ms mean",
+        RED,
+        moving_mean(series(s, |x| model_force(cfg, &pair, x)), FORCE_LAW_WINDOW),
+    )
+    .stroke(Stroke::Dashed)
 }
 
 fn force_panel(cfg: &RigConfig, s: &[Sample], title: &str) -> Panel {
-    let k_i = cfg.plant.params.force_current_factor;
-    Panel {
-        title: title.into(),
-        y_label: "force [N]".into(),
-        lines: vec![
-            Line {
-                label: "applied (nominal k_i i_d + F)".into(),
-                color: GREY_,
-                points: series(s, |x| k_i * x.i_d + x.f_ext),
-            },
-            Line {
-                label: "estimated d_hat (Kalman)".into(),
-                color: BLUE_,
-                points: series(s, |x| x.d_hat),
-            },
+    Panel::time(
+        title,
+        "force [N]",
+        vec![
+            Line::new(
+                "nominal k_i i_d + F_ext",
+                GREY,
+                series(s, |x| nominal_force(cfg, x)),
+            )
+            .stroke(Stroke::Dotted),
+            Line::new("estimated d_hat (Kalman)", BLUE, series(s, |x| x.d_hat)).width(1),
+            force_law_line(cfg, s),
         ],
-    }
+    )
 }
 
 fn command_panel(s: &[Sample], title: &str) -> Panel {
-    Panel {
-        title: title.into(),
-        y_label: "control current u [A]".into(),
-        lines: vec![Line {
-            label: "MPC command u".into(),
-            color: ORANGE_,
-            points: series(s, |x| x.u),
-        }],
-    }
+    Panel::time(
+        title,
+        "control current u [A]",
+        vec![Line::new("MPC command u", ORANGE, series(s, |x| x.u)).width(1)],
+    )
 }
 
+/// Sensor and estimate drawn so that both show: the estimate underneath,
+/// the noisier measurement over it, half transparent.
 fn displacement_panel(s: &[Sample], title: &str) -> Panel {
-    Panel {
-        title: title.into(),
-        y_label: "displacement [um]".into(),
-        lines: vec![
-            Line {
-                label: "measured y".into(),
-                color: GREY_,
-                points: series(s, |x| x.y * 1e6),
-            },
-            Line {
-                label: "estimated q_hat".into(),
-                color: BLUE_,
-                points: series(s, |x| x.q_hat * 1e6),
-            },
-            Line {
-                label: "true q".into(),
-                color: GREEN_,
-                points: series(s, |x| x.q * 1e6),
-            },
+    Panel::time(
+        title,
+        "displacement [µm]",
+        vec![
+            Line::new("estimated q_hat", BLUE, series(s, |x| x.q_hat * 1e6)).width(2),
+            Line::new("true q", GREEN, series(s, |x| x.q * 1e6)).width(1),
+            Line::new("measured y", GREY, series(s, |x| x.y * 1e6))
+                .width(1)
+                .opacity(0.45),
         ],
-    }
+    )
 }
 
-fn currents_panel(s: &[Sample]) -> Panel {
-    Panel {
-        title: "(d) coil currents (one magnet off when |u| > i0)".into(),
-        y_label: "current [A]".into(),
-        lines: vec![
-            Line {
-                label: "i1 (+q magnet)".into(),
-                color: ORANGE_,
-                points: series(s, |x| x.i1),
-            },
-            Line {
-                label: "i2 (-q magnet)".into(),
-                color: BLUE_,
-                points: series(s, |x| x.i2),
-            },
-        ],
-    }
+fn std_dev(v: &[f64]) -> f64 {
+    let m = v.iter().sum::<f64>() / v.len().max(1) as f64;
+    (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / v.len().max(1) as f64).sqrt()
 }
 
-/// The plot of one run of a scenario, panels chosen by the scenario.
+/// The last 0.1 s of a noisy run, where the sensor's and the estimate's
+/// noise can be told apart (with both RMS values in the title, as the
+/// paper quotes them for Fig. 3c); `None` for a noise-free run.
+fn zoom_panel(s: &[Sample], letter: char) -> Option<Panel> {
+    let end = s.last()?.t;
+    let w: Vec<&Sample> = s.iter().filter(|x| x.t >= end - 0.1).collect();
+    let y: Vec<f64> = w.iter().map(|x| x.y).collect();
+    let qh: Vec<f64> = w.iter().map(|x| x.q_hat).collect();
+    let noise: Vec<f64> = w.iter().map(|x| x.y - x.q).collect();
+    if w.len() < 2 || std_dev(&noise) < 1e-9 {
+        return None;
+    }
+    Some(Panel::time(
+        format!(
+            "({letter}) the last 0.1 s: RMS of the sensor {:.2} µm, of the estimate {:.2} µm",
+            1e6 * std_dev(&y),
+            1e6 * std_dev(&qh)
+        ),
+        "displacement [µm]",
+        vec![
+            Line::new(
+                "measured y",
+                GREY,
+                w.iter().map(|x| (x.t, 1e6 * x.y)).collect(),
+            )
+            .width(1),
+            Line::new(
+                "estimated q_hat",
+                BLUE,
+                w.iter().map(|x| (x.t, 1e6 * x.q_hat)).collect(),
+            ),
+        ],
+    ))
+}
+
+fn currents_panel(s: &[Sample], title: &str) -> Panel {
+    Panel::time(
+        title,
+        "current [A]",
+        vec![
+            Line::new("i1 (+q magnet)", ORANGE, series(s, |x| x.i1)).width(1),
+            Line::new("i2 (-q magnet)", BLUE, series(s, |x| x.i2)).width(1),
+        ],
+    )
+}
+
+/// The stretches of constant nominal force (> 0.3 s, non-zero) and, for
+/// each, `100 d_hat / F` with `d_hat` averaged over the stretch's last
+/// [`crate::metrics::STEADY_WINDOW`] (as the level metrics do).
+fn estimation_ratios(cfg: &RigConfig, s: &[Sample]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for k in 1..=s.len() {
+        let end_of_stretch =
+            k == s.len() || nominal_force(cfg, &s[k]) != nominal_force(cfg, &s[start]);
+        if !end_of_stretch {
+            continue;
+        }
+        let f = nominal_force(cfg, &s[start]);
+        let (t0, t1) = (s[start].t, s[k - 1].t);
+        if f != 0.0 && t1 - t0 > 0.3 {
+            let steady: Vec<f64> = s[start..k]
+                .iter()
+                .filter(|x| x.t >= t1 - crate::metrics::STEADY_WINDOW)
+                .map(|x| x.d_hat)
+                .collect();
+            let mean = steady.iter().sum::<f64>() / steady.len() as f64;
+            out.push((f, 100.0 * mean / f));
+        }
+        start = k;
+    }
+    out
+}
+
+fn ratio_panel(cfg: &RigConfig, s: &[Sample]) -> Panel {
+    let mut p = Panel::new(
+        "(e) estimated over applied force at each load (steady, last 0.2 s)",
+        "applied load F [N]",
+        "d_hat / F [%]",
+        vec![Line::new("this run", BLUE, estimation_ratios(cfg, s))
+            .stroke(Stroke::Dots)
+            .width(4)],
+    );
+    p.h_marks = vec![
+        Mark {
+            value: 97.0,
+            label: "paper: about 97 % while |u| < i0".into(),
+        },
+        Mark {
+            value: 90.0,
+            label: "paper: down to 90 % with one magnet off".into(),
+        },
+    ];
+    p
+}
+
+/// The plot of one run of a scenario, panels chosen by the scenario
+/// (PNG at `path`, SVG beside it).
 pub fn plot_run(
     path: &Path,
     scenario: &Scenario,
@@ -232,8 +244,9 @@ pub fn plot_run(
 
 /// The plot of any 1-DOF run's samples (e.g. the `samples` of
 /// [`crate::runner::run`] with a controller of your own) to the PNG at
-/// `path`, with `title` and the panels of `layout`; `cfg` gives the
-/// current-force factor of the nominal-force trace.
+/// `path` and an SVG beside it, with `title` and the panels of `layout`;
+/// `cfg` gives the design model's coefficients (the nominal and the
+/// force-law traces).
 pub fn plot_samples(
     path: &Path,
     title: &str,
@@ -246,264 +259,206 @@ pub fn plot_samples(
             force_panel(cfg, s, "(a) applied load vs estimated force"),
             command_panel(s, "(b) MPC command"),
             displacement_panel(s, "(c) displacement"),
-            currents_panel(s),
+            currents_panel(s, "(d) coil currents (one magnet off when |u| > i0)"),
+            ratio_panel(cfg, s),
         ],
         PlotLayout::BiasSweep => vec![
             displacement_panel(s, "(a) displacement"),
-            Panel {
-                title: "(b) estimated disturbance".into(),
-                y_label: "force [N]".into(),
-                lines: vec![Line {
-                    label: "d_hat".into(),
-                    color: BLUE_,
-                    points: series(s, |x| x.d_hat),
-                }],
-            },
-            Panel {
-                title: "(c) plant bias current".into(),
-                y_label: "i0 [A]".into(),
-                lines: vec![Line {
-                    label: "i0".into(),
-                    color: GREY_,
-                    points: series(s, |x| x.i0),
-                }],
-            },
+            Panel::time(
+                "(b) estimated disturbance",
+                "force [N]",
+                vec![Line::new("d_hat", BLUE, series(s, |x| x.d_hat)).width(1)],
+            ),
+            currents_panel(s, "(c) coil currents"),
+            Panel::time(
+                "(d) plant bias current",
+                "i0 [A]",
+                vec![Line::new("i0", GREY, series(s, |x| x.i0))],
+            ),
         ],
-        PlotLayout::Disturbance => vec![
-            force_panel(cfg, s, "(a) nominal vs estimated force"),
-            command_panel(s, "(b) MPC command"),
-            displacement_panel(s, "(c) displacement: sensor vs Kalman estimate"),
-        ],
+        PlotLayout::Disturbance => {
+            let mut p = vec![
+                force_panel(cfg, s, "(a) nominal, force-law and estimated force"),
+                command_panel(s, "(b) MPC command"),
+                displacement_panel(s, "(c) displacement: sensor vs Kalman estimate"),
+                currents_panel(s, "(d) coil currents"),
+            ];
+            p.extend(zoom_panel(s, 'e'));
+            p
+        }
     };
-    draw(path, title, &panels)
+    figure::write(path, &Figure::stacked(title, panels))
 }
 
-/// Fig. 5 as in the paper: OF-MPC displacement, MPC displacement, d_hat, bias.
-pub fn plot_fig5(path: &Path, of: &FinishedRun, plain: &FinishedRun) -> Result<(), RigError> {
-    let (a, b) = (&of.result.samples, &plain.result.samples);
-    let panels = [
-        Panel {
-            title: "(a) OF-MPC displacement".into(),
-            y_label: "q [um]".into(),
-            lines: vec![Line {
-                label: "true q".into(),
-                color: GREEN_,
-                points: series(a, |x| x.q * 1e6),
-            }],
-        },
-        Panel {
-            title: "(b) plain MPC displacement".into(),
-            y_label: "q [um]".into(),
-            lines: vec![Line {
-                label: "true q".into(),
-                color: ORANGE_,
-                points: series(b, |x| x.q * 1e6),
-            }],
-        },
-        Panel {
-            title: "(c) OF-MPC estimate of the equivalent disturbance force".into(),
-            y_label: "d_hat [N]".into(),
-            lines: vec![Line {
-                label: "d_hat".into(),
-                color: BLUE_,
-                points: series(a, |x| x.d_hat),
-            }],
-        },
-        Panel {
-            title: "(d) plant bias current (controller designed at 0.5 A)".into(),
-            y_label: "i0 [A]".into(),
-            lines: vec![Line {
-                label: "i0".into(),
-                color: GREY_,
-                points: series(a, |x| x.i0),
-            }],
-        },
+const RUN_COLOURS: [plotters::style::RGBColor; 4] = [BLUE, ORANGE, GREEN, PURPLE];
+
+/// Fig. 4 as in the paper: the amplitudes' (a) nominal and estimated
+/// forces, the estimate less its value before the step (the paper removes
+/// that plant-model-mismatch offset in post-processing), (b)
+/// displacements, (c) control currents.
+pub fn plot_fig4(path: &Path, cfg: &RigConfig, runs: &[FinishedRun]) -> Result<(), RigError> {
+    let mut force = Vec::new();
+    let mut disp = Vec::new();
+    let mut current = Vec::new();
+    for (run, &color) in runs.iter().zip(RUN_COLOURS.iter().cycle()) {
+        let s = &run.result.samples;
+        let before: Vec<f64> = s.iter().filter(|x| x.i_d == 0.0).map(|x| x.d_hat).collect();
+        let offset = if before.is_empty() {
+            0.0
+        } else {
+            before.iter().sum::<f64>() / before.len() as f64
+        };
+        let name = &run.spec.label;
+        force.push(
+            Line::new(
+                format!("nominal, {name}"),
+                color,
+                series(s, |x| nominal_force(cfg, x)),
+            )
+            .stroke(Stroke::Dashed),
+        );
+        force.push(
+            Line::new(
+                format!("estimated, {name}"),
+                color,
+                series(s, |x| x.d_hat - offset),
+            )
+            .width(1),
+        );
+        disp.push(Line::new(format!("q, {name}"), color, series(s, |x| x.q * 1e6)).width(1));
+        current.push(Line::new(format!("u, {name}"), color, series(s, |x| x.u)).width(1));
+    }
+    let panels = vec![
+        Panel::time(
+            "(a) nominal (dashed) vs estimated force, offset before the step removed",
+            "force [N]",
+            force,
+        ),
+        Panel::time("(b) displacement of the mass", "displacement [µm]", disp),
+        Panel::time("(c) MPC command", "control current u [A]", current),
     ];
-    draw(
+    figure::write(
         path,
-        "fig5: plant-model mismatch, OF-MPC vs plain MPC",
-        &panels,
+        &Figure::stacked("fig4: step excitation at three amplitudes", panels),
     )
 }
 
-/// A phase curve in degrees made continuous: a jump of more than 180 deg
-/// between neighbouring frequencies is a wrap at +-180 deg and is undone
-/// by whole turns (the data stay wrapped in analysis.json).
-fn unwrap_deg(points: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
-    let mut out: Vec<(f64, f64)> = Vec::new();
-    let mut turns = 0.0;
-    let mut last: Option<f64> = None;
-    for (f, phase) in points {
-        if let Some(prev) = last {
-            let step = phase - prev;
-            if step > 180.0 {
-                turns -= 360.0 * (step / 360.0).round().max(1.0);
-            } else if step < -180.0 {
-                turns += 360.0 * (-step / 360.0).round().max(1.0);
-            }
-        }
-        last = Some(phase);
-        out.push((f, phase + turns));
-    }
-    out
-}
-
-/// A curve of the analysis plot: points, colour, legend.
-type Curve = (Vec<(f64, f64)>, RGBColor, String);
-
-/// Sensitivity and Bode plots of `amb-rig analyse` (log frequency axis).
-pub fn plot_analysis(dir: &Path, a: &crate::analysis::AnalysisReport) -> Result<(), RigError> {
-    super::atomic(&dir.join("sensitivity.png"), |tmp| plot_analysis_to(tmp, a))
-}
-
-fn plot_analysis_to(path: &Path, a: &crate::analysis::AnalysisReport) -> Result<(), RigError> {
-    let fr = &a.frequency_response;
-    let (f0, f1) = (fr[0].f_hz, fr[fr.len() - 1].f_hz);
-    ensure_font(path)?;
-    let root = BitMapBackend::new(path, (1000, 900)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let root = root
-        .titled(
-            &format!(
-                "OF-MPC loop: peak |S| = {:.2} dB ({:.0} Hz), zone {}",
-                a.peak_sensitivity_db, a.peak_frequency_hz, a.zone
+/// Fig. 5 as in the paper: OF-MPC displacement, MPC displacement, d_hat,
+/// bias, and the control currents of both.
+pub fn plot_fig5(
+    path: &Path,
+    cfg: &RigConfig,
+    of: &FinishedRun,
+    plain: &FinishedRun,
+) -> Result<(), RigError> {
+    let (a, b) = (&of.result.samples, &plain.result.samples);
+    let load = cfg.scenarios.fig5_external_force;
+    let panels = vec![
+        Panel::time(
+            "(a) OF-MPC displacement: no offset at any bias",
+            "q [µm]",
+            vec![Line::new("true q", GREEN, series(a, |x| x.q * 1e6))],
+        ),
+        Panel::time(
+            format!(
+                "(b) plain MPC displacement: the constant {load} N load (and the bias mismatch) leave an offset"
             ),
-            ("sans-serif", 22),
-        )
-        .map_err(|e| err(path, e))?;
-    let areas = root.split_evenly((3, 1));
-    let panels: [(&str, &str, Vec<Curve>); 3] = [
-        (
-            "(a) sensitivity |S| and complementary |T|, zone limits dashed",
-            "magnitude [dB]",
+            "q [µm]",
+            vec![Line::new("true q", ORANGE, series(b, |x| x.q * 1e6))],
+        ),
+        Panel::time(
+            "(c) OF-MPC estimate of the equivalent disturbance force",
+            "force [N]",
             vec![
-                (
-                    fr.iter().map(|p| (p.f_hz, p.sensitivity_db)).collect(),
-                    BLUE_,
-                    "|S| analytic".into(),
-                ),
-                (
-                    fr.iter().map(|p| (p.f_hz, p.complementary_db)).collect(),
-                    ORANGE_,
-                    "|T| analytic".into(),
-                ),
-                (
-                    a.injection
-                        .iter()
-                        .map(|p| (p.f_hz, p.measured_db))
-                        .collect(),
-                    GREEN_,
-                    "|S| sine injection (nonlinear rig)".into(),
-                ),
+                Line::new("d_hat", BLUE, series(a, |x| x.d_hat)).width(1),
+                force_law_line(cfg, a),
             ],
         ),
-        (
-            "(b) loop transfer |L|",
-            "magnitude [dB]",
-            vec![(
-                fr.iter().map(|p| (p.f_hz, p.loop_db)).collect(),
-                BLUE_,
-                "|L|".into(),
-            )],
+        Panel::time(
+            "(d) plant bias current (controller designed at 0.5 A)",
+            "i0 [A]",
+            vec![Line::new("i0", GREY, series(a, |x| x.i0))],
         ),
-        (
-            "(c) loop transfer phase (unwrapped)",
-            "phase [deg]",
-            vec![(
-                unwrap_deg(fr.iter().map(|p| (p.f_hz, p.loop_phase_deg))),
-                BLUE_,
-                "arg L".into(),
-            )],
+        Panel::time(
+            "(e) control current of both controllers",
+            "control current u [A]",
+            vec![
+                Line::new("OF-MPC u", BLUE, series(a, |x| x.u)).width(1),
+                Line::new("plain MPC u", ORANGE, series(b, |x| x.u)).width(1),
+            ],
         ),
     ];
-    for (k, (area, (title, ylabel, lines))) in areas.iter().zip(panels).enumerate() {
-        let (mut y0, mut y1) = (f64::MAX, f64::MIN);
-        for (pts, _, _) in &lines {
-            for &(_, y) in pts {
-                if y.is_finite() {
-                    y0 = y0.min(y);
-                    y1 = y1.max(y);
-                }
-            }
-        }
-        if k == 0 {
-            y0 = y0.max(-60.0);
-            y1 = y1.max(16.0);
-        }
-        let pad = (y1 - y0) * 0.08 + 1e-9;
-        let mut chart = ChartBuilder::on(area)
-            .caption(title, ("sans-serif", 16))
-            .margin(8)
-            .x_label_area_size(32)
-            .y_label_area_size(70)
-            .build_cartesian_2d((f0..f1).log_scale(), (y0 - pad)..(y1 + pad))
-            .map_err(|e| err(path, e))?;
-        chart
-            .configure_mesh()
-            .x_desc("frequency [Hz]")
-            .y_desc(ylabel)
-            .draw()
-            .map_err(|e| err(path, e))?;
-        for (pts, color, label) in lines {
-            if label.contains("injection") {
-                chart
-                    .draw_series(
-                        pts.iter()
-                            .map(|&(x, y)| Circle::new((x, y), 4, color.filled())),
-                    )
-                    .map_err(|e| err(path, e))?
-                    .label(label.as_str())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
-            } else {
-                chart
-                    .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                    .map_err(|e| err(path, e))?
-                    .label(label.as_str())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                    });
-            }
-        }
-        if k == 0 {
-            for lim in a.zone_limits {
-                let ydb = 20.0 * lim.log10();
-                chart
-                    .draw_series(DashedLineSeries::new(
-                        vec![(f0, ydb), (f1, ydb)],
-                        6,
-                        4,
-                        GREY_.stroke_width(1),
-                    ))
-                    .map_err(|e| err(path, e))?;
-            }
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()
-            .map_err(|e| err(path, e))?;
-    }
-    root.present().map_err(|e| err(path, e))
+    figure::write(
+        path,
+        &Figure::stacked("fig5: plant-model mismatch, OF-MPC vs plain MPC", panels),
+    )
 }
 
 #[cfg(test)]
 mod tests {
-    use super::unwrap_deg;
+    use super::*;
+
+    fn sample(t: f64, i_d: f64, d_hat: f64) -> Sample {
+        Sample {
+            t,
+            q: 0.0,
+            y: 0.0,
+            q_hat: 0.0,
+            v_hat: 0.0,
+            d_hat,
+            u: 0.0,
+            i1: 0.5,
+            i2: 0.5,
+            f_ext: 0.0,
+            i_d,
+            i0: 0.5,
+        }
+    }
 
     #[test]
-    fn unwrap_undoes_wraps_at_180_degrees() {
-        // a phase falling steadily by 50 deg per point, wrapped into (-180, 180]
-        let wrapped: Vec<(f64, f64)> = (0..20)
+    fn ratios_average_the_end_of_each_stretch() {
+        let cfg = RigConfig::default();
+        let k_i = cfg.plant.params.force_current_factor;
+        // 0.5 s at 0, then 0.5 s at i_d = 0.1 A whose estimate reaches
+        // 0.9 k_i i_d after 0.25 s
+        let s: Vec<Sample> = (0..1000)
             .map(|k| {
-                let p = 170.0 - 50.0 * k as f64;
-                (k as f64, (p + 180.0).rem_euclid(360.0) - 180.0)
+                let t = k as f64 * 1e-3;
+                let (i_d, d) = if t < 0.5 {
+                    (0.0, 0.0)
+                } else if t < 0.75 {
+                    (0.1, 0.0)
+                } else {
+                    (0.1, 0.9 * k_i * 0.1)
+                };
+                sample(t, i_d, d)
             })
             .collect();
-        let un = unwrap_deg(wrapped.into_iter());
-        for (k, (_, p)) in un.iter().enumerate() {
-            assert!((p - (170.0 - 50.0 * k as f64)).abs() < 1e-9, "{k}: {p}");
-        }
+        let r = estimation_ratios(&cfg, &s);
+        assert_eq!(r.len(), 1);
+        assert!((r[0].0 - k_i * 0.1).abs() < 1e-12);
+        assert!((r[0].1 - 90.0).abs() < 1e-9, "{:?}", r);
+    }
+
+    #[test]
+    fn the_force_law_trace_is_the_lumped_disturbance_at_the_centre() {
+        // at q = 0 with both coils at i0 +- i_c, eq 2 gives k_i i_c exactly
+        // (k_i = 4 gain i0 / q0^2); a control current u leaves the
+        // disturbance current's share i_c - u
+        let cfg = RigConfig::default();
+        let p = &cfg.plant.params;
+        let pair = ElectromagnetPair::new(p);
+        let (i0, u, i_d) = (p.bias_current, -0.2, 0.25);
+        let mut s = sample(0.0, i_d, 0.0);
+        s.u = u;
+        s.i1 = i0 + u + i_d;
+        s.i2 = i0 - u - i_d;
+        let d = model_force(&cfg, &pair, &s);
+        let k_i_plant = 4.0 * pair.gain * i0 / (pair.gap * pair.gap);
+        let expected = k_i_plant * (u + i_d) - p.force_current_factor * u;
+        assert!(
+            (d - expected).abs() < 1e-9 * expected.abs().max(1.0),
+            "{d} vs {expected}"
+        );
     }
 }

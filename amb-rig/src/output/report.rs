@@ -76,7 +76,7 @@ pub fn render(
         if let Some(notes) = p.notes {
             s.push_str(&notes(cfg));
         }
-        if scenario.overlay {
+        if scenario.overlay.is_some() {
             let _ = writeln!(s, "![{0}]({0}/{0}.png)\n", entry.name);
         }
         for run in runs {

@@ -4,12 +4,14 @@
 
 use std::path::Path;
 
-use plotters::prelude::*;
+use core::f64::consts::PI;
 
 use super::run::RotorSample;
 use super::scenario::{FinishedRotorRun, RotorReport};
 use crate::error::RigError;
-use crate::output::plot::{draw_x, err, Line, Panel, BLUE_, GREEN_, GREY_, ORANGE_};
+use crate::output::figure::{
+    self, Figure, Line, Mark, Panel, Stroke, BLUE, GREEN, ORANGE, PURPLE, RED,
+};
 use crate::output::{csv_err, io_err};
 
 /// Column names of the rotor trace CSV (units in the names).
@@ -60,165 +62,245 @@ fn write_csv_to(path: &Path, samples: &[RotorSample]) -> Result<(), RigError> {
         row.push(u8::from(s.contact[0]).to_string());
         row.push(u8::from(s.contact[1]).to_string());
         row.push(s.grid_index.to_string());
-        row.push(format!("{:.1}", s.spin * 30.0 / core::f64::consts::PI));
+        row.push(format!("{:.1}", s.spin * 30.0 / PI));
         w.write_record(&row).map_err(|e| csv_err(path, e))?;
     }
     w.flush().map_err(|e| io_err(path, e))
 }
 
-const AXIS_COLOURS: [RGBColor; 4] = [BLUE_, ORANGE_, GREEN_, GREY_];
-const AXIS_NAMES: [&str; 4] = ["x_A", "x_B", "y_A", "y_B"];
-
-fn per_axis(s: &[RotorSample], scale: f64, f: impl Fn(&RotorSample) -> [f64; 4]) -> Vec<Line> {
-    (0..4)
-        .map(|k| Line {
-            label: AXIS_NAMES[k].into(),
-            color: AXIS_COLOURS[k],
-            points: s.iter().map(|x| (x.t, scale * f(x)[k])).collect(),
+/// The x and y curves of one bearing (`j`: 0 for A, 1 for B).
+fn bearing_axes(
+    s: &[RotorSample],
+    j: usize,
+    scale: f64,
+    f: impl Fn(&RotorSample) -> [f64; 4],
+) -> Vec<Line> {
+    [("x", j, BLUE), ("y", 2 + j, ORANGE)]
+        .iter()
+        .map(|&(name, k, color)| {
+            Line::new(
+                name,
+                color,
+                s.iter().map(|x| (x.t, scale * f(x)[k])).collect(),
+            )
+            .width(1)
         })
         .collect()
 }
 
-/// Time traces: displacements, disturbance estimates, currents (and the
-/// speed when it changes).
+/// Time traces in two columns, bearing A left and B right:
+/// displacements, disturbance estimates, control currents, and the speed
+/// and the active design of the speed grid when the rotor spins.
 fn plot_traces(path: &Path, title: &str, s: &[RotorSample]) -> Result<(), RigError> {
-    let mut panels = vec![
-        Panel {
-            title: "(a) bearing displacements (true)".into(),
-            y_label: "displacement [um]".into(),
-            lines: per_axis(s, 1e6, |x| x.s),
-        },
-        Panel {
-            title: "(b) disturbance estimates d_hat (loads + gravity shares)".into(),
-            y_label: "force [N]".into(),
-            lines: per_axis(s, 1.0, |x| x.d_hat),
-        },
-        Panel {
-            title: "(c) control currents".into(),
-            y_label: "current [A]".into(),
-            lines: per_axis(s, 1.0, |x| x.u),
-        },
+    type Pick = fn(&RotorSample) -> [f64; 4];
+    let rows: [(&str, &str, f64, Pick); 3] = [
+        ("displacement (true)", "displacement [µm]", 1e6, |x| x.s),
+        ("disturbance estimate d_hat", "force [N]", 1.0, |x| x.d_hat),
+        ("control current", "current [A]", 1.0, |x| x.u),
     ];
+    let mut panels = Vec::new();
+    let mut letter = b'a';
+    for (what, unit, scale, pick) in rows {
+        for (j, bearing) in ["A", "B"].iter().enumerate() {
+            panels.push(Panel::time(
+                format!("({}) bearing {bearing}: {what}", letter as char),
+                unit,
+                bearing_axes(s, j, scale, pick),
+            ));
+            letter += 1;
+        }
+    }
     if s.iter().any(|x| x.spin.abs() > 1.0) {
-        panels.push(Panel {
-            title: "(d) spin speed".into(),
-            y_label: "speed [rpm]".into(),
-            lines: vec![Line {
-                label: "spin".into(),
-                color: BLUE_,
-                points: s
+        panels.push(Panel::time(
+            format!("({}) spin speed", letter as char),
+            "speed [rpm]",
+            vec![Line::new(
+                "spin",
+                BLUE,
+                s.iter().map(|x| (x.t, x.spin * 30.0 / PI)).collect(),
+            )],
+        ));
+        panels.push(Panel::time(
+            format!(
+                "({}) design in use (index into the speed grid)",
+                (letter + 1) as char
+            ),
+            "grid index [-]",
+            vec![Line::new(
+                "grid index",
+                GREEN,
+                s.iter().map(|x| (x.t, x.grid_index as f64)).collect(),
+            )],
+        ));
+    }
+    figure::write(path, &Figure::grid(title, panels, 2, (620, 280)))
+}
+
+/// A circle of radius `r` (the backup clearance) as a closed curve.
+fn circle(r: f64) -> Vec<(f64, f64)> {
+    (0..=180)
+        .map(|k| {
+            let a = 2.0 * PI * k as f64 / 180.0;
+            (r * a.cos(), r * a.sin())
+        })
+        .collect()
+}
+
+/// Up to three windows `[t0, t1)` \[s\] after `from` for the zoomed
+/// orbits: at a third, two thirds and the end of the run, each five
+/// revolutions long (50 ms when the rotor does not spin).
+fn orbit_windows(s: &[RotorSample], from: f64) -> Vec<(f64, f64, String)> {
+    let Some(end) = s.last().map(|x| x.t) else {
+        return Vec::new();
+    };
+    if end <= from {
+        return Vec::new();
+    }
+    (1..=3)
+        .filter_map(|k| {
+            let t1 = from + (end - from) * k as f64 / 3.0;
+            let at = s.iter().rev().find(|x| x.t <= t1)?;
+            let rpm = at.spin.abs() * 30.0 / PI;
+            let len = if at.spin.abs() > 1.0 {
+                5.0 * 2.0 * PI / at.spin.abs()
+            } else {
+                0.05
+            };
+            let t0 = (t1 - len).max(from);
+            let label = if rpm > 1.0 {
+                format!("{rpm:.0} rpm, t = {t0:.2}-{t1:.2} s")
+            } else {
+                format!("t = {t0:.2}-{t1:.2} s")
+            };
+            Some((t0, t1, label))
+        })
+        .collect()
+}
+
+/// Orbits (y against x, equal scales) at bearings A and B: the whole run
+/// (lift-off included) inside the backup-bearing clearance circle, and
+/// zoomed orbits of a few revolutions after `from` \[s\].
+fn plot_orbits(
+    path: &Path,
+    title: &str,
+    s: &[RotorSample],
+    from: f64,
+    clearance: f64,
+) -> Result<(), RigError> {
+    let um = 1e6;
+    let mut panels = Vec::new();
+    for (j, name) in ["A", "B"].iter().enumerate() {
+        let mut p = Panel::new(
+            format!("bearing {name}: lift-off and run in the clearance"),
+            "x [µm]",
+            "y [µm]",
+            vec![
+                Line::new(
+                    format!("backup clearance {:.2} mm", clearance * 1e3),
+                    RED,
+                    circle(clearance * um),
+                )
+                .stroke(Stroke::Dashed)
+                .width(1),
+                Line::new(
+                    "orbit",
+                    BLUE,
+                    s.iter().map(|x| (um * x.s[j], um * x.s[2 + j])).collect(),
+                )
+                .width(1),
+            ],
+        );
+        p.equal_axes = true;
+        p.x_range = Some((-1.1 * clearance * um, 1.1 * clearance * um));
+        p.y_range = p.x_range;
+        panels.push(p);
+    }
+    let windows = orbit_windows(s, from);
+    for (j, name) in ["A", "B"].iter().enumerate() {
+        let lines = windows
+            .iter()
+            .zip([GREEN, ORANGE, PURPLE])
+            .map(|((t0, t1, label), color)| {
+                let pts = s
                     .iter()
-                    .map(|x| (x.t, x.spin * 30.0 / core::f64::consts::PI))
-                    .collect(),
-            }],
-        });
-    }
-    draw_x(path, title, &panels, "time [s]")
-}
-
-/// Orbits (y against x, equal scales) at bearings A and B after `from` \[s\].
-fn plot_orbits(path: &Path, title: &str, s: &[RotorSample], from: f64) -> Result<(), RigError> {
-    crate::output::atomic(path, |tmp| plot_orbits_to(tmp, title, s, from))
-}
-
-fn plot_orbits_to(path: &Path, title: &str, s: &[RotorSample], from: f64) -> Result<(), RigError> {
-    crate::output::plot::ensure_font(path)?;
-    let root = BitMapBackend::new(path, (1000, 520)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(path, e))?;
-    let root = root
-        .titled(title, ("sans-serif", 22))
-        .map_err(|e| err(path, e))?;
-    let areas = root.split_evenly((1, 2));
-    for (j, area) in areas.iter().enumerate() {
-        let pts: Vec<(f64, f64)> = s
-            .iter()
-            .filter(|x| x.t >= from)
-            .map(|x| (1e6 * x.s[j], 1e6 * x.s[2 + j]))
+                    .filter(|x| x.t >= *t0 && x.t < *t1)
+                    .map(|x| (um * x.s[j], um * x.s[2 + j]))
+                    .collect();
+                Line::new(label.clone(), color, pts).width(1)
+            })
             .collect();
-        let lim = pts
-            .iter()
-            .fold(1e-3f64, |m, &(x, y)| m.max(x.abs()).max(y.abs()))
-            * 1.1;
-        let mut chart = ChartBuilder::on(area)
-            .caption(format!("bearing {}", ["A", "B"][j]), ("sans-serif", 16))
-            .margin(10)
-            .x_label_area_size(32)
-            .y_label_area_size(50)
-            .build_cartesian_2d(-lim..lim, -lim..lim)
-            .map_err(|e| err(path, e))?;
-        chart
-            .configure_mesh()
-            .x_desc("x [um]")
-            .y_desc("y [um]")
-            .draw()
-            .map_err(|e| err(path, e))?;
-        chart
-            .draw_series(LineSeries::new(pts, BLUE_.stroke_width(1)))
-            .map_err(|e| err(path, e))?;
+        let mut p = Panel::new(
+            format!("bearing {name}: zoomed orbits"),
+            "x [µm]",
+            "y [µm]",
+            lines,
+        );
+        p.equal_axes = true;
+        panels.push(p);
     }
-    root.present().map_err(|e| err(path, e))
+    figure::write(path, &Figure::grid(title, panels, 2, (560, 540)))
 }
 
-/// The run-up: peak radial displacement per speed bin, both architectures.
+/// The run-up: peak radial displacement per speed bin, both architectures,
+/// and the linear loop's spectral radius against speed.
 fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
-    let colours = [BLUE_, ORANGE_];
+    let colours = [BLUE, ORANGE];
     let mut panels = Vec::new();
     for (j, bearing) in ["A", "B"].iter().enumerate() {
         let lines = report
             .runs
             .iter()
             .zip(colours)
-            .map(|(run, color)| Line {
-                label: run.architecture.into(),
-                color,
-                points: run
+            .map(|(run, color)| {
+                let pts = run
                     .speed_bins
                     .iter()
                     .filter(|b| b.samples > 0)
                     .map(|b| (b.rpm, 1e6 * [b.peak_a_m, b.peak_b_m][j]))
-                    .collect(),
+                    .collect();
+                Line::new(run.architecture, color, pts)
             })
             .collect();
-        panels.push(Panel {
-            title: format!("peak radial displacement at bearing {bearing}"),
-            y_label: "peak [um]".into(),
+        panels.push(Panel::new(
+            format!("peak radial displacement at bearing {bearing}"),
+            "speed [rpm]",
+            "peak [µm]",
             lines,
-        });
+        ));
     }
     if !report.stability.is_empty() {
         let st = &report.stability;
-        panels.push(Panel {
-            title: "linear closed loop: spectral radius (above 1: unstable)".into(),
-            y_label: "spectral radius [-]".into(),
-            lines: vec![
-                Line {
-                    label: "decentralised".into(),
-                    color: BLUE_,
-                    points: st.iter().map(|p| (p.rpm, p.decentralised)).collect(),
-                },
-                Line {
-                    label: "centralised".into(),
-                    color: ORANGE_,
-                    points: st.iter().map(|p| (p.rpm, p.centralised)).collect(),
-                },
-                Line {
-                    label: "stability limit".into(),
-                    color: GREY_,
-                    points: vec![(st[0].rpm, 1.0), (st[st.len() - 1].rpm, 1.0)],
-                },
+        let mut p = Panel::new(
+            "linear closed loop: spectral radius (above 1: unstable)",
+            "speed [rpm]",
+            "spectral radius [-]",
+            vec![
+                Line::new(
+                    "decentralised",
+                    BLUE,
+                    st.iter().map(|p| (p.rpm, p.decentralised)).collect(),
+                ),
+                Line::new(
+                    "centralised",
+                    ORANGE,
+                    st.iter().map(|p| (p.rpm, p.centralised)).collect(),
+                ),
             ],
-        });
+        );
+        p.h_marks = vec![Mark {
+            value: 1.0,
+            label: "stability limit".into(),
+        }];
+        panels.push(p);
     }
-    draw_x(
+    figure::write(
         path,
-        "run-up: peak displacement against speed",
-        &panels,
-        "speed [rpm]",
+        &Figure::stacked("run-up: peak displacement against speed", panels),
     )
 }
 
 /// Writes `dir/<scenario>_<architecture>.csv`, `.png`, `_orbit.png`,
-/// and `dir/rotor-runup_peak.png` (run-up).
+/// and `dir/rotor-runup_peak.png` (run-up); every plot also as `.svg`.
 pub fn write_rotor_scenario(
     dir: &Path,
     report: &RotorReport,
@@ -233,9 +315,10 @@ pub fn write_rotor_scenario(
         plot_traces(&dir.join(format!("{stem}.png")), &title, s)?;
         plot_orbits(
             &dir.join(format!("{stem}_orbit.png")),
-            &format!("{title}: orbits from 0.3 s (levitated)"),
+            &format!("{title}: orbits"),
             s,
             0.3,
+            report.backup_clearance_m,
         )?;
     }
     if report.runs.iter().any(|r| !r.speed_bins.is_empty()) {

@@ -177,6 +177,9 @@ pub struct RotorReport {
     pub scenario: &'static str,
     /// What it shows.
     pub description: &'static str,
+    /// Radial clearance of the backup bearings \[m\] (the orbit plots'
+    /// circle).
+    pub backup_clearance_m: f64,
     /// One report per architecture.
     pub runs: Vec<RotorRunReport>,
     /// Run-up: linear closed-loop spectral radius of both architectures
@@ -392,6 +395,7 @@ pub fn run_scenario(
         RotorReport {
             scenario: entry.name,
             description: entry.description,
+            backup_clearance_m: c,
             runs: reports,
             decentralised_unstable_from_rpm: first_unstable(
                 &stability,
