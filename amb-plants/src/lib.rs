@@ -18,8 +18,8 @@
 //!    f_m = \Gamma \cos\alpha \left( \frac{i_1^2}{(q_0 - q)^2} - \frac{i_2^2}{(q_0 + q)^2} \right),
 //!    \quad i_{1,2} = \max(i_0 \pm i_c, 0) , $$
 //!
-//! each coil \\( L_0 \, di/dt = V - R i \mp k_m v / 2 \\) driven by a PI loop
-//! \\( V = \operatorname{sat}_{\pm 24\,\mathrm{V}}\left(K_p (e + \tfrac{1}{\tau_i}\int e)\right) \\), \\( \tau_i = L_0 / R \\).
+//! each coil \\( L_0 \\, di/dt = V - R i \mp k_m v / 2 \\) driven by a PI loop
+//! \\( V = \operatorname{sat}_{\pm 24\\,\mathrm{V}}\left(K_p (e + \tfrac{1}{\tau_i}\int e)\right) \\), \\( \tau_i = L_0 / R \\).
 //!
 //! ```
 //! use amb_core::traits::Plant;

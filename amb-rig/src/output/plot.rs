@@ -1,5 +1,5 @@
-//! The 1-DOF figures laid out like the paper's (PNG and SVG, see
-//! [`super::figure`]): one figure per run, Fig. 4's three amplitudes
+//! The 1-DOF figures laid out like the paper's (PNG and an SVG beside it;
+//! one figure model renders both): one figure per run, Fig. 4's three amplitudes
 //! overlaid and Fig. 5's two controllers side by side.
 
 use std::path::Path;
