@@ -73,8 +73,10 @@ impl Runtime {
     }
 }
 
-/// The rig's controller: Kalman predictor, eq (17) targets, a boxed backend.
-pub type RigController = OffsetFreeMpc<SteadyStateKalman, Box<dyn MpcBackend>>;
+/// The rig's controller: Kalman predictor, eq (17) targets, a boxed backend
+/// (`Send`: the controller may move to another thread, e.g. with the
+/// Python GIL released).
+pub type RigController = OffsetFreeMpc<SteadyStateKalman, Box<dyn MpcBackend + Send>>;
 
 /// The design of the 1-DOF rig: the pipeline on the nominal model (eq 7
 /// with Table 1's `k_i`, `k_q`) with the `[controller]` section; readings
@@ -103,7 +105,7 @@ pub fn build(
     backend: BackendKind,
 ) -> Result<RigController, RigError> {
     let d = design(cfg, kind)?;
-    let backend: Box<dyn MpcBackend> = match backend {
+    let backend: Box<dyn MpcBackend + Send> = match backend {
         BackendKind::Fast => Box::new(d.mpc.active_set_backend()?),
         BackendKind::Clarabel => Box::new(d.mpc.clarabel_backend()?),
     };

@@ -369,26 +369,15 @@ fn main() -> ExitCode {
 fn design(cfg: &RigConfig, ts: Option<f64>, json: bool) -> Result<(), RigError> {
     use amb_rig::output::tables::{is_paper_config, Tables};
     let ts = ts.unwrap_or(cfg.controller.ts);
+    if json {
+        return amb_rig::cli::emit_json(&amb_rig::design::design_json(cfg, ts)?);
+    }
     let report = DesignReport::compute(cfg, ts)?;
     // the paper's Tables 2-3 are at 1 ms; beside them when this is the
     // paper's configuration at that rate
     let paper = (is_paper_config(cfg) && ts == 1e-3)
         .then(|| Tables::compute(cfg))
         .transpose()?;
-    if json {
-        let mut v = serde_json::to_value(&report)?;
-        if let (Some(t), serde_json::Value::Object(map)) = (&paper, &mut v) {
-            map.insert(
-                "paper_tables".into(),
-                serde_json::json!({
-                    "paper_p": t.paper_p,
-                    "paper_l": t.paper_l,
-                    "note": amb_rig::output::tables::L_X1_NOTE,
-                }),
-            );
-        }
-        return amb_rig::cli::emit_json(&v);
-    }
     let mut text = amb_rig::design::render_table(&report);
     match &paper {
         Some(t) => {

@@ -18,7 +18,7 @@ use crate::scenario::{Overlay, Scenario};
 use crate::simulate::{FinishedRun, ScenarioReport};
 
 pub use staged::Staged;
-pub use trace::write_csv;
+pub use trace::{row as trace_row, write_csv, HEADER as TRACE_HEADER};
 
 /// An output error naming the file.
 pub(crate) fn io_err(path: &Path, source: std::io::Error) -> RigError {

@@ -21,6 +21,13 @@ pub const HEADER: [&str; 12] = [
     "i0_a",
 ];
 
+/// One sample as the columns of [`HEADER`] (SI units, as named there).
+pub fn row(s: &Sample) -> [f64; 12] {
+    [
+        s.t, s.q, s.y, s.q_hat, s.v_hat, s.d_hat, s.u, s.i1, s.i2, s.f_ext, s.i_d, s.i0,
+    ]
+}
+
 /// Writes `samples` as CSV with the column names of `HEADER` (units in the names).
 pub fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), RigError> {
     super::atomic(path, |tmp| write_csv_to(tmp, samples))
@@ -31,13 +38,8 @@ fn write_csv_to(path: &Path, samples: &[Sample]) -> Result<(), RigError> {
     let mut w = csv::Writer::from_path(path).map_err(err)?;
     w.write_record(HEADER).map_err(err)?;
     for s in samples {
-        w.write_record(
-            [
-                s.t, s.q, s.y, s.q_hat, s.v_hat, s.d_hat, s.u, s.i1, s.i2, s.f_ext, s.i_d, s.i0,
-            ]
-            .map(|v| format!("{v:e}")),
-        )
-        .map_err(err)?;
+        w.write_record(row(s).map(|v| format!("{v:e}")))
+            .map_err(err)?;
     }
     w.flush().map_err(|e| super::io_err(path, e))
 }

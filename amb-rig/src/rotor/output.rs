@@ -49,21 +49,33 @@ pub fn write_csv(path: &Path, samples: &[RotorSample]) -> Result<(), RigError> {
     crate::output::atomic(path, |tmp| write_csv_to(tmp, samples))
 }
 
+/// One sample as the columns of [`HEADER`] (SI units as named there; the
+/// contact flags 0 or 1, the grid index a whole number).
+pub fn row(s: &RotorSample) -> [f64; 26] {
+    let mut r = [0.0; 26];
+    r[0] = s.t;
+    for (g, group) in [&s.s, &s.s_hat, &s.d_hat, &s.u, &s.f_ext].iter().enumerate() {
+        r[1 + 4 * g..5 + 4 * g].copy_from_slice(&group[..]);
+    }
+    r[21] = s.spin;
+    r[22] = f64::from(u8::from(s.contact[0]));
+    r[23] = f64::from(u8::from(s.contact[1]));
+    r[24] = s.grid_index as f64;
+    r[25] = s.spin * 30.0 / PI;
+    r
+}
+
 fn write_csv_to(path: &Path, samples: &[RotorSample]) -> Result<(), RigError> {
     let mut w = csv::Writer::from_path(path).map_err(|e| csv_err(path, e))?;
     w.write_record(HEADER).map_err(|e| csv_err(path, e))?;
     for s in samples {
-        let mut row: Vec<String> = Vec::with_capacity(HEADER.len());
-        row.push(format!("{:e}", s.t));
-        for group in [&s.s, &s.s_hat, &s.d_hat, &s.u, &s.f_ext] {
-            row.extend(group.iter().map(|v| format!("{v:e}")));
-        }
-        row.push(format!("{:e}", s.spin));
-        row.push(u8::from(s.contact[0]).to_string());
-        row.push(u8::from(s.contact[1]).to_string());
-        row.push(s.grid_index.to_string());
-        row.push(format!("{:.1}", s.spin * 30.0 / PI));
-        w.write_record(&row).map_err(|e| csv_err(path, e))?;
+        let v = row(s);
+        let mut cells: Vec<String> = v[..22].iter().map(|x| format!("{x:e}")).collect();
+        cells.push(u8::from(s.contact[0]).to_string());
+        cells.push(u8::from(s.contact[1]).to_string());
+        cells.push(s.grid_index.to_string());
+        cells.push(format!("{:.1}", v[25]));
+        w.write_record(&cells).map_err(|e| csv_err(path, e))?;
     }
     w.flush().map_err(|e| io_err(path, e))
 }

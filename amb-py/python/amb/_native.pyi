@@ -1,0 +1,57 @@
+"""Type stubs of the native module (re-exported as ``amb``)."""
+
+from typing import Any, Optional, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+def default_config() -> str:
+    """The default configuration as TOML, each key with unit and range."""
+
+def design(config: Optional[str] = None, ts: Optional[float] = None) -> dict[str, Any]:
+    """The design (keys of ``amb-rig design --json``; matrices as 2-D arrays).
+
+    ``config``: TOML text, missing keys take the defaults; ``ts``: sample
+    time [s] overriding ``controller.ts``. ``lq_gain`` is ``k`` (eq 18).
+    """
+
+def run(scenario: str, config: Optional[str] = None) -> dict[str, Any]:
+    """Runs a scenario: the object of ``amb-rig run NAME --json`` plus
+    ``traces`` (per run, the trace columns as arrays, SI units)."""
+
+def export(config: Optional[str] = None) -> dict[str, Any]:
+    """The design artefact (``amb-rig export``, docs/design.schema.json)."""
+
+def scenarios() -> list[str]:
+    """The scenario names (``amb-rig list``)."""
+
+def rust_allocations() -> int:
+    """Heap allocations of the Rust side so far (a counting allocator)."""
+
+class Controller:
+    """The 1-DOF OF-MPC controller of a configuration.
+
+    ``backend``: ``"fast"`` (exact active set) or ``"clarabel"``.
+    """
+
+    def __init__(self, config: Optional[str] = None, backend: str = "fast") -> None: ...
+    def step(self, r: float, y: float) -> Tuple[float, dict[str, Any]]:
+        """One period: reference and measurement [m] in, current [A] and
+        the status (``measurement``, ``target``, ``solve``, ``iterations``,
+        ``fallback_used``, ``held_previous_input``) out."""
+    def reset(self, x_hat: npt.ArrayLike, d_hat: npt.ArrayLike) -> None:
+        """Sets the estimate: ``x_hat`` = [q [m], v [m/s]], ``d_hat`` = [N]."""
+    @property
+    def x_hat(self) -> npt.NDArray[np.float64]:
+        """[q [m], v [m/s]] after the last period."""
+    @property
+    def d_hat(self) -> npt.NDArray[np.float64]:
+        """[force [N]] after the last period."""
+    @property
+    def ts(self) -> float:
+        """Design sample time [s]."""
+    @property
+    def u_max(self) -> float:
+        """Current bound |u| <= u_max [A]."""

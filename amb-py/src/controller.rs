@@ -1,0 +1,179 @@
+//! `amb.Controller`: the rig's OF-MPC controller (Kalman predictor, eq 17
+//! targets, the constrained MPC) stepped from Python, one period per call,
+//! with the GIL released and no Rust heap allocation.
+
+use std::sync::{Mutex, PoisonError};
+
+use amb::nalgebra::DVector;
+use amb_core::traits::{Control, EstimatorStatus, MeasurementFault, SolveOutcome, TargetStatus};
+use amb_rig::controller::{BackendKind, ControllerKind, RigController};
+use numpy::PyArray1;
+use pyo3::exceptions::PyValueError;
+use pyo3::intern;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+
+use crate::error::to_py_err;
+
+/// The 1-DOF OF-MPC controller of a configuration.
+///
+/// `Controller(config=None, backend="fast")`: `config` is TOML text (the
+/// defaults where it is silent), `backend` `"fast"` (the exact active set)
+/// or `"clarabel"` (interior point, the reference).
+#[pyclass(module = "amb._native")]
+pub struct Controller {
+    /// A Python object may be shared between threads (PyO3 requires
+    /// `Sync`); the controller is `Send`, and `&mut self` reaches it
+    /// through `Mutex::get_mut` without locking.
+    inner: Mutex<RigController>,
+    r: DVector<f64>,
+    y: DVector<f64>,
+    u: DVector<f64>,
+    ts: f64,
+    u_max: f64,
+}
+
+fn measurement<'py>(py: Python<'py>, s: EstimatorStatus) -> &'py Bound<'py, PyString> {
+    match s {
+        EstimatorStatus::Corrected => intern!(py, "used"),
+        EstimatorStatus::PredictedOnly(MeasurementFault::NonFinite) => {
+            intern!(py, "rejected_non_finite")
+        }
+        EstimatorStatus::PredictedOnly(MeasurementFault::OutOfRange) => {
+            intern!(py, "rejected_out_of_range")
+        }
+        EstimatorStatus::InputRejected => intern!(py, "input_rejected"),
+    }
+}
+
+fn target<'py>(py: Python<'py>, s: TargetStatus) -> &'py Bound<'py, PyString> {
+    match s {
+        TargetStatus::Exact => intern!(py, "exact"),
+        TargetStatus::LeastSquares => intern!(py, "least_squares"),
+        TargetStatus::Saturated => intern!(py, "saturated"),
+        TargetStatus::Rejected => intern!(py, "rejected"),
+    }
+}
+
+fn solve<'py>(py: Python<'py>, s: SolveOutcome) -> &'py Bound<'py, PyString> {
+    match s {
+        SolveOutcome::Optimal => intern!(py, "optimal"),
+        SolveOutcome::Unconstrained => intern!(py, "unconstrained"),
+        SolveOutcome::IterationLimit => intern!(py, "iteration_limit"),
+        SolveOutcome::Saturated => intern!(py, "saturated"),
+        SolveOutcome::Failed => intern!(py, "failed"),
+    }
+}
+
+fn vector(name: &str, v: Vec<f64>, n: usize) -> PyResult<DVector<f64>> {
+    if v.len() != n {
+        return Err(PyValueError::new_err(format!(
+            "{name} has {} entries, the controller's estimate {n}",
+            v.len()
+        )));
+    }
+    Ok(DVector::from_vec(v))
+}
+
+#[pymethods]
+impl Controller {
+    #[new]
+    #[pyo3(signature = (config=None, backend="fast"))]
+    fn new(py: Python<'_>, config: Option<&str>, backend: &str) -> PyResult<Self> {
+        let cfg = crate::_native::config(config)?;
+        let kind = match backend {
+            "fast" => BackendKind::Fast,
+            "clarabel" => BackendKind::Clarabel,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "backend {other:?}: expected \"fast\" or \"clarabel\""
+                )))
+            }
+        };
+        let inner = py
+            .detach(|| amb_rig::controller::build(&cfg, ControllerKind::OfMpc, kind))
+            .map_err(to_py_err)?;
+        let dims = inner.dims();
+        Ok(Self {
+            inner: Mutex::new(inner),
+            r: DVector::zeros(dims.ny),
+            y: DVector::zeros(dims.ny),
+            u: DVector::zeros(dims.nu),
+            ts: cfg.controller.ts,
+            u_max: cfg.controller.u_max,
+        })
+    }
+
+    /// One control period: reference `r` and measured displacement `y`
+    /// [m] in; the control current `u` [A] and the period's status out.
+    /// A non-finite or out-of-range `y` is not an error: the estimator
+    /// predicts without it and `status["measurement"]` says so.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        r: f64,
+        y: f64,
+    ) -> PyResult<(f64, Bound<'py, PyDict>)> {
+        self.r[0] = r;
+        self.y[0] = y;
+        let inner = self.inner.get_mut().unwrap_or_else(PoisonError::into_inner);
+        let (rv, yv, uv) = (&self.r, &self.y, &mut self.u);
+        let status = py.detach(|| inner.step(rv, yv, uv));
+        let d = PyDict::new(py);
+        d.set_item(
+            intern!(py, "measurement"),
+            measurement(py, status.estimator),
+        )?;
+        d.set_item(intern!(py, "target"), target(py, status.target))?;
+        d.set_item(intern!(py, "solve"), solve(py, status.solve.outcome))?;
+        d.set_item(intern!(py, "iterations"), status.solve.iterations)?;
+        d.set_item(intern!(py, "fallback_used"), status.fallback_used)?;
+        d.set_item(
+            intern!(py, "held_previous_input"),
+            status.held_previous_input,
+        )?;
+        Ok((self.u[0], d))
+    }
+
+    /// Sets the estimate (bumpless start): `x_hat` = [q [m], v [m/s]],
+    /// `d_hat` = [force [N]].
+    fn reset(&mut self, x_hat: Vec<f64>, d_hat: Vec<f64>) -> PyResult<()> {
+        let inner = self.inner.get_mut().unwrap_or_else(PoisonError::into_inner);
+        let dims = inner.dims();
+        let x = vector("x_hat", x_hat, dims.nx)?;
+        let d = vector("d_hat", d_hat, dims.nd)?;
+        inner
+            .reset(&x, &d)
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// The state estimate after the last period, [q [m], v [m/s]].
+    #[getter]
+    fn x_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let inner = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
+        PyArray1::from_slice(py, inner.x_hat().as_slice())
+    }
+
+    /// The disturbance estimate after the last period, [force [N]].
+    #[getter]
+    fn d_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let inner = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
+        PyArray1::from_slice(py, inner.d_hat().as_slice())
+    }
+
+    /// The sample time the controller was designed for [s].
+    #[getter]
+    fn ts(&self) -> f64 {
+        self.ts
+    }
+
+    /// The bound on the control current, |u| <= u_max [A].
+    #[getter]
+    fn u_max(&self) -> f64 {
+        self.u_max
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Controller(ts={} s, u_max={} A)", self.ts, self.u_max)
+    }
+}

@@ -1,0 +1,119 @@
+//! The Python module `amb` (its native part, `amb._native`): designs,
+//! controllers and the rig's scenarios of the `amb` crates, with numpy
+//! arrays in SI units. The Python package in `python/amb` re-exports it and
+//! carries the type stubs.
+
+#![warn(missing_docs)]
+
+mod alloc_count;
+mod controller;
+mod convert;
+mod error;
+
+use pyo3::prelude::*;
+
+/// The native module; `python/amb/__init__.py` re-exports it as `amb`.
+#[pymodule]
+mod _native {
+    use amb_rig::config::RigConfig;
+    use amb_rig::controller::{BackendKind, ControllerKind, Runtime};
+    use pyo3::prelude::*;
+
+    use crate::convert::{to_py, traces};
+    use crate::error::to_py_err;
+
+    #[pymodule_export]
+    use crate::controller::Controller;
+
+    /// The configuration from TOML text (`None`: the defaults); missing
+    /// keys take the defaults.
+    pub(crate) fn config(text: Option<&str>) -> PyResult<RigConfig> {
+        match text {
+            None => Ok(RigConfig::default()),
+            Some(t) => RigConfig::from_toml(t).map_err(|e| to_py_err(e.into())),
+        }
+    }
+
+    /// The default configuration as TOML, every key with its unit and
+    /// valid range in a comment (what `amb-rig config` prints).
+    #[pyfunction]
+    fn default_config() -> String {
+        RigConfig::default().to_commented_toml()
+    }
+
+    /// The design of the configuration, the keys of `amb-rig design --json`
+    /// (`a`, `b`, `bd`, `q`, `r`, `p`, `k`, `l`, `m_filter`, ...; `lq_gain`
+    /// is `k`), matrices as 2-D numpy arrays. `ts`: sample time [s]
+    /// overriding `controller.ts`.
+    #[pyfunction]
+    #[pyo3(signature = (config=None, ts=None))]
+    fn design(py: Python<'_>, config: Option<&str>, ts: Option<f64>) -> PyResult<Py<PyAny>> {
+        let cfg = self::config(config)?;
+        let ts = ts.unwrap_or(cfg.controller.ts);
+        let mut v = py
+            .detach(|| amb_rig::design::design_json(&cfg, ts))
+            .map_err(to_py_err)?;
+        if let Some(k) = v.get("k").cloned() {
+            if let serde_json::Value::Object(map) = &mut v {
+                map.insert("lq_gain".into(), k);
+            }
+        }
+        to_py(py, &v)
+    }
+
+    /// Runs scenario `name` (`amb-rig list`) and returns the object of
+    /// `amb-rig run NAME --json`, plus `traces`: for each run, its trace
+    /// columns (the CSV's names, SI units) as numpy arrays.
+    #[pyfunction]
+    #[pyo3(signature = (scenario, config=None))]
+    fn run(py: Python<'_>, scenario: &str, config: Option<&str>) -> PyResult<Py<PyAny>> {
+        let cfg = self::config(config)?;
+        let entry = amb_rig::registry::find(scenario).map_err(to_py_err)?;
+        let (json, outcome) = py
+            .detach(|| -> Result<_, amb_rig::error::RigError> {
+                let budget = amb_rig::budget::Budget::default();
+                amb_rig::budget::estimate(&cfg, entry, BackendKind::Fast)?.check(&budget)?;
+                let outcome =
+                    entry.run_on(&cfg, ControllerKind::OfMpc, BackendKind::Fast, Runtime::Std)?;
+                Ok((outcome.json(entry)?, outcome))
+            })
+            .map_err(to_py_err)?;
+        let result = to_py(py, &json)?;
+        result.bind(py).set_item("traces", traces(py, &outcome)?)?;
+        Ok(result)
+    }
+
+    /// The design artefact of the configuration (`amb-rig export`, schema
+    /// `docs/design.schema.json`): everything a run time needs, with
+    /// provenance; matrices as numpy arrays.
+    #[pyfunction]
+    #[pyo3(signature = (config=None))]
+    fn export(py: Python<'_>, config: Option<&str>) -> PyResult<Py<PyAny>> {
+        let cfg = self::config(config)?;
+        let artefact = py
+            .detach(|| amb_rig::export::artefact(&cfg, ControllerKind::OfMpc))
+            .map_err(to_py_err)?;
+        let v = serde_json::to_value(&artefact).map_err(|e| to_py_err(e.into()))?;
+        to_py(py, &v)
+    }
+
+    /// The scenario names, in the order of `amb-rig list`.
+    #[pyfunction]
+    fn scenarios() -> Vec<&'static str> {
+        amb_rig::registry::names()
+    }
+
+    /// Heap allocations made by the Rust side since the module loaded
+    /// (a counting allocator; the tests check that `Controller.step` adds
+    /// none).
+    #[pyfunction]
+    fn rust_allocations() -> u64 {
+        crate::alloc_count::count()
+    }
+
+    /// The crate version.
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add("__version__", env!("CARGO_PKG_VERSION"))
+    }
+}
