@@ -257,6 +257,23 @@ fn out_folders_are_never_mixed() {
             .success());
     }
     assert!(theirs.join("notes.txt").is_file() && theirs.join("fig3_noisy.csv").is_file());
+
+    // a folder of nothing but amb-rig outputs (the README's `run fig5
+    // --out out/fig5` before `reproduce` into `out`) is an earlier output;
+    // one foreign file among them makes it someone else's
+    let parent = base.join("parent");
+    let p = parent.to_str().unwrap();
+    let sub = parent.join("fig3");
+    assert!(
+        amb_rig(&["run", "fig3", "-q", "--out", sub.to_str().unwrap()])
+            .status
+            .success()
+    );
+    std::fs::write(parent.join("mine.txt"), "keep me").unwrap();
+    assert_eq!(amb_rig(&["run", "fig4", "--out", p]).status.code(), Some(1));
+    std::fs::remove_file(parent.join("mine.txt")).unwrap();
+    assert!(amb_rig(&["run", "fig4", "-q", "--out", p]).status.success());
+    assert!(parent.join("fig4_0.3_A.csv").is_file() && !sub.exists());
     let _ = std::fs::remove_dir_all(&base);
 }
 

@@ -71,15 +71,37 @@ pub(crate) fn atomic(
 /// The file that marks a folder as amb-rig's output.
 pub const OUTPUT_MARKER: &str = ".amb-rig-output";
 
+/// Whether `dir` is an earlier amb-rig output: it has the
+/// [`OUTPUT_MARKER`], or it holds nothing but such outputs (the `out/` of
+/// `run fig5 --out out/fig5` and `analyse --out out/an`).
+pub(super) fn is_earlier_output(dir: &Path) -> bool {
+    if dir.join(OUTPUT_MARKER).is_file() {
+        return true;
+    }
+    std::fs::read_dir(dir).is_ok_and(|entries| {
+        let mut any = false;
+        for e in entries {
+            let Ok(e) = e else { return false };
+            let p = e.path();
+            if !(p.is_dir() && p.join(OUTPUT_MARKER).is_file()) {
+                return false;
+            }
+            any = true;
+        }
+        any
+    })
+}
+
 /// Prepares `dir` for a command's output. A new or empty folder is used as
 /// it is; a folder that holds an earlier amb-rig output (it has the
-/// [`OUTPUT_MARKER`]) is emptied first, so results never mix; any other
-/// non-empty folder is refused unless `force`, then written into as it is
-/// (and not marked, so that no later run empties it).
+/// [`OUTPUT_MARKER`], or only folders that have it) is emptied first, so
+/// results never mix; any other non-empty folder is refused unless
+/// `force`, then written into as it is (and not marked, so that no later
+/// run empties it).
 pub fn prepare_out(dir: &Path, force: bool) -> Result<(), RigError> {
     let has_files = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
     if has_files {
-        if dir.join(OUTPUT_MARKER).is_file() {
+        if is_earlier_output(dir) {
             std::fs::remove_dir_all(dir).map_err(|e| io_err(dir, e))?;
         } else if force {
             // someone else's folder: write into it, never mark it as ours

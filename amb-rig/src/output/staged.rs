@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{io_err, prepare_out, OUTPUT_MARKER};
+use super::{io_err, is_earlier_output, prepare_out, OUTPUT_MARKER};
 use crate::error::RigError;
 
 /// A folder being written; [`commit`](Self::commit) puts it in place, and
@@ -27,7 +27,7 @@ impl Staged {
     /// non-empty folder is refused unless `force`, and then written into.
     pub fn new(dir: &Path, force: bool) -> Result<Self, RigError> {
         let has_files = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
-        let ours = dir.join(OUTPUT_MARKER).is_file();
+        let ours = is_earlier_output(dir);
         let name = dir.file_name().filter(|n| *n != "." && *n != "..");
         let in_place = (has_files && !ours) || name.is_none();
         if in_place {

@@ -54,7 +54,10 @@ pub fn write_csv(path: &Path, samples: &[RotorSample]) -> Result<(), RigError> {
 pub fn row(s: &RotorSample) -> [f64; 26] {
     let mut r = [0.0; 26];
     r[0] = s.t;
-    for (g, group) in [&s.s, &s.s_hat, &s.d_hat, &s.u, &s.f_ext].iter().enumerate() {
+    for (g, group) in [&s.s, &s.s_hat, &s.d_hat, &s.u, &s.f_ext]
+        .iter()
+        .enumerate()
+    {
         r[1 + 4 * g..5 + 4 * g].copy_from_slice(&group[..]);
     }
     r[21] = s.spin;
