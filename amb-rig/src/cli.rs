@@ -241,3 +241,54 @@ pub fn analyse(
         emit(&output::analysis_summary(&a))
     }
 }
+
+/// Options of `amb-rig sweep`.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    /// Number of runs.
+    pub runs: usize,
+    /// Seed of the draws.
+    pub seed: u64,
+    /// Worker threads (0: one per core).
+    pub threads: usize,
+    /// Time and memory budget of the whole sweep.
+    pub budget: crate::budget::Budget,
+    /// Write into someone else's non-empty `--out` folder.
+    pub force: bool,
+}
+
+/// `amb-rig sweep`: the Monte Carlo runs of [`crate::sweep::sweep`],
+/// printed as a table of percentiles (or JSON) and written to `out`.
+pub fn sweep(
+    cfg: &RigConfig,
+    name: &str,
+    options: SweepOptions,
+    json: bool,
+    out: Option<&Path>,
+) -> Result<(), RigError> {
+    let entry = registry::find(name)?;
+    let started = std::time::Instant::now();
+    let report = crate::sweep::sweep(
+        cfg,
+        entry,
+        options.runs,
+        options.seed,
+        options.threads,
+        &options.budget,
+    )?;
+    tracing::info!(
+        "{} runs of {name} in {:.1} s",
+        report.runs,
+        started.elapsed().as_secs_f64()
+    );
+    if let Some(dir) = out {
+        let staged = output::Staged::new(dir, options.force)?;
+        output::sweep::write(staged.path(), &report)?;
+        staged.commit()?;
+    }
+    if json {
+        emit_json(&serde_json::to_value(&report)?)
+    } else {
+        emit(&output::sweep::summary(&report))
+    }
+}

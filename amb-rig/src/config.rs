@@ -47,6 +47,10 @@ pub struct RigConfig {
     pub scenarios: ScenarioSection,
     /// The 4-DOF rotor.
     pub rotor: crate::rotor::RotorSection,
+    /// Monte Carlo distributions of `amb-rig sweep` (configuration key ->
+    /// spread; see [`crate::sweep`]); empty by default.
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub sweep: crate::sweep::SweepSection,
 }
 
 /// A configuration error, naming the key.
@@ -149,8 +153,12 @@ impl RigConfig {
     /// ([`crate::limits`]), then the relations between values; errors name
     /// the key.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let table = toml::Table::try_from(self).map_err(|e| ConfigError::Parse(e.to_string()))?;
+        let mut table =
+            toml::Table::try_from(self).map_err(|e| ConfigError::Parse(e.to_string()))?;
+        // the sweep's spreads are checked by their own rules
+        table.remove("sweep");
         crate::limits::check(&table)?;
+        crate::sweep::validate(&self.sweep)?;
         self.validate_controller()?;
         if !self.scenarios.fig5_external_force.is_finite() {
             return Err(bad(

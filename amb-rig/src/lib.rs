@@ -55,3 +55,4 @@ pub mod rotor;
 pub mod runner;
 pub mod scenario;
 pub mod simulate;
+pub mod sweep;

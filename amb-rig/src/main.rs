@@ -171,6 +171,44 @@ enum Command {
         #[arg(long, requires = "out")]
         force: bool,
     },
+    /// Monte Carlo: run a scenario --runs times, each on the configuration
+    /// with values drawn from the [sweep] section's distributions, e.g.
+    /// `"plant.params.mass" = { distribution = "normal", percent = 5.0 }`
+    /// (normal: sigma; uniform: half-width; `percent` of the configured
+    /// value or `absolute` in the key's unit); percentiles of settling
+    /// time, offset, peak, estimation ratio, and the touchdown count.
+    Sweep {
+        /// Scenario name.
+        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(amb_rig::registry::names()))]
+        scenario: String,
+        /// Number of runs.
+        #[arg(long)]
+        runs: usize,
+        /// Seed of the draws (and, through them, of each run's sensor
+        /// noise); the result is the same for a seed whatever --threads.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Worker threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Configuration file (TOML) with the [sweep] section.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Print one JSON object: parameters, percentiles, every run.
+        #[arg(long)]
+        json: bool,
+        /// Write sweep.json, runs.csv and the histograms here (a new or
+        /// empty folder, or an earlier amb-rig output).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write into a non-empty --out folder that is not an earlier
+        /// amb-rig output.
+        #[arg(long, requires = "out")]
+        force: bool,
+        /// Longest the command may take, in seconds (see `run --help`).
+        #[arg(long, value_parser = parse_budget, default_value = "600", allow_hyphen_values = true)]
+        time_budget: f64,
+    },
     /// Run every scenario and write DIR/report.md with plots and the
     /// comparison with the paper.
     Reproduce {
@@ -295,6 +333,35 @@ fn main() -> ExitCode {
             Ok(())
         }),
         Command::Config => amb_rig::cli::emit(&RigConfig::default().to_commented_toml()),
+        Command::Sweep {
+            scenario,
+            runs,
+            seed,
+            threads,
+            config,
+            json,
+            out,
+            force,
+            time_budget,
+        } => load(&config).and_then(|cfg| {
+            let budget = Budget {
+                seconds: time_budget,
+                ..Budget::default()
+            };
+            amb_rig::cli::sweep(
+                &cfg,
+                &scenario,
+                amb_rig::cli::SweepOptions {
+                    runs,
+                    seed,
+                    threads,
+                    budget,
+                    force,
+                },
+                json,
+                out.as_deref(),
+            )
+        }),
         Command::List { json } => amb_rig::cli::list(json),
         Command::Run {
             name,

@@ -6,6 +6,7 @@ pub(crate) mod figure;
 pub mod plot;
 pub mod report;
 mod staged;
+pub mod sweep;
 pub mod tables;
 mod trace;
 
