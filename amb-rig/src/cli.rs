@@ -292,3 +292,36 @@ pub fn sweep(
         emit(&output::sweep::summary(&report))
     }
 }
+
+/// `amb-rig replay`: the design's estimator over the trace at `data`,
+/// written to `out` ([`crate::replay`]); prints the summary (JSON with
+/// `json`).
+pub fn replay(
+    cfg: &RigConfig,
+    data: &Path,
+    out: &Path,
+    force: bool,
+    json: bool,
+) -> Result<(), RigError> {
+    let trace = crate::replay::read_trace(data)?;
+    crate::replay::check_time(data, &trace.t, cfg.controller.ts)?;
+    let replayed = crate::replay::replay(cfg, &trace)?;
+    let staged = output::Staged::new(out, force)?;
+    output::replay::write(staged.path(), &trace, &replayed)?;
+    staged.commit()?;
+    let s = &replayed.summary;
+    if json {
+        emit_json(&serde_json::to_value(s)?)
+    } else {
+        emit(&format!(
+            "replayed {} rows at Ts = {} s: load estimate {:.4} N (mean d_hat over the last 0.2 s), final d_hat {:.4} N; measurements rejected: {} non-finite, {} out of range; inputs rejected: {}",
+            s.rows,
+            s.ts_s,
+            s.load_estimate_n,
+            s.d_hat_final_n,
+            s.measurements_non_finite,
+            s.measurements_out_of_range,
+            s.inputs_rejected
+        ))
+    }
+}

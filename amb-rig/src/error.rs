@@ -71,6 +71,16 @@ pub enum RigError {
     /// Encoding a result as JSON failed.
     #[error("JSON: {0}")]
     Json(#[from] serde_json::Error),
+    /// A data file (a recorded trace) is not what the command needs: a
+    /// missing column, a bad number, time that does not advance by the
+    /// design's sample time; the message names the column or row.
+    #[error("{}: {message}", path.display())]
+    Data {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What is wrong, and where.
+        message: String,
+    },
     /// A simulated experiment could not give its figure.
     #[error("{0}")]
     Experiment(String),

@@ -51,6 +51,7 @@ pub mod limits;
 pub mod metrics;
 pub mod output;
 pub mod registry;
+pub mod replay;
 pub mod rotor;
 pub mod runner;
 pub mod scenario;

@@ -209,6 +209,28 @@ enum Command {
         #[arg(long, value_parser = parse_budget, default_value = "600", allow_hyphen_values = true)]
         time_budget: f64,
     },
+    /// Run the design's Kalman filter over a recorded trace (CSV with
+    /// columns t_s [s], y_m [m], u_a [A], one row per controller period):
+    /// the state and disturbance estimates, and the load.
+    Replay {
+        /// The trace (CSV with a header row; other columns are ignored).
+        #[arg(long)]
+        data: PathBuf,
+        /// Configuration file (TOML) of the design to replay.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Write replay.csv, replay.png/.svg and result.json here (a new or
+        /// empty folder, or an earlier amb-rig output).
+        #[arg(long)]
+        out: PathBuf,
+        /// Write into a non-empty --out folder that is not an earlier
+        /// amb-rig output.
+        #[arg(long)]
+        force: bool,
+        /// Print the summary as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run every scenario and write DIR/report.md with plots and the
     /// comparison with the paper.
     Reproduce {
@@ -333,6 +355,13 @@ fn main() -> ExitCode {
             Ok(())
         }),
         Command::Config => amb_rig::cli::emit(&RigConfig::default().to_commented_toml()),
+        Command::Replay {
+            data,
+            config,
+            out,
+            force,
+            json,
+        } => load(&config).and_then(|cfg| amb_rig::cli::replay(&cfg, &data, &out, force, json)),
         Command::Sweep {
             scenario,
             runs,

@@ -4,6 +4,7 @@
 pub mod bode;
 pub(crate) mod figure;
 pub mod plot;
+pub mod replay;
 pub mod report;
 mod staged;
 pub mod sweep;
