@@ -51,4 +51,4 @@ pub mod rotor;
 pub mod schedule;
 
 pub use channel::ActuatorChannel;
-pub use schedule::Schedule;
+pub use schedule::{Schedule, Tone};

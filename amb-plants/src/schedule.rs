@@ -1,15 +1,33 @@
-//! Piecewise-constant time schedules for disturbance inputs (a disturbance
-//! current stepped in at 0.1 s, a load staircase, a bias-current schedule).
+//! Time schedules for disturbance inputs: piecewise constant (a
+//! disturbance current stepped in at 0.1 s, a load staircase, a
+//! bias-current schedule), plus optional sine tones (an identification
+//! excitation: a stepped sine added to the control current).
 
 use amb_core::CoreError;
 
-/// A value that is piecewise constant in time: `initial` until the first
-/// step, then each step's value from its time on.
+/// A value in time: piecewise constant (`initial` until the first step,
+/// then each step's value from its time on), plus the sine tones active at
+/// that time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Schedule {
     initial: f64,
     /// `(time [s], value)`, strictly increasing in time.
     steps: Vec<(f64, f64)>,
+    /// Sine tones added to the steps' value.
+    tones: Vec<Tone>,
+}
+
+/// A sine `amplitude sin(2 pi f_hz (t - start))` on `[start, end)` \[s\].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tone {
+    /// Start \[s\] (the phase is zero there).
+    pub start: f64,
+    /// End \[s\] (exclusive).
+    pub end: f64,
+    /// Frequency \[Hz\].
+    pub f_hz: f64,
+    /// Amplitude, in the schedule's unit.
+    pub amplitude: f64,
 }
 
 impl Schedule {
@@ -18,6 +36,7 @@ impl Schedule {
         Self {
             initial: value,
             steps: Vec::new(),
+            tones: Vec::new(),
         }
     }
 
@@ -49,7 +68,36 @@ impl Schedule {
             }
             last = t;
         }
-        Ok(Self { initial, steps })
+        Ok(Self {
+            initial,
+            steps,
+            tones: Vec::new(),
+        })
+    }
+
+    /// The schedule with `tones` added (each finite, `start < end`,
+    /// frequency > 0).
+    pub fn with_tones(mut self, tones: Vec<Tone>) -> Result<Self, CoreError> {
+        for t in &tones {
+            let bad = |what: &'static str, value: f64, rule: &'static str| {
+                Err(CoreError::InvalidParameter { what, value, rule })
+            };
+            if !(t.start.is_finite() && t.end.is_finite() && t.start < t.end) {
+                return bad(
+                    "tone start [s]",
+                    t.start,
+                    "must be finite and before its end",
+                );
+            }
+            if !(t.f_hz.is_finite() && t.f_hz > 0.0) {
+                return bad("tone frequency [Hz]", t.f_hz, "must be finite and > 0");
+            }
+            if !t.amplitude.is_finite() {
+                return bad("tone amplitude", t.amplitude, "must be finite");
+            }
+        }
+        self.tones = tones;
+        Ok(self)
     }
 
     /// A single step from `before` to `after` at time `t` \[s\].
@@ -57,14 +105,22 @@ impl Schedule {
         Self::steps(before, vec![(t, after)])
     }
 
-    /// The value at time `t` \[s\]. Allocation-free; `O(log steps)`.
+    /// The value at time `t` \[s\]. Allocation-free; `O(log steps +
+    /// tones)`.
     pub fn at(&self, t: f64) -> f64 {
         let idx = self.steps.partition_point(|&(ts, _)| ts <= t);
-        if idx == 0 {
+        let base = if idx == 0 {
             self.initial
         } else {
             self.steps[idx - 1].1
-        }
+        };
+        self.tones
+            .iter()
+            .filter(|tone| tone.start <= t && t < tone.end)
+            .fold(base, |v, tone| {
+                v + tone.amplitude
+                    * (2.0 * core::f64::consts::PI * tone.f_hz * (t - tone.start)).sin()
+            })
     }
 
     /// The step times \[s\].
@@ -93,5 +149,29 @@ mod tests {
         assert_eq!(s.at(0.7), 0.0);
         assert!(Schedule::steps(0.0, vec![(0.2, 1.0), (0.1, 2.0)]).is_err());
         assert!(Schedule::steps(f64::NAN, vec![]).is_err());
+    }
+
+    #[test]
+    fn tones_add_to_the_steps_inside_their_window() {
+        let s = Schedule::step_at(1.0, 0.0, 2.0)
+            .unwrap()
+            .with_tones(vec![Tone {
+                start: 0.5,
+                end: 1.5,
+                f_hz: 1.0,
+                amplitude: 0.1,
+            }])
+            .unwrap();
+        assert_eq!(s.at(0.25), 0.0);
+        assert!((s.at(0.75) - 0.1).abs() < 1e-12); // a quarter period in
+        assert!((s.at(1.25) - (2.0 - 0.1)).abs() < 1e-12);
+        assert_eq!(s.at(1.5), 2.0);
+        let bad = Schedule::constant(0.0).with_tones(vec![Tone {
+            start: 1.0,
+            end: 1.0,
+            f_hz: 5.0,
+            amplitude: 0.1,
+        }]);
+        assert!(bad.is_err());
     }
 }

@@ -16,7 +16,8 @@ pub fn to_py_err(e: RigError) -> PyErr {
         | RigError::Budget(_)
         | RigError::Core(_)
         | RigError::Estimator(_)
-        | RigError::Mpc(_) => PyValueError::new_err(text),
+        | RigError::Mpc(_)
+        | RigError::Data { .. } => PyValueError::new_err(text),
         _ => PyRuntimeError::new_err(text),
     }
 }

@@ -325,3 +325,46 @@ pub fn replay(
         ))
     }
 }
+
+/// `amb-rig identify`: [`crate::ident::identify`] on the trace at `data`.
+pub fn identify(cfg: &RigConfig, data: &Path, json: bool) -> Result<(), RigError> {
+    let r = crate::ident::identify(cfg, data)?;
+    if json {
+        return emit_json(&serde_json::to_value(&r)?);
+    }
+    let rel = |v: f64, c: f64| 100.0 * (v / c - 1.0);
+    let mut text = format!(
+        "identified from {} rows (control current from {}; state-variable filters at {} Hz):\n\
+         \x20 force_current_factor = {:.4} +- {:.4} N/A   (configured {}, {:+.2} %)\n\
+         \x20 negative_stiffness   = {:.1} +- {:.1} N/m   (configured {}, {:+.2} %)\n",
+        r.rows_used,
+        r.current_from,
+        r.filter_hz,
+        r.force_current_factor,
+        r.force_current_factor_ci95,
+        r.configured.force_current_factor,
+        rel(r.force_current_factor, r.configured.force_current_factor),
+        r.negative_stiffness,
+        r.negative_stiffness_ci95,
+        r.configured.negative_stiffness,
+        rel(r.negative_stiffness, r.configured.negative_stiffness),
+    );
+    text.push_str(&match r.mass_ci95 {
+        Some(ci) => format!(
+            "  mass                 = {:.4} +- {:.4} kg    (configured {}, {:+.2} %)\n",
+            r.mass,
+            ci,
+            r.configured.mass,
+            rel(r.mass, r.configured.mass)
+        ),
+        None => format!(
+            "  mass                 = {} kg (the configuration's: no known force varies in the data)\n",
+            r.mass
+        ),
+    });
+    text.push_str(&format!(
+        "  (95 % intervals from ten blocks; relative residual {:.3})",
+        r.relative_residual
+    ));
+    emit(&text)
+}

@@ -209,6 +209,23 @@ enum Command {
         #[arg(long, value_parser = parse_budget, default_value = "600", allow_hyphen_values = true)]
         time_budget: f64,
     },
+    /// Identify k_i and k_q (and the moving mass, where a known force
+    /// f_ext_n varies) from closed-loop data with an excitation on the
+    /// control current (`amb-rig run ident --out DIR` records such a
+    /// trace): columns t_s, y_m and i1_a, i2_a (or u_a [+ i_d_a]).
+    Identify {
+        /// The trace (CSV with a header row).
+        #[arg(long)]
+        data: PathBuf,
+        /// Configuration file (TOML): its controller.ts must be the trace's
+        /// period; its mass is used when the data cannot give one.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Print one JSON object (keys as in the configuration, each with a
+        /// `_ci95` half-width).
+        #[arg(long)]
+        json: bool,
+    },
     /// Run the design's Kalman filter over a recorded trace (CSV with
     /// columns t_s [s], y_m [m], u_a [A], one row per controller period):
     /// the state and disturbance estimates, and the load.
@@ -355,6 +372,9 @@ fn main() -> ExitCode {
             Ok(())
         }),
         Command::Config => amb_rig::cli::emit(&RigConfig::default().to_commented_toml()),
+        Command::Identify { data, config, json } => {
+            load(&config).and_then(|cfg| amb_rig::cli::identify(&cfg, &data, json))
+        }
         Command::Replay {
             data,
             config,

@@ -114,10 +114,11 @@ const DESIGN_ENTRIES: [Entry; 2] = [
 ];
 
 /// Every scenario, in report order.
-pub static ALL: [&[Entry]; 3] = [
+pub static ALL: [&[Entry]; 4] = [
     &crate::scenario::ENTRIES,
     &DESIGN_ENTRIES,
     &crate::rotor::scenario::ENTRIES,
+    &crate::ident::ENTRIES,
 ];
 
 /// Every entry, in report order.

@@ -42,92 +42,19 @@ pub struct Trace {
     pub u: Vec<f64>,
 }
 
-/// Reads the columns of [`COLUMNS`] from the CSV at `path`; errors name the
-/// missing column (and the ones present) or the row and column of a value
-/// that is not a number.
+/// Reads the columns of [`COLUMNS`] from the CSV at `path`
+/// ([`crate::data::read_columns`]).
 pub fn read_trace(path: &Path) -> Result<Trace, RigError> {
-    let data = |message: String| RigError::Data {
-        path: path.to_path_buf(),
-        message,
-    };
-    let mut r = csv::Reader::from_path(path).map_err(|e| crate::output::csv_err(path, e))?;
-    let header = r
-        .headers()
-        .map_err(|e| crate::output::csv_err(path, e))?
-        .clone();
-    let index = |name: &str| header.iter().position(|h| h.trim() == name);
-    let missing: Vec<&str> = COLUMNS
-        .iter()
-        .copied()
-        .filter(|c| index(c).is_none())
-        .collect();
-    if !missing.is_empty() {
-        return Err(data(format!(
-            "missing column(s) {} (the file has: {}); a trace needs t_s [s], y_m [m] and u_a [A]",
-            missing.join(", "),
-            header.iter().collect::<Vec<_>>().join(", ")
-        )));
-    }
-    let cols = COLUMNS.map(|c| index(c).unwrap_or(0));
-    let mut trace = Trace::default();
-    for (k, record) in r.records().enumerate() {
-        let record = record.map_err(|e| crate::output::csv_err(path, e))?;
-        let row = k + 2; // the header is row 1
-        let mut v = [0.0; 3];
-        for (j, (&c, name)) in cols.iter().zip(COLUMNS).enumerate() {
-            let cell = record.get(c).unwrap_or("").trim();
-            v[j] = if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
-                f64::NAN
-            } else {
-                cell.parse().map_err(|_| {
-                    data(format!(
-                        "row {row}, column {name}: {cell:?} is not a number"
-                    ))
-                })?
-            };
-        }
-        trace.t.push(v[0]);
-        trace.y.push(v[1]);
-        trace.u.push(v[2]);
-    }
-    if trace.t.is_empty() {
-        return Err(data("no data rows".into()));
-    }
-    Ok(trace)
+    let mut c = crate::data::read_columns(path, &COLUMNS, &[])?;
+    let mut take = |name: &str| c.remove(name).unwrap_or_default();
+    Ok(Trace {
+        t: take("t_s"),
+        y: take("y_m"),
+        u: take("u_a"),
+    })
 }
 
-/// Checks that the time is finite and advances by `ts` \[s\] per row
-/// (within 1e-6 of a period: a recorded clock prints with limited digits).
-pub fn check_time(path: &Path, t: &[f64], ts: f64) -> Result<(), RigError> {
-    let data = |message: String| RigError::Data {
-        path: path.to_path_buf(),
-        message,
-    };
-    for (k, w) in t.windows(2).enumerate() {
-        let (row, dt) = (k + 3, w[1] - w[0]);
-        if !w[0].is_finite() || !w[1].is_finite() {
-            return Err(data(format!(
-                "row {}: the time t_s is not a number",
-                if w[0].is_finite() { row } else { row - 1 }
-            )));
-        }
-        if dt <= 0.0 {
-            return Err(data(format!(
-                "row {row}: t_s = {} does not come after {} (time must increase)",
-                w[1], w[0]
-            )));
-        }
-        if (dt - ts).abs() > 1e-6 * ts {
-            return Err(data(format!(
-                "row {row}: t_s advances by {dt} s, the design's sample time controller.ts is {ts} s (resample the trace or set controller.ts)"
-            )));
-        }
-    }
-    if t.len() == 1 && !t[0].is_finite() {
-        return Err(data("row 2: the time t_s is not a number".into()));
-    }
-    Ok(())
-}
+pub use crate::data::check_time;
 
 /// The estimates after each row.
 #[derive(Debug, Clone, PartialEq, Default)]
