@@ -144,3 +144,29 @@ pub fn build_control(
         }
     }
 }
+
+/// The bias currents \[A\] of the bias-scheduled designs (Fig. 5's range).
+pub const BIAS_GRID: [f64; 5] = [0.3, 0.4, 0.5, 0.6, 0.7];
+
+/// A bank of `kind` designs, one per bias of [`BIAS_GRID`], switched on the
+/// plant's bias current without a bump ([`amb_mpc::Scheduled`]: the
+/// estimate and the last input carry over). The design at bias `i0` scales
+/// the configured `k_i` and `k_q` (Table 1's, at `plant.params.bias_current`)
+/// as eq (2)'s linearisation does: `k_i ~ i0`, `k_q ~ i0^2`.
+pub fn bias_scheduled(
+    cfg: &RigConfig,
+    kind: ControllerKind,
+) -> Result<amb_mpc::Scheduled<amb_mpc::ActiveSetOfMpc>, RigError> {
+    let p = &cfg.plant.params;
+    let designs = BIAS_GRID
+        .iter()
+        .map(|&i0| {
+            let mut c = cfg.clone();
+            let scale = i0 / p.bias_current;
+            c.plant.params.force_current_factor = p.force_current_factor * scale;
+            c.plant.params.negative_stiffness = p.negative_stiffness * scale * scale;
+            Ok(design(&c, kind)?.controller()?)
+        })
+        .collect::<Result<Vec<_>, RigError>>()?;
+    Ok(amb_mpc::Scheduled::new(BIAS_GRID.to_vec(), designs)?)
+}

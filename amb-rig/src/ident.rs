@@ -102,6 +102,7 @@ pub fn scenario(cfg: &RigConfig) -> Result<Scenario, RigError> {
                 rms_window: None,
             })
             .collect(),
+        bias_scheduled: false,
     };
     Ok(Scenario {
         name: "ident",

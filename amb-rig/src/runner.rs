@@ -59,6 +59,7 @@ pub struct RunResult {
 /// Records the run; a touchdown ends it.
 struct Recorder {
     reference: f64,
+    schedule_on_bias: bool,
     samples: Vec<Sample>,
     solve_times_ns: Vec<f64>,
     touchdown_at: Option<f64>,
@@ -68,9 +69,9 @@ struct Recorder {
 }
 
 impl Observer<OneDofAmb> for Recorder {
-    fn reference(&mut self, _plant: &OneDofAmb, r: &mut DVector<f64>) -> Option<f64> {
+    fn reference(&mut self, plant: &OneDofAmb, r: &mut DVector<f64>) -> Option<f64> {
         r[0] = self.reference;
-        None
+        self.schedule_on_bias.then(|| plant.state().bias_current)
     }
 
     fn period(&mut self, p: &Period<'_, OneDofAmb>) {
@@ -131,10 +132,26 @@ pub fn run_named<C: Control + ?Sized>(
     duration: f64,
     r: f64,
 ) -> Result<RunResult, RigError> {
+    run_scheduled(label, controller, plant_cfg, ts, duration, r, false)
+}
+
+/// [`run_named`], telling the controller the plant's bias current \[A\]
+/// before each period when `schedule_on_bias` (a bias-scheduled bank,
+/// [`crate::controller::bias_scheduled`]).
+pub fn run_scheduled<C: Control + ?Sized>(
+    label: &str,
+    controller: &mut C,
+    plant_cfg: OneDofConfig,
+    ts: f64,
+    duration: f64,
+    r: f64,
+    schedule_on_bias: bool,
+) -> Result<RunResult, RigError> {
     let mut plant = OneDofAmb::new(plant_cfg)?;
     let steps = (duration / ts).round() as usize;
     let mut rec = Recorder {
         reference: r,
+        schedule_on_bias,
         samples: Vec::with_capacity(steps),
         solve_times_ns: Vec::with_capacity(steps),
         touchdown_at: None,

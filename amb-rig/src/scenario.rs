@@ -36,6 +36,10 @@ pub struct RunSpec {
     pub noise: bool,
     /// Levels to evaluate.
     pub levels: Vec<LevelSpec>,
+    /// The controller is a bank of designs over
+    /// [`crate::controller::BIAS_GRID`], switched on the plant's bias
+    /// current ([`crate::controller::bias_scheduled`]).
+    pub bias_scheduled: bool,
 }
 
 /// Which panels the plot of one run shows.
@@ -85,6 +89,7 @@ fn base(label: &str, duration: f64) -> RunSpec {
         bias: None,
         noise: true,
         levels: Vec::new(),
+        bias_scheduled: false,
     }
 }
 
@@ -165,43 +170,94 @@ fn fig4(cfg: &RigConfig) -> Result<Scenario, RigError> {
     Ok(sc)
 }
 
-fn fig5(cfg: &RigConfig) -> Result<Scenario, RigError> {
-    let biases = [0.3, 0.4, 0.5, 0.6, 0.7];
+/// The bias staircase of Fig. 5: 0.3 to 0.7 A in steps of 0.1 A every
+/// 0.5 s, the constant `scenarios.fig5_external_force`, one level per bias.
+fn bias_staircase_run(
+    cfg: &RigConfig,
+    label: &str,
+    kind: ControllerKind,
+    bias_scheduled: bool,
+) -> Result<RunSpec, RigError> {
+    let biases = crate::controller::BIAS_GRID;
     let steps: Vec<(f64, f64)> = biases
         .iter()
         .enumerate()
         .skip(1)
         .map(|(k, &b)| (0.5 * k as f64, b))
         .collect();
-    let f = cfg.scenarios.fig5_external_force;
-    let mk = |label: &str, kind: ControllerKind| -> Result<RunSpec, RigError> {
-        let mut run = base(label, 2.5);
-        run.controller = Some(kind);
-        run.bias = Some(Schedule::steps(biases[0], steps.clone())?);
-        run.external_force = Schedule::constant(f);
-        run.levels = biases
-            .iter()
-            .enumerate()
-            .map(|(k, &b)| LevelSpec {
-                label: format!("{label}: i0 = {b} A"),
-                start: 0.5 * k as f64,
-                end: 0.5 * (k + 1) as f64,
-                d_applied: None,
-                rms_window: None,
-            })
-            .collect();
-        Ok(run)
-    };
+    let mut run = base(label, 2.5);
+    run.controller = Some(kind);
+    run.bias = Some(Schedule::steps(biases[0], steps)?);
+    run.external_force = Schedule::constant(cfg.scenarios.fig5_external_force);
+    run.bias_scheduled = bias_scheduled;
+    run.levels = biases
+        .iter()
+        .enumerate()
+        .map(|(k, &b)| LevelSpec {
+            label: format!("{label}: i0 = {b} A"),
+            start: 0.5 * k as f64,
+            end: 0.5 * (k + 1) as f64,
+            d_applied: None,
+            rms_window: None,
+        })
+        .collect();
+    Ok(run)
+}
+
+fn fig5(cfg: &RigConfig) -> Result<Scenario, RigError> {
     let mut sc = scenario(
         "fig5",
         vec![
-            mk("of-mpc", ControllerKind::OfMpc)?,
-            mk("mpc", ControllerKind::Mpc)?,
+            bias_staircase_run(cfg, "of-mpc", ControllerKind::OfMpc, false)?,
+            bias_staircase_run(cfg, "mpc", ControllerKind::Mpc, false)?,
         ],
         PlotLayout::BiasSweep,
     )?;
     sc.overlay = Some(Overlay::Controllers);
     Ok(sc)
+}
+
+/// Fig. 5's staircase with a third run: the plain MPC scheduled on the bias
+/// (designs at 0.3-0.7 A, [`crate::controller::bias_scheduled`]).
+fn bias_schedule(cfg: &RigConfig) -> Result<Scenario, RigError> {
+    scenario(
+        "bias-schedule",
+        vec![
+            bias_staircase_run(cfg, "of-mpc", ControllerKind::OfMpc, false)?,
+            bias_staircase_run(cfg, "mpc", ControllerKind::Mpc, false)?,
+            bias_staircase_run(cfg, "scheduled mpc", ControllerKind::Mpc, true)?,
+        ],
+        PlotLayout::BiasSweep,
+    )
+}
+
+/// The offset of each run at each bias: scheduling the plain MPC on the
+/// bias does not remove its offset, which the unmodelled load causes; only
+/// the disturbance model (OF-MPC) does.
+fn bias_schedule_claims(_cfg: &RigConfig, r: &ScenarioReport) -> String {
+    let offset = |run: &str, b: f64| {
+        r.levels
+            .iter()
+            .find(|l| l.label == format!("{run}: i0 = {b} A"))
+            .and_then(|l| l.steady_offset_m)
+            .unwrap_or(f64::NAN)
+    };
+    let mut s = String::new();
+    for b in crate::controller::BIAS_GRID {
+        let (of, plain, sched) = (
+            offset("of-mpc", b),
+            offset("mpc", b),
+            offset("scheduled mpc", b),
+        );
+        let _ = writeln!(
+            s,
+            "| bias-schedule, i0 = {b} A: offset of the plain / bias-scheduled plain MPC / OF-MPC | (not in the paper) | {:.1} / {:.1} / {:.3} um |",
+            plain * 1e6,
+            sched * 1e6,
+            of * 1e6,
+        );
+    }
+    s
 }
 
 fn fig7(_cfg: &RigConfig) -> Result<Scenario, RigError> {
@@ -352,7 +408,7 @@ fn fig7_claims(cfg: &RigConfig, r: &ScenarioReport) -> String {
 }
 
 /// The registry entries of the paper's experiments, in report order.
-pub const ENTRIES: [Entry; 4] = [
+pub const ENTRIES: [Entry; 5] = [
     Entry {
         name: "fig3",
         description: "Fig. 3: disturbance current i_d = 0.25 A stepped in at 0.1 s",
@@ -378,6 +434,15 @@ pub const ENTRIES: [Entry; 4] = [
         kind: Kind::Paper(PaperEntry {
             build: fig5,
             claims: fig5_claims,
+            notes: Some(fig5_notes),
+        }),
+    },
+    Entry {
+        name: "bias-schedule",
+        description: "Fig. 5's bias staircase with a third run: the plain MPC scheduled on the bias (designs at 0.3-0.7 A)",
+        kind: Kind::Paper(PaperEntry {
+            build: bias_schedule,
+            claims: bias_schedule_claims,
             notes: Some(fig5_notes),
         }),
     },

@@ -6,7 +6,7 @@ use crate::config::RigConfig;
 use crate::controller::{self, BackendKind, ControllerKind, Runtime};
 use crate::error::RigError;
 use crate::metrics::{evaluate, LevelMetrics};
-use crate::runner::{run_named, RunResult};
+use crate::runner::{run_scheduled, RunResult};
 use crate::scenario::{RunSpec, Scenario};
 
 /// Solve-time statistics \[us\].
@@ -84,7 +84,17 @@ pub fn simulate_on(
     let mut divergences = Vec::new();
     for spec in &scenario.runs {
         let k = spec.controller.unwrap_or(kind);
-        let mut ctl = controller::build_control(cfg, k, backend, runtime)?;
+        let mut ctl: Box<dyn amb_core::traits::Control> = if spec.bias_scheduled {
+            if backend != BackendKind::Fast || runtime != Runtime::Std {
+                return Err(RigError::Unsupported(format!(
+                    "run '{}' is bias-scheduled: it runs the std active set (drop --backend / --runtime)",
+                    spec.label
+                )));
+            }
+            Box::new(controller::bias_scheduled(cfg, k)?)
+        } else {
+            controller::build_control(cfg, k, backend, runtime)?
+        };
         let mut plant = cfg.one_dof_config();
         plant.disturbance_current = spec.disturbance_current.clone();
         plant.external_force = spec.external_force.clone();
@@ -92,13 +102,14 @@ pub fn simulate_on(
         if !spec.noise {
             plant.sensor.noise_rms = 0.0;
         }
-        let result = run_named(
+        let result = run_scheduled(
             &format!("{}/{}", scenario.name, spec.label),
             &mut ctl,
             plant,
             cfg.controller.ts,
             spec.duration,
             spec.reference,
+            spec.bias_scheduled,
         )?;
         let simulated = result.samples.len() as f64 * cfg.controller.ts;
         sim_time += simulated;
