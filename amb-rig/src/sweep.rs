@@ -132,16 +132,16 @@ pub struct Parameter {
 }
 
 /// One run of a sweep.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
     /// Run index (0-based).
     pub index: usize,
     /// The drawn values, in the order of [`SweepReport::parameters`].
     pub values: Vec<f64>,
     /// `ok`, `touchdown`, `diverged` or `invalid`.
-    pub outcome: &'static str,
+    pub outcome: String,
     /// Why the run was invalid (a draw out of range, a failed design).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
     /// The run's figures of merit by name (see [`SweepReport::metrics`]);
     /// `null` where the run has none (no settling within the level).
@@ -393,7 +393,7 @@ fn one_run(
     let invalid = |values: Vec<f64>, error: String| RunRecord {
         index,
         values,
-        outcome: "invalid",
+        outcome: "invalid".into(),
         error: Some(error),
         metrics: BTreeMap::new(),
     };
@@ -420,26 +420,17 @@ fn one_run(
                 "touchdown"
             } else {
                 "ok"
-            },
+            }
+            .into(),
             error: None,
             metrics: figures(&json),
         },
     }
 }
 
-/// Runs `entry` `runs` times on `cfg` with the `[sweep]` draws of `seed`,
-/// on `threads` threads (0: one per core), within `budget`.
-pub fn sweep(
-    cfg: &RigConfig,
-    entry: &'static Entry,
-    runs: usize,
-    seed: u64,
-    threads: usize,
-    budget: &Budget,
-) -> Result<SweepReport, RigError> {
-    if runs == 0 {
-        return Err(RigError::Unsupported("--runs must be at least 1".into()));
-    }
+/// The swept parameters of `cfg`'s `[sweep]` section with their
+/// configured (nominal) values; an error when the section is empty.
+pub fn parameters(cfg: &RigConfig) -> Result<Vec<Parameter>, RigError> {
     if cfg.sweep.is_empty() {
         return Err(RigError::Unsupported(
             "the configuration has no [sweep] section: declare the distributions to draw from (see `amb-rig sweep --help`)".into(),
@@ -447,8 +438,7 @@ pub fn sweep(
     }
     let mut table = toml::Table::try_from(cfg)
         .map_err(|e| RigError::Config(ConfigError::Parse(e.to_string())))?;
-    let parameters: Vec<Parameter> = cfg
-        .sweep
+    cfg.sweep
         .iter()
         .map(|(key, spread)| {
             let nominal = lookup(&mut table, key)
@@ -464,7 +454,70 @@ pub fn sweep(
                 spread: *spread,
             })
         })
-        .collect::<Result<_, RigError>>()?;
+        .collect()
+}
+
+/// Runs `indices` of the sweep of `entry` on `cfg` with `seed`, one after
+/// the other on this thread: the records a distributed sweep's task
+/// returns. Run `i` is the same whichever task runs it.
+pub fn run_indices(
+    cfg: &RigConfig,
+    entry: &'static Entry,
+    seed: u64,
+    indices: &[usize],
+) -> Result<Vec<RunRecord>, RigError> {
+    let parameters = parameters(cfg)?;
+    Ok(indices
+        .iter()
+        .map(|&i| one_run(entry, cfg, &parameters, seed, i, None))
+        .collect())
+}
+
+/// The report of a sweep of `runs` runs from its records (in any order:
+/// they are sorted by index; each index must appear once).
+pub fn report(
+    cfg: &RigConfig,
+    entry: &'static Entry,
+    runs: usize,
+    seed: u64,
+    mut records: Vec<RunRecord>,
+) -> Result<SweepReport, RigError> {
+    records.sort_by_key(|r| r.index);
+    let complete = records.len() == runs && records.iter().enumerate().all(|(k, r)| r.index == k);
+    if !complete {
+        return Err(RigError::Unsupported(format!(
+            "a sweep of {runs} runs needs each of the runs 0..{runs} once; got {} records",
+            records.len()
+        )));
+    }
+    let count = |o: &str| records.iter().filter(|r| r.outcome == o).count();
+    Ok(SweepReport {
+        scenario: entry.name,
+        runs,
+        seed,
+        parameters: parameters(cfg)?,
+        touchdowns: count("touchdown"),
+        divergences: count("diverged"),
+        invalid: count("invalid"),
+        metrics: summarise(&records),
+        records,
+    })
+}
+
+/// Runs `entry` `runs` times on `cfg` with the `[sweep]` draws of `seed`,
+/// on `threads` threads (0: one per core), within `budget`.
+pub fn sweep(
+    cfg: &RigConfig,
+    entry: &'static Entry,
+    runs: usize,
+    seed: u64,
+    threads: usize,
+    budget: &Budget,
+) -> Result<SweepReport, RigError> {
+    if runs == 0 {
+        return Err(RigError::Unsupported("--runs must be at least 1".into()));
+    }
+    let parameters = parameters(cfg)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -497,18 +550,7 @@ pub fn sweep(
             past.error.as_deref().unwrap_or("")
         )));
     }
-    let count = |o: &str| records.iter().filter(|r| r.outcome == o).count();
-    Ok(SweepReport {
-        scenario: entry.name,
-        runs,
-        seed,
-        parameters,
-        touchdowns: count("touchdown"),
-        divergences: count("diverged"),
-        invalid: count("invalid"),
-        metrics: summarise(&records),
-        records,
-    })
+    report(cfg, entry, runs, seed, records)
 }
 
 #[cfg(test)]

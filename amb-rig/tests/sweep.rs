@@ -188,3 +188,21 @@ fn the_command_prints_writes_and_refuses() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("controller.form"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn chunks_of_runs_give_the_sweep_in_any_order() {
+    // what a distributed sweep does: tasks run index ranges, the client
+    // assembles the report
+    let cfg = spread_cfg();
+    let whole = sweep(&cfg, entry("fig3"), 7, 9, 0, &Budget::default()).unwrap();
+    let mut records = amb_rig::sweep::run_indices(&cfg, entry("fig3"), 9, &[4, 5, 6]).unwrap();
+    records.extend(amb_rig::sweep::run_indices(&cfg, entry("fig3"), 9, &[0, 1, 2, 3]).unwrap());
+    let assembled = amb_rig::sweep::report(&cfg, entry("fig3"), 7, 9, records.clone()).unwrap();
+    assert_eq!(
+        serde_json::to_value(&whole).unwrap(),
+        serde_json::to_value(&assembled).unwrap()
+    );
+    // a missing or repeated run is refused
+    records.pop();
+    assert!(amb_rig::sweep::report(&cfg, entry("fig3"), 7, 9, records).is_err());
+}

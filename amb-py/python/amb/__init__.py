@@ -9,6 +9,9 @@ numpy arrays in SI units::
     c = amb.Controller()             # Kalman predictor + targets + MPC
     u, status = c.step(0.0, 12e-6)   # reference, measurement [m] -> current [A]
 
+Monte Carlo sweeps and design-space scans run here or on a Dask cluster
+(``amb.sweep``, ``amb.scan``, see ``amb.distributed``).
+
 Errors from the Rust side are raised with its text: bad input (configuration
 values, unknown scenarios, wrong lengths) as ``ValueError``, anything else as
 ``RuntimeError``.
@@ -24,6 +27,7 @@ from ._native import (
     rust_allocations,
     scenarios,
 )
+from .distributed import scan, sweep, to_parquet
 
 __all__ = [
     "Controller",
@@ -33,5 +37,8 @@ __all__ = [
     "export",
     "run",
     "rust_allocations",
+    "scan",
     "scenarios",
+    "sweep",
+    "to_parquet",
 ]

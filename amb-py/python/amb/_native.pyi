@@ -55,3 +55,18 @@ class Controller:
     @property
     def u_max(self) -> float:
         """Current bound |u| <= u_max [A]."""
+
+def sweep(scenario: str, runs: int, seed: int = 0, config: Optional[str] = None,
+          threads: int = 0) -> dict[str, Any]:
+    """A Monte Carlo sweep here (``amb-rig sweep --json``'s object)."""
+
+def sweep_chunk(scenario: str, seed: int, indices: list[int],
+                config: Optional[str] = None) -> str:
+    """Runs of a sweep by index, as JSON text (a distributed task)."""
+
+def sweep_report(scenario: str, runs: int, seed: int, chunks: list[str],
+                 config: Optional[str] = None) -> dict[str, Any]:
+    """The report of a sweep from its chunks' JSON texts."""
+
+def with_keys(overrides: dict[str, Any], config: Optional[str] = None) -> str:
+    """``config`` with dotted keys set, as checked TOML text."""

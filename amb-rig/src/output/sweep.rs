@@ -102,7 +102,7 @@ pub fn write(dir: &Path, report: &SweepReport) -> Result<(), RigError> {
         for r in &report.records {
             let mut row = vec![r.index.to_string()];
             row.extend(r.values.iter().map(|v| format!("{v:e}")));
-            row.push(r.outcome.into());
+            row.push(r.outcome.clone());
             row.extend(report.metrics.iter().map(|m| {
                 r.metrics
                     .get(&m.name)

@@ -1,0 +1,9 @@
+from typing import Any, Callable, Optional
+
+def sweep(scenario: str, runs: int, seed: int = 0, config: Optional[str] = None,
+          client: Any = None, chunk: Optional[int] = None, retries: int = 2,
+          chunk_runner: Optional[Callable[[str, int, list[int], Optional[str]], str]] = None
+          ) -> dict[str, Any]: ...
+def scan(scenario: str, grid: dict[str, list[Any]], config: Optional[str] = None,
+         client: Any = None) -> list[dict[str, Any]]: ...
+def to_parquet(result: dict[str, Any], path: str) -> None: ...
