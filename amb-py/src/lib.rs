@@ -73,6 +73,8 @@ mod _native {
             .detach(|| -> Result<_, amb_rig::error::RigError> {
                 let budget = amb_rig::budget::Budget::default();
                 amb_rig::budget::estimate(&cfg, entry, BackendKind::Fast)?.check(&budget)?;
+                // a run that goes past the budget is stopped, as on the CLI
+                let _deadline = amb_rig::budget::Deadline::start(budget.seconds);
                 let outcome =
                     entry.run_on(&cfg, ControllerKind::OfMpc, BackendKind::Fast, Runtime::Std)?;
                 Ok((outcome.json(entry)?, outcome))
