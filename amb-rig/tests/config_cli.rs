@@ -274,6 +274,28 @@ fn out_folders_are_never_mixed() {
     std::fs::remove_file(parent.join("mine.txt")).unwrap();
     assert!(amb_rig(&["run", "fig4", "-q", "--out", p]).status.success());
     assert!(parent.join("fig4_0.3_A.csv").is_file() && !sub.exists());
+
+    // a scenario's folder inside a reproduction is amb-rig's too (the
+    // README's `run fig5 --out out/fig5` after `reproduce`)
+    let repro = base.join("repro");
+    let r = repro.to_str().unwrap();
+    assert!(amb_rig(&["reproduce", "-q", "--out", r]).status.success());
+    let fig5 = repro.join("fig5");
+    assert!(fig5.join("fig5.png").is_file());
+    let again = amb_rig(&["run", "fig5", "-q", "--out", fig5.to_str().unwrap()]);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    assert!(fig5.join("result.json").is_file() && repro.join("report.md").is_file());
+    // any other folder in it stays someone else's
+    let notes = repro.join("notes");
+    std::fs::create_dir_all(&notes).unwrap();
+    std::fs::write(notes.join("mine.txt"), "keep me").unwrap();
+    let refused = amb_rig(&["run", "fig3", "--out", notes.to_str().unwrap()]);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(notes.join("mine.txt").is_file());
     let _ = std::fs::remove_dir_all(&base);
 }
 

@@ -74,10 +74,20 @@ pub(crate) fn atomic(
 pub const OUTPUT_MARKER: &str = ".amb-rig-output";
 
 /// Whether `dir` is an earlier amb-rig output: it has the
-/// [`OUTPUT_MARKER`], or it holds nothing but such outputs (the `out/` of
-/// `run fig5 --out out/fig5` and `analyse --out out/an`).
+/// [`OUTPUT_MARKER`], it is a folder `reproduce` wrote (a scenario's or
+/// `analysis`, directly in a folder that has the marker: the `out/fig5`
+/// before `run fig5 --out out/fig5`), or it holds nothing but such outputs
+/// (the `out/` of `run fig5 --out out/fig5` and `analyse --out out/an`,
+/// before `reproduce`).
 pub(super) fn is_earlier_output(dir: &Path) -> bool {
-    if dir.join(OUTPUT_MARKER).is_file() {
+    let written_by_reproduce = || {
+        let name = dir.file_name().and_then(|n| n.to_str());
+        let ours = name.is_some_and(|n| n == "analysis" || crate::registry::names().contains(&n));
+        ours && dir
+            .parent()
+            .is_some_and(|p| p.join(OUTPUT_MARKER).is_file())
+    };
+    if dir.join(OUTPUT_MARKER).is_file() || written_by_reproduce() {
         return true;
     }
     std::fs::read_dir(dir).is_ok_and(|entries| {
@@ -95,8 +105,8 @@ pub(super) fn is_earlier_output(dir: &Path) -> bool {
 }
 
 /// Prepares `dir` for a command's output. A new or empty folder is used as
-/// it is; a folder that holds an earlier amb-rig output (it has the
-/// [`OUTPUT_MARKER`], or only folders that have it) is emptied first, so
+/// it is; a folder that holds an earlier amb-rig output
+/// ([`is_earlier_output`]) is emptied first, so
 /// results never mix; any other non-empty folder is refused unless
 /// `force`, then written into as it is (and not marked, so that no later
 /// run empties it).
