@@ -106,7 +106,7 @@ pub(super) fn is_earlier_output(dir: &Path) -> bool {
 
 /// Prepares `dir` for a command's output. A new or empty folder is used as
 /// it is; a folder that holds an earlier amb-rig output
-/// ([`is_earlier_output`]) is emptied first, so
+/// (see `is_earlier_output`) is emptied first, so
 /// results never mix; any other non-empty folder is refused unless
 /// `force`, then written into as it is (and not marked, so that no later
 /// run empties it).
