@@ -238,31 +238,11 @@ impl Svf {
     }
 }
 
-/// Least squares `y = Phi theta` over rows `rows` of the regressors.
+/// Least squares `y = Phi theta` over rows `rows` of the regressors: the
+/// instrumental-variable solve with the regressors as their own
+/// instruments (the normal equations).
 fn solve(phi: &[Vec<f64>], y: &[f64], rows: &[usize]) -> Option<Vec<f64>> {
-    let n = phi.len();
-    let mut ata = DMatrix::<f64>::zeros(n, n);
-    let mut aty = nalgebra::DVector::<f64>::zeros(n);
-    for &k in rows {
-        for i in 0..n {
-            aty[i] += phi[i][k] * y[k];
-            for j in 0..n {
-                ata[(i, j)] += phi[i][k] * phi[j][k];
-            }
-        }
-    }
-    // scale the columns for the solve
-    let d: Vec<f64> = (0..n)
-        .map(|i| ata[(i, i)].sqrt().max(f64::MIN_POSITIVE))
-        .collect();
-    for i in 0..n {
-        aty[i] /= d[i];
-        for j in 0..n {
-            ata[(i, j)] /= d[i] * d[j];
-        }
-    }
-    let theta = ata.cholesky()?.solve(&aty);
-    Some((0..n).map(|i| theta[i] / d[i]).collect())
+    solve_iv(phi, phi, y, rows)
 }
 
 /// Instrumental variables `theta = (Z' Phi)^-1 Z' y` over `rows`: with
