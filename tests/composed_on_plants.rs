@@ -151,8 +151,26 @@ fn both_rotor_architectures_carry_the_rotor_weight() {
     };
     let truth = |p: &RotorAmb| p.state().displacement.to_vec();
     let mut per_axis = amb::rotor::decentralised(&plant_cfg, &spec).unwrap();
-    let mut coupled = amb::rotor::centralised(&plant_cfg, &spec, &[0.0, 100.0]).unwrap();
-    let controllers: [&mut dyn Control; 2] = [&mut per_axis, &mut coupled];
+    let mut coupled = amb::rotor::centralised(
+        &plant_cfg,
+        &spec,
+        &[0.0, 100.0],
+        amb::rotor::CoupledModel::Rigid,
+    )
+    .unwrap();
+    let lagged_spec = OfMpcSpec {
+        q: vec![5e6, 10.0, 0.0],
+        w: vec![4e-10, 4e-6, 1e-6, 1.0],
+        ..spec.clone()
+    };
+    let mut lagged = amb::rotor::centralised(
+        &plant_cfg,
+        &lagged_spec,
+        &[0.0, 100.0],
+        amb::rotor::CoupledModel::WithCurrentLoops,
+    )
+    .unwrap();
+    let controllers: [&mut dyn Control; 3] = [&mut per_axis, &mut coupled, &mut lagged];
     for ctl in controllers {
         let mut plant = RotorAmb::new(plant_cfg.clone()).unwrap();
         let mut tail = Tail::new(0.25, 4, truth);

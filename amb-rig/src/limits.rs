@@ -155,6 +155,30 @@ pub const ROTOR: &[Limit] = &[
     lim("runup_duration", 1e-3, 60.0, "s", "rotor-runup: the ramp (the trace is kept in memory at the controller rate)"),
 ];
 
+/// `[rotor.centralised]` ([`CentralisedSection`](crate::rotor::CentralisedSection)).
+pub const ROTOR_CENTRALISED: &[Limit] = &[
+    lim("q", 0.0, 1e15, "per state^2", "per-axis state weights of the coupled design, [s, v, i] with the current loops in the model, [s, v] without; >= 0"),
+    lim("w", 0.0, 1e12, "per state^2", "per-axis process-noise variances of its Kalman filter, [s, v, i, d] or [s, v, d]; >= 0"),
+];
+
+/// `[rotor.speed_measurement]` ([`SpeedMeasurement`](crate::rotor::SpeedMeasurement)).
+pub const SPEED_MEASUREMENT: &[Limit] = &[
+    pos(
+        "scale",
+        0.0,
+        10.0,
+        "-",
+        "measured speed = scale x true speed + offset: a speed sensor's gain error (1: exact)",
+    ),
+    lim(
+        "offset_rpm",
+        -2e5,
+        2e5,
+        "rpm",
+        "the speed sensor's offset (0: exact)",
+    ),
+];
+
 /// `[rotor.plant]` ([`RotorAmbConfig`](amb_plants::rotor::RotorAmbConfig)).
 pub const ROTOR_PLANT: &[Limit] = &[
     lim("physics_step_periods", 1.0, 100.0, "-", "current-loop periods per rapier step"),
@@ -221,6 +245,8 @@ pub const SECTIONS: &[(&str, &[Limit])] = &[
     ("controller", CONTROLLER),
     ("scenarios", SCENARIOS),
     ("rotor", ROTOR),
+    ("rotor.centralised", ROTOR_CENTRALISED),
+    ("rotor.speed_measurement", SPEED_MEASUREMENT),
     ("rotor.plant", ROTOR_PLANT),
     ("rotor.plant.rotor", ROTOR_GEOMETRY),
     ("rotor.plant.actuator", ELECTROMAGNET),

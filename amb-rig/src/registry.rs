@@ -22,8 +22,9 @@ use crate::scenario::Scenario;
 use crate::simulate::{simulate_on, FinishedRun, ScenarioReport};
 
 /// Version of the JSON result schema (`docs/result.schema.json`); 2 added
-/// `backup_clearance_m` to the rotor results.
-pub const SCHEMA_VERSION: u32 = 2;
+/// `backup_clearance_m` to the rotor results, 3 the damping ratios and
+/// speed-error margins of the rotor's stability sweep.
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// The wall-clock keys of a result: how fast this machine ran, not what the
 /// scenario gives. [`Outcome::json`] leaves them out unless asked

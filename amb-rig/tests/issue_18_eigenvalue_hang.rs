@@ -15,7 +15,8 @@ fn the_stability_sweep_of_a_two_point_grid_finishes() {
     assert_eq!(points.len(), rpms.len());
     assert!(points
         .iter()
-        .all(|p| p.centralised.is_finite() && p.decentralised.is_finite()));
+        .all(|p| p.centralised.spectral_radius.is_finite()
+            && p.decentralised.spectral_radius.is_finite()));
     // the decentralised controllers do not depend on the grid: the same
     // radii as with the default grid
     let default = sweep(&RigConfig::default(), &rpms).unwrap();
@@ -59,7 +60,7 @@ proptest! {
             prop_assert_eq!(points.len(), rpms.len());
             prop_assert!(points
                 .iter()
-                .all(|p| p.centralised.is_finite() && p.decentralised.is_finite()));
+                .all(|p| p.centralised.spectral_radius.is_finite() && p.decentralised.spectral_radius.is_finite()));
         }
     }
 }

@@ -101,6 +101,15 @@ fn check(file: &str, args: &[&str]) {
     if want.is_array() {
         got = got["cases"].take();
     }
+    // the stability points' radii now sit beside the damping ratios
+    if let Some(points) = got.get_mut("stability").and_then(Value::as_array_mut) {
+        for p in points {
+            for arch in ["decentralised", "centralised"] {
+                let radius = p[arch]["spectral_radius"].take();
+                p[arch] = radius;
+            }
+        }
+    }
     let mut errors = Vec::new();
     compare(file, &want, &got, &mut errors);
     assert!(
@@ -118,11 +127,26 @@ fn paper_scenarios_unchanged() {
     }
 }
 
+/// The centralised design the snapshot was taken with: the rigid model and
+/// the `[controller]` weights (the defaults since put the current loops in
+/// the model and weight velocity more; `rotor.rs` checks what they give).
+const RIGID_CENTRALISED: &str =
+    "[rotor.centralised]\ncurrent_loops = false\nq = [5e6, 0.1]\nw = [4e-10, 4e-10, 1.0]\n";
+
 #[test]
 fn rotor_scenarios_unchanged() {
+    let dir = std::env::temp_dir().join(format!("amb-snapshot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("rigid.toml");
+    std::fs::write(&cfg, RIGID_CENTRALISED).unwrap();
+    let cfg = cfg.to_str().unwrap();
     for name in ["rotor-levitate", "rotor-load", "rotor-runup"] {
-        check(&format!("{name}.json"), &["run", name, "--json"]);
+        check(
+            &format!("{name}.json"),
+            &["run", name, "--config", cfg, "--json"],
+        );
     }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

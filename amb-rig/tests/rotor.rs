@@ -9,13 +9,15 @@ use amb_core::traits::Control;
 use amb_plants::rotor::SpinProfile;
 use amb_rig::config::RigConfig;
 use amb_rig::rotor::scenario::run_scenario;
-use amb_rig::rotor::stability::spectral_radius_at;
+use amb_rig::rotor::stability::{spectral_radius_at, sweep, worst};
 use amb_rig::rotor::{build, centralised, rpm_to_rad_s, run_rotor, Architecture, ReferenceRamp};
 use nalgebra::DVector;
 
 /// Starts a rotor controller at the centre, at rest, with no disturbance.
 fn start(c: &mut dyn Control) {
-    c.reset(&DVector::zeros(8), &DVector::zeros(4)).unwrap();
+    let d = c.dims();
+    c.reset(&DVector::zeros(d.nx), &DVector::zeros(d.nd))
+        .unwrap();
 }
 
 /// One period at spin speed `spin` [rad/s] (the scheduling parameter).
@@ -161,6 +163,74 @@ fn runup_decentralised_degrades_and_centralised_holds() {
         cen.peak_after_settling_m
     );
     assert!(cen.grid_switches >= 29, "{}", cen.grid_switches);
+}
+
+/// The centralised design with the current loops in its model: every
+/// oscillatory closed-loop pole damped by at least 5 % at matched speed
+/// from 0 to 30,000 rpm (the forward conical whirl is the least damped),
+/// and the schedule tolerating a speed-measurement error of 5 % or
+/// 1000 rpm, whichever is larger, at every speed. The rigid model with the
+/// `[controller]` weights (the design before) misses both: the analysis
+/// tells the two apart.
+#[test]
+fn centralised_schedule_is_damped_and_survives_speed_error() {
+    let rpms: Vec<f64> = (0..=60).map(|k| 500.0 * k as f64).collect();
+    let cfg = RigConfig::default();
+    let points = sweep(&cfg, &rpms).unwrap();
+    let w = worst(&points).unwrap();
+    eprintln!("{w:?}");
+    assert!(w.damping >= 0.05, "{w:?}");
+    assert!(w.margin_ratio.unwrap() >= 1.0, "{w:?}");
+    for p in &points {
+        assert!(p.centralised.spectral_radius < 1.0, "{p:?}");
+        assert!(
+            p.speed_error_margin_rpm.unwrap() >= p.required_speed_error_rpm,
+            "{p:?}"
+        );
+    }
+    // the forward conical whirl at the top speed: above I_p Omega / I_t
+    // (the gyroscopic stiffening, 167 Hz at 30,000 rpm for this rotor)
+    let top = points.last().unwrap();
+    assert!(top.centralised.worst_damping_hz > 150.0, "{top:?}");
+    let rigid = RigConfig::from_toml(
+        "[rotor.centralised]\ncurrent_loops = false\nq = [5e6, 0.1]\nw = [4e-10, 4e-10, 1.0]\n",
+    )
+    .unwrap();
+    let old = worst(&sweep(&rigid, &rpms).unwrap()).unwrap();
+    eprintln!("rigid model: {old:?}");
+    assert!(
+        old.damping < 0.05 && old.margin_ratio.unwrap() < 1.0,
+        "{old:?}"
+    );
+}
+
+/// The nonlinear run-up agrees with the margin: with the measured speed
+/// 5 % high, 5 % low, 1000 rpm high or 1000 rpm low, the centralised rotor
+/// reaches 30,000 rpm without touching its backup bearings.
+#[test]
+fn centralised_runup_survives_speed_measurement_error() {
+    for err in [
+        "scale = 1.05",
+        "scale = 0.95",
+        "offset_rpm = 1000.0",
+        "offset_rpm = -1000.0",
+    ] {
+        let cfg = RigConfig::from_toml(&format!("[rotor.speed_measurement]\n{err}\n")).unwrap();
+        let (report, _) = run_scenario(&cfg, "rotor-runup").unwrap();
+        let cen = &report.runs[1];
+        assert!(
+            cen.touchdown_s.is_none(),
+            "{err}: touchdown at {:?} rpm",
+            cen.touchdown_rpm
+        );
+        let top = cen.speed_bins.iter().rev().find(|b| b.samples > 0).unwrap();
+        assert!(top.rpm > 29_000.0, "{err}: {}", top.rpm);
+        assert!(
+            cen.peak_after_settling_m.iter().all(|&p| p < 30e-6),
+            "{err}: {:?}",
+            cen.peak_after_settling_m
+        );
+    }
 }
 
 /// The physics step: lift-off and a 10 N load step with the default rapier

@@ -1,6 +1,7 @@
 //! Settings of the 4-DOF AMB rotor plant: the rotor, the four electromagnet
 //! pairs, current loops, sensors, backup bearings, spin drive and loads.
 
+use amb_core::model::ContinuousLti;
 use amb_core::{validate, CoreError, Result};
 
 use super::linear::{rotor_model, RotorModel};
@@ -305,6 +306,27 @@ impl RotorAmbConfig {
             mass: shares[k % 2],
             ..self.actuator
         })
+    }
+
+    /// Time constant of a closed current loop \[s\]: the PI loop with integral
+    /// time `L0 / R` cancels the coil's pole, leaving
+    /// `i / i_ref = 1 / (tau s + 1)` with `tau = L0 / K_p` (0.105 ms for the
+    /// default coil and gain; the controller period is 0.2 ms).
+    pub fn current_loop_lag(&self) -> f64 {
+        self.actuator.coil_inductance / self.current_loop.kp
+    }
+
+    /// [`model_at`](Self::model_at) with the current loops: the four coil
+    /// currents follow the references with the lag
+    /// [`current_loop_lag`](Self::current_loop_lag)
+    /// ([`ContinuousLti::with_input_lag`]); states
+    /// `[s; ds/dt; i]` \[m, m/s, A\] (12), inputs the current references
+    /// \[A\], outputs the bearing displacements, disturbances the bearing
+    /// forces \[N\].
+    pub fn model_with_current_loops_at(&self, omega: f64) -> Result<ContinuousLti> {
+        self.model_at(omega)?
+            .lti
+            .with_input_lag(self.current_loop_lag())
     }
 
     /// The nominal linear model at spin speed `omega` \[rad/s\]: the 4-DOF

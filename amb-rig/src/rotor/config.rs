@@ -1,9 +1,12 @@
 //! The `[rotor]` section of the rig configuration: the 4-DOF plant
 //! ([`RotorAmbConfig`] as `[rotor.plant]`, with its own electromagnets,
 //! current loops and sensors), the controllers' input bound and speed grid,
-//! and the rotor scenarios' loads and speeds. The controller weights come
-//! from `[controller]`, per axis.
+//! the centralised design's prediction model and weights
+//! (`[rotor.centralised]`), and the rotor scenarios' loads and speeds. The
+//! decentralised controllers' weights come from `[controller]`, per axis.
 
+use amb::rotor::CoupledModel;
+use amb_mpc::OfMpcSpec;
 use amb_plants::rotor::{RotorAmbConfig, SpinProfile};
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +30,10 @@ pub struct RotorSection {
     pub u_max: f64,
     /// Speeds of the centralised controller's design grid \[rpm\].
     pub speed_grid_rpm: Vec<f64>,
+    /// The centralised controller's prediction model and weights.
+    pub centralised: CentralisedSection,
+    /// How the spin speed the centralised schedule follows is measured.
+    pub speed_measurement: SpeedMeasurement,
     /// rotor-load: load step at bearing A, x direction \[N\].
     pub load_force: f64,
     /// rotor-load and rotor-levitate: spin speed \[rpm\].
@@ -43,11 +50,150 @@ impl Default for RotorSection {
             plant: RotorAmbConfig::default(),
             u_max: 4.0,
             speed_grid_rpm: (0..=30).map(|k| 1000.0 * k as f64).collect(),
+            centralised: CentralisedSection::default(),
+            speed_measurement: SpeedMeasurement::default(),
             load_force: 10.0,
             speed_rpm: 0.0,
             runup_speed_rpm: 30_000.0,
             runup_duration: 3.0,
         }
+    }
+}
+
+/// `[rotor.speed_measurement]`: the spin speed the controllers are
+/// scheduled on, `scale * Omega + offset` (exact by default). Set it off to
+/// check a schedule against a speed sensor's error, e.g. `scale = 1.05` or
+/// `offset_rpm = -1000`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SpeedMeasurement {
+    /// Scale factor on the true speed \[-\] (default 1).
+    pub scale: f64,
+    /// Offset added \[rpm\] (default 0).
+    pub offset_rpm: f64,
+}
+
+impl Default for SpeedMeasurement {
+    fn default() -> Self {
+        Self {
+            scale: 1.0,
+            offset_rpm: 0.0,
+        }
+    }
+}
+
+impl SpeedMeasurement {
+    /// The measured speed \[rad/s\] at the true speed `omega` \[rad/s\].
+    pub fn measure(&self, omega: f64) -> f64 {
+        self.scale * omega + rpm_to_rad_s(self.offset_rpm)
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        if !(self.scale.is_finite() && self.scale > 0.0 && self.scale <= 10.0) {
+            return Err(bad(
+                "rotor.speed_measurement.scale",
+                self.scale.to_string(),
+                "must be finite, > 0 and at most 10",
+            ));
+        }
+        if !self.offset_rpm.is_finite() {
+            return Err(bad(
+                "rotor.speed_measurement.offset_rpm",
+                self.offset_rpm.to_string(),
+                "must be finite",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// `[rotor.centralised]`: the coupled design's prediction model and its
+/// per-axis weights (the rest of the design, `r`, `v`, `N`, `Ts` and the
+/// estimator form, from `[controller]`; the bound from `rotor.u_max`).
+///
+/// The defaults put the current loops in the model and weight velocity
+/// more than the paper's 1-DOF rig does, in both the cost and the
+/// estimator: at 30,000 rpm the forward conical whirl then has a
+/// closed-loop damping ratio of about 12 % (2 % with the rigid model and the
+/// `[controller]` weights) and the loop stays stable with a design up to
+/// about 3,000 rpm away from the actual speed (500 rpm before); see
+/// [`stability`](super::stability).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CentralisedSection {
+    /// Whether the four current loops (lag `L0 / K_p`) are in the
+    /// prediction model (default true).
+    pub current_loops: bool,
+    /// Diagonal of the state weight per axis: `[s, v]` with the rigid
+    /// model, `[s, v, i]` with the current loops (default `[5e6, 10, 0]`;
+    /// units `1/m^2`, `s^2/m^2`, `1/A^2` per `A^2` of cost).
+    pub q: Vec<f64>,
+    /// Diagonal of the estimator's process-noise covariance per axis:
+    /// `[s, v, d]` or `[s, v, i, d]` (default `[4e-10, 4e-6, 1e-6, 1]` in
+    /// `[m^2, (m/s)^2, A^2, N^2]`).
+    pub w: Vec<f64>,
+}
+
+impl Default for CentralisedSection {
+    fn default() -> Self {
+        Self {
+            current_loops: true,
+            q: vec![5e6, 10.0, 0.0],
+            w: vec![4e-10, 4e-6, 1e-6, 1.0],
+        }
+    }
+}
+
+impl CentralisedSection {
+    /// The prediction model.
+    pub fn model(&self) -> CoupledModel {
+        if self.current_loops {
+            CoupledModel::WithCurrentLoops
+        } else {
+            CoupledModel::Rigid
+        }
+    }
+
+    /// `base` (the `[controller]` spec with the rotor's bound) with this
+    /// section's per-axis weights.
+    pub fn spec(&self, base: &OfMpcSpec) -> OfMpcSpec {
+        OfMpcSpec {
+            q: self.q.clone(),
+            w: self.w.clone(),
+            ..base.clone()
+        }
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        let states = if self.current_loops { 3 } else { 2 };
+        let names = if self.current_loops {
+            ("[s, v, i]", "[s, v, i, d]")
+        } else {
+            ("[s, v]", "[s, v, d]")
+        };
+        for (key, v, n, name) in [
+            ("rotor.centralised.q", &self.q, states, names.0),
+            ("rotor.centralised.w", &self.w, states + 1, names.1),
+        ] {
+            if v.len() != n {
+                return Err(bad(
+                    key,
+                    format!("{v:?}"),
+                    &format!(
+                        "needs {n} entries per axis, {name}, for current_loops = {}",
+                        self.current_loops
+                    ),
+                ));
+            }
+            if v.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+                return Err(bad(
+                    key,
+                    format!("{v:?}"),
+                    "entries must be finite and >= 0",
+                ));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -118,6 +264,8 @@ impl RotorSection {
                 "is not used: each axis carries its share of the rotor's mass (set the geometry in rotor.plant.rotor)",
             ));
         }
+        self.centralised.validate()?;
+        self.speed_measurement.validate()?;
         p.rotor
             .validate()
             .map_err(|e| core_to_config("rotor.plant.rotor", e))?;

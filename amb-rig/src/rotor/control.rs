@@ -43,10 +43,12 @@ pub fn decentralised(cfg: &RigConfig) -> Result<PerAxis<ActiveSetOfMpc>, RigErro
 /// The centralised controller of `cfg`: one coupled OF-MPC per speed of
 /// `rotor.speed_grid_rpm`, scheduled on the measured speed \[rad/s\].
 pub fn centralised(cfg: &RigConfig) -> Result<Scheduled<ActiveSetOfMpc>, RigError> {
+    let c = &cfg.rotor.centralised;
     Ok(amb::rotor::centralised(
         &cfg.rotor.plant,
-        &rotor_spec(cfg),
+        &c.spec(&rotor_spec(cfg)),
         &cfg.rotor.speed_grid(),
+        c.model(),
     )?)
 }
 

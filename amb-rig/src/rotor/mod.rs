@@ -11,6 +11,6 @@ pub mod run;
 pub mod scenario;
 pub mod stability;
 
-pub use config::{rpm_to_rad_s, RotorSection};
+pub use config::{rpm_to_rad_s, CentralisedSection, RotorSection, SpeedMeasurement};
 pub use control::{build, centralised, decentralised, Architecture};
 pub use run::{run_rotor, ReferenceRamp, RotorRunResult, RotorSample};

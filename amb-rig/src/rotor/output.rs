@@ -293,12 +293,16 @@ fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
                 Line::new(
                     "decentralised",
                     BLUE,
-                    st.iter().map(|p| (p.rpm, p.decentralised)).collect(),
+                    st.iter()
+                        .map(|p| (p.rpm, p.decentralised.spectral_radius))
+                        .collect(),
                 ),
                 Line::new(
                     "centralised",
                     ORANGE,
-                    st.iter().map(|p| (p.rpm, p.centralised)).collect(),
+                    st.iter()
+                        .map(|p| (p.rpm, p.centralised.spectral_radius))
+                        .collect(),
                 ),
             ],
         );

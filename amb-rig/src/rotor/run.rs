@@ -1,6 +1,7 @@
 //! One rotor run: the library's closed loop ([`amb_core::closed_loop`])
 //! with the rotor plant at the current-loop rate and any [`Control`] at
-//! `controller.ts`, the measured spin speed as the scheduling parameter,
+//! `controller.ts`, the measured spin speed as the scheduling parameter
+//! ([`SpeedMeasurement`]),
 //! recorded per period, stopped at the first touchdown after lift-off or a
 //! divergence.
 
@@ -10,6 +11,7 @@ use amb_plants::rotor::{RotorAmb, RotorAmbConfig};
 use nalgebra::DVector;
 use serde::Serialize;
 
+use super::config::SpeedMeasurement;
 use crate::error::RigError;
 
 /// One controller period of a rotor trace (SI units; arrays in the order
@@ -72,7 +74,8 @@ pub struct RotorRunResult {
     pub samples: Vec<RotorSample>,
     /// Wall time of each controller period \[ns\].
     pub solve_times_ns: Vec<f64>,
-    /// First time both bearings were off their backup bearings \[s\].
+    /// Start of the first stretch of [`LIFTOFF_HOLD`] with both bearings off
+    /// their backup bearings \[s\].
     pub liftoff_at: Option<f64>,
     /// First contact with a backup bearing after lift-off \[s\], which
     /// ends the run.
@@ -91,12 +94,20 @@ fn first4(v: &DVector<f64>) -> [f64; 4] {
     core::array::from_fn(|k| v[k])
 }
 
+/// How long both bearings must stay clear of their backup bearings for a
+/// lift-off \[s\]: the rotor leaves the backup bearings slowly and may
+/// touch them again for a period or two while it does.
+pub const LIFTOFF_HOLD: f64 = 5e-3;
+
 /// Records the run and trips it at the first touchdown after lift-off.
 struct Recorder {
     reference: ReferenceRamp,
+    speed: SpeedMeasurement,
     samples: Vec<RotorSample>,
     solve_times_ns: Vec<f64>,
     in_contact: bool,
+    /// Since when both bearings have been clear, before lift-off.
+    clear_since: Option<f64>,
     liftoff_at: Option<f64>,
     touchdown_at: Option<f64>,
     diverged_at: Option<f64>,
@@ -110,7 +121,7 @@ impl Observer<RotorAmb> for Recorder {
     fn reference(&mut self, plant: &RotorAmb, r: &mut DVector<f64>) -> Option<f64> {
         let st = plant.state();
         self.reference.write(st.t, r);
-        Some(st.spin)
+        Some(self.speed.measure(st.spin))
     }
 
     fn period(&mut self, p: &Period<'_, RotorAmb>) {
@@ -144,9 +155,19 @@ impl Observer<RotorAmb> for Recorder {
             return false;
         }
         let contact = plant.state().contact.iter().any(|&c| c);
-        if self.liftoff_at.is_none() && !contact {
-            self.liftoff_at = Some(plant.time());
-        } else if self.liftoff_at.is_some() && contact && !self.in_contact {
+        let t = plant.time();
+        if self.liftoff_at.is_none() {
+            // a bounce while lifting off is not a trip: lift-off is the start
+            // of the first LIFTOFF_HOLD with both bearings clear
+            if contact {
+                self.clear_since = None;
+            } else {
+                let since = *self.clear_since.get_or_insert(t);
+                if t - since >= LIFTOFF_HOLD {
+                    self.liftoff_at = Some(since);
+                }
+            }
+        } else if contact && !self.in_contact {
             // a touchdown trips the machine: the run ends, as on the 1-DOF rig
             self.touchdown_at = Some(plant.time());
             self.events.touchdown(plant.time());
@@ -162,7 +183,8 @@ impl Observer<RotorAmb> for Recorder {
 /// `plant_cfg` for `duration` \[s\] at sample time `ts` \[s\] with reference
 /// `reference`. The estimators start at the first measurement, at rest. A
 /// run that starts on the backup bearings is "lifted off" once neither
-/// bearing touches; the first touchdown after that ends the run (a trip).
+/// bearing has touched for [`LIFTOFF_HOLD`] (from the start of that
+/// stretch); the first touchdown after that ends the run (a trip).
 pub fn run_rotor(
     controller: &mut dyn Control,
     plant_cfg: RotorAmbConfig,
@@ -170,10 +192,19 @@ pub fn run_rotor(
     duration: f64,
     reference: ReferenceRamp,
 ) -> Result<RotorRunResult, RigError> {
-    run_rotor_named("rotor", controller, plant_cfg, ts, duration, reference)
+    run_rotor_named(
+        "rotor",
+        controller,
+        plant_cfg,
+        ts,
+        duration,
+        reference,
+        SpeedMeasurement::default(),
+    )
 }
 
-/// [`run_rotor`], its events (`amb-rig -v`) labelled `label`.
+/// [`run_rotor`], its events (`amb-rig -v`) labelled `label`, the
+/// controller scheduled on the spin speed as `speed` measures it.
 pub fn run_rotor_named(
     label: &str,
     controller: &mut dyn Control,
@@ -181,6 +212,7 @@ pub fn run_rotor_named(
     ts: f64,
     duration: f64,
     reference: ReferenceRamp,
+    speed: SpeedMeasurement,
 ) -> Result<RotorRunResult, RigError> {
     let mut plant = RotorAmb::new(plant_cfg)?;
     let steps = (duration / ts).round() as usize;
@@ -192,9 +224,11 @@ pub fn run_rotor_named(
     let in_contact = plant.state().contact.iter().any(|&c| c);
     let mut rec = Recorder {
         reference,
+        speed,
         samples: Vec::with_capacity(steps),
         solve_times_ns: Vec::with_capacity(steps),
         in_contact,
+        clear_since: None,
         liftoff_at: (!in_contact).then_some(0.0),
         touchdown_at: None,
         diverged_at: None,
@@ -205,12 +239,14 @@ pub fn run_rotor_named(
     };
     let stats = closed_loop::try_run(&mut plant, controller, ts, steps, &mut rec)?;
     rec.events.finish(plant.time());
+    // clear at the end but for less than the hold: lifted off all the same
+    let liftoff_at = rec.liftoff_at.or(rec.clear_since);
     rec.watch.result(duration)?;
     Ok(RotorRunResult {
         real_time_factor: plant.time() / stats.wall_s.max(1e-9),
         samples: rec.samples,
         solve_times_ns: rec.solve_times_ns,
-        liftoff_at: rec.liftoff_at,
+        liftoff_at,
         touchdown_at: rec.touchdown_at,
         diverged_at: rec.diverged_at,
         rejected_measurements: rec.rejected,

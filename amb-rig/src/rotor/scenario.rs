@@ -11,7 +11,7 @@ use serde::Serialize;
 use super::config::rpm_to_rad_s;
 use super::control::{build, Architecture};
 use super::run::{ReferenceRamp, RotorRunResult, RotorSample};
-use super::stability::{first_unstable, sweep, StabilityPoint};
+use super::stability::{first_unstable, sweep, worst, StabilityPoint, Worst};
 use crate::config::RigConfig;
 use crate::error::RigError;
 use crate::registry::{Entry, Kind};
@@ -182,9 +182,12 @@ pub struct RotorReport {
     pub backup_clearance_m: f64,
     /// One report per architecture.
     pub runs: Vec<RotorRunReport>,
-    /// Run-up: linear closed-loop spectral radius of both architectures
-    /// against speed (every 500 rpm; see [`super::stability`]).
+    /// Run-up: linear closed loop of both architectures against speed
+    /// (every 500 rpm; see [`super::stability`]).
     pub stability: Vec<StabilityPoint>,
+    /// Run-up: the centralised loop's worst damping ratio and speed-error
+    /// margin over that sweep.
+    pub stability_worst: Option<Worst>,
     /// Run-up: lowest speed of that sweep with an unstable decentralised
     /// loop \[rpm\].
     pub decentralised_unstable_from_rpm: Option<f64>,
@@ -361,6 +364,7 @@ pub fn run_scenario(
             cfg.controller.ts,
             duration,
             lift,
+            cfg.rotor.speed_measurement,
         )?;
         let mut windows = vec![window(
             &result.samples,
@@ -402,6 +406,7 @@ pub fn run_scenario(
                 Architecture::Decentralised,
             ),
             centralised_unstable_from_rpm: first_unstable(&stability, Architecture::Centralised),
+            stability_worst: worst(&stability),
             stability,
         },
         runs,
@@ -414,7 +419,7 @@ pub fn summary(r: &RotorReport) -> String {
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |t| format!("{t:.4}"));
     let mut out = format!("{}: {}\n", r.scenario, r.description);
     if let (Some(first), Some(last)) = (r.stability.first(), r.stability.last()) {
-        let worst = |f: fn(&StabilityPoint) -> f64| r.stability.iter().map(f).fold(0.0, f64::max);
+        let radius = |f: fn(&StabilityPoint) -> f64| r.stability.iter().map(f).fold(0.0, f64::max);
         let from = |v: Option<f64>| {
             v.map_or("stable throughout".to_string(), |x| {
                 format!("unstable from {x:.0} rpm")
@@ -425,10 +430,24 @@ pub fn summary(r: &RotorReport) -> String {
             first.rpm,
             last.rpm,
             from(r.decentralised_unstable_from_rpm),
-            worst(|p| p.decentralised),
+            radius(|p| p.decentralised.spectral_radius),
             from(r.centralised_unstable_from_rpm),
-            worst(|p| p.centralised),
+            radius(|p| p.centralised.spectral_radius),
         ));
+        if let Some(w) = &r.stability_worst {
+            out.push_str(&format!(
+                "  centralised: worst closed-loop damping ratio {:.3} ({:.0} Hz at {:.0} rpm); speed-error margin {}\n",
+                w.damping,
+                w.damping_at.1,
+                w.damping_at.0,
+                match (w.margin_ratio, w.margin_ratio_rpm) {
+                    (Some(m), Some(at)) => format!(
+                        "{m:.2} x the required max(5 %, 1000 rpm) at worst ({at:.0} rpm)"
+                    ),
+                    _ => "unbounded (every grid design stable at every speed)".into(),
+                }
+            ));
+        }
     }
     for run in &r.runs {
         out.push_str(&format!(

@@ -1,19 +1,34 @@
 //! Linear stability of the two rotor architectures against speed: each
 //! unconstrained controller as its equivalent compensator
 //! ([`EquivalentCompensator`]) in closed loop with the coupled rotor model
-//! (gyroscopic terms at the given speed) and first-order current loops
-//! (`tau = L0 / K_p`), discretised by ZOH at the controller period. A
-//! spectral radius below 1 is a stable loop. This is independent of the
+//! (gyroscopic terms at the given speed) and its four current loops
+//! (first order, `tau = L0 / K_p`:
+//! [`RotorAmbConfig::model_with_current_loops_at`](amb_plants::rotor::RotorAmbConfig::model_with_current_loops_at)),
+//! discretised by ZOH at the controller period. This is independent of the
 //! nonlinear simulation: it predicts where the run-up of the decentralised
-//! design must fail.
+//! design must fail, and how much margin the centralised one has.
+//!
+//! Three figures per speed:
+//!
+//! * the **spectral radius** of the closed loop (below 1: stable);
+//! * the **worst damping ratio** of its oscillatory poles (every whirl mode
+//!   among them): a discrete pole `z` is the continuous `s = ln(z) / Ts`,
+//!   `zeta = -Re(s) / |s|`;
+//! * the centralised schedule's **speed-error margin**: the largest error
+//!   `e` of the measured speed such that every measured speed within
+//!   `e` of the actual one picks (by the run-time rule, the nearest grid
+//!   speed) a design that is stable at the actual speed. A measured speed
+//!   below the grid picks its first design, above it its last; a margin
+//!   that no error exhausts is `None`. [`REQUIRED_SPEED_ERROR`] is what a
+//!   speed measurement is allowed to be off by.
 
 use amb_core::discretise::zoh;
-use amb_core::model::{ContinuousLti, StateSpace};
-use amb_core::structure::spectral_radius;
+use amb_core::model::StateSpace;
+use amb_core::structure::eigenvalues;
 use amb_mpc::analysis::EquivalentCompensator;
 use amb_mpc::compose::nearest_index;
 use amb_mpc::OfMpcDesign;
-use nalgebra::DMatrix;
+use nalgebra::{Complex, DMatrix};
 use serde::Serialize;
 
 use super::config::rpm_to_rad_s;
@@ -22,41 +37,52 @@ use crate::config::RigConfig;
 use crate::controller::rotor_spec;
 use crate::error::RigError;
 
-/// Closed-loop spectral radii at one speed.
+/// The speed error a schedule must tolerate at speed `rpm`: 5 % of the
+/// speed or 1000 rpm, whichever is larger \[rpm\].
+pub fn required_speed_error(rpm: f64) -> f64 {
+    (REQUIRED_SPEED_ERROR.0 * rpm.abs()).max(REQUIRED_SPEED_ERROR.1)
+}
+
+/// The speed-measurement error a schedule must tolerate: (relative \[-\],
+/// absolute \[rpm\]), the larger of the two ([`required_speed_error`]).
+pub const REQUIRED_SPEED_ERROR: (f64, f64) = (0.05, 1000.0);
+
+/// The closed loop of one architecture at one speed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LoopFigures {
+    /// Spectral radius \[-\] (below 1: stable).
+    pub spectral_radius: f64,
+    /// Smallest damping ratio of the oscillatory closed-loop poles \[-\]
+    /// (negative: unstable; infinite, `null` in JSON, if none oscillates).
+    pub worst_damping: f64,
+    /// Frequency of that pole \[Hz\] (NaN, `null` in JSON, if none).
+    pub worst_damping_hz: f64,
+}
+
+/// Both architectures' closed loops at one speed, the measured speed
+/// equal to the actual one.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StabilityPoint {
     /// Speed \[rpm\].
     pub rpm: f64,
-    /// Spectral radius with the decentralised controllers.
-    pub decentralised: f64,
-    /// Spectral radius with the centralised controller (grid design nearest
-    /// to the speed, as at run time).
-    pub centralised: f64,
+    /// The four decentralised controllers.
+    pub decentralised: LoopFigures,
+    /// The centralised controller (the grid design nearest to the speed,
+    /// as at run time).
+    pub centralised: LoopFigures,
+    /// The centralised schedule's speed-error margin \[rpm\] (see the
+    /// module docs; `None`: no error makes it unstable).
+    pub speed_error_margin_rpm: Option<f64>,
+    /// The error it must tolerate here ([`required_speed_error`]) \[rpm\].
+    pub required_speed_error_rpm: f64,
 }
 
 /// The rotor with its four current loops at `omega` \[rad/s\], discretised at
 /// the controller period: states `[s; ds/dt; i]` (12), input the current
 /// references, output the bearing displacements.
 fn plant(cfg: &RigConfig, omega: f64) -> Result<StateSpace, RigError> {
-    let rc = &cfg.rotor.plant;
-    let m = rc.model_at(omega)?;
-    let tau = rc.actuator.coil_inductance / rc.current_loop.kp;
-    let (am, bm) = (m.lti.a(), m.lti.b());
-    let mut ac = DMatrix::zeros(12, 12);
-    ac.view_mut((0, 0), (8, 8)).copy_from(am);
-    // the rotor is driven by the coil currents i, which lag the references
-    ac.view_mut((0, 8), (8, 4)).copy_from(bm);
-    ac.view_mut((8, 8), (4, 4))
-        .copy_from(&(DMatrix::<f64>::identity(4, 4) * (-1.0 / tau)));
-    let mut bc = DMatrix::zeros(12, 4);
-    bc.view_mut((8, 0), (4, 4))
-        .copy_from(&(DMatrix::<f64>::identity(4, 4) * (1.0 / tau)));
-    let mut cc = DMatrix::zeros(4, 12);
-    cc.view_mut((0, 0), (4, 4)).fill_with_identity();
-    let ss = StateSpace::new(ac, bc, DMatrix::zeros(12, 4), cc, DMatrix::zeros(4, 4))?;
-    Ok(zoh(&ContinuousLti::new(ss), cfg.controller.ts)?
-        .state_space()
-        .clone())
+    let lagged = cfg.rotor.plant.model_with_current_loops_at(omega)?;
+    Ok(zoh(&lagged, cfg.controller.ts)?.state_space().clone())
 }
 
 /// The part of a compensator the loop at zero reference needs:
@@ -68,45 +94,63 @@ struct Compensator {
     c: DMatrix<f64>,
 }
 
+impl From<EquivalentCompensator> for Compensator {
+    fn from(k: EquivalentCompensator) -> Self {
+        Self {
+            a: k.a,
+            b_y: k.b_y,
+            c: k.c,
+        }
+    }
+}
+
 /// The equivalent compensator of one design.
-fn equivalent(d: &OfMpcDesign) -> Result<EquivalentCompensator, RigError> {
+fn equivalent(d: &OfMpcDesign) -> Result<Compensator, RigError> {
     Ok(EquivalentCompensator::new(
         &d.model,
         d.kalman.design().predictor_gain(),
         d.mpc.target_calculator(),
         d.mpc.problem(),
-    )?)
+    )?
+    .into())
 }
 
 /// The four per-axis compensators side by side (they do not depend on the
 /// speed).
 fn decentralised_compensator(cfg: &RigConfig) -> Result<Compensator, RigError> {
-    let (mut a, mut b, mut c) = (
-        DMatrix::zeros(12, 12),
-        DMatrix::zeros(12, 4),
-        DMatrix::zeros(4, 12),
-    );
-    for (k, d) in amb::rotor::axis_designs(&cfg.rotor.plant, &rotor_spec(cfg))?
+    let designs = amb::rotor::axis_designs(&cfg.rotor.plant, &rotor_spec(cfg))?;
+    let axes = designs
         .iter()
-        .enumerate()
-    {
-        let e = equivalent(d)?;
-        a.view_mut((3 * k, 3 * k), (3, 3)).copy_from(&e.a);
-        b.view_mut((3 * k, k), (3, 1)).copy_from(&e.b_y);
-        c.view_mut((k, 3 * k), (1, 3)).copy_from(&e.c);
+        .map(equivalent)
+        .collect::<Result<Vec<_>, _>>()?;
+    let (n, ny) = (axes.iter().map(|k| k.a.nrows()).sum(), axes.len());
+    let (mut a, mut b, mut c) = (
+        DMatrix::zeros(n, n),
+        DMatrix::zeros(n, ny),
+        DMatrix::zeros(ny, n),
+    );
+    let mut at = 0;
+    for (k, e) in axes.iter().enumerate() {
+        let m = e.a.nrows();
+        a.view_mut((at, at), (m, m)).copy_from(&e.a);
+        b.view_mut((at, k), (m, 1)).copy_from(&e.b_y);
+        c.view_mut((k, at), (1, m)).copy_from(&e.c);
+        at += m;
     }
     Ok(Compensator { a, b_y: b, c })
 }
 
-/// The coupled compensator designed at `grid_rpm`.
+/// The coupled compensator designed at `grid_rpm` with
+/// `[rotor.centralised]`'s model and weights.
 fn centralised_compensator(cfg: &RigConfig, grid_rpm: f64) -> Result<Compensator, RigError> {
-    let d = amb::rotor::coupled_design(&cfg.rotor.plant, &rotor_spec(cfg), rpm_to_rad_s(grid_rpm))?;
-    let k = equivalent(&d)?;
-    Ok(Compensator {
-        a: k.a,
-        b_y: k.b_y,
-        c: k.c,
-    })
+    let c = &cfg.rotor.centralised;
+    let d = amb::rotor::coupled_design(
+        &cfg.rotor.plant,
+        &c.spec(&rotor_spec(cfg)),
+        rpm_to_rad_s(grid_rpm),
+        c.model(),
+    )?;
+    equivalent(&d)
 }
 
 /// The centralised design grid \[rpm\] (0 rpm alone if the config has none).
@@ -123,8 +167,8 @@ fn nearest_grid_index(grid: &[f64], rpm: f64) -> usize {
     nearest_index(grid, rpm, 0)
 }
 
-/// Spectral radius of `plant` in closed loop with `(A_k, B_y, C_k)`.
-fn closed_loop_radius(p: &StateSpace, k: &Compensator) -> Result<f64, RigError> {
+/// The poles of `plant` in closed loop with `(A_k, B_y, C_k)`.
+fn closed_loop_poles(p: &StateSpace, k: &Compensator) -> Result<Vec<Complex<f64>>, RigError> {
     let (ak, bk, ck) = (&k.a, &k.b_y, &k.c);
     let (np, nk) = (p.a().nrows(), ak.nrows());
     let mut acl = DMatrix::zeros(np + nk, np + nk);
@@ -132,11 +176,42 @@ fn closed_loop_radius(p: &StateSpace, k: &Compensator) -> Result<f64, RigError> 
     acl.view_mut((0, np), (np, nk)).copy_from(&(p.b() * ck));
     acl.view_mut((np, 0), (nk, np)).copy_from(&(bk * p.c()));
     acl.view_mut((np, np), (nk, nk)).copy_from(ak);
-    Ok(spectral_radius(&acl)?)
+    Ok(eigenvalues(&acl)?)
 }
 
-/// Spectral radius of the closed loop of `arch` at `rpm`.
-pub fn spectral_radius_at(cfg: &RigConfig, arch: Architecture, rpm: f64) -> Result<f64, RigError> {
+/// Damping ratio \[-\] and frequency \[Hz\] of the discrete pole `z` at
+/// period `ts` \[s\] (`s = ln(z) / ts`), or `None` for a pole that does not
+/// oscillate (real and positive, or at the origin).
+pub fn pole_damping(z: Complex<f64>, ts: f64) -> Option<(f64, f64)> {
+    let r = z.norm();
+    let theta = z.im.atan2(z.re).abs();
+    if r < 1e-300 || theta <= 1e-12 {
+        return None;
+    }
+    let sigma = r.ln();
+    Some((
+        -sigma / sigma.hypot(theta),
+        theta / (2.0 * core::f64::consts::PI * ts),
+    ))
+}
+
+/// The figures of one closed loop from its poles.
+fn figures(poles: &[Complex<f64>], ts: f64) -> LoopFigures {
+    let spectral_radius = poles.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let (worst_damping, worst_damping_hz) = poles.iter().filter_map(|&z| pole_damping(z, ts)).fold(
+        (f64::INFINITY, f64::NAN),
+        |w, p| if p.0 < w.0 { p } else { w },
+    );
+    LoopFigures {
+        spectral_radius,
+        worst_damping,
+        worst_damping_hz,
+    }
+}
+
+/// The closed loop of `arch` at `rpm` (the centralised one with the grid
+/// design nearest to `rpm`).
+pub fn loop_at(cfg: &RigConfig, arch: Architecture, rpm: f64) -> Result<LoopFigures, RigError> {
     let p = plant(cfg, rpm_to_rad_s(rpm))?;
     let k = match arch {
         Architecture::Decentralised => decentralised_compensator(cfg)?,
@@ -145,27 +220,64 @@ pub fn spectral_radius_at(cfg: &RigConfig, arch: Architecture, rpm: f64) -> Resu
             centralised_compensator(cfg, grid[nearest_grid_index(grid, rpm)])?
         }
     };
-    closed_loop_radius(&p, &k)
+    Ok(figures(&closed_loop_poles(&p, &k)?, cfg.controller.ts))
 }
 
-/// Spectral radii of both architectures at each speed of `rpms`: each
-/// design is made once (the per-axis one, and each grid design used).
+/// Spectral radius of the closed loop of `arch` at `rpm`.
+pub fn spectral_radius_at(cfg: &RigConfig, arch: Architecture, rpm: f64) -> Result<f64, RigError> {
+    Ok(loop_at(cfg, arch, rpm)?.spectral_radius)
+}
+
+/// The speed-error margin at `rpm` \[rpm\] from which grid designs are
+/// stable there (`stable[j]` for `grid[j]`), by the module docs' rule.
+fn speed_error_margin(grid: &[f64], stable: &[bool], rpm: f64) -> Option<f64> {
+    let g0 = nearest_grid_index(grid, rpm);
+    if !stable[g0] {
+        return Some(0.0);
+    }
+    let mut hi = g0;
+    while hi + 1 < grid.len() && stable[hi + 1] {
+        hi += 1;
+    }
+    let mut lo = g0;
+    while lo > 0 && stable[lo - 1] {
+        lo -= 1;
+    }
+    // measured speeds in [(g[lo-1] + g[lo]) / 2, (g[hi] + g[hi+1]) / 2] pick a stable design
+    let up = (hi + 1 < grid.len()).then(|| 0.5 * (grid[hi] + grid[hi + 1]) - rpm);
+    let down = (lo > 0).then(|| rpm - 0.5 * (grid[lo - 1] + grid[lo]));
+    match (up, down) {
+        (Some(u), Some(d)) => Some(u.min(d).max(0.0)),
+        (Some(m), None) | (None, Some(m)) => Some(m.max(0.0)),
+        (None, None) => None,
+    }
+}
+
+/// Both architectures at each speed of `rpms`, and the centralised
+/// schedule's speed-error margin there: every grid design is made once and
+/// closed with the rotor at every speed.
 pub fn sweep(cfg: &RigConfig, rpms: &[f64]) -> Result<Vec<StabilityPoint>, RigError> {
+    let ts = cfg.controller.ts;
     let grid = grid(cfg);
     let dec = decentralised_compensator(cfg)?;
-    let mut cen: Vec<Option<Compensator>> = vec![None; grid.len()];
+    let cen = grid
+        .iter()
+        .map(|&g| centralised_compensator(cfg, g))
+        .collect::<Result<Vec<_>, _>>()?;
     rpms.iter()
         .map(|&rpm| {
             let p = plant(cfg, rpm_to_rad_s(rpm))?;
-            let g = nearest_grid_index(grid, rpm);
-            if cen[g].is_none() {
-                cen[g] = Some(centralised_compensator(cfg, grid[g])?);
-            }
-            let k = cen[g].as_ref().expect("just designed");
+            let by_design = cen
+                .iter()
+                .map(|k| Ok(figures(&closed_loop_poles(&p, k)?, ts)))
+                .collect::<Result<Vec<_>, RigError>>()?;
+            let stable: Vec<bool> = by_design.iter().map(|f| f.spectral_radius < 1.0).collect();
             Ok(StabilityPoint {
                 rpm,
-                decentralised: closed_loop_radius(&p, &dec)?,
-                centralised: closed_loop_radius(&p, k)?,
+                decentralised: figures(&closed_loop_poles(&p, &dec)?, ts),
+                centralised: by_design[nearest_grid_index(grid, rpm)],
+                speed_error_margin_rpm: speed_error_margin(grid, &stable, rpm),
+                required_speed_error_rpm: required_speed_error(rpm),
             })
         })
         .collect()
@@ -177,8 +289,94 @@ pub fn first_unstable(points: &[StabilityPoint], arch: Architecture) -> Option<f
     points
         .iter()
         .find(|p| match arch {
-            Architecture::Decentralised => p.decentralised >= 1.0,
-            Architecture::Centralised => p.centralised >= 1.0,
+            Architecture::Decentralised => p.decentralised.spectral_radius >= 1.0,
+            Architecture::Centralised => p.centralised.spectral_radius >= 1.0,
         })
         .map(|p| p.rpm)
+}
+
+/// The sweep's worst figures: the centralised loop's smallest damping
+/// ratio (and where), and its smallest margin as a share of the required
+/// speed error (at least 1: the schedule tolerates the required error at
+/// every speed of the sweep).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Worst {
+    /// Smallest damping ratio of the centralised loop \[-\].
+    pub damping: f64,
+    /// Its speed \[rpm\] and frequency \[Hz\].
+    pub damping_at: (f64, f64),
+    /// Smallest `margin / required` over the sweep \[-\] (`None`: no
+    /// error makes any point unstable).
+    pub margin_ratio: Option<f64>,
+    /// Its speed \[rpm\].
+    pub margin_ratio_rpm: Option<f64>,
+}
+
+/// The worst figures of `points` (`None` for an empty sweep).
+pub fn worst(points: &[StabilityPoint]) -> Option<Worst> {
+    let d = points.iter().min_by(|a, b| {
+        a.centralised
+            .worst_damping
+            .total_cmp(&b.centralised.worst_damping)
+    })?;
+    let m = points
+        .iter()
+        .filter_map(|p| {
+            Some((
+                p.speed_error_margin_rpm? / p.required_speed_error_rpm,
+                p.rpm,
+            ))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    Some(Worst {
+        damping: d.centralised.worst_damping,
+        damping_at: (d.rpm, d.centralised.worst_damping_hz),
+        margin_ratio: m.map(|m| m.0),
+        margin_ratio_rpm: m.map(|m| m.1),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pole pair of known damping and frequency, discretised exactly,
+    /// comes back as such.
+    #[test]
+    fn pole_damping_inverts_the_exact_discretisation() {
+        let ts = 2e-4;
+        for (zeta, hz) in [(0.05f64, 160.0), (0.7, 14.0), (-0.01, 300.0), (0.3, 2400.0)] {
+            let wn = 2.0 * core::f64::consts::PI * hz / (1.0 - zeta * zeta).sqrt();
+            let s = Complex::new(-zeta * wn, wn * (1.0 - zeta * zeta).sqrt());
+            let z = (s * ts).exp();
+            let (got_zeta, got_hz) = pole_damping(z, ts).unwrap();
+            assert!((got_zeta - zeta).abs() < 1e-12, "{zeta}: {got_zeta}");
+            assert!((got_hz - hz).abs() < 1e-9 * hz, "{hz}: {got_hz}");
+            let (c_zeta, _) = pole_damping(z.conj(), ts).unwrap();
+            assert!((c_zeta - zeta).abs() < 1e-12);
+        }
+        // real positive poles do not oscillate; a real negative one sits at
+        // the Nyquist frequency
+        assert!(pole_damping(Complex::new(0.9, 0.0), ts).is_none());
+        assert!(pole_damping(Complex::new(0.0, 0.0), ts).is_none());
+        let (_, hz) = pole_damping(Complex::new(-0.5, 0.0), ts).unwrap();
+        assert!((hz - 2500.0).abs() < 1e-9);
+    }
+
+    /// The margin rule by hand on a grid 0, 1000, ..., 4000 rpm.
+    #[test]
+    fn speed_error_margin_follows_the_nearest_design_rule() {
+        let grid = [0.0, 1000.0, 2000.0, 3000.0, 4000.0];
+        // designs 1000..3000 stable at 2000 rpm: measured 500..3500 is fine
+        let s = [false, true, true, true, false];
+        assert_eq!(speed_error_margin(&grid, &s, 2000.0), Some(1500.0));
+        assert_eq!(speed_error_margin(&grid, &s, 2200.0), Some(1300.0));
+        // the nearest design unstable: no margin
+        assert_eq!(speed_error_margin(&grid, &s, 200.0), Some(0.0));
+        // stable down to the first design: only the upper side limits
+        let s = [true, true, true, false, false];
+        assert_eq!(speed_error_margin(&grid, &s, 1000.0), Some(1500.0));
+        // every design stable: unbounded
+        assert_eq!(speed_error_margin(&grid, &[true; 5], 1000.0), None);
+    }
 }
