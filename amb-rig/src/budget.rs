@@ -77,8 +77,12 @@ mod unit {
     pub const ROTOR_AXIS_STEP: f64 = 100e-9;
     /// One rapier substep \[s\].
     pub const RAPIER_SUBSTEP: f64 = 0.4e-6;
-    /// One linear stability point of the rotor (8-state eigenvalues) \[s\].
+    /// One linear stability point of the rotor: the plant model, the
+    /// decentralised loop and the unbalance responses \[s\].
     pub const STABILITY_POINT: f64 = 2e-3;
+    /// One centralised grid design's closed loop at one stability point
+    /// (28 eigenvalues) \[s\].
+    pub const STABILITY_LOOP: f64 = 200e-6;
     /// Bytes per recorded period of a 1-DOF run (sample, solve time).
     pub const ONE_DOF_SAMPLE: f64 = 104.0;
     /// Bytes per recorded period of a rotor run.
@@ -309,12 +313,14 @@ pub fn estimate(
                 grid * unit::DESIGN_N2 * n * n,
             );
             if let Some((_, top)) = s.runup {
-                // the linear sweep every 500 rpm up to the top speed
+                // the linear sweep every 500 rpm up to the top speed: every
+                // grid design (made again) closed with the rotor at each point
                 let points = (top / 500.0).ceil().max(0.0) + 1.0;
                 e.add(
-                    format!("{points} stability points"),
-                    "rotor.runup_speed_rpm, controller.horizon",
-                    points * (unit::STABILITY_POINT + 2.0 * unit::DESIGN_N3 * n.powi(3)),
+                    format!("{points} stability points x {grid} grid designs"),
+                    "rotor.runup_speed_rpm, rotor.speed_grid_rpm, controller.horizon",
+                    points * (unit::STABILITY_POINT + grid * unit::STABILITY_LOOP)
+                        + (grid + 1.0) * (unit::DESIGN + unit::DESIGN_N3 * n.powi(3)),
                     0.0,
                 );
             }

@@ -53,7 +53,9 @@ fn compare_to(path: &str, want: &Value, got: &Value, rel: f64, errors: &mut Vec<
     match (want, got) {
         (Value::Object(w), Value::Object(g)) => {
             for (k, wv) in w {
-                if TIMING.contains(&k.as_str()) {
+                // wall-clock figures, and scenario descriptions (prose, not
+                // figures: rotor-runup's now names what its plot shows)
+                if TIMING.contains(&k.as_str()) || k == "description" {
                     continue;
                 }
                 let rel = if EIGEN.contains(&k.as_str()) {

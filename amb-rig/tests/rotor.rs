@@ -233,6 +233,55 @@ fn centralised_runup_survives_speed_measurement_error() {
     }
 }
 
+/// The run-up's once-per-revolution response is the unbalance, not noise:
+/// far above the rigid-body critical speeds the rotor spins about its
+/// centre of mass, so the geometric axis (what the sensors see) orbits at
+/// the eccentricity `e` (analytic); the simulated 1× amplitude per speed
+/// bin follows the linear loop's forced response within 8 % above
+/// 10,000 rpm, and doubling `e` doubles it.
+#[test]
+fn runup_synchronous_response_is_the_unbalance() {
+    for e in [0.8e-6, 1.6e-6] {
+        let cfg = RigConfig::from_toml(&format!("[rotor.plant]\nunbalance_eccentricity = {e:e}\n"))
+            .unwrap();
+        let (report, _) = run_scenario(&cfg, "rotor-runup").unwrap();
+        let cen = &report.runs[1];
+        let mut compared = 0;
+        for bin in cen.speed_bins.iter().filter(|b| b.rpm > 10_000.0) {
+            let sim = bin.synchronous_m.expect("a fit in every bin");
+            let point = report
+                .stability
+                .iter()
+                .find(|p| p.rpm == bin.rpm)
+                .expect("a stability point at the bin centre");
+            let linear = point.unbalance_response_m[1].expect("stable");
+            for j in 0..2 {
+                assert!(
+                    (sim[j] - linear[j]).abs() < 0.08 * linear[j],
+                    "e {e:e}, {} rpm, bearing {j}: simulated {:e} m, linear {:e} m",
+                    bin.rpm,
+                    sim[j],
+                    linear[j]
+                );
+            }
+            compared += 1;
+        }
+        assert!(compared >= 19, "{compared} bins");
+        let top = cen.speed_bins.last().unwrap().synchronous_m.unwrap();
+        for a in top {
+            assert!(
+                (a - e).abs() < 0.03 * e,
+                "e {e:e}: top-speed 1x amplitude {a:e} m"
+            );
+        }
+        let linear_top = report.stability.last().unwrap().unbalance_response_m[1].unwrap();
+        assert!(
+            linear_top.iter().all(|a| (a - e).abs() < 0.01 * e),
+            "{linear_top:?}"
+        );
+    }
+}
+
 /// The physics step: lift-off and a 10 N load step with the default rapier
 /// step (100 us in 8 substeps) and with a fine one (50 us in 16 substeps)
 /// agree within 1 % of the peak displacement (noise-free, so the traces

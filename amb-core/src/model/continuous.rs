@@ -63,3 +63,41 @@ impl Deref for ContinuousLti {
         &self.0
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A first-order plant `x' = -2 x + 3 u + d`, `y = x` behind a lag of
+    /// 0.1 s: the new state is the lagged input, the poles are the plant's
+    /// and `-1 / tau`, the steady-state gain from `u` is unchanged and the
+    /// disturbance still enters the plant state.
+    #[test]
+    fn input_lag_adds_one_state_per_input() {
+        let ss = StateSpace::new(
+            DMatrix::from_element(1, 1, -2.0),
+            DMatrix::from_element(1, 1, 3.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::zeros(1, 1),
+        )
+        .unwrap();
+        let lagged = ContinuousLti::new(ss).with_input_lag(0.1).unwrap();
+        let d = lagged.dims();
+        assert_eq!((d.nx, d.nu, d.ny, d.nd), (2, 1, 1, 1));
+        let a = lagged.a();
+        assert_eq!(
+            a.as_slice(),
+            DMatrix::from_row_slice(2, 2, &[-2.0, 3.0, 0.0, -10.0]).as_slice()
+        );
+        assert_eq!(lagged.b().as_slice(), &[0.0, 10.0]);
+        assert_eq!(lagged.bd().as_slice(), &[1.0, 0.0]);
+        assert_eq!(lagged.c().as_slice(), &[1.0, 0.0]);
+        // DC gain -C A^-1 B: 3 / 2 with or without the lag
+        let dc = -(lagged.c() * a.clone().try_inverse().unwrap() * lagged.b())[0];
+        assert!((dc - 1.5).abs() < 1e-12);
+        assert!(ContinuousLti::new(lagged.state_space().clone())
+            .with_input_lag(0.0)
+            .is_err());
+    }
+}

@@ -10,6 +10,7 @@ pub mod output;
 pub mod run;
 pub mod scenario;
 pub mod stability;
+pub mod synchronous;
 
 pub use config::{rpm_to_rad_s, CentralisedSection, RotorSection, SpeedMeasurement};
 pub use control::{build, centralised, decentralised, Architecture};

@@ -1,6 +1,7 @@
 //! Files a rotor scenario writes: a trace CSV and plots per architecture
-//! (time traces, orbits at both bearings), the run-up's peak displacement
-//! against speed (the JSON result is written by the registry).
+//! (time traces, orbits at both bearings), the run-up's unbalance response
+//! and stability against speed (the JSON result is written by the
+//! registry).
 
 use std::path::Path;
 
@@ -8,6 +9,7 @@ use core::f64::consts::PI;
 
 use super::run::RotorSample;
 use super::scenario::{FinishedRotorRun, RotorReport};
+use super::stability::StabilityPoint;
 use crate::error::RigError;
 use crate::output::figure::{
     self, Figure, Line, Mark, Panel, Stroke, BLUE, GREEN, ORANGE, PURPLE, RED,
@@ -256,35 +258,78 @@ fn plot_orbits(
     figure::write(path, &Figure::grid(title, panels, 2, (560, 540)))
 }
 
-/// The run-up: peak radial displacement per speed bin, both architectures,
-/// and the linear loop's spectral radius against speed.
+/// Top of the 1× panels \[µm\]: the decentralised rotor's orbit grows far
+/// beyond it as it loses stability.
+const SYNCHRONOUS_TOP_UM: f64 = 4.0;
+
+/// The run-up against speed: the once-per-revolution (1×) unbalance
+/// response at each bearing (simulated, per speed bin, and the linear
+/// loop's), the peak displacement (noise included), and the linear loop's
+/// spectral radius, worst damping ratio and speed-error margin.
 fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
     let colours = [BLUE, ORANGE];
+    let st = &report.stability;
     let mut panels = Vec::new();
     for (j, bearing) in ["A", "B"].iter().enumerate() {
-        let lines = report
-            .runs
-            .iter()
-            .zip(colours)
-            .map(|(run, color)| {
-                let pts = run
-                    .speed_bins
-                    .iter()
-                    .filter(|b| b.samples > 0)
-                    .map(|b| (b.rpm, 1e6 * [b.peak_a_m, b.peak_b_m][j]))
-                    .collect();
-                Line::new(run.architecture, color, pts)
-            })
-            .collect();
-        panels.push(Panel::new(
-            format!("peak radial displacement at bearing {bearing}"),
+        let mut lines = Vec::new();
+        for (a, (run, color)) in report.runs.iter().zip(colours).enumerate() {
+            let sim = run
+                .speed_bins
+                .iter()
+                .filter_map(|b| Some((b.rpm, 1e6 * b.synchronous_m?[j])))
+                .collect();
+            lines.push(Line::new(
+                format!("{} (simulation)", run.architecture),
+                color,
+                sim,
+            ));
+            let linear = st
+                .iter()
+                .filter_map(|p| Some((p.rpm, 1e6 * p.unbalance_response_m[a]?[j])))
+                .collect();
+            lines.push(
+                Line::new(
+                    format!("{} (linear model)", run.architecture),
+                    color,
+                    linear,
+                )
+                .stroke(Stroke::Dashed),
+            );
+        }
+        let mut p = Panel::new(
+            format!("bearing {bearing}: once-per-revolution (1×) unbalance response"),
             "speed [rpm]",
-            "peak [µm]",
+            "1× amplitude [µm]",
             lines,
-        ));
+        );
+        p.y_range = Some((0.0, SYNCHRONOUS_TOP_UM));
+        panels.push(p);
     }
-    if !report.stability.is_empty() {
-        let st = &report.stability;
+    let mut peaks = Vec::new();
+    for (run, color) in report.runs.iter().zip(colours) {
+        for (j, (bearing, stroke)) in [("A", Stroke::Solid), ("B", Stroke::Dotted)]
+            .into_iter()
+            .enumerate()
+        {
+            let pts = run
+                .speed_bins
+                .iter()
+                .filter(|b| b.samples > 0)
+                .map(|b| (b.rpm, 1e6 * [b.peak_a_m, b.peak_b_m][j]))
+                .collect();
+            peaks.push(
+                Line::new(format!("{} {bearing}", run.architecture), color, pts).stroke(stroke),
+            );
+        }
+    }
+    panels.push(Panel::new(
+        "peak radial displacement per 1000 rpm (sensor noise included)",
+        "speed [rpm]",
+        "peak [µm]",
+        peaks,
+    ));
+    if !st.is_empty() {
+        let radius = |f: fn(&StabilityPoint) -> f64| st.iter().map(|p| (p.rpm, f(p))).collect();
         let mut p = Panel::new(
             "linear closed loop: spectral radius (above 1: unstable)",
             "speed [rpm]",
@@ -293,16 +338,12 @@ fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
                 Line::new(
                     "decentralised",
                     BLUE,
-                    st.iter()
-                        .map(|p| (p.rpm, p.decentralised.spectral_radius))
-                        .collect(),
+                    radius(|p| p.decentralised.spectral_radius),
                 ),
                 Line::new(
                     "centralised",
                     ORANGE,
-                    st.iter()
-                        .map(|p| (p.rpm, p.centralised.spectral_radius))
-                        .collect(),
+                    radius(|p| p.centralised.spectral_radius),
                 ),
             ],
         );
@@ -311,10 +352,53 @@ fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
             label: "stability limit".into(),
         }];
         panels.push(p);
+        let mut p = Panel::new(
+            "linear closed loop: smallest damping ratio of its oscillatory poles",
+            "speed [rpm]",
+            "damping ratio [-]",
+            vec![
+                Line::new(
+                    "decentralised",
+                    BLUE,
+                    radius(|p| p.decentralised.worst_damping),
+                ),
+                Line::new(
+                    "centralised",
+                    ORANGE,
+                    radius(|p| p.centralised.worst_damping),
+                ),
+            ],
+        );
+        p.h_marks = vec![Mark {
+            value: 0.05,
+            label: "5 % (0 and below: unstable)".into(),
+        }];
+        p.y_range = Some((-0.1, 1.0));
+        panels.push(p);
+        let margin = st
+            .iter()
+            .filter_map(|p| Some((p.rpm, p.speed_error_margin_rpm?)))
+            .collect();
+        let required = st
+            .iter()
+            .map(|p| (p.rpm, p.required_speed_error_rpm))
+            .collect();
+        panels.push(Panel::new(
+            "centralised schedule: speed-measurement error it tolerates",
+            "speed [rpm]",
+            "speed error [rpm]",
+            vec![
+                Line::new("margin", ORANGE, margin),
+                Line::new("required: max(5 %, 1000 rpm)", RED, required).stroke(Stroke::Dashed),
+            ],
+        ));
     }
     figure::write(
         path,
-        &Figure::stacked("run-up: peak displacement against speed", panels),
+        &Figure::stacked(
+            "run-up: unbalance response and stability against speed",
+            panels,
+        ),
     )
 }
 

@@ -12,6 +12,7 @@ use super::config::rpm_to_rad_s;
 use super::control::{build, Architecture};
 use super::run::{ReferenceRamp, RotorRunResult, RotorSample};
 use super::stability::{first_unstable, sweep, worst, StabilityPoint, Worst};
+use super::synchronous;
 use crate::config::RigConfig;
 use crate::error::RigError;
 use crate::registry::{Entry, Kind};
@@ -89,7 +90,7 @@ pub const ENTRIES: [Entry; 3] = [
     },
     Entry {
         name: "rotor-runup",
-        description: "4-DOF rotor: run-up 0-30,000 rpm with unbalance; peak displacement vs speed",
+        description: "4-DOF rotor: run-up 0-30,000 rpm with unbalance; unbalance response, damping and speed-error margin vs speed",
         kind: Kind::Rotor(runup),
     },
 ];
@@ -133,6 +134,10 @@ pub struct SpeedBin {
     pub peak_b_m: f64,
     /// Controller periods in the bin (0: the run ended before this speed).
     pub samples: usize,
+    /// Once-per-revolution (1×) amplitude at bearings `[A, B]` \[m\]: the
+    /// unbalance response without the sensor noise
+    /// ([`super::synchronous`]); `None` over fewer than three revolutions.
+    pub synchronous_m: Option<[f64; 2]>,
 }
 
 /// The figures of one run.
@@ -271,15 +276,27 @@ fn evaluate(
                 peak_a_m: 0.0,
                 peak_b_m: 0.0,
                 samples: 0,
+                synchronous_m: None,
             })
             .collect();
-        for x in s.iter().filter(|x| x.t >= start) {
+        let bin_of = |x: &RotorSample| {
             let rpm = x.spin * 30.0 / core::f64::consts::PI;
-            let k = ((rpm / SPEED_BIN_RPM).floor().max(0.0) as usize).min(n - 1);
+            ((rpm / SPEED_BIN_RPM).floor().max(0.0) as usize).min(n - 1)
+        };
+        let ramp: Vec<RotorSample> = s.iter().filter(|x| x.t >= start).copied().collect();
+        for x in &ramp {
+            let k = bin_of(x);
             let rr = bearing_radii(&x.s);
             speed_bins[k].peak_a_m = speed_bins[k].peak_a_m.max(rr[0]);
             speed_bins[k].peak_b_m = speed_bins[k].peak_b_m.max(rr[1]);
             speed_bins[k].samples += 1;
+        }
+        // the speed rises through the bins: each one's samples are a stretch
+        for stretch in ramp.chunk_by(|a, b| bin_of(a) == bin_of(b)) {
+            let bin = &mut speed_bins[bin_of(&stretch[0])];
+            if bin.synchronous_m.is_none() {
+                bin.synchronous_m = synchronous::amplitudes(stretch).map(synchronous::per_bearing);
+            }
         }
     }
     let mut times = r.solve_times_ns.clone();
@@ -311,7 +328,7 @@ fn evaluate(
 }
 
 /// The introduction of the rotor part of the reproduction report.
-pub const REPORT_INTRO: &str = "## 4-DOF rotor (not in the paper)\n\nThe same OF-MPC on a horizontal rigid rotor on two radial AMBs (rapier3d-f64 body, gyroscopics, unbalance, backup bearings), decentralised (four 1-DOF designs) and centralised (coupled 8-state design on a 1000 rpm speed grid).\n\n";
+pub const REPORT_INTRO: &str = "## 4-DOF rotor (not in the paper)\n\nThe same OF-MPC on a horizontal rigid rotor on two radial AMBs (rapier3d-f64 body, gyroscopics, unbalance, backup bearings), decentralised (four 1-DOF designs) and centralised (coupled design with the current loops, 12 states, on a 1000 rpm speed grid).\n\n";
 
 /// The report section of one rotor scenario; its plots are referenced
 /// under `dir` (relative to the report).
@@ -413,6 +430,14 @@ pub fn run_scenario(
     ))
 }
 
+/// Index of an architecture's name in [`Architecture::ALL`].
+fn arch_index(name: &str) -> usize {
+    Architecture::ALL
+        .iter()
+        .position(|a| a.name() == name)
+        .unwrap_or(0)
+}
+
 /// A plain-text summary of a rotor report.
 pub fn summary(r: &RotorReport) -> String {
     let um = |v: f64| format!("{:.2}", v * 1e6);
@@ -496,6 +521,28 @@ pub fn summary(r: &RotorReport) -> String {
                 um(worst.peak_a_m),
                 um(worst.peak_b_m),
                 worst.rpm
+            ));
+        }
+        let top = run
+            .speed_bins
+            .iter()
+            .rev()
+            .find_map(|b| Some((b.rpm, b.synchronous_m?)));
+        if let Some((rpm, sync)) = top {
+            let linear = r
+                .stability
+                .iter()
+                .find(|p| p.rpm == rpm)
+                .and_then(|p| p.unbalance_response_m[arch_index(run.architecture)]);
+            out.push_str(&format!(
+                "    run-up: 1x (unbalance) amplitude in the {rpm:.0} rpm bin {} um (A) / {} um (B){}\n",
+                um(sync[0]),
+                um(sync[1]),
+                linear.map_or(String::new(), |l| format!(
+                    "; linear model {} / {} um",
+                    um(l[0]),
+                    um(l[1])
+                ))
             ));
         }
     }

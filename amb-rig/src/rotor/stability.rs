@@ -23,12 +23,12 @@
 //!   speed measurement is allowed to be off by.
 
 use amb_core::discretise::zoh;
-use amb_core::model::StateSpace;
+use amb_core::model::{ContinuousLti, StateSpace};
 use amb_core::structure::eigenvalues;
 use amb_mpc::analysis::EquivalentCompensator;
 use amb_mpc::compose::nearest_index;
 use amb_mpc::OfMpcDesign;
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
 
 use super::config::rpm_to_rad_s;
@@ -75,14 +75,24 @@ pub struct StabilityPoint {
     pub speed_error_margin_rpm: Option<f64>,
     /// The error it must tolerate here ([`required_speed_error`]) \[rpm\].
     pub required_speed_error_rpm: f64,
+    /// The linear 1× unbalance response per bearing `[A, B]` \[m\] (RMS of
+    /// x and y, [`super::synchronous::per_bearing`]) of the decentralised
+    /// and the centralised loop (`None` where unstable).
+    pub unbalance_response_m: [Option<[f64; 2]>; 2],
 }
 
 /// The rotor with its four current loops at `omega` \[rad/s\], discretised at
 /// the controller period: states `[s; ds/dt; i]` (12), input the current
 /// references, output the bearing displacements.
 fn plant(cfg: &RigConfig, omega: f64) -> Result<StateSpace, RigError> {
+    Ok(plant_models(cfg, omega)?.1)
+}
+
+/// The same plant in continuous time and discretised.
+fn plant_models(cfg: &RigConfig, omega: f64) -> Result<(ContinuousLti, StateSpace), RigError> {
     let lagged = cfg.rotor.plant.model_with_current_loops_at(omega)?;
-    Ok(zoh(&lagged, cfg.controller.ts)?.state_space().clone())
+    let discrete = zoh(&lagged, cfg.controller.ts)?.state_space().clone();
+    Ok((lagged, discrete))
 }
 
 /// The part of a compensator the loop at zero reference needs:
@@ -253,6 +263,105 @@ fn speed_error_margin(grid: &[f64], stable: &[bool], rpm: f64) -> Option<f64> {
     }
 }
 
+/// The rotor's unbalance as bearing forces at `omega` \[rad/s\]: the
+/// static unbalance `m e` (`rotor.plant.unbalance_eccentricity`) whirls
+/// forward with the spin, `F = m e Omega^2 (cos phi, sin phi)` at the centre
+/// of mass, shared by the bearings by the lever rule. As phasors
+/// (`f(t) = Re(F e^{j Omega t})`) in the order `[x_A, x_B, y_A, y_B]` \[N\].
+fn unbalance_phasor(cfg: &RigConfig, omega: f64) -> [Complex<f64>; 4] {
+    let p = &cfg.rotor.plant;
+    let f = p.rotor.mass() * p.unbalance_eccentricity * omega * omega;
+    let (a, b) = (p.rotor.a, p.rotor.b);
+    let (fa, fb) = (f * b / (a + b), f * a / (a + b));
+    [
+        Complex::new(fa, 0.0),
+        Complex::new(fb, 0.0),
+        Complex::new(0.0, -fa),
+        Complex::new(0.0, -fb),
+    ]
+}
+
+fn to_complex(m: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
+    m.map(|v| Complex::new(v, 0.0))
+}
+
+/// The steady 1× amplitude of each bearing displacement \[m\] of the
+/// sampled loop `(lagged, discrete)` + `k` under the unbalance at `omega`
+/// \[rad/s\], or `None` if the loop is unstable or resonant there.
+///
+/// The force is a continuous sinusoid, so its effect over one period is
+/// integrated exactly: with `x(t)` driven by `B_d D e^{j Omega t}`,
+/// `x(k+1) = Phi x(k) + Gamma u(k) + G D e^{j Omega k Ts}` with
+/// `G = (A - j Omega I)^-1 (Phi - e^{j Omega Ts} I) B_d`; the loop's steady
+/// state is then `X = (z I - A_cl)^-1 [G D; 0]` at `z = e^{j Omega Ts}`
+/// and the amplitude `|C X|` at the sampling instants.
+fn forced_response(
+    lagged: &ContinuousLti,
+    discrete: &StateSpace,
+    k: &Compensator,
+    omega: f64,
+    ts: f64,
+    force: &[Complex<f64>; 4],
+) -> Result<Option<[f64; 4]>, RigError> {
+    let poles = closed_loop_poles(discrete, k)?;
+    if figures(&poles, ts).spectral_radius >= 1.0 {
+        return Ok(None);
+    }
+    let np = discrete.a().nrows();
+    let z = Complex::from_polar(1.0, omega * ts);
+    let eye = DMatrix::<Complex<f64>>::identity(np, np);
+    let shifted = to_complex(lagged.a()) - &eye * Complex::new(0.0, omega);
+    let phi_minus_z = to_complex(discrete.a()) - &eye * z;
+    let d = DVector::from_column_slice(force);
+    let rhs = phi_minus_z * to_complex(lagged.bd()) * d;
+    let Some(g) = shifted.lu().solve(&rhs) else {
+        return Ok(None);
+    };
+    let nk = k.a.nrows();
+    let mut acl = DMatrix::zeros(np + nk, np + nk);
+    acl.view_mut((0, 0), (np, np)).copy_from(discrete.a());
+    acl.view_mut((0, np), (np, nk))
+        .copy_from(&(discrete.b() * &k.c));
+    acl.view_mut((np, 0), (nk, np))
+        .copy_from(&(&k.b_y * discrete.c()));
+    acl.view_mut((np, np), (nk, nk)).copy_from(&k.a);
+    let lhs = DMatrix::<Complex<f64>>::identity(np + nk, np + nk) * z - to_complex(&acl);
+    let mut forcing = DVector::zeros(np + nk);
+    forcing.rows_mut(0, np).copy_from(&g);
+    let Some(x) = lhs.lu().solve(&forcing) else {
+        return Ok(None);
+    };
+    let y = to_complex(discrete.c()) * x.rows(0, np);
+    Ok(Some(core::array::from_fn(|i| y[i].norm())))
+}
+
+/// The linear 1× unbalance response of `arch` at `rpm` per axis \[m\]
+/// ([`forced_response`]; the centralised loop with the grid design nearest
+/// to `rpm`), `None` where that loop is unstable.
+pub fn unbalance_response_at(
+    cfg: &RigConfig,
+    arch: Architecture,
+    rpm: f64,
+) -> Result<Option<[f64; 4]>, RigError> {
+    let omega = rpm_to_rad_s(rpm);
+    let (lagged, discrete) = plant_models(cfg, omega)?;
+    let k = match arch {
+        Architecture::Decentralised => decentralised_compensator(cfg)?,
+        Architecture::Centralised => {
+            let grid = grid(cfg);
+            centralised_compensator(cfg, grid[nearest_grid_index(grid, rpm)])?
+        }
+    };
+    forced_response(
+        &lagged,
+        &discrete,
+        &k,
+        omega,
+        cfg.controller.ts,
+        &unbalance_phasor(cfg, omega),
+    )
+}
+
 /// Both architectures at each speed of `rpms`, and the centralised
 /// schedule's speed-error margin there: every grid design is made once and
 /// closed with the rotor at every speed.
@@ -266,7 +375,15 @@ pub fn sweep(cfg: &RigConfig, rpms: &[f64]) -> Result<Vec<StabilityPoint>, RigEr
         .collect::<Result<Vec<_>, _>>()?;
     rpms.iter()
         .map(|&rpm| {
-            let p = plant(cfg, rpm_to_rad_s(rpm))?;
+            let omega = rpm_to_rad_s(rpm);
+            let (lagged, p) = plant_models(cfg, omega)?;
+            let force = unbalance_phasor(cfg, omega);
+            let g = nearest_grid_index(grid, rpm);
+            let response = |k: &Compensator| -> Result<Option<[f64; 2]>, RigError> {
+                Ok(forced_response(&lagged, &p, k, omega, ts, &force)?
+                    .map(super::synchronous::per_bearing))
+            };
+            let unbalance_response_m = [response(&dec)?, response(&cen[g])?];
             let by_design = cen
                 .iter()
                 .map(|k| Ok(figures(&closed_loop_poles(&p, k)?, ts)))
@@ -275,9 +392,10 @@ pub fn sweep(cfg: &RigConfig, rpms: &[f64]) -> Result<Vec<StabilityPoint>, RigEr
             Ok(StabilityPoint {
                 rpm,
                 decentralised: figures(&closed_loop_poles(&p, &dec)?, ts),
-                centralised: by_design[nearest_grid_index(grid, rpm)],
+                centralised: by_design[g],
                 speed_error_margin_rpm: speed_error_margin(grid, &stable, rpm),
                 required_speed_error_rpm: required_speed_error(rpm),
+                unbalance_response_m,
             })
         })
         .collect()

@@ -1,0 +1,107 @@
+//! The once-per-revolution (1×) part of a rotor trace: the unbalance
+//! response, apart from sensor noise and slow motion. Over a stretch of
+//! samples the displacement of each axis is fitted by least squares as
+//!
+//! ```text
+//! s(t) = a cos(phi(t)) + b sin(phi(t)) + c,     phi(t) = integral of Omega dt
+//! ```
+//!
+//! and the 1× amplitude is `sqrt(a^2 + b^2)`. Noise that is not
+//! synchronous with the spin averages out over the revolutions of the
+//! stretch (its share falls as `sigma / sqrt(samples)`).
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::run::RotorSample;
+
+/// Fewest revolutions a stretch must span for a fit.
+pub const MIN_REVOLUTIONS: f64 = 3.0;
+
+/// The 1× amplitude of each axis `[x_A, x_B, y_A, y_B]` \[m\] over
+/// `samples` (in time order), or `None` when they span fewer than
+/// [`MIN_REVOLUTIONS`] or the fit is singular.
+pub fn amplitudes(samples: &[RotorSample]) -> Option<[f64; 4]> {
+    let first = samples.first()?;
+    // phi by the trapezoidal rule over the recorded speed
+    let mut phi = Vec::with_capacity(samples.len());
+    let (mut angle, mut last) = (0.0, first);
+    for x in samples {
+        angle += 0.5 * (x.spin + last.spin) * (x.t - last.t);
+        phi.push(angle);
+        last = x;
+    }
+    if angle.is_nan() || angle.abs() < MIN_REVOLUTIONS * core::f64::consts::TAU {
+        return None;
+    }
+    let basis: Vec<Vector3<f64>> = phi
+        .iter()
+        .map(|&p| Vector3::new(p.cos(), p.sin(), 1.0))
+        .collect();
+    let normal: Matrix3<f64> = basis.iter().map(|v| v * v.transpose()).sum();
+    let lu = normal.lu();
+    let mut out = [0.0; 4];
+    for (k, amp) in out.iter_mut().enumerate() {
+        let rhs: Vector3<f64> = basis.iter().zip(samples).map(|(v, x)| v * x.s[k]).sum();
+        let c = lu.solve(&rhs)?;
+        *amp = c[0].hypot(c[1]);
+    }
+    out.iter().all(|a| a.is_finite()).then_some(out)
+}
+
+/// Per bearing `[A, B]`: the RMS of the x and y 1× amplitudes \[m\] (the
+/// radius of a circular orbit).
+pub fn per_bearing(axes: [f64; 4]) -> [f64; 2] {
+    [
+        ((axes[0].powi(2) + axes[2].powi(2)) / 2.0).sqrt(),
+        ((axes[1].powi(2) + axes[3].powi(2)) / 2.0).sqrt(),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(t: f64, spin: f64, s: [f64; 4]) -> RotorSample {
+        RotorSample {
+            t,
+            s,
+            s_hat: [0.0; 4],
+            d_hat: [0.0; 4],
+            u: [0.0; 4],
+            f_ext: [0.0; 4],
+            spin,
+            contact: [false; 2],
+            grid_index: 0,
+        }
+    }
+
+    /// A ramping speed, orbits of known radius and phase at each bearing,
+    /// an offset and a fast non-synchronous tone: the fit returns the radii.
+    #[test]
+    fn fit_recovers_the_synchronous_amplitude() {
+        let ts = 2e-4;
+        let (w0, alpha) = (1000.0, 2000.0); // rad/s, rad/s^2
+        let samples: Vec<RotorSample> = (0..2000)
+            .map(|k| {
+                let t = k as f64 * ts;
+                let phi = w0 * t + 0.5 * alpha * t * t;
+                let tone = 0.3e-6 * (2.0 * core::f64::consts::PI * 1234.5 * t).sin();
+                let s = [
+                    2e-6 * (phi + 0.4).cos() + 1e-6 + tone,
+                    1e-6 * (phi - 1.0).cos() - tone,
+                    2e-6 * (phi + 0.4).sin() - 3e-6,
+                    1e-6 * (phi - 1.0).sin(),
+                ];
+                sample(t, w0 + alpha * t, s)
+            })
+            .collect();
+        let a = amplitudes(&samples).unwrap();
+        for (got, want) in a.iter().zip([2e-6, 1e-6, 2e-6, 1e-6]) {
+            assert!((got - want).abs() < 0.01 * want, "{a:?}");
+        }
+        let b = per_bearing(a);
+        assert!((b[0] - 2e-6).abs() < 0.02e-6 && (b[1] - 1e-6).abs() < 0.01e-6);
+        // under three revolutions: no fit
+        assert!(amplitudes(&samples[..50]).is_none());
+    }
+}
