@@ -46,6 +46,7 @@
 #![warn(missing_docs)]
 
 pub mod channel;
+pub mod flexible;
 pub mod one_dof;
 pub mod rotor;
 pub mod schedule;

@@ -242,6 +242,29 @@ pub fn analyse(
     }
 }
 
+/// `amb-rig campbell`: the finite-element rotor's whirl frequencies
+/// against speed ([`crate::campbell`]), printed (or JSON) and written to
+/// `out` with the Campbell diagram and the mode shapes.
+pub fn campbell(
+    cfg: &RigConfig,
+    options: &crate::campbell::CampbellOptions,
+    json: bool,
+    out: Option<&Path>,
+    force: bool,
+) -> Result<(), RigError> {
+    let report = crate::campbell::campbell(cfg, options)?;
+    if let Some(dir) = out {
+        let staged = output::Staged::new(dir, force)?;
+        output::campbell::write(staged.path(), &report)?;
+        staged.commit()?;
+    }
+    if json {
+        emit_json(&report)
+    } else {
+        emit(&crate::campbell::summary(&report))
+    }
+}
+
 /// Options of `amb-rig sweep`.
 #[derive(Debug, Clone)]
 pub struct SweepOptions {

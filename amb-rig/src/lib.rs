@@ -39,6 +39,7 @@
 
 pub mod analysis;
 pub mod budget;
+pub mod campbell;
 pub mod cli;
 pub mod config;
 pub mod controller;

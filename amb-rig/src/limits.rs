@@ -179,6 +179,18 @@ pub const SPEED_MEASUREMENT: &[Limit] = &[
     ),
 ];
 
+/// `[rotor.flexible]` ([`FlexibleShaft`](amb_plants::flexible::FlexibleShaft)).
+pub const FLEXIBLE: &[Limit] = &[
+    pos("youngs_modulus", 1e6, 1e13, "Pa", "the shaft's Young's modulus (steel: 211e9; rubber to beyond diamond)"),
+    pos("shear_modulus", 1e5, 1e13, "Pa", "the shaft's shear modulus (steel: E / 2.6); E / (2 G) - 1 must be a Poisson's ratio in (-1, 0.5)"),
+    lim("shear_coefficient", 0.0, 2.0, "-", "Timoshenko shear coefficient (0: Hutchinson's for a solid circle, 0.925 for steel)"),
+    pos("max_element_length", 1e-4, 10.0, "m", "longest finite element (at most 400 nodes)"),
+    lim("sensor_z", -10.0, 10.0, "m", "sensor planes [A, B] from the centre, on the shaft"),
+    lim("backup_z", -10.0, 10.0, "m", "backup-bearing planes [A, B] from the centre, on the shaft"),
+    lim("mass_damping", 0.0, 1e4, "1/s", "alpha of the proportional damping alpha M + beta K"),
+    lim("stiffness_damping", 0.0, 1.0, "s", "beta of the proportional damping (5e-7: 0.1 % at 650 Hz)"),
+];
+
 /// `[rotor.plant]` ([`RotorAmbConfig`](amb_plants::rotor::RotorAmbConfig)).
 pub const ROTOR_PLANT: &[Limit] = &[
     lim("physics_step_periods", 1.0, 100.0, "-", "current-loop periods per rapier step"),
@@ -247,6 +259,7 @@ pub const SECTIONS: &[(&str, &[Limit])] = &[
     ("rotor", ROTOR),
     ("rotor.centralised", ROTOR_CENTRALISED),
     ("rotor.speed_measurement", SPEED_MEASUREMENT),
+    ("rotor.flexible", FLEXIBLE),
     ("rotor.plant", ROTOR_PLANT),
     ("rotor.plant.rotor", ROTOR_GEOMETRY),
     ("rotor.plant.actuator", ELECTROMAGNET),

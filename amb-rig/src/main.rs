@@ -171,6 +171,36 @@ enum Command {
         #[arg(long, requires = "out")]
         force: bool,
     },
+    /// The finite-element rotor ([rotor.flexible] on [rotor.plant.rotor])
+    /// on isotropic spring bearings: whirl frequencies against speed, the
+    /// critical speeds (forward modes on the 1x line) and the mode shapes.
+    Campbell {
+        /// Configuration file (TOML).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Stiffness of each bearing, x and y [N/m].
+        #[arg(long, default_value_t = 2e6)]
+        bearing_stiffness: f64,
+        /// Speeds [rpm], ascending, comma-separated (default: 0 to
+        /// rotor.runup_speed_rpm every 1000 rpm).
+        #[arg(long, value_delimiter = ',')]
+        speeds_rpm: Option<Vec<f64>>,
+        /// Whirl modes per speed (the lowest, non-zero).
+        #[arg(long, default_value_t = 8)]
+        modes: usize,
+        /// Print one JSON object (keys speeds_rpm, frequencies_hz, modes
+        /// with their shapes, critical_speeds).
+        #[arg(long)]
+        json: bool,
+        /// Write campbell.json, campbell.png/.svg and mode_shapes.png/.svg
+        /// here (a new or empty folder, or an earlier amb-rig output).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write into a non-empty --out folder that is not an earlier
+        /// amb-rig output.
+        #[arg(long, requires = "out")]
+        force: bool,
+    },
     /// Monte Carlo: run a scenario --runs times, each on the configuration
     /// with values drawn from the [sweep] section's distributions, e.g.
     /// `"plant.params.mass" = { distribution = "normal", percent = 5.0 }`
@@ -448,6 +478,23 @@ fn main() -> ExitCode {
             amb_rig::cli::run(&cfg, &name, options, json, out.as_deref()).map(|v| {
                 tripped = v == amb_rig::cli::Verdict::Tripped;
             })
+        }),
+        Command::Campbell {
+            config,
+            bearing_stiffness,
+            speeds_rpm,
+            modes,
+            json,
+            out,
+            force,
+        } => load(&config).and_then(|cfg| {
+            let options = amb_rig::campbell::CampbellOptions {
+                bearing_stiffness,
+                speeds_rpm: speeds_rpm
+                    .unwrap_or_else(|| amb_rig::campbell::CampbellOptions::default_speeds(&cfg)),
+                modes,
+            };
+            amb_rig::cli::campbell(&cfg, &options, json, out.as_deref(), force)
         }),
         Command::Analyse {
             config,

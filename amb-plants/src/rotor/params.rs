@@ -13,6 +13,12 @@ use amb_core::{validate, Result};
 /// I_t = m_s (3 r_s^2 + l_s^2) / 12 + m_d (3 r_d^2 + h_d^2) / 12
 /// ```
 ///
+/// This is the convention of common rotordynamics codes, and of the
+/// finite-element rotor ([`crate::flexible`]): the disk is a rigid disk on
+/// top of the full-length shaft (the shaft's mass under the disk is
+/// counted in both), so the FE model with a very stiff shaft has exactly
+/// these mass and inertias.
+///
 /// The default (shaft 30 mm x 400 mm, disk 150 mm x 30 mm, bearings at
 /// +-150 mm) gives m = 6.38 kg, I_p = 0.0120 kg m^2, I_t = 0.0359 kg m^2
 /// (`I_p / I_t` = 0.33), so gyroscopic coupling matters

@@ -2,6 +2,7 @@
 //! console summary; the reproduction report.
 
 pub mod bode;
+pub mod campbell;
 pub(crate) mod figure;
 pub mod plot;
 pub mod replay;

@@ -7,6 +7,7 @@
 
 use amb::rotor::CoupledModel;
 use amb_mpc::OfMpcSpec;
+use amb_plants::flexible::{FeRotor, FlexibleShaft};
 use amb_plants::rotor::{RotorAmbConfig, SpinProfile};
 use serde::{Deserialize, Serialize};
 
@@ -34,6 +35,10 @@ pub struct RotorSection {
     pub centralised: CentralisedSection,
     /// How the spin speed the centralised schedule follows is measured.
     pub speed_measurement: SpeedMeasurement,
+    /// The shaft as a finite-element model (`[rotor.flexible]`: material,
+    /// mesh, sensor and backup-bearing planes) on `plant.rotor`'s geometry;
+    /// `amb-rig campbell` analyses it.
+    pub flexible: FlexibleShaft,
     /// rotor-load: load step at bearing A, x direction \[N\].
     pub load_force: f64,
     /// rotor-load and rotor-levitate: spin speed \[rpm\].
@@ -52,6 +57,7 @@ impl Default for RotorSection {
             speed_grid_rpm: (0..=30).map(|k| 1000.0 * k as f64).collect(),
             centralised: CentralisedSection::default(),
             speed_measurement: SpeedMeasurement::default(),
+            flexible: FlexibleShaft::default(),
             load_force: 10.0,
             speed_rpm: 0.0,
             runup_speed_rpm: 30_000.0,
@@ -266,6 +272,8 @@ impl RotorSection {
         }
         self.centralised.validate()?;
         self.speed_measurement.validate()?;
+        FeRotor::new(&self.plant.rotor, &self.flexible)
+            .map_err(|e| core_to_config("rotor.flexible", e))?;
         p.rotor
             .validate()
             .map_err(|e| core_to_config("rotor.plant.rotor", e))?;

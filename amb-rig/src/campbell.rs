@@ -1,0 +1,219 @@
+//! `amb-rig campbell`: the finite-element rotor's whirl frequencies
+//! against speed on isotropic spring bearings ([`amb_plants::flexible`]),
+//! the critical speeds where forward modes cross the once-per-revolution
+//! line, and the mode shapes.
+
+use amb_plants::flexible::{whirl_modes, FeRotor, Whirl};
+use serde::Serialize;
+
+use crate::config::RigConfig;
+use crate::error::RigError;
+use crate::rotor::rpm_to_rad_s;
+
+/// What `amb-rig campbell` computes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CampbellOptions {
+    /// Isotropic stiffness of each bearing \[N/m\].
+    pub bearing_stiffness: f64,
+    /// Speeds \[rpm\] (ascending).
+    pub speeds_rpm: Vec<f64>,
+    /// Modes per speed.
+    pub modes: usize,
+}
+
+/// Largest number of speeds.
+pub const MAX_SPEEDS: usize = 2000;
+/// Largest number of modes per speed.
+pub const MAX_MODES: usize = 200;
+
+impl CampbellOptions {
+    /// The default speeds: 0 to `rotor.runup_speed_rpm` in 1000 rpm steps
+    /// (and the top speed).
+    pub fn default_speeds(cfg: &RigConfig) -> Vec<f64> {
+        let top = cfg.rotor.runup_speed_rpm.abs();
+        let mut v: Vec<f64> = (0..)
+            .map(|k| 1000.0 * k as f64)
+            .take_while(|&s| s < top)
+            .collect();
+        v.push(top);
+        v
+    }
+
+    fn validate(&self) -> Result<(), RigError> {
+        let bad = |what: &str, rule: &str| RigError::Unsupported(format!("{what}: {rule}"));
+        if !(self.bearing_stiffness.is_finite() && self.bearing_stiffness >= 0.0) {
+            return Err(bad(
+                &format!("--bearing-stiffness {}", self.bearing_stiffness),
+                "must be finite and >= 0 N/m",
+            ));
+        }
+        if self.speeds_rpm.is_empty()
+            || self.speeds_rpm.len() > MAX_SPEEDS
+            || self
+                .speeds_rpm
+                .iter()
+                .any(|s| !s.is_finite() || s.abs() > 2e5)
+            || self.speeds_rpm.windows(2).any(|w| w[1] <= w[0])
+        {
+            return Err(bad(
+                &format!("--speeds-rpm {:?}", self.speeds_rpm),
+                "needs 1 to 2000 speeds, strictly ascending, within +-200,000 rpm",
+            ));
+        }
+        if !(1..=MAX_MODES).contains(&self.modes) {
+            return Err(bad(
+                &format!("--modes {}", self.modes),
+                "must be in 1..=200",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A mode at one speed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModeAtSpeed {
+    /// Damped natural frequency \[Hz\].
+    pub frequency_hz: f64,
+    /// Damping ratio \[-\].
+    pub damping_ratio: f64,
+    /// `forward` or `backward`.
+    pub whirl: Whirl,
+    /// Displacement at each node \[-\] (largest 1).
+    pub shape: Vec<f64>,
+}
+
+/// A forward mode crossing the 1× line (`f = rpm / 60`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CriticalSpeed {
+    /// Speed \[rpm\] (linear interpolation between the speeds).
+    pub rpm: f64,
+    /// Frequency there \[Hz\] (`rpm / 60`).
+    pub frequency_hz: f64,
+    /// Index of the mode (in ascending frequency) that crosses.
+    pub mode: usize,
+}
+
+/// The Campbell diagram's data (`campbell --json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CampbellReport {
+    /// Isotropic bearing stiffness \[N/m\].
+    pub bearing_stiffness_n_per_m: f64,
+    /// Speeds \[rpm\].
+    pub speeds_rpm: Vec<f64>,
+    /// For each speed the lowest non-zero whirl frequencies \[Hz\],
+    /// ascending.
+    pub frequencies_hz: Vec<Vec<f64>>,
+    /// For each speed its modes.
+    pub modes: Vec<Vec<ModeAtSpeed>>,
+    /// Node positions of the mode shapes \[m\].
+    pub nodes_m: Vec<f64>,
+    /// Bearing planes `[A, B]` \[m\].
+    pub bearings_m: [f64; 2],
+    /// Sensor planes \[m\].
+    pub sensors_m: [f64; 2],
+    /// Backup-bearing planes \[m\].
+    pub backup_bearings_m: [f64; 2],
+    /// Critical speeds within the speed range.
+    pub critical_speeds: Vec<CriticalSpeed>,
+}
+
+/// The FE rotor of `cfg` on springs of `options.bearing_stiffness` at each
+/// speed of `options.speeds_rpm`.
+pub fn campbell(cfg: &RigConfig, options: &CampbellOptions) -> Result<CampbellReport, RigError> {
+    options.validate()?;
+    let fe = FeRotor::new(&cfg.rotor.plant.rotor, &cfg.rotor.flexible)?;
+    let modes = options
+        .speeds_rpm
+        .iter()
+        .map(|&rpm| {
+            Ok(whirl_modes(
+                &fe,
+                options.bearing_stiffness,
+                rpm_to_rad_s(rpm),
+                options.modes,
+            )?
+            .into_iter()
+            .map(|m| ModeAtSpeed {
+                frequency_hz: m.frequency_hz,
+                damping_ratio: m.damping_ratio,
+                whirl: m.whirl,
+                shape: m.shape,
+            })
+            .collect::<Vec<_>>())
+        })
+        .collect::<Result<Vec<_>, RigError>>()?;
+    let frequencies_hz = modes
+        .iter()
+        .map(|ms| ms.iter().map(|m| m.frequency_hz).collect())
+        .collect();
+    let critical_speeds = critical_speeds(&options.speeds_rpm, &modes);
+    let at = |k: [usize; 2]| k.map(|i| fe.nodes[i]);
+    Ok(CampbellReport {
+        bearing_stiffness_n_per_m: options.bearing_stiffness,
+        speeds_rpm: options.speeds_rpm.clone(),
+        frequencies_hz,
+        nodes_m: fe.nodes.clone(),
+        bearings_m: at(fe.bearing_nodes),
+        sensors_m: at(fe.sensor_nodes),
+        backup_bearings_m: at(fe.backup_nodes),
+        modes,
+        critical_speeds,
+    })
+}
+
+/// Where the `k`-th lowest mode, forward at both ends of a speed
+/// interval, crosses `f = rpm / 60` inside it.
+fn critical_speeds(speeds: &[f64], modes: &[Vec<ModeAtSpeed>]) -> Vec<CriticalSpeed> {
+    let mut out = Vec::new();
+    for (w, m) in speeds.windows(2).zip(modes.windows(2)) {
+        for (k, (a, b)) in m[0].iter().zip(&m[1]).enumerate() {
+            if a.whirl != Whirl::Forward || b.whirl != Whirl::Forward {
+                continue;
+            }
+            let (ga, gb) = (a.frequency_hz - w[0] / 60.0, b.frequency_hz - w[1] / 60.0);
+            if ga > 0.0 && gb <= 0.0 {
+                let t = ga / (ga - gb);
+                let rpm = w[0] + t * (w[1] - w[0]);
+                out.push(CriticalSpeed {
+                    rpm,
+                    frequency_hz: rpm / 60.0,
+                    mode: k,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// A plain-text summary.
+pub fn summary(r: &CampbellReport) -> String {
+    let mut s = format!(
+        "FE rotor ({} nodes) on bearings of {:e} N/m: whirl frequencies [Hz]\n",
+        r.nodes_m.len(),
+        r.bearing_stiffness_n_per_m
+    );
+    for (rpm, ms) in r.speeds_rpm.iter().zip(&r.modes) {
+        let f: Vec<String> = ms
+            .iter()
+            .map(|m| {
+                let tag = match m.whirl {
+                    Whirl::Forward => "F",
+                    Whirl::Backward => "B",
+                };
+                format!("{:.1}{tag}", m.frequency_hz)
+            })
+            .collect();
+        s.push_str(&format!("  {rpm:>8.0} rpm: {}\n", f.join(" ")));
+    }
+    if r.critical_speeds.is_empty() {
+        s.push_str("  no forward mode crosses the 1x line in this speed range\n");
+    }
+    for c in &r.critical_speeds {
+        s.push_str(&format!(
+            "  critical speed {:.0} rpm (mode {}, {:.1} Hz)\n",
+            c.rpm, c.mode, c.frequency_hz
+        ));
+    }
+    s
+}
