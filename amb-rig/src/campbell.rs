@@ -116,6 +116,77 @@ pub struct CampbellReport {
     pub backup_bearings_m: [f64; 2],
     /// Critical speeds within the speed range.
     pub critical_speeds: Vec<CriticalSpeed>,
+    /// Reduced models of the free rotor at rest, at one plane's ports.
+    pub model_reduction: ReductionReport,
+}
+
+/// One reduced model's size and error.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ReducedOrder {
+    /// States of the bending part per plane (the rigid part, 4 states a
+    /// plane, is kept exactly).
+    pub bending_states: usize,
+    /// Largest relative error `||H - H_r||_F / ||H||_F` of the port
+    /// response (actuator forces to sensor and actuator displacements)
+    /// over the band \[-\].
+    pub max_relative_error: f64,
+}
+
+/// Modal and balanced truncation of the free rotor's bending part at rest
+/// ([`amb_plants::flexible::reduction`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReductionReport {
+    /// The band of the error \[Hz\]: 10 Hz to 1.15 times the first free
+    /// bending frequency.
+    pub band_hz: [f64; 2],
+    /// The largest Hankel singular values of one plane's bending part \[m/N\].
+    pub hankel_singular_values: Vec<f64>,
+    /// Modal truncation to the first 1, 2, 3 bending modes.
+    pub modal: Vec<ReducedOrder>,
+    /// Balanced truncation to 2, 4, 6 states.
+    pub balanced: Vec<ReducedOrder>,
+}
+
+/// Reduces the free rotor `fe` (see [`ReductionReport`]).
+pub fn reduction(fe: &FeRotor, cfg: &RigConfig) -> Result<ReductionReport, RigError> {
+    use amb_plants::flexible::reduction::{
+        balanced_truncation, frf_error, modal_flexible, plane_flexible, plane_modes,
+    };
+    let shaft = &cfg.rotor.flexible;
+    let full = plane_flexible(fe, shaft.mass_damping, shaft.stiffness_damping)?;
+    let (w, _) = plane_modes(fe)?;
+    let top = 1.15 * w[2] / core::f64::consts::TAU;
+    let freqs: Vec<f64> = (0..200)
+        .map(|k| 10.0 * (top / 10.0).powf(k as f64 / 199.0))
+        .collect();
+    let modal = [1, 2, 3]
+        .iter()
+        .map(|&k| {
+            Ok(ReducedOrder {
+                bending_states: 2 * k,
+                max_relative_error: frf_error(fe, &modal_flexible(&full, k), &freqs)?,
+            })
+        })
+        .collect::<Result<Vec<_>, RigError>>()?;
+    let mut hsv = Vec::new();
+    let balanced = [2, 4, 6]
+        .iter()
+        .map(|&r| {
+            let (reduced, s) = balanced_truncation(&full, r)?;
+            hsv = s;
+            Ok(ReducedOrder {
+                bending_states: r,
+                max_relative_error: frf_error(fe, &reduced, &freqs)?,
+            })
+        })
+        .collect::<Result<Vec<_>, RigError>>()?;
+    hsv.truncate(12);
+    Ok(ReductionReport {
+        band_hz: [10.0, top],
+        hankel_singular_values: hsv,
+        modal,
+        balanced,
+    })
 }
 
 /// The FE rotor of `cfg` on springs of `options.bearing_stiffness` at each
@@ -159,6 +230,7 @@ pub fn campbell(cfg: &RigConfig, options: &CampbellOptions) -> Result<CampbellRe
         backup_bearings_m: at(fe.backup_nodes),
         modes,
         critical_speeds,
+        model_reduction: reduction(&fe, cfg)?,
     })
 }
 
@@ -209,6 +281,33 @@ pub fn summary(r: &CampbellReport) -> String {
     if r.critical_speeds.is_empty() {
         s.push_str("  no forward mode crosses the 1x line in this speed range\n");
     }
+    let m = &r.model_reduction;
+    s.push_str(&format!(
+        "  model reduction of the free rotor at rest ({:.0}-{:.0} Hz, error of the port response):\n",
+        m.band_hz[0], m.band_hz[1]
+    ));
+    for (kind, rows) in [("modal", &m.modal), ("balanced", &m.balanced)] {
+        let cells: Vec<String> = rows
+            .iter()
+            .map(|o| {
+                format!(
+                    "{} states {:.2} %",
+                    o.bending_states,
+                    100.0 * o.max_relative_error
+                )
+            })
+            .collect();
+        s.push_str(&format!("    {kind:8}: {}\n", cells.join(", ")));
+    }
+    s.push_str(&format!(
+        "    Hankel singular values [m/N]: {}\n",
+        m.hankel_singular_values
+            .iter()
+            .take(6)
+            .map(|h| format!("{h:.3e}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    ));
     for c in &r.critical_speeds {
         s.push_str(&format!(
             "  critical speed {:.0} rpm (mode {}, {:.1} Hz)\n",

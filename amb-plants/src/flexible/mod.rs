@@ -36,6 +36,7 @@
 mod element;
 mod model;
 mod modes;
+pub mod reduction;
 mod shaft;
 
 pub use element::{solid_shear_coefficient, PlaneMatrices, ShaftSection};
