@@ -36,10 +36,12 @@
 mod element;
 mod model;
 mod modes;
+mod plant;
 pub mod reduction;
 mod shaft;
 
 pub use element::{solid_shear_coefficient, PlaneMatrices, ShaftSection};
 pub use model::{Dof, FeRotor, MAX_NODES};
 pub use modes::{undamped_frequencies, whirl_modes, Whirl, WhirlMode};
+pub use plant::{FlexibleAmbConfig, FlexibleRotorAmb, SPEED_STEP};
 pub use shaft::FlexibleShaft;
