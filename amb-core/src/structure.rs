@@ -4,7 +4,11 @@
 //! A mode `lambda` of `A` with `|lambda| >= 1` is uncontrollable when
 //! `rank [A - lambda I, B] < nx`, and unobservable when
 //! `rank [A - lambda I; C] < nx`. Each block is scaled to unit norm before
-//! the rank test, so the verdict does not depend on the units of `u` or `y`.
+//! the rank test, so the verdict does not depend on the units of `u` or `y`,
+//! and then each state's row (scaling rows keeps the rank), so it does not
+//! depend on the states' units either: a force disturbance of a model in
+//! metres has entries `Ts^2 / m` beside a bending mode's `omega^2 Ts`, ten
+//! orders of magnitude apart.
 
 use nalgebra::{Complex, DMatrix};
 
@@ -12,6 +16,10 @@ use crate::error::{CoreError, Result};
 
 /// Relative singular-value threshold of the PBH rank tests.
 pub const PBH_RTOL: f64 = 1e-9;
+
+/// Rows of a PBH matrix below this share of the largest row are round-off
+/// and not equilibrated.
+const ROW_FLOOR: f64 = 1e-14;
 
 /// Modes with `|lambda| >= 1 - UNIT_CIRCLE_MARGIN` count as not asymptotically stable.
 pub const UNIT_CIRCLE_MARGIN: f64 = 1e-9;
@@ -73,6 +81,16 @@ fn rank_deficient(m1: DMatrix<Complex<f64>>, m2: DMatrix<Complex<f64>>) -> bool 
     let mut both = DMatrix::<Complex<f64>>::zeros(rows, m1.ncols() + m2.ncols());
     both.view_mut((0, 0), m1.shape()).copy_from(&m1);
     both.view_mut((0, m1.ncols()), m2.shape()).copy_from(&m2);
+    // equilibrate the rows; a row at round-off level (below ROW_FLOOR of
+    // the largest) is left as it is, so a structural zero stays one
+    let norms: Vec<f64> = (0..rows).map(|i| both.row(i).norm()).collect();
+    let largest = norms.iter().copied().fold(0.0, f64::max);
+    for (i, &n) in norms.iter().enumerate() {
+        if n > ROW_FLOOR * largest {
+            let mut r = both.row_mut(i);
+            r.unscale_mut(n);
+        }
+    }
     let sv = both.singular_values();
     let max = sv.max();
     if sv.len() < rows || max == 0.0 {

@@ -113,7 +113,7 @@ pub fn traces(py: Python<'_>, outcome: &Outcome) -> PyResult<Py<PyDict>> {
                     &amb_rig::rotor::output::HEADER,
                     s.iter().map(amb_rig::rotor::output::row),
                 )?;
-                d.set_item(run.architecture.name(), cols)?;
+                d.set_item(run.architecture, cols)?;
             }
         }
         _ => {}

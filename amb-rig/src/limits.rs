@@ -191,6 +191,45 @@ pub const FLEXIBLE: &[Limit] = &[
     lim("stiffness_damping", 0.0, 1.0, "s", "beta of the proportional damping (5e-7: 0.1 % at 650 Hz)"),
 ];
 
+/// `[rotor.flexible_control]` ([`FlexibleControl`](crate::rotor::flexible::FlexibleControl)).
+pub const FLEXIBLE_CONTROL: &[Limit] = &[
+    lim(
+        "plant_bending_modes",
+        1.0,
+        20.0,
+        "-",
+        "bending modes per plane of the flexible plant and its analysis model",
+    ),
+    lim(
+        "model_bending_modes",
+        0.0,
+        20.0,
+        "-",
+        "bending modes per plane in the flexible design's model (at most the plant's)",
+    ),
+    lim(
+        "q_bending",
+        0.0,
+        1e15,
+        "per state^2",
+        "the flexible design's weights on each bending coordinate and its velocity",
+    ),
+    lim(
+        "w_bending",
+        0.0,
+        1e12,
+        "per state^2",
+        "its process-noise variances on them",
+    ),
+    pos(
+        "w_disturbance",
+        0.0,
+        1e12,
+        "N^2",
+        "the flexible designs' process-noise variance of the disturbance forces",
+    ),
+];
+
 /// `[rotor.plant]` ([`RotorAmbConfig`](amb_plants::rotor::RotorAmbConfig)).
 pub const ROTOR_PLANT: &[Limit] = &[
     lim("physics_step_periods", 1.0, 100.0, "-", "current-loop periods per rapier step"),
@@ -260,6 +299,7 @@ pub const SECTIONS: &[(&str, &[Limit])] = &[
     ("rotor.centralised", ROTOR_CENTRALISED),
     ("rotor.speed_measurement", SPEED_MEASUREMENT),
     ("rotor.flexible", FLEXIBLE),
+    ("rotor.flexible_control", FLEXIBLE_CONTROL),
     ("rotor.plant", ROTOR_PLANT),
     ("rotor.plant.rotor", ROTOR_GEOMETRY),
     ("rotor.plant.actuator", ELECTROMAGNET),

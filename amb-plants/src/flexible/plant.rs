@@ -25,6 +25,18 @@ const GAP_FLOOR: f64 = 0.25;
 /// rpm).
 pub const SPEED_STEP: f64 = 5.0;
 
+/// A backup node this close to the clearance (relative) touches: a rotor
+/// started on its backup bearings is in contact despite round-off.
+const CONTACT_TOLERANCE: f64 = 1e-9;
+
+/// Substeps of a current-loop period while a backup node is near its
+/// bearing: the contact (5e7 N/m on the light shaft end) is stiffer than
+/// the period resolves, so it is evaluated every 5 us there.
+pub const CONTACT_SUBSTEPS: usize = 10;
+
+/// A backup node within this share of the clearance gets the substeps.
+const NEAR_CONTACT: f64 = 0.9;
+
 /// Most precomputed discretisations.
 const MAX_TABLE: usize = 20_000;
 
@@ -70,9 +82,10 @@ struct Axis {
 /// [`SPEED_STEP`] apart over the spin command's range (the nearest used).
 /// The forces are the magnets' (eq 2 at the actuator node's displacement,
 /// the mean over the period of the coil currents integrated by RK4), the
-/// backup bearings' contact at the backup nodes (held from the period's
-/// start), the loads at the actuator nodes, gravity (consistent nodal
-/// loads) and the static unbalance `m e Omega^2` rotating at the disk.
+/// backup bearings' contact at the backup nodes (held over
+/// [`CONTACT_SUBSTEPS`] substeps of the period while a backup node is
+/// near its bearing), the loads at the actuator nodes, gravity (consistent
+/// nodal loads) and the static unbalance `m e Omega^2` rotating at the disk.
 /// Input: the four control-current references \[A\]; output: the four
 /// sensor readings at the sensor nodes \[m\]. [`Plant::step`] does not
 /// allocate and never panics on a non-finite input.
@@ -83,6 +96,9 @@ pub struct FlexibleRotorAmb {
     speeds: Vec<f64>,
     phi: Vec<DMatrix<f64>>,
     gamma: Vec<DMatrix<f64>>,
+    /// The same over a [`CONTACT_SUBSTEPS`]th of the period.
+    phi_sub: Vec<DMatrix<f64>>,
+    gamma_sub: Vec<DMatrix<f64>>,
     x: DVector<f64>,
     x_next: DVector<f64>,
     f_modal: DVector<f64>,
@@ -128,10 +144,14 @@ impl FlexibleRotorAmb {
         }
         let speeds: Vec<f64> = (0..count).map(|k| lo + SPEED_STEP * k as f64).collect();
         let (mut phi, mut gamma) = (Vec::with_capacity(count), Vec::with_capacity(count));
+        let (mut phi_sub, mut gamma_sub) = (Vec::with_capacity(count), Vec::with_capacity(count));
         for &w in &speeds {
             let (p, g) = discretise(&modal, w, period)?;
             phi.push(p);
             gamma.push(g);
+            let (p, g) = discretise(&modal, w, period / CONTACT_SUBSTEPS as f64)?;
+            phi_sub.push(p);
+            gamma_sub.push(g);
         }
         let select = |nodes: [usize; 2]| {
             let mut s = DMatrix::zeros(4, fe.dof_count());
@@ -193,7 +213,8 @@ impl FlexibleRotorAmb {
         });
         let s_backup = &c_backup * x.rows(0, m);
         let c = cfg.rigid.backup.clearance;
-        let contact = bearing_radii(&core::array::from_fn(|k| s_backup[k])).map(|r| r >= c);
+        let contact = bearing_radii(&core::array::from_fn(|k| s_backup[k]))
+            .map(|r| r >= c * (1.0 - CONTACT_TOLERANCE));
         Ok(Self {
             x_next: DVector::zeros(2 * m),
             f_modal: DVector::zeros(m),
@@ -201,6 +222,8 @@ impl FlexibleRotorAmb {
             speeds,
             phi,
             gamma,
+            phi_sub,
+            gamma_sub,
             x,
             c_actuator,
             c_backup,
@@ -274,6 +297,29 @@ impl FlexibleRotorAmb {
         self.diverged
     }
 
+    /// Backup-bearing contact forces at the backup nodes now \[N\]; sets
+    /// the contact flags.
+    fn contact_forces(&mut self) -> [f64; 4] {
+        let (sb, vb) = (
+            self.backup_displacements(),
+            self.coords(&self.c_backup, true),
+        );
+        let b = self.cfg.rigid.backup;
+        let mut fc = [0.0; 4];
+        for (j, r) in bearing_radii(&sb).into_iter().enumerate() {
+            self.contact[j] = r >= b.clearance * (1.0 - CONTACT_TOLERANCE);
+            if r > b.clearance {
+                let (nx, ny) = (sb[j] / r, sb[2 + j] / r);
+                let vn = vb[j] * nx + vb[2 + j] * ny;
+                let f = (b.stiffness * (r - b.clearance) + b.damping * vn).max(0.0);
+                fc[j] = -f * nx;
+                fc[2 + j] = -f * ny;
+            }
+        }
+        self.contact_force = fc;
+        fc
+    }
+
     fn inner_step(&mut self, u: &[f64; 4], h: f64) -> bool {
         if self.diverged {
             self.t += h;
@@ -302,46 +348,46 @@ impl FlexibleRotorAmb {
             ax.i = ActuatorChannel::clamp(x);
         }
         let f_end = forces(&self.axes);
-        // backup bearings at their nodes
-        let (sb, vb) = (
-            self.backup_displacements(),
-            self.coords(&self.c_backup, true),
-        );
-        let b = self.cfg.rigid.backup;
-        let mut fc = [0.0; 4];
-        for (j, r) in bearing_radii(&sb).into_iter().enumerate() {
-            self.contact[j] = r >= b.clearance;
-            if r > b.clearance {
-                let (nx, ny) = (sb[j] / r, sb[2 + j] / r);
-                let vn = vb[j] * nx + vb[2 + j] * ny;
-                let f = (b.stiffness * (r - b.clearance) + b.damping * vn).max(0.0);
-                fc[j] = -f * nx;
-                fc[2 + j] = -f * ny;
-            }
-        }
-        self.contact_force = fc;
         let omega = self.cfg.rigid.spin.command.at(self.t);
         let unb =
             self.cfg.rigid.rotor.mass() * self.cfg.rigid.unbalance_eccentricity * omega * omega;
         let (cu, su) = (unb * self.angle.cos(), unb * self.angle.sin());
-        let m = self.modal.coordinates();
-        for j in 0..m {
-            let mut f = self.gravity[j] + self.b_disk[(j, 0)] * cu + self.b_disk[(j, 1)] * su;
-            for k in 0..4 {
-                let fa =
-                    0.5 * (f_start[k] + f_end[k]) + self.cfg.rigid.external_force[k].at(self.t);
-                f += self.modal.input[(j, k)] * fa + self.c_backup[(k, j)] * fc[k];
-            }
-            self.f_modal[j] = f;
-        }
         for k in 0..4 {
             self.force_last[k] = 0.5 * (f_start[k] + f_end[k]);
         }
         let idx = (((omega - self.speeds[0]) / SPEED_STEP).round().max(0.0) as usize)
             .min(self.speeds.len() - 1);
-        self.x_next.gemv(1.0, &self.phi[idx], &self.x, 0.0);
-        self.x_next.gemv(1.0, &self.gamma[idx], &self.f_modal, 1.0);
-        core::mem::swap(&mut self.x, &mut self.x_next);
+        let c = self.cfg.rigid.backup.clearance;
+        let near = bearing_radii(&self.backup_displacements())
+            .iter()
+            .any(|&r| r >= NEAR_CONTACT * c);
+        let (steps, sub) = if near {
+            (CONTACT_SUBSTEPS, true)
+        } else {
+            (1, false)
+        };
+        let applied: [f64; 4] = core::array::from_fn(|k| {
+            self.force_last[k] + self.cfg.rigid.external_force[k].at(self.t)
+        });
+        for _ in 0..steps {
+            let fc = self.contact_forces();
+            let m = self.modal.coordinates();
+            for j in 0..m {
+                let mut f = self.gravity[j] + self.b_disk[(j, 0)] * cu + self.b_disk[(j, 1)] * su;
+                for (k, (fa, fck)) in applied.iter().zip(&fc).enumerate() {
+                    f += self.modal.input[(j, k)] * fa + self.c_backup[(k, j)] * fck;
+                }
+                self.f_modal[j] = f;
+            }
+            let (phi, gamma) = if sub {
+                (&self.phi_sub[idx], &self.gamma_sub[idx])
+            } else {
+                (&self.phi[idx], &self.gamma[idx])
+            };
+            self.x_next.gemv(1.0, phi, &self.x, 0.0);
+            self.x_next.gemv(1.0, gamma, &self.f_modal, 1.0);
+            core::mem::swap(&mut self.x, &mut self.x_next);
+        }
         let next = self.cfg.rigid.spin.command.at(self.t + h);
         self.angle = (self.angle + 0.5 * (omega + next) * h) % core::f64::consts::TAU;
         let gap = self.cfg.rigid.actuator.nominal_gap;

@@ -194,6 +194,56 @@ impl ModalRotor {
     }
 }
 
+impl ModalRotor {
+    /// Bending modes kept per plane.
+    pub fn bending_modes(&self) -> usize {
+        self.frequencies.len() - 2
+    }
+
+    /// [`lti`](Self::lti) in bearing coordinates: states
+    /// `[s; b; s'; b']` with `s` the actuator-node displacements
+    /// `[x_A, x_B, y_A, y_B]` \[m\] (every mode's share) and `b` the
+    /// bending modes' amplitudes `[x plane..., y plane...]` \[m\] (each
+    /// mode's largest nodal displacement). With no bending mode this is
+    /// the rigid rotor's model in bearing coordinates, its outputs at the
+    /// sensor planes.
+    pub fn bearing_lti(&self, omega: f64, k_i: f64, k_q: f64) -> Result<ContinuousLti> {
+        let modal = self.lti(omega, k_i, k_q)?;
+        let m = self.coordinates();
+        let (r, k) = (self.frequencies.len(), self.bending_modes());
+        // P eta = [s; b]: the actuator rows, then the bending coordinates
+        let mut p = DMatrix::zeros(m, m);
+        p.view_mut((0, 0), (4, m))
+            .copy_from(&self.input.transpose());
+        let n = self.modes.nrows() / 2;
+        for j in 0..k {
+            // metres of the largest nodal displacement per modal unit
+            let amp = (0..n / 2)
+                .map(|node| self.modes[(2 * node, 2 + j)].abs())
+                .fold(0.0, f64::max);
+            for plane in 0..2 {
+                p[(4 + plane * k + j, plane * r + 2 + j)] = amp;
+            }
+        }
+        let p_inv = p.clone().try_inverse().ok_or(CoreError::Singular {
+            what: "bearing coordinates of the modal rotor (bearings at one plane?)",
+        })?;
+        let mut t = DMatrix::zeros(2 * m, 2 * m);
+        let mut t_inv = DMatrix::zeros(2 * m, 2 * m);
+        for o in [0, m] {
+            t.view_mut((o, o), (m, m)).copy_from(&p);
+            t_inv.view_mut((o, o), (m, m)).copy_from(&p_inv);
+        }
+        Ok(ContinuousLti::new(StateSpace::new(
+            &t * modal.a() * &t_inv,
+            &t * modal.b(),
+            &t * modal.bd(),
+            modal.c() * &t_inv,
+            modal.cd().clone(),
+        )?))
+    }
+}
+
 /// A first-order model `(A, B, C)`: `x' = A x + B u`, `y = C x`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FirstOrder {
@@ -265,7 +315,7 @@ pub fn lyapunov(a: &DMatrix<f64>, w: &DMatrix<f64>) -> Result<DMatrix<f64>> {
             Complex::new(c.re, c.im)
         })
         .collect();
-    if let Some(bad) = l.iter().find(|l| !(l.re < 0.0)) {
+    if let Some(bad) = l.iter().find(|l| l.re.is_nan() || l.re >= 0.0) {
         return Err(CoreError::InvalidParameter {
             what: "real part of an eigenvalue of a Lyapunov equation's A",
             value: bad.re,
@@ -447,6 +497,26 @@ mod tests {
         for (a, b) in f.iter().zip(&g) {
             assert!((a - b).abs() < 1e-9 * b, "{f:?} vs {g:?}");
         }
+        // in bearing coordinates it is the 4-DOF model itself, up to the
+        // outputs (here at the sensor planes, 20 mm outboard)
+        let bl = m.bearing_lti(omega, 54.8, 1.83e5).unwrap();
+        let rig = crate::rotor::rotor_model(&RotorParams::default(), omega, 54.8, 1.83e5).unwrap();
+        let scale = rig.lti.a().norm();
+        assert!((bl.a() - rig.lti.a()).norm() < 1e-9 * scale, "{}", bl.a());
+        assert!((bl.b() - rig.lti.b()).norm() < 1e-9 * rig.lti.b().norm());
+        // a rigid translation of 1 reads 1 at both sensors; a tilt reads
+        // the sensors' lever arms
+        let mut x = nalgebra::DVector::zeros(8);
+        x[0] = 1.0;
+        x[1] = 1.0;
+        let y = bl.c() * &x;
+        assert!(
+            (y[0] - 1.0).abs() < 1e-12 && (y[1] - 1.0).abs() < 1e-12,
+            "{y}"
+        );
+        x[1] = -1.0; // x_A = +1, x_B = -1: a tilt of 1 / 0.15 rad
+        let y = bl.c() * &x;
+        assert!((y[0] - 0.17 / 0.15).abs() < 1e-9, "{y}");
         let _ = s;
     }
 

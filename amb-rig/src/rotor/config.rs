@@ -39,6 +39,9 @@ pub struct RotorSection {
     /// mesh, sensor and backup-bearing planes) on `plant.rotor`'s geometry;
     /// `amb-rig campbell` analyses it.
     pub flexible: FlexibleShaft,
+    /// Bending modes of the flexible plant and design, and the design's
+    /// weights on them (`[rotor.flexible_control]`).
+    pub flexible_control: super::flexible::FlexibleControl,
     /// rotor-load: load step at bearing A, x direction \[N\].
     pub load_force: f64,
     /// rotor-load and rotor-levitate: spin speed \[rpm\].
@@ -58,6 +61,7 @@ impl Default for RotorSection {
             centralised: CentralisedSection::default(),
             speed_measurement: SpeedMeasurement::default(),
             flexible: FlexibleShaft::default(),
+            flexible_control: Default::default(),
             load_force: 10.0,
             speed_rpm: 0.0,
             runup_speed_rpm: 30_000.0,
@@ -272,6 +276,7 @@ impl RotorSection {
         }
         self.centralised.validate()?;
         self.speed_measurement.validate()?;
+        self.flexible_control.validate()?;
         FeRotor::new(&self.plant.rotor, &self.flexible)
             .map_err(|e| core_to_config("rotor.flexible", e))?;
         p.rotor

@@ -6,6 +6,7 @@
 
 pub mod config;
 pub mod control;
+pub mod flexible;
 pub mod output;
 pub mod run;
 pub mod scenario;

@@ -7,6 +7,7 @@ use std::path::Path;
 
 use core::f64::consts::PI;
 
+use super::flexible::FlexLoop;
 use super::run::RotorSample;
 use super::scenario::{FinishedRotorRun, RotorReport};
 use super::stability::StabilityPoint;
@@ -393,6 +394,72 @@ fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
             ],
         ));
     }
+    let fs = &report.flexible_stability;
+    if !fs.is_empty() {
+        let colours = [PURPLE, BLUE, ORANGE];
+        let series = |f: fn(&FlexLoop) -> Option<f64>| -> Vec<Line> {
+            super::flexible::CONTROLLERS
+                .iter()
+                .zip(colours)
+                .map(|((name, pick), color)| {
+                    let pts = fs
+                        .iter()
+                        .filter_map(|p| Some((p.rpm, f(pick(p))?)))
+                        .collect();
+                    Line::new(*name, color, pts)
+                })
+                .collect()
+        };
+        let mut p = Panel::new(
+            "linear loop with the FE rotor: spectral radius (above 1: unstable)",
+            "speed [rpm]",
+            "spectral radius [-]",
+            series(|l| Some(l.figures.spectral_radius)),
+        );
+        p.h_marks = vec![Mark {
+            value: 1.0,
+            label: "stability limit".into(),
+        }];
+        panels.push(p);
+        let mut p = Panel::new(
+            "smallest damping ratio of the modes below the Nyquist frequency (bending modes included)",
+            "speed [rpm]",
+            "damping ratio [-]",
+            series(|l| Some(l.in_band.worst_damping)),
+        );
+        p.h_marks = vec![
+            Mark {
+                value: 0.02,
+                label: "2 %".into(),
+            },
+            Mark {
+                value: 0.05,
+                label: "5 %".into(),
+            },
+        ];
+        p.y_range = Some((-0.15, 0.3));
+        panels.push(p);
+        let mut p = Panel::new(
+            "largest peak of the axes' sensitivity |S_ii| (stable loops)",
+            "speed [rpm]",
+            "peak sensitivity [dB]",
+            series(|l| {
+                l.peak_sensitivity_db
+                    .map(|s| s.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+            }),
+        );
+        p.h_marks = vec![
+            Mark {
+                value: 9.5,
+                label: "ISO 14839-3 zone A / B".into(),
+            },
+            Mark {
+                value: 12.0,
+                label: "zone B / C".into(),
+            },
+        ];
+        panels.push(p);
+    }
     figure::write(
         path,
         &Figure::stacked(
@@ -403,7 +470,7 @@ fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
 }
 
 /// Writes `dir/<scenario>_<architecture>.csv`, `.png`, `_orbit.png`,
-/// and `dir/rotor-runup_peak.png` (run-up); every plot also as `.svg`.
+/// and `dir/<scenario>_peak.png` (run-ups); every plot also as `.svg`.
 pub fn write_rotor_scenario(
     dir: &Path,
     report: &RotorReport,
@@ -411,10 +478,10 @@ pub fn write_rotor_scenario(
 ) -> Result<(), RigError> {
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
     for run in runs {
-        let stem = format!("{}_{}", report.scenario, run.architecture.name());
+        let stem = format!("{}_{}", report.scenario, run.architecture);
         let s = &run.result.samples;
         write_csv(&dir.join(format!("{stem}.csv")), s)?;
-        let title = format!("{} ({})", report.scenario, run.architecture.name());
+        let title = format!("{} ({})", report.scenario, run.architecture);
         plot_traces(&dir.join(format!("{stem}.png")), &title, s)?;
         plot_orbits(
             &dir.join(format!("{stem}_orbit.png")),
@@ -425,7 +492,7 @@ pub fn write_rotor_scenario(
         )?;
     }
     if report.runs.iter().any(|r| !r.speed_bins.is_empty()) {
-        plot_runup(&dir.join("rotor-runup_peak.png"), report)?;
+        plot_runup(&dir.join(format!("{}_peak.png", report.scenario)), report)?;
     }
     Ok(())
 }

@@ -7,7 +7,8 @@
 
 use amb_core::closed_loop::{self, Observer, Period};
 use amb_core::traits::{Control, Plant, PlantStatus};
-use amb_plants::rotor::{RotorAmb, RotorAmbConfig};
+use amb_plants::flexible::FlexibleRotorAmb;
+use amb_plants::rotor::{RotorAmb, RotorAmbConfig, RotorAmbState};
 use nalgebra::DVector;
 use serde::Serialize;
 
@@ -97,7 +98,7 @@ fn first4(v: &DVector<f64>) -> [f64; 4] {
 /// How long both bearings must stay clear of their backup bearings for a
 /// lift-off \[s\]: the rotor leaves the backup bearings slowly and may
 /// touch them again for a period or two while it does.
-pub const LIFTOFF_HOLD: f64 = 5e-3;
+pub const LIFTOFF_HOLD: f64 = 20e-3;
 
 /// Records the run and trips it at the first touchdown after lift-off.
 struct Recorder {
@@ -117,15 +118,34 @@ struct Recorder {
     events: crate::events::EventLog,
 }
 
-impl Observer<RotorAmb> for Recorder {
-    fn reference(&mut self, plant: &RotorAmb, r: &mut DVector<f64>) -> Option<f64> {
-        let st = plant.state();
+/// A rotor plant the runner can record: its signals as the rigid rotor
+/// reports them (bearing displacements, contact, spin).
+pub trait RotorPlant: Plant {
+    /// Signals now.
+    fn rotor_state(&self) -> RotorAmbState;
+}
+
+impl RotorPlant for RotorAmb {
+    fn rotor_state(&self) -> RotorAmbState {
+        self.state()
+    }
+}
+
+impl RotorPlant for FlexibleRotorAmb {
+    fn rotor_state(&self) -> RotorAmbState {
+        self.state()
+    }
+}
+
+impl<P: RotorPlant> Observer<P> for Recorder {
+    fn reference(&mut self, plant: &P, r: &mut DVector<f64>) -> Option<f64> {
+        let st = plant.rotor_state();
         self.reference.write(st.t, r);
         Some(self.speed.measure(st.spin))
     }
 
-    fn period(&mut self, p: &Period<'_, RotorAmb>) {
-        let st = p.plant.state();
+    fn period(&mut self, p: &Period<'_, P>) {
+        let st = p.plant.rotor_state();
         self.solve_times_ns.push(p.controller_ns);
         self.watch.note(p.controller_ns);
         self.events
@@ -145,7 +165,7 @@ impl Observer<RotorAmb> for Recorder {
         });
     }
 
-    fn stepped(&mut self, plant: &RotorAmb, status: PlantStatus) -> bool {
+    fn stepped(&mut self, plant: &P, status: PlantStatus) -> bool {
         if self.watch.expired(plant.time()) {
             return false;
         }
@@ -154,7 +174,7 @@ impl Observer<RotorAmb> for Recorder {
             self.events.diverged(plant.time());
             return false;
         }
-        let contact = plant.state().contact.iter().any(|&c| c);
+        let contact = plant.rotor_state().contact.iter().any(|&c| c);
         let t = plant.time();
         if self.liftoff_at.is_none() {
             // a bounce while lifting off is not a trip: lift-off is the start
@@ -214,14 +234,34 @@ pub fn run_rotor_named(
     reference: ReferenceRamp,
     speed: SpeedMeasurement,
 ) -> Result<RotorRunResult, RigError> {
-    let mut plant = RotorAmb::new(plant_cfg)?;
+    run_rotor_on(
+        label,
+        controller,
+        RotorAmb::new(plant_cfg)?,
+        ts,
+        duration,
+        reference,
+        speed,
+    )
+}
+
+/// [`run_rotor_named`] on a built plant (the rigid or the flexible rotor).
+pub fn run_rotor_on<P: RotorPlant>(
+    label: &str,
+    controller: &mut dyn Control,
+    mut plant: P,
+    ts: f64,
+    duration: f64,
+    reference: ReferenceRamp,
+    speed: SpeedMeasurement,
+) -> Result<RotorRunResult, RigError> {
     let steps = (duration / ts).round() as usize;
     let mut y = DVector::zeros(4);
     plant.measure(&mut y);
     let mut x0 = DVector::zeros(controller.dims().nx);
     x0.rows_mut(0, 4).copy_from(&y);
     controller.reset(&x0, &DVector::zeros(controller.dims().nd))?;
-    let in_contact = plant.state().contact.iter().any(|&c| c);
+    let in_contact = plant.rotor_state().contact.iter().any(|&c| c);
     let mut rec = Recorder {
         reference,
         speed,

@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use super::config::rpm_to_rad_s;
 use super::control::{build, Architecture};
+use super::flexible::{self, FlexDesign, FlexPoint};
 use super::run::{ReferenceRamp, RotorRunResult, RotorSample};
 use super::stability::{first_unstable, sweep, worst, StabilityPoint, Worst};
 use super::synchronous;
@@ -30,6 +31,10 @@ pub struct RotorSetup {
     pub runup: Option<(f64, f64)>,
     /// Label of a window from 0.3 s after the load step to the end.
     pub load_window: Option<String>,
+    /// Run on the finite-element rotor with the rigid-model and the
+    /// flexible-model designs ([`super::flexible`]) instead of the rigid
+    /// rotor with both architectures.
+    pub flexible: bool,
 }
 
 fn at_rest(cfg: &RigConfig) -> RotorAmbConfig {
@@ -44,6 +49,7 @@ fn levitate(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
         duration: SETTLED + 0.1,
         runup: None,
         load_window: None,
+        flexible: false,
     })
 }
 
@@ -55,6 +61,7 @@ fn load(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
         duration: SETTLED + 0.6,
         runup: None,
         load_window: Some(format!("{} N load at bearing A (x)", cfg.rotor.load_force)),
+        flexible: false,
     })
 }
 
@@ -72,11 +79,19 @@ fn runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
         duration: SETTLED + rc.runup_duration + 0.2,
         runup: Some((SETTLED, rc.runup_speed_rpm)),
         load_window: None,
+        flexible: false,
+    })
+}
+
+fn flex_runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
+    Ok(RotorSetup {
+        flexible: true,
+        ..runup(cfg)?
     })
 }
 
 /// The registry entries of the rotor scenarios, in report order.
-pub const ENTRIES: [Entry; 3] = [
+pub const ENTRIES: [Entry; 4] = [
     Entry {
         name: "rotor-levitate",
         description: "4-DOF rotor: lift-off from rest on the backup bearings to the centre",
@@ -92,6 +107,11 @@ pub const ENTRIES: [Entry; 3] = [
         name: "rotor-runup",
         description: "4-DOF rotor: run-up 0-30,000 rpm with unbalance; unbalance response, damping and speed-error margin vs speed",
         kind: Kind::Rotor(runup),
+    },
+    Entry {
+        name: "rotor-flex-runup",
+        description: "finite-element rotor (bending modes, sensors 20 mm outboard): run-up 0-30,000 rpm with the rigid-model and the flexible-model OF-MPC; spillover, damping and sensitivity vs speed",
+        kind: Kind::Rotor(flex_runup),
     },
 ];
 
@@ -193,6 +213,10 @@ pub struct RotorReport {
     /// Run-up: the centralised loop's worst damping ratio and speed-error
     /// margin over that sweep.
     pub stability_worst: Option<Worst>,
+    /// Flexible run-up: the three controllers' linear loops with the
+    /// finite-element plant model every 1000 rpm
+    /// ([`super::flexible::analysis`]).
+    pub flexible_stability: Vec<FlexPoint>,
     /// Run-up: lowest speed of that sweep with an unstable decentralised
     /// loop \[rpm\].
     pub decentralised_unstable_from_rpm: Option<f64>,
@@ -203,8 +227,8 @@ pub struct RotorReport {
 /// A finished run: its architecture and its trace.
 #[derive(Debug, Clone)]
 pub struct FinishedRotorRun {
-    /// Architecture.
-    pub architecture: Architecture,
+    /// Architecture (or flexible-rotor design) name.
+    pub architecture: &'static str,
     /// The raw result.
     pub result: RotorRunResult,
 }
@@ -245,7 +269,7 @@ fn window(
 }
 
 fn evaluate(
-    arch: Architecture,
+    arch: &'static str,
     r: &RotorRunResult,
     duration: f64,
     windows: Vec<WindowMetrics>,
@@ -306,7 +330,7 @@ fn evaluate(
         .filter(|w| w[0].grid_index != w[1].grid_index)
         .count();
     RotorRunReport {
-        architecture: arch.name(),
+        architecture: arch,
         duration_s: duration,
         liftoff_s: r.liftoff_at,
         centred_s,
@@ -345,8 +369,8 @@ pub fn section(r: &RotorReport, dir: &str) -> String {
             r.scenario, run.architecture, dir
         ));
     }
-    if !r.stability.is_empty() {
-        out.push_str(&format!("![run-up]({dir}/rotor-runup_peak.png)\n\n"));
+    if r.runs.iter().any(|run| !run.speed_bins.is_empty()) {
+        out.push_str(&format!("![run-up]({dir}/{}_peak.png)\n\n", r.scenario));
     }
     out
 }
@@ -372,17 +396,48 @@ pub fn run_scenario(
     let duration = setup.duration;
     let mut reports = Vec::new();
     let mut runs = Vec::new();
-    for arch in Architecture::ALL {
-        let mut controller = build(cfg, arch)?;
-        let result = crate::rotor::run::run_rotor_named(
-            &format!("{name}/{}", arch.name()),
-            controller.as_mut(),
-            setup.plant.clone(),
-            cfg.controller.ts,
-            duration,
-            lift,
-            cfg.rotor.speed_measurement,
-        )?;
+    let runs_of: Vec<(&'static str, Box<dyn amb_core::traits::Control>)> = if setup.flexible {
+        FlexDesign::ALL
+            .iter()
+            .map(|&d| -> Result<_, RigError> {
+                Ok((
+                    d.name(),
+                    Box::new(flexible::controller(cfg, d)?) as Box<dyn amb_core::traits::Control>,
+                ))
+            })
+            .collect::<Result<_, _>>()?
+    } else {
+        Architecture::ALL
+            .iter()
+            .map(|&a| Ok((a.name(), build(cfg, a)?)))
+            .collect::<Result<_, RigError>>()?
+    };
+    for (arch, mut controller) in runs_of {
+        let label = format!("{name}/{arch}");
+        let result = if setup.flexible {
+            crate::rotor::run::run_rotor_on(
+                &label,
+                controller.as_mut(),
+                amb_plants::flexible::FlexibleRotorAmb::new(flexible::plant_config(
+                    cfg,
+                    setup.plant.clone(),
+                ))?,
+                cfg.controller.ts,
+                duration,
+                lift,
+                cfg.rotor.speed_measurement,
+            )?
+        } else {
+            crate::rotor::run::run_rotor_named(
+                &label,
+                controller.as_mut(),
+                setup.plant.clone(),
+                cfg.controller.ts,
+                duration,
+                lift,
+                cfg.rotor.speed_measurement,
+            )?
+        };
         let mut windows = vec![window(
             &result.samples,
             "levitated, before the load",
@@ -406,6 +461,7 @@ pub fn run_scenario(
         });
     }
     let stability = match setup.runup {
+        Some(_) if setup.flexible => Vec::new(),
         Some((_, top)) => {
             let n = (top / 500.0).ceil().max(0.0) as usize;
             sweep(cfg, &(0..=n).map(|k| 500.0 * k as f64).collect::<Vec<_>>())?
@@ -425,6 +481,16 @@ pub fn run_scenario(
             centralised_unstable_from_rpm: first_unstable(&stability, Architecture::Centralised),
             stability_worst: worst(&stability),
             stability,
+            flexible_stability: match setup.runup {
+                Some((_, top)) if setup.flexible => {
+                    let n = (top / 1000.0).ceil().max(0.0) as usize;
+                    flexible::analysis(
+                        cfg,
+                        &(0..=n).map(|k| 1000.0 * k as f64).collect::<Vec<_>>(),
+                    )?
+                }
+                _ => Vec::new(),
+            },
         },
         runs,
     ))
@@ -473,6 +539,22 @@ pub fn summary(r: &RotorReport) -> String {
                 }
             ));
         }
+    }
+    for (name, pick) in flexible::CONTROLLERS {
+        let Some(w) = flexible::worst(&r.flexible_stability, pick) else {
+            break;
+        };
+        out.push_str(&format!(
+            "  linear loop with the FE rotor, {name}: max spectral radius {:.5}; worst in-band damping {:.3} ({:.0} Hz at {:.0} rpm), bending modes {:.3} (at {:.0} rpm); peak sensitivity {}\n",
+            w.spectral_radius,
+            w.in_band_damping.0,
+            w.in_band_damping.2,
+            w.in_band_damping.1,
+            w.bending_damping.0,
+            w.bending_damping.1,
+            w.peak_sensitivity_db
+                .map_or("- (unstable)".to_string(), |s| format!("{s:.1} dB")),
+        ));
     }
     for run in &r.runs {
         out.push_str(&format!(

@@ -98,10 +98,10 @@ fn plant_models(cfg: &RigConfig, omega: f64) -> Result<(ContinuousLti, StateSpac
 /// The part of a compensator the loop at zero reference needs:
 /// `s+ = a s + b_y y`, `u = c s`.
 #[derive(Debug, Clone)]
-struct Compensator {
-    a: DMatrix<f64>,
-    b_y: DMatrix<f64>,
-    c: DMatrix<f64>,
+pub(crate) struct Compensator {
+    pub(crate) a: DMatrix<f64>,
+    pub(crate) b_y: DMatrix<f64>,
+    pub(crate) c: DMatrix<f64>,
 }
 
 impl From<EquivalentCompensator> for Compensator {
@@ -115,7 +115,7 @@ impl From<EquivalentCompensator> for Compensator {
 }
 
 /// The equivalent compensator of one design.
-fn equivalent(d: &OfMpcDesign) -> Result<Compensator, RigError> {
+pub(crate) fn equivalent(d: &OfMpcDesign) -> Result<Compensator, RigError> {
     Ok(EquivalentCompensator::new(
         &d.model,
         d.kalman.design().predictor_gain(),
@@ -127,7 +127,7 @@ fn equivalent(d: &OfMpcDesign) -> Result<Compensator, RigError> {
 
 /// The four per-axis compensators side by side (they do not depend on the
 /// speed).
-fn decentralised_compensator(cfg: &RigConfig) -> Result<Compensator, RigError> {
+pub(crate) fn decentralised_compensator(cfg: &RigConfig) -> Result<Compensator, RigError> {
     let designs = amb::rotor::axis_designs(&cfg.rotor.plant, &rotor_spec(cfg))?;
     let axes = designs
         .iter()
@@ -178,7 +178,10 @@ fn nearest_grid_index(grid: &[f64], rpm: f64) -> usize {
 }
 
 /// The poles of `plant` in closed loop with `(A_k, B_y, C_k)`.
-fn closed_loop_poles(p: &StateSpace, k: &Compensator) -> Result<Vec<Complex<f64>>, RigError> {
+pub(crate) fn closed_loop_poles(
+    p: &StateSpace,
+    k: &Compensator,
+) -> Result<Vec<Complex<f64>>, RigError> {
     let (ak, bk, ck) = (&k.a, &k.b_y, &k.c);
     let (np, nk) = (p.a().nrows(), ak.nrows());
     let mut acl = DMatrix::zeros(np + nk, np + nk);
@@ -206,7 +209,7 @@ pub fn pole_damping(z: Complex<f64>, ts: f64) -> Option<(f64, f64)> {
 }
 
 /// The figures of one closed loop from its poles.
-fn figures(poles: &[Complex<f64>], ts: f64) -> LoopFigures {
+pub(crate) fn figures(poles: &[Complex<f64>], ts: f64) -> LoopFigures {
     let spectral_radius = poles.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let (worst_damping, worst_damping_hz) = poles.iter().filter_map(|&z| pole_damping(z, ts)).fold(
         (f64::INFINITY, f64::NAN),

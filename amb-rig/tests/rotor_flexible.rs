@@ -1,0 +1,92 @@
+//! The finite-element rotor in closed loop: the rigid designs excite the
+//! first bending mode (spillover), the design on the flexible model damps
+//! every mode below the Nyquist frequency from 0 to 30,000 rpm, and the
+//! nonlinear run-up agrees.
+
+use amb_rig::config::RigConfig;
+use amb_rig::rotor::flexible::{analysis, worst, CONTROLLERS};
+use amb_rig::rotor::scenario::run_scenario;
+
+/// The linear loops every 5000 rpm from 0 to 30,000 rpm:
+/// * rigid-model centralised design: the first bending mode (about
+///   600 Hz) has negative damping at every speed, the loop is unstable;
+/// * the decentralised per-axis designs: unstable too (the same mode, and
+///   the rigid whirl at speed);
+/// * flexible-model design: stable, every pole below the Nyquist
+///   frequency damped by at least 2 % (the bending modes included), and
+///   each axis's sensitivity peak in ISO 14839-3 zone A (below 9.5 dB).
+#[test]
+fn flexible_model_damps_the_bending_modes_the_rigid_designs_destabilise() {
+    let cfg = RigConfig::default();
+    let rpms: Vec<f64> = (0..=6).map(|k| 5000.0 * k as f64).collect();
+    let points = analysis(&cfg, &rpms).unwrap();
+    for p in &points {
+        let r = &p.rigid_model;
+        assert!(r.figures.spectral_radius > 1.0, "{p:?}");
+        assert!(r.bending_damping < 0.0, "{} rpm: {r:?}", p.rpm);
+        assert!(
+            (r.bending_damping_hz - 600.0).abs() < 30.0,
+            "{} rpm: the spilled-over mode at {} Hz",
+            p.rpm,
+            r.bending_damping_hz
+        );
+        assert!(p.decentralised.figures.spectral_radius > 1.0, "{p:?}");
+        let f = &p.flexible_model;
+        assert!(f.figures.spectral_radius < 1.0, "{} rpm: {f:?}", p.rpm);
+        assert!(f.in_band.worst_damping >= 0.02, "{} rpm: {f:?}", p.rpm);
+        let s = f
+            .peak_sensitivity_db
+            .expect("a stable loop has a sensitivity");
+        assert!(s.iter().all(|&db| db < 9.5), "{} rpm: {s:?} dB", p.rpm);
+        // the modes above the Nyquist frequency keep their material
+        // damping (positive, if small): the controller does not destabilise them
+        assert!(f.figures.worst_damping > 0.0, "{f:?}");
+    }
+    let names: Vec<&str> = CONTROLLERS.iter().map(|c| c.0).collect();
+    assert_eq!(names, ["decentralised", "rigid-model", "flexible-model"]);
+    let w = worst(&points, CONTROLLERS[2].1).unwrap();
+    eprintln!("flexible-model worst: {w:?}");
+    assert!(w.peak_sensitivity_db.unwrap() < 9.5);
+}
+
+/// The nonlinear run-up on the finite-element plant: the flexible-model
+/// design lifts off and reaches 30,000 rpm without touching the backup
+/// bearings; the rigid-model design loses the rotor within 0.3 s, before
+/// the run-up starts (the bending mode grows until the shaft leaves the
+/// air gap or hits the backup bearings).
+#[test]
+fn flexible_runup_holds_with_the_flexible_model_only() {
+    let (report, _) = run_scenario(&RigConfig::default(), "rotor-flex-runup").unwrap();
+    let (rigid, flex) = (&report.runs[0], &report.runs[1]);
+    assert_eq!(
+        (rigid.architecture, flex.architecture),
+        ("rigid-model", "flexible-model")
+    );
+    let lost = rigid
+        .touchdown_s
+        .or(rigid.diverged_s)
+        .expect("the rigid-model design fails");
+    assert!(lost < 0.3, "{lost}");
+    assert!(
+        flex.touchdown_s.is_none() && flex.diverged_s.is_none(),
+        "{flex:?}"
+    );
+    let top = flex
+        .speed_bins
+        .iter()
+        .rev()
+        .find(|b| b.samples > 0)
+        .unwrap();
+    assert!(top.rpm > 29_000.0);
+    assert!(
+        flex.peak_after_settling_m.iter().all(|&p| p < 30e-6),
+        "{flex:?}"
+    );
+    // offset-free at the sensors: the bearings sit below them by the
+    // shaft's static bending under its weight, under a micrometre
+    let w = &flex.windows[0];
+    for k in 2..4 {
+        assert!(w.mean_offset_m[k].abs() < 1.5e-6, "{:?}", w.mean_offset_m);
+    }
+    assert_eq!(report.flexible_stability.len(), 31);
+}
