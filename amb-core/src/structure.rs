@@ -190,6 +190,20 @@ mod tests {
         assert!(check_stabilisable(&a, &dmatrix![1e-9; 0.0]).is_err());
     }
 
+    /// A chain `x1 <- x2 <- d` (a position, a velocity, a force
+    /// disturbance) in badly matched units: the force enters the velocity
+    /// with 1e-10, the velocity the position with 1e2. Observable from
+    /// `x1` in exact arithmetic, and the test says so, though the
+    /// disturbance's row is 1e-12 of the others; cut the link and it is not.
+    #[test]
+    fn pbh_does_not_depend_on_state_units() {
+        let a = dmatrix![1.0, 1e2, 0.0; 0.0, 1.0, 1e-10; 0.0, 0.0, 1.0];
+        let c = dmatrix![1.0, 0.0, 0.0];
+        assert!(check_detectable("C, A", &c, &a).is_ok());
+        let cut = dmatrix![1.0, 1e2, 0.0; 0.0, 1.0, 0.0; 0.0, 0.0, 1.0];
+        assert!(check_detectable("C, A", &c, &cut).is_err());
+    }
+
     #[test]
     fn rank_of_simple_matrices() {
         assert_eq!(rank(&dmatrix![1.0, 2.0; 2.0, 4.0], 1e-12), 1);

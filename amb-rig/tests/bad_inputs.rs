@@ -621,10 +621,15 @@ fn every_key_refuses_values_outside_its_range() {
                 } else {
                     format!("{v:e}")
                 };
-                let value = match l.name {
-                    "q" => format!("[{written}, 0.1]"),
-                    "w" => format!("[{written}, 4e-10, 1.0]"),
-                    "speed_grid_rpm" => format!("[{written}]"),
+                let value = match (*section, l.name) {
+                    ("rotor.centralised", "q") => format!("[{written}, 10.0, 0.0]"),
+                    ("rotor.centralised", "w") => format!("[{written}, 4e-6, 1e-6, 1.0]"),
+                    (_, "q") => format!("[{written}, 0.1]"),
+                    (_, "w") => format!("[{written}, 4e-10, 1.0]"),
+                    (_, "speed_grid_rpm") => format!("[{written}]"),
+                    (_, "sensor_z" | "backup_z" | "q_bending" | "w_bending") => {
+                        format!("[{written}, 0.0]")
+                    }
                     _ => written,
                 };
                 let text = format!("[{section}]\n{} = {value}\n", l.name);

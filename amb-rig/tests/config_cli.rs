@@ -412,7 +412,11 @@ fn verbosity_seed_and_reproduce_json() {
         .map(|s| s["scenario"].as_str().unwrap())
         .collect();
     assert_eq!(names, amb_rig::registry::names());
-    assert_eq!(v["tripped"], serde_json::json!(["rotor-runup"]));
+    // both run-ups trip one design by design (decentralised; rigid-model)
+    assert_eq!(
+        v["tripped"],
+        serde_json::json!(["rotor-runup", "rotor-flex-runup"])
+    );
     assert!(v["analysis"]["peak_sensitivity"].as_f64().unwrap() > 1.0);
     assert!(d.join("report.md").is_file());
     let _ = std::fs::remove_dir_all(&base);

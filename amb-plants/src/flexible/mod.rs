@@ -21,7 +21,7 @@
 //! 150 mm x 30 mm at the centre, bearings of 2e6 N/m at +-150 mm, at rest,
 //! undamped; frequencies in Hz, each a degenerate pair):
 //!
-//! | longest element [mm] | elements | translational | conical | 1st bending | 2nd bending |
+//! | longest element \[mm\] | elements | translational | conical | 1st bending | 2nd bending |
 //! |---|---|---|---|---|---|
 //! | 100 | 10 | 116.052 | 250.552 | 657.078 | 1213.056 |
 //! | 50 | 12 | 116.051 | 250.547 | 657.029 | 1212.983 |
@@ -43,5 +43,5 @@ mod shaft;
 pub use element::{solid_shear_coefficient, PlaneMatrices, ShaftSection};
 pub use model::{Dof, FeRotor, MAX_NODES};
 pub use modes::{undamped_frequencies, whirl_modes, Whirl, WhirlMode};
-pub use plant::{FlexibleAmbConfig, FlexibleRotorAmb, SPEED_STEP};
+pub use plant::{FlexibleAmbConfig, FlexibleRotorAmb, CONTACT_SUBSTEPS, SPEED_STEP};
 pub use shaft::FlexibleShaft;

@@ -9,7 +9,7 @@
 //!   bending modes kept. The projected gyroscopic matrix keeps the
 //!   coupling at every speed; with `k = 0` this is exactly the 4-DOF
 //!   rigid model.
-//! * **Balanced truncation** ([`balanced_flexible`]): the bending part at
+//! * **Balanced truncation** ([`balanced_truncation`] of [`plane_flexible`]): the bending part at
 //!   rest (stable: every bending mode has some damping) balanced by the
 //!   square-root method. Its Gramians solve `A P + P A^T + B B^T = 0` and
 //!   `A^T Q + Q A + C^T C = 0` in the eigenbasis of `A` (diagonal there:

@@ -1,5 +1,5 @@
 //! The flexible rotor in the rig: the finite-element plant
-//! ([`FlexibleRotorAmb`]), the two centralised designs it is run with, and
+//! ([`FlexibleRotorAmb`](amb_plants::flexible::FlexibleRotorAmb)), the two centralised designs it is run with, and
 //! their linear closed loops against speed.
 //!
 //! Both designs are OF-MPCs on the current-loop-lagged model in bearing

@@ -339,7 +339,7 @@ fn forced_response(
 }
 
 /// The linear 1× unbalance response of `arch` at `rpm` per axis \[m\]
-/// ([`forced_response`]; the centralised loop with the grid design nearest
+/// (the exact forced response of the sampled loop; the centralised loop with the grid design nearest
 /// to `rpm`), `None` where that loop is unstable.
 pub fn unbalance_response_at(
     cfg: &RigConfig,
