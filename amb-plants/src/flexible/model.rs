@@ -198,6 +198,24 @@ impl FeRotor {
         }
     }
 
+    /// The selector of the x and y displacements of `nodes = [A, B]`, in
+    /// the order `[x_A, x_B, y_A, y_B]` (`4 x 4n`).
+    pub fn translations(&self, nodes: [usize; 2]) -> DMatrix<f64> {
+        let mut s = DMatrix::zeros(4, self.dof_count());
+        for (k, (node, dof)) in [
+            (nodes[0], Dof::X),
+            (nodes[1], Dof::X),
+            (nodes[0], Dof::Y),
+            (nodes[1], Dof::Y),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            s[(k, self.dof(node, dof))] = 1.0;
+        }
+        s
+    }
+
     /// The stiffness with isotropic springs `k` \[N/m\] at both bearing
     /// nodes (x and y).
     pub fn stiffness_with_bearings(&self, k: f64) -> DMatrix<f64> {

@@ -153,22 +153,7 @@ impl FlexibleRotorAmb {
             phi_sub.push(p);
             gamma_sub.push(g);
         }
-        let select = |nodes: [usize; 2]| {
-            let mut s = DMatrix::zeros(4, fe.dof_count());
-            for (k, (node, dof)) in [
-                (nodes[0], Dof::X),
-                (nodes[1], Dof::X),
-                (nodes[0], Dof::Y),
-                (nodes[1], Dof::Y),
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                s[(k, fe.dof(node, dof))] = 1.0;
-            }
-            s
-        };
-        let c_backup = select(fe.backup_nodes) * &modal.modes;
+        let c_backup = fe.translations(fe.backup_nodes) * &modal.modes;
         let mut disk = DMatrix::zeros(fe.dof_count(), 2);
         disk[(fe.dof(fe.disk_node, Dof::X), 0)] = 1.0;
         disk[(fe.dof(fe.disk_node, Dof::Y), 1)] = 1.0;
@@ -177,11 +162,10 @@ impl FlexibleRotorAmb {
         let mut ry = DVector::zeros(fe.dof_count());
         let mut q0 = DVector::zeros(fe.dof_count());
         let [ox, oy] = cfg.rigid.initial_offset;
-        for (k, &z) in fe.nodes.iter().enumerate() {
+        for k in 0..fe.node_count() {
             ry[fe.dof(k, Dof::Y)] = 1.0;
             q0[fe.dof(k, Dof::X)] = ox;
             q0[fe.dof(k, Dof::Y)] = oy;
-            let _ = z;
         }
         let gravity = modal.modes.transpose() * (&fe.mass * ry) * (-cfg.rigid.gravity);
         let mut x = DVector::zeros(2 * m);
@@ -437,21 +421,15 @@ impl Plant for FlexibleRotorAmb {
     }
 
     fn step(&mut self, u: &DVector<f64>, dt: f64) -> PlantStatus {
-        let mut status = PlantStatus::default();
-        let mut uc = [0.0; 4];
-        for (k, c) in uc.iter_mut().enumerate() {
-            let v = u.get(k).copied().unwrap_or(f64::NAN);
-            if v.is_finite() {
-                *c = v;
-            } else {
-                status.input_rejected = true;
-            }
-        }
+        let (uc, input_rejected) = crate::rotor::four_inputs(u);
+        let mut status = PlantStatus {
+            input_rejected,
+            ..PlantStatus::default()
+        };
         self.u_last = uc;
-        if !(dt.is_finite() && dt > 0.0) {
+        let Some(periods) = crate::rotor::whole_periods(dt, self.period) else {
             return status;
-        }
-        let periods = ((dt / self.period).round() as u64).max(1);
+        };
         for _ in 0..periods {
             status.touchdown |= self.inner_step(&uc, self.period);
         }

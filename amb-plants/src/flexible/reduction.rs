@@ -25,7 +25,7 @@ use amb_core::{CoreError, Result};
 use faer::{Mat, Side};
 use nalgebra::{Complex, DMatrix};
 
-use super::model::{Dof, FeRotor};
+use super::model::FeRotor;
 
 fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
     Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
@@ -46,24 +46,12 @@ fn evd_error(what: &'static str) -> CoreError {
 /// The port matrices of `rotor`: actuator forces in (`4n x 4`), sensor and
 /// actuator displacements out (`4 x 4n` each).
 pub fn ports(rotor: &FeRotor) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
-    let n = rotor.dof_count();
-    let select = |nodes: [usize; 2]| {
-        let mut s = DMatrix::zeros(4, n);
-        for (k, (node, dof)) in [
-            (nodes[0], Dof::X),
-            (nodes[1], Dof::X),
-            (nodes[0], Dof::Y),
-            (nodes[1], Dof::Y),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            s[(k, rotor.dof(node, dof))] = 1.0;
-        }
-        s
-    };
-    let actuator = select(rotor.bearing_nodes);
-    (actuator.transpose(), select(rotor.sensor_nodes), actuator)
+    let actuator = rotor.translations(rotor.bearing_nodes);
+    (
+        actuator.transpose(),
+        rotor.translations(rotor.sensor_nodes),
+        actuator,
+    )
 }
 
 /// Mass-normalised undamped modes of one bending plane of the free rotor:

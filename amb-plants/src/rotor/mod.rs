@@ -16,4 +16,5 @@ pub use config::{rotor_actuator, BackupBearing, RotorAmbConfig, SpinDrive, SpinP
 pub use linear::{rotor_model, RotorModel};
 pub use params::RotorParams;
 pub use plant::{bearing_radii, RotorAmb, RotorAmbState};
+pub(crate) use plant::{four_inputs, whole_periods};
 pub use rapier_body::RapierRotor;

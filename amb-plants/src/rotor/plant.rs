@@ -17,6 +17,28 @@ pub(crate) const MAX_SUBSTEPS: usize = 256;
 /// Smallest air gap used in eq (2), as a fraction of `q0`.
 const GAP_FLOOR: f64 = 0.25;
 
+/// The four control currents of `u` \[A\], a non-finite or missing entry
+/// replaced by 0, and whether any was (the input is then rejected).
+pub(crate) fn four_inputs(u: &DVector<f64>) -> ([f64; 4], bool) {
+    let mut rejected = false;
+    let uc = core::array::from_fn(|k| {
+        let v = u.get(k).copied().unwrap_or(f64::NAN);
+        if v.is_finite() {
+            v
+        } else {
+            rejected = true;
+            0.0
+        }
+    });
+    (uc, rejected)
+}
+
+/// How many whole periods of length `period` \[s\] a step of `dt` \[s\]
+/// advances (at least one), `None` for a non-finite or non-positive `dt`.
+pub(crate) fn whole_periods(dt: f64, period: f64) -> Option<u64> {
+    (dt.is_finite() && dt > 0.0).then(|| ((dt / period).round() as u64).max(1))
+}
+
 /// Radial displacements at bearings A and B \[m\] from the bearing
 /// displacements `[x_A, x_B, y_A, y_B]` \[m\].
 #[inline]
@@ -353,22 +375,16 @@ impl Plant for RotorAmb {
     }
 
     fn step(&mut self, u: &DVector<f64>, dt: f64) -> PlantStatus {
-        let mut status = PlantStatus::default();
-        let mut uc = [0.0; 4];
-        for (k, c) in uc.iter_mut().enumerate() {
-            let v = u.get(k).copied().unwrap_or(f64::NAN);
-            if v.is_finite() {
-                *c = v;
-            } else {
-                status.input_rejected = true;
-            }
-        }
+        let (uc, input_rejected) = four_inputs(u);
+        let mut status = PlantStatus {
+            input_rejected,
+            ..PlantStatus::default()
+        };
         self.u_last = uc;
-        if !(dt.is_finite() && dt > 0.0) {
-            return status;
-        }
         // whole current-loop periods (rapier's step is fixed)
-        let periods = ((dt / self.period).round() as u64).max(1);
+        let Some(periods) = whole_periods(dt, self.period) else {
+            return status;
+        };
         for _ in 0..periods {
             status.touchdown |= self.inner_step(&uc, self.period);
         }
