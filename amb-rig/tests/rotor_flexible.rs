@@ -3,9 +3,45 @@
 //! every mode below the Nyquist frequency from 0 to 30,000 rpm, and the
 //! nonlinear run-up agrees.
 
+use amb_core::alloc_count::{allocations, CountingAllocator};
+use amb_core::traits::Control;
 use amb_rig::config::RigConfig;
-use amb_rig::rotor::flexible::{analysis, worst, CONTROLLERS};
+use amb_rig::rotor::flexible::{analysis, controller, worst, FlexDesign, CONTROLLERS};
+use amb_rig::rotor::rpm_to_rad_s;
 use amb_rig::rotor::scenario::run_scenario;
+use nalgebra::DVector;
+
+#[global_allocator]
+static ALLOC: CountingAllocator = CountingAllocator;
+
+/// Both designs' periods allocate nothing, across the grid switches of a
+/// speed ramp, and a NaN measurement is rejected with finite commands.
+#[test]
+fn flexible_designs_do_not_allocate_and_reject_nan() {
+    let cfg = RigConfig::default();
+    for d in FlexDesign::ALL {
+        let mut c = controller(&cfg, d).unwrap();
+        let dims = c.dims();
+        c.reset(&DVector::zeros(dims.nx), &DVector::zeros(dims.nd))
+            .unwrap();
+        let (r, mut u) = (DVector::zeros(4), DVector::zeros(4));
+        let y = DVector::from_column_slice(&[1e-6, -2e-6, 3e-6, 0.5e-6]);
+        c.schedule(0.0);
+        let _ = c.step(&r, &y, &mut u);
+        let before = allocations();
+        for k in 0..3000 {
+            c.schedule(rpm_to_rad_s(10.0 * k as f64));
+            let _ = c.step(&r, &y, &mut u);
+        }
+        assert_eq!(allocations() - before, 0, "{}", d.name());
+        let bad = DVector::from_column_slice(&[f64::NAN, 0.0, 0.0, 0.0]);
+        let st = c.step(&r, &bad, &mut u);
+        assert!(st.measurement_rejected(), "{}", d.name());
+        assert!(u
+            .iter()
+            .all(|v| v.is_finite() && v.abs() <= cfg.rotor.u_max));
+    }
+}
 
 /// The linear loops every 5000 rpm from 0 to 30,000 rpm:
 /// * rigid-model centralised design: the first bending mode (about
