@@ -37,6 +37,9 @@ pub const CONTACT_SUBSTEPS: usize = 10;
 /// A backup node within this share of the clearance gets the substeps.
 const NEAR_CONTACT: f64 = 0.9;
 
+/// Most memory of the precomputed discretisations \[bytes\].
+const MAX_TABLE_BYTES: f64 = 256.0 * 1024.0 * 1024.0;
+
 /// Most precomputed discretisations.
 const MAX_TABLE: usize = 20_000;
 
@@ -140,6 +143,15 @@ impl FlexibleRotorAmb {
                 what: "spin command range [rad/s]",
                 value: hi - lo,
                 rule: "must be at most 100,000 rad/s (the precomputed discretisations)",
+            });
+        }
+        // two tables of Phi (2m x 2m) and Gamma (2m x m)
+        let bytes = (count * 2 * (4 * m * m + 2 * m * m) * 8) as f64;
+        if bytes > MAX_TABLE_BYTES {
+            return Err(CoreError::InvalidParameter {
+                what: "memory of the precomputed discretisations [bytes]",
+                value: bytes,
+                rule: "must be at most 256 MiB: keep fewer bending modes or a smaller spin range",
             });
         }
         let speeds: Vec<f64> = (0..count).map(|k| lo + SPEED_STEP * k as f64).collect();

@@ -21,6 +21,10 @@
 //!   below the grid picks its first design, above it its last; a margin
 //!   that no error exhausts is `None`. [`REQUIRED_SPEED_ERROR`] is what a
 //!   speed measurement is allowed to be off by.
+//!
+//! And each loop's steady once-per-revolution response to the rotor's
+//! unbalance ([`unbalance_response_at`]), for the run-up plot beside the
+//! simulated one.
 
 use amb_core::discretise::zoh;
 use amb_core::model::{ContinuousLti, StateSpace};
