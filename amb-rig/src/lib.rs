@@ -20,7 +20,13 @@
 //! * [`rotor`]: the 4-DOF rigid rotor on two radial AMBs with the same
 //!   OF-MPC per axis (decentralised) or coupled on a speed grid
 //!   (centralised); scenarios `rotor-levitate`, `rotor-load`,
-//!   `rotor-runup` and the linear stability of both against speed.
+//!   `rotor-runup` and the linear stability of both against speed
+//!   (damping ratios, speed-error margin, unbalance response); the
+//!   finite-element flexible rotor's designs and scenario
+//!   `rotor-flex-runup` ([`rotor::flexible`]).
+//! * [`campbell`]: `amb-rig campbell`, the flexible rotor's whirl
+//!   frequencies against speed, critical speeds, mode shapes and reduced
+//!   models.
 //!
 //! ```
 //! use amb_rig::config::RigConfig;

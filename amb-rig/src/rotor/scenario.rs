@@ -375,7 +375,8 @@ pub fn section(r: &RotorReport, dir: &str) -> String {
     out
 }
 
-/// Runs rotor scenario `name` (from the registry) with both architectures.
+/// Runs rotor scenario `name` (from the registry) with both architectures
+/// (a flexible setup: on the finite-element rotor with both of its designs).
 pub fn run_scenario(
     cfg: &RigConfig,
     name: &str,
