@@ -21,8 +21,9 @@ pub struct CampbellOptions {
     pub modes: usize,
 }
 
-/// Largest number of speeds.
-pub const MAX_SPEEDS: usize = 2000;
+/// Largest number of speeds (each an eigenproblem of the spinning rotor,
+/// about 60 ms on the default mesh).
+pub const MAX_SPEEDS: usize = 500;
 /// Largest number of modes per speed.
 pub const MAX_MODES: usize = 200;
 
@@ -57,7 +58,7 @@ impl CampbellOptions {
         {
             return Err(bad(
                 &format!("--speeds-rpm {:?}", self.speeds_rpm),
-                "needs 1 to 2000 speeds, strictly ascending, within +-200,000 rpm",
+                "needs 1 to 500 speeds (about 60 ms each), strictly ascending, within +-200,000 rpm",
             ));
         }
         if !(1..=MAX_MODES).contains(&self.modes) {
