@@ -13,12 +13,8 @@ use nalgebra::{DMatrix, DVector};
 use super::model::{Dof, FeRotor};
 use super::reduction::ModalRotor;
 use super::shaft::FlexibleShaft;
-use crate::channel::ActuatorChannel;
-use crate::one_dof::{DisplacementSensor, SensorParams};
+use crate::rotor::axes::Axes;
 use crate::rotor::{bearing_radii, RotorAmbConfig, RotorAmbState};
-
-/// Smallest air gap used in eq (2), as a fraction of `q0`.
-const GAP_FLOOR: f64 = 0.25;
 
 /// Step of the speed grid of precomputed discretisations \[rad/s\]
 /// (about 48 rpm: the gyroscopic matrix is at most 0.16 % off at 30,000
@@ -69,14 +65,6 @@ impl Default for FlexibleAmbConfig {
     }
 }
 
-#[derive(Debug, Clone)]
-struct Axis {
-    channel: ActuatorChannel,
-    i: [f64; 2],
-    v: [f64; 2],
-    sensor: DisplacementSensor,
-}
-
 /// The flexible rotor on four electromagnet pairs (see the module docs).
 ///
 /// The structure is linear and advanced exactly over each current-loop
@@ -109,7 +97,7 @@ pub struct FlexibleRotorAmb {
     c_backup: DMatrix<f64>,
     b_disk: DMatrix<f64>,
     gravity: DVector<f64>,
-    axes: [Axis; 4],
+    axes: Axes,
     t: f64,
     period: f64,
     angle: f64,
@@ -184,29 +172,15 @@ impl FlexibleRotorAmb {
         x.rows_mut(0, m)
             .copy_from(&(modal.modes.transpose() * (&fe.mass * q0)));
         let c_actuator = modal.input.transpose();
-        let p = &cfg.rigid.actuator;
-        let i0 = p.bias_current;
-        let channel = ActuatorChannel::new(
-            p,
+        let s_sensor = &modal.sensor * x.rows(0, m);
+        let axes = Axes::new(
+            &cfg.rigid.actuator,
             &cfg.rigid.current_loop,
             cfg.rigid.tau_i(),
             cfg.rigid.back_emf,
-            i0,
+            &cfg.rigid.sensor,
+            &core::array::from_fn(|k| s_sensor[k]),
         );
-        let s_sensor = &modal.sensor * x.rows(0, m);
-        let axes = core::array::from_fn(|k| {
-            let mut sensor = DisplacementSensor::new(SensorParams {
-                seed: cfg.rigid.sensor.seed.wrapping_add(k as u64),
-                ..cfg.rigid.sensor
-            });
-            sensor.reset(s_sensor[k]);
-            Axis {
-                channel,
-                i: [i0; 2],
-                v: [p.coil_resistance * i0; 2],
-                sensor,
-            }
-        });
         let s_backup = &c_backup * x.rows(0, m);
         let c = cfg.rigid.backup.clearance;
         let contact = bearing_radii(&core::array::from_fn(|k| s_backup[k]))
@@ -276,7 +250,7 @@ impl FlexibleRotorAmb {
             t: self.t,
             displacement: self.actuator_displacements(),
             velocity: self.coords(&self.c_actuator, true),
-            coil_current: core::array::from_fn(|k| self.axes[k].i),
+            coil_current: self.axes.currents(),
             magnetic_force: self.force_last,
             external_force: core::array::from_fn(|k| self.cfg.rigid.external_force[k].at(self.t)),
             control_current: self.u_last,
@@ -324,26 +298,11 @@ impl FlexibleRotorAmb {
         let s = self.actuator_displacements();
         let v = self.coords(&self.c_actuator, true);
         let s_mid: [f64; 4] = core::array::from_fn(|k| s[k] + 0.5 * h * v[k]);
-        let i0 = self.cfg.rigid.actuator.bias_current;
-        for (ax, &uk) in self.axes.iter_mut().zip(u) {
-            ax.v = ax.channel.voltages(i0, uk, ax.i);
-        }
-        let forces = |axes: &[Axis; 4]| -> [f64; 4] {
-            core::array::from_fn(|k| {
-                let ax = &axes[k];
-                let limit = ax.channel.pair.gap * (1.0 - GAP_FLOOR);
-                ax.channel.force(ax.i, s_mid[k].clamp(-limit, limit))
-            })
-        };
-        let f_start = forces(&self.axes);
-        for (ax, &vk) in self.axes.iter_mut().zip(&v) {
-            let inv_l = 1.0 / ax.channel.coil.inductance;
-            let (channel, volts) = (ax.channel, ax.v);
-            let mut x = ax.i;
-            crate::one_dof::rk4(&mut x, h, |c| channel.di_dt(volts, *c, vk, [inv_l; 2]));
-            ax.i = ActuatorChannel::clamp(x);
-        }
-        let f_end = forces(&self.axes);
+        self.axes
+            .set_voltages(self.cfg.rigid.actuator.bias_current, u);
+        let f_start = self.axes.forces(&s_mid);
+        self.axes.integrate(h, &v);
+        let f_end = self.axes.forces(&s_mid);
         let omega = self.cfg.rigid.spin.command.at(self.t);
         let unb =
             self.cfg.rigid.rotor.mass() * self.cfg.rigid.unbalance_eccentricity * omega * omega;
@@ -390,16 +349,9 @@ impl FlexibleRotorAmb {
         let s_now = self.actuator_displacements();
         self.diverged = !(self.x.iter().all(|x| x.is_finite())
             && s_now.iter().all(|x| x.abs() < gap)
-            && self
-                .axes
-                .iter()
-                .all(|ax| ax.i.iter().all(|i| i.is_finite())));
+            && self.axes.finite());
         let ys = self.sensor_displacements();
-        for (ax, &y) in self.axes.iter_mut().zip(&ys) {
-            if y.is_finite() {
-                ax.sensor.track(y, h);
-            }
-        }
+        self.axes.track(&ys, h);
         self.t += h;
         self.contact[0] || self.contact[1]
     }
@@ -450,11 +402,7 @@ impl Plant for FlexibleRotorAmb {
     }
 
     fn measure(&mut self, y: &mut DVector<f64>) {
-        for (k, ax) in self.axes.iter_mut().enumerate() {
-            if let Some(slot) = y.get_mut(k) {
-                *slot = ax.sensor.sample();
-            }
-        }
+        self.axes.measure(y);
     }
 
     /// The reduced flexible model at the commanded speed now

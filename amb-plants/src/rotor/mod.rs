@@ -6,6 +6,7 @@
 //! electromagnet pairs with coils and PI current loops (the 1-DOF actuator
 //! model), sensors, backup bearings, a spin drive, gravity and unbalance.
 
+pub(crate) mod axes;
 mod config;
 mod linear;
 mod params;

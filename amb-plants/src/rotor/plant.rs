@@ -5,17 +5,13 @@ use amb_core::traits::{Plant, PlantStatus};
 use amb_core::Result;
 use nalgebra::DVector;
 
+use super::axes::Axes;
 use super::config::RotorAmbConfig;
 use super::linear::RotorModel;
 use super::rapier_body::RapierRotor;
-use crate::channel::ActuatorChannel;
-use crate::one_dof::{DisplacementSensor, SensorParams};
 
 /// Most rapier substeps per physics step (bounds the work per step).
 pub(crate) const MAX_SUBSTEPS: usize = 256;
-
-/// Smallest air gap used in eq (2), as a fraction of `q0`.
-const GAP_FLOOR: f64 = 0.25;
 
 /// The four control currents of `u` \[A\], a non-finite or missing entry
 /// replaced by 0, and whether any was (the input is then rejected).
@@ -75,18 +71,6 @@ pub struct RotorAmbState {
     pub contact_force: [f64; 4],
 }
 
-/// One bearing axis: its actuator channel (electromagnet pair, coils, PI
-/// loops), coil currents and sensor.
-#[derive(Debug, Clone)]
-struct Axis {
-    channel: ActuatorChannel,
-    /// Coil currents `[+, -]` \[A\].
-    i: [f64; 2],
-    /// Voltages held over the current-loop period \[V\].
-    v: [f64; 2],
-    sensor: DisplacementSensor,
-}
-
 /// A horizontal rigid rotor (rapier3d-f64 body, gravity along `-y`) levitated
 /// by four electromagnet pairs, x and y at bearings A and B, each the
 /// paper's actuator model: eq (2) force in differential mode with
@@ -119,7 +103,7 @@ struct Axis {
 pub struct RotorAmb {
     cfg: RotorAmbConfig,
     body: RapierRotor,
-    axes: [Axis; 4],
+    axes: Axes,
     t: f64,
     period: f64,
     u_last: [f64; 4],
@@ -166,25 +150,17 @@ impl RotorAmb {
             cfg.unbalance_eccentricity,
         )?
         .with_solver_iterations(cfg.solver_iterations);
-        let p = &cfg.actuator;
-        let i0 = p.bias_current;
-        let channel = ActuatorChannel::new(p, &cfg.current_loop, cfg.tau_i(), cfg.back_emf, i0);
         let s = body.displacements();
         let c = cfg.backup.clearance;
         let contact = bearing_radii(&s).map(|r| r >= c);
-        let axes = core::array::from_fn(|k| {
-            let mut sensor = DisplacementSensor::new(SensorParams {
-                seed: cfg.sensor.seed.wrapping_add(k as u64),
-                ..cfg.sensor
-            });
-            sensor.reset(s[k]);
-            Axis {
-                channel,
-                i: [i0; 2],
-                v: [p.coil_resistance * i0; 2],
-                sensor,
-            }
-        });
+        let axes = Axes::new(
+            &cfg.actuator,
+            &cfg.current_loop,
+            cfg.tau_i(),
+            cfg.back_emf,
+            &cfg.sensor,
+            &s,
+        );
         Ok(Self {
             body,
             axes,
@@ -233,7 +209,7 @@ impl RotorAmb {
             t: self.t,
             displacement: self.body.displacements(),
             velocity: self.body.velocities(),
-            coil_current: core::array::from_fn(|k| self.axes[k].i),
+            coil_current: self.axes.currents(),
             magnetic_force: self.force_last,
             external_force: core::array::from_fn(|k| self.cfg.external_force[k].at(self.t)),
             control_current: self.u_last,
@@ -242,18 +218,6 @@ impl RotorAmb {
             contact: self.contact,
             contact_force: self.contact_force,
         }
-    }
-
-    /// Magnetic forces at the given bearing displacements \[N\]. The
-    /// displacement in eq (2) is limited to `q0 - GAP_FLOOR q0`: the backup
-    /// bearings keep the rotor well inside that (the clearance is smaller),
-    /// and the limit keeps the force finite if a contact is overrun.
-    fn forces(&self, s: &[f64; 4]) -> [f64; 4] {
-        core::array::from_fn(|k| {
-            let ax = &self.axes[k];
-            let limit = ax.channel.pair.gap * (1.0 - GAP_FLOOR);
-            ax.channel.force(ax.i, s[k].clamp(-limit, limit))
-        })
     }
 
     /// Contact forces of the backup bearings at displacements `s` and
@@ -297,19 +261,10 @@ impl RotorAmb {
             self.force_sum = [0.0; 4];
         }
         let (s, vel) = (self.block_s, self.block_v);
-        let i0 = self.cfg.actuator.bias_current;
-        for (ax, &uk) in self.axes.iter_mut().zip(u) {
-            ax.v = ax.channel.voltages(i0, uk, ax.i);
-        }
-        let f_start = self.forces(&s);
-        for (ax, &vk) in self.axes.iter_mut().zip(&vel) {
-            let inv_l = 1.0 / ax.channel.coil.inductance;
-            let (channel, volts) = (ax.channel, ax.v);
-            let mut x = ax.i;
-            crate::one_dof::rk4(&mut x, h, |c| channel.di_dt(volts, *c, vk, [inv_l; 2]));
-            ax.i = ActuatorChannel::clamp(x);
-        }
-        let f_end = self.forces(&s);
+        self.axes.set_voltages(self.cfg.actuator.bias_current, u);
+        let f_start = self.axes.forces(&s);
+        self.axes.integrate(h, &vel);
+        let f_end = self.axes.forces(&s);
         for k in 0..4 {
             self.force_last[k] = 0.5 * (f_start[k] + f_end[k]);
             self.force_sum[k] += self.force_last[k];
@@ -349,15 +304,8 @@ impl RotorAmb {
         let gap = self.cfg.actuator.nominal_gap;
         self.diverged = !(s_now.iter().chain(&v_now).all(|x| x.is_finite())
             && s_now.iter().all(|x| x.abs() < gap)
-            && self
-                .axes
-                .iter()
-                .all(|ax| ax.i.iter().all(|i| i.is_finite())));
-        for (ax, &sk) in self.axes.iter_mut().zip(&s_now) {
-            if sk.is_finite() {
-                ax.sensor.track(sk, h);
-            }
-        }
+            && self.axes.finite());
+        self.axes.track(&s_now, h);
         self.t += h;
         touched
     }
@@ -393,11 +341,7 @@ impl Plant for RotorAmb {
     }
 
     fn measure(&mut self, y: &mut DVector<f64>) {
-        for (k, ax) in self.axes.iter_mut().enumerate() {
-            if let Some(slot) = y.get_mut(k) {
-                *slot = ax.sensor.sample();
-            }
-        }
+        self.axes.measure(y);
     }
 
     fn nominal_model(&self) -> Result<ContinuousLti> {
