@@ -10,7 +10,7 @@ use core::f64::consts::PI;
 use super::flexible::FlexLoop;
 use super::run::RotorSample;
 use super::scenario::{FinishedRotorRun, RotorReport};
-use super::stability::StabilityPoint;
+use super::stability::{LoopFigures, StabilityPoint};
 use crate::error::RigError;
 use crate::output::figure::{
     self, Figure, Line, Mark, Panel, Stroke, BLUE, GREEN, ORANGE, PURPLE, RED,
@@ -330,23 +330,25 @@ fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
         peaks,
     ));
     if !st.is_empty() {
-        let radius = |f: fn(&StabilityPoint) -> f64| st.iter().map(|p| (p.rpm, f(p))).collect();
+        // one figure of both architectures' loops against speed
+        let both = |f: fn(&LoopFigures) -> f64| -> Vec<Line> {
+            let line = |name, color, pick: fn(&StabilityPoint) -> &LoopFigures| {
+                Line::new(
+                    name,
+                    color,
+                    st.iter().map(|p| (p.rpm, f(pick(p)))).collect(),
+                )
+            };
+            vec![
+                line("decentralised", BLUE, |p| &p.decentralised),
+                line("centralised", ORANGE, |p| &p.centralised),
+            ]
+        };
         let mut p = Panel::new(
             "linear closed loop: spectral radius (above 1: unstable)",
             "speed [rpm]",
             "spectral radius [-]",
-            vec![
-                Line::new(
-                    "decentralised",
-                    BLUE,
-                    radius(|p| p.decentralised.spectral_radius),
-                ),
-                Line::new(
-                    "centralised",
-                    ORANGE,
-                    radius(|p| p.centralised.spectral_radius),
-                ),
-            ],
+            both(|l| l.spectral_radius),
         );
         p.h_marks = vec![Mark {
             value: 1.0,
@@ -357,18 +359,7 @@ fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
             "linear closed loop: smallest damping ratio of its oscillatory poles",
             "speed [rpm]",
             "damping ratio [-]",
-            vec![
-                Line::new(
-                    "decentralised",
-                    BLUE,
-                    radius(|p| p.decentralised.worst_damping),
-                ),
-                Line::new(
-                    "centralised",
-                    ORANGE,
-                    radius(|p| p.centralised.worst_damping),
-                ),
-            ],
+            both(|l| l.worst_damping),
         );
         p.h_marks = vec![Mark {
             value: 0.05,
