@@ -8,7 +8,8 @@
 //! `max_abs_measurement`, the corrected and the open-loop estimator blocks
 //! (`zz zu zy ze ez eu ey ee` each), `t_xr t_xd t_ur t_ud u_min u_max a b
 //! bd hinv_f hinv_f_c h_inv h lq_gain`, and with a bounded target its
-//! `h_inv h g_t_qs g_d s_u s_d`. Every matrix is row-major. `amb-mpc`'s
+//! `h_inv h g_t_qs g_d s_u s_d`. Every matrix is row-major (`hinv_f` and
+//! `hinv_f_c` are read into the columns the design holds). `amb-mpc`'s
 //! `DesignArtefact::to_bytes` writes it.
 
 use crate::design::{Design, Fused, Saturation};
@@ -62,6 +63,18 @@ impl Reader<'_> {
         for row in m.iter_mut() {
             for v in row.iter_mut() {
                 *v = self.f64();
+            }
+        }
+    }
+
+    /// A row-major `R x C` matrix into its columns (`cols[j][i]` is row
+    /// `i`, column `j`).
+    fn mat_by_columns<const R: usize, const C: usize>(&mut self, cols: &mut [[f64; R]; C]) {
+        for i in 0..R {
+            for col in cols.iter_mut() {
+                if let Some(v) = col.get_mut(i) {
+                    *v = self.f64();
+                }
             }
         }
     }
@@ -129,8 +142,8 @@ impl<
         b: [[0.0; NU]; NX],
         bd: [[0.0; ND]; NX],
         disturbance_in_prediction: false,
-        hinv_f: [[0.0; NX]; NZ],
-        hinv_f_c: [[0.0; NX]; NZ],
+        hinv_f_cols: [[0.0; NZ]; NX],
+        hinv_f_c_cols: [[0.0; NZ]; NX],
         h_inv: [[0.0; NZ]; NZ],
         h: [[0.0; NZ]; NZ],
         max_iterations: 0,
@@ -180,8 +193,8 @@ impl<
         r.mat(&mut self.a);
         r.mat(&mut self.b);
         r.mat(&mut self.bd);
-        r.mat(&mut self.hinv_f);
-        r.mat(&mut self.hinv_f_c);
+        r.mat_by_columns(&mut self.hinv_f_cols);
+        r.mat_by_columns(&mut self.hinv_f_c_cols);
         r.mat(&mut self.h_inv);
         r.mat(&mut self.h);
         r.mat(&mut self.lq_gain);

@@ -5,7 +5,7 @@ use core::ops::Deref;
 
 use crate::design::{Design, DesignError, Fused};
 use crate::linalg::{finite, mul, mul_add, mul_sub};
-use crate::qp::{BoxQp, QpOutcome, QpStatus};
+use crate::qp::{BoundState, BoxQp, QpOutcome, QpStatus};
 use crate::status::{EstimatorStatus, Status, TargetStatus};
 
 /// The run-time state of one controller (a few hundred bytes to a few
@@ -73,6 +73,20 @@ impl<
             ub: [0.0; NZ],
             u: [0.0; NU],
         })
+    }
+
+    /// The working set the last constrained solve ended with: which inputs
+    /// of the horizon sat at a bound (stale after an unconstrained period,
+    /// which skips the solver).
+    pub fn last_active_set(&self) -> [BoundState; NZ] {
+        self.qp.active_set()
+    }
+
+    /// The last period's QP data `(z_u, lb, ub)`: the unconstrained
+    /// minimiser of the input sequence relative to `u_T` and its bounds
+    /// (\[A\]), e.g. to log a period and solve it again offline.
+    pub fn last_qp_data(&self) -> (&[f64; NZ], &[f64; NZ], &[f64; NZ]) {
+        (&self.z_u, &self.lb, &self.ub)
     }
 
     /// The design.
@@ -306,13 +320,26 @@ impl<
         for (o, &t) in c.iter_mut().zip(&self.x_t) {
             *o -= t;
         }
-        // z_u = -(H^-1 F dx0 + H^-1 F_c c), the bounds u_min - u_T <= z <= u_max - u_T,
-        // and whether z_u is inside them (the common, unconstrained period)
-        let mut inside = true;
-        let rows = d.hinv_f.iter().zip(&d.hinv_f_c);
-        let stages = self.lb.chunks_mut(NU).zip(self.ub.chunks_mut(NU));
-        let mut zs = self.z_u.iter_mut().zip(rows);
-        for (lbs, ubs) in stages {
+        // z_u = -(H^-1 F dx0 + H^-1 F_c c), summed column by column (in
+        // wide steps over the horizon), into a local the compiler keeps in
+        // registers
+        let mut z_u = [0.0; NZ];
+        for ((f, fc), (&a, &b)) in d
+            .hinv_f_cols
+            .iter()
+            .zip(&d.hinv_f_c_cols)
+            .zip(dx0.iter().zip(&c))
+        {
+            for ((z, &fi), &fci) in z_u.iter_mut().zip(f).zip(fc) {
+                *z -= fi * a + fci * b;
+            }
+        }
+        // the bounds u_min - u_T <= z <= u_max - u_T of every stage
+        for (lbs, ubs) in self
+            .lb
+            .chunks_exact_mut(NU)
+            .zip(self.ub.chunks_exact_mut(NU))
+        {
             for ((l, h), ((lo, hi), ut)) in lbs
                 .iter_mut()
                 .zip(ubs.iter_mut())
@@ -320,25 +347,20 @@ impl<
             {
                 *l = lo - ut;
                 *h = hi - ut;
-                if let Some((z, (f, fc))) = zs.next() {
-                    let mut s = 0.0;
-                    for (a, x) in f.iter().zip(&dx0) {
-                        s += a * x;
-                    }
-                    let mut sc = 0.0;
-                    for (a, x) in fc.iter().zip(&c) {
-                        sc += a * x;
-                    }
-                    *z = -s - sc;
-                    inside &= *z >= *l && *z <= *h;
-                }
             }
         }
-        if !finite(&self.z_u) {
+        self.z_u = z_u;
+        if !finite(&z_u) {
             return failed;
         }
+        // whether z_u is inside them (the common, unconstrained period)
+        let inside = z_u
+            .iter()
+            .zip(&self.lb)
+            .zip(&self.ub)
+            .fold(true, |ok, ((z, l), h)| ok & (z >= l) & (z <= h));
         if inside {
-            self.z = self.z_u;
+            self.z = z_u;
             return QpStatus {
                 outcome: QpOutcome::Unconstrained,
                 iterations: 0,

@@ -92,10 +92,12 @@ pub struct Design<
     pub bd: [[f64; ND]; NX],
     /// The disturbance enters the prediction (`c` of the condensed QP).
     pub disturbance_in_prediction: bool,
-    /// `H^-1 F` of the condensed QP (eq 15-16).
-    pub hinv_f: [[f64; NX]; NZ],
-    /// `H^-1 F_c`.
-    pub hinv_f_c: [[f64; NX]; NZ],
+    /// `H^-1 F` of the condensed QP (eq 15-16), by columns:
+    /// `hinv_f_cols[j][i]` is row `i`, column `j` (the period sums whole
+    /// columns, which vectorises).
+    pub hinv_f_cols: [[f64; NZ]; NX],
+    /// `H^-1 F_c`, by columns like `hinv_f_cols`.
+    pub hinv_f_c_cols: [[f64; NZ]; NX],
     /// `H^-1`.
     pub h_inv: [[f64; NZ]; NZ],
     /// The condensed Hessian `H`.
@@ -152,8 +154,8 @@ impl<
         self.a.iter().for_each(|r| all(r));
         self.b.iter().for_each(|r| all(r));
         self.bd.iter().for_each(|r| all(r));
-        self.hinv_f.iter().for_each(|r| all(r));
-        self.hinv_f_c.iter().for_each(|r| all(r));
+        self.hinv_f_cols.iter().for_each(|r| all(r));
+        self.hinv_f_c_cols.iter().for_each(|r| all(r));
         self.h_inv.iter().for_each(|r| all(r));
         self.h.iter().for_each(|r| all(r));
         self.lq_gain.iter().for_each(|r| all(r));

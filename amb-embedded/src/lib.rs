@@ -39,13 +39,14 @@
 //! limit; a few flags and counts beside. Run-time state: the estimator
 //! `NA + NU + 2 NY`, targets `NX + NU`, the QP vectors `4 NZ` and the input
 //! `NU`, the active-set scratch `NZ^2 + 5 NZ` (and `NU^2 + 5 NU` for the
-//! bounded target) plus `2 (NZ + NU)` indices and `NZ + NU` flags. Measured with
+//! bounded target, the working set among them as one `f64` per variable)
+//! plus `2 (NZ + NU)` indices. Measured with
 //! `size_of` (`cargo test -p amb-embedded --test const_design -- --nocapture`):
 //!
 //! | design | design data | controller state |
 //! |---|---|---|
-//! | the paper's rig, N = 12 ([`PaperDesign`]) | 3,320 bytes | 2,392 bytes |
-//! | the rotor's centralised design, N = 12 (`Design<8, 4, 12, 4, 4, 48>`) | 52,328 bytes | 23,400 bytes |
+//! | the paper's rig, N = 12 ([`PaperDesign`]) | 3,320 bytes | 2,368 bytes |
+//! | the rotor's centralised design, N = 12 (`Design<8, 4, 12, 4, 4, 48>`) | 52,328 bytes | 23,344 bytes |
 //!
 //! # Building for a microcontroller
 //!
@@ -67,9 +68,9 @@
 //! ```
 //!
 //! Every run-time function is bounded: the active set runs at most
-//! [`Design::max_iterations`] iterations, each `O(m^3 + NZ m)` with `m` the
-//! smaller of the active and the free bounds
-//! active (at most `NZ/2` of them are factorised). The crate denies clippy's `panic`, `unwrap_used`,
+//! [`Design::max_iterations`] iterations, each `O(m^3 + NZ^2)` with `m` the
+//! smaller of the number of active bounds and of free variables (at most
+//! `NZ/2` are factorised). The crate denies clippy's `panic`, `unwrap_used`,
 //! `expect_used` and `indexing_slicing` lints: no index can be out of
 //! range and no non-finite sensor value can make it panic.
 
@@ -86,7 +87,7 @@ mod status;
 pub use bytes::{LoadError, FORMAT_VERSION, MAGIC};
 pub use controller::Controller;
 pub use design::{Design, DesignError, Fused, Inline, Saturation};
-pub use qp::{solve_slices, BoundState, BoxQp, QpOutcome, QpStatus, Workspace};
+pub use qp::{BoundState, BoxQp, QpOutcome, QpStatus};
 pub use status::{EstimatorStatus, Status, TargetStatus};
 
 /// The paper's 1-DOF rig: 2 states, 1 disturbance, 1 input, 1 output,

@@ -15,15 +15,17 @@
 //! a bound (a long saturation), the free block of `H` in the step from
 //! `z_u`, `H_FF (z - z_u)_F = -H_FB (v_B - z_u[B])`, with the multipliers
 //! from the gradient `H (z - z_u)`. Either is an `LDL'` factorisation (no
-//! square root) of at most `n/2` variables. The iterate stays feasible; an
-//! iteration steps towards the minimiser and stops at the first bound it
-//! would cross (which joins `B`), or, at the minimiser, releases the bound
-//! whose multiplier has the wrong sign. With `H` positive definite the
-//! method ends at the exact optimum; the iteration cap bounds the run time.
+//! square root) of at most `n/2` variables; every product with a whole row
+//! of `W` or `H` runs over the row (`W` and `H` are symmetric, so a row is
+//! a column), which the compiler vectorises. When every variable is at a
+//! bound (the common case of a long saturation), an iteration is one
+//! product `H (v - z_u)` and a sign check.
 //!
-//! The method works on slices ([`solve_slices`], with a [`Workspace`]), for
-//! callers with a size known only at run time; [`BoxQp`] runs it on arrays,
-//! where it inlines with the size as a constant.
+//! The iterate stays feasible; an iteration steps towards the minimiser
+//! and stops at the first bound it would cross (which joins `B`), or, at
+//! the minimiser, releases the bound whose multiplier has the wrong sign.
+//! With `H` positive definite the method ends at the exact optimum; the
+//! iteration cap bounds the run time.
 
 /// How a solve ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -34,8 +36,8 @@ pub enum QpOutcome {
     Optimal,
     /// The iteration cap was hit; the returned point is feasible.
     IterationLimit,
-    /// Non-finite data, crossed bounds, mismatched lengths, or a block that
-    /// is not positive definite.
+    /// Non-finite data, crossed bounds, or a block that is not positive
+    /// definite.
     Failed,
 }
 
@@ -61,400 +63,447 @@ pub enum BoundState {
     Upper,
 }
 
-/// The scratch of an `n`-variable solve: `state`, `fixed`, `free` of
-/// length `n`, `ldl` of `n^2`, and `vectors` of `5 n` (`diag`, `mu`,
-/// `cand`, `delta`, `rhs`).
-#[derive(Debug)]
-pub struct Workspace<'a> {
-    /// The working set.
-    pub state: &'a mut [BoundState],
-    /// Indices of the fixed variables (the first `b`).
-    pub fixed: &'a mut [usize],
-    /// Indices of the free variables (the first `n - b`).
-    pub free: &'a mut [usize],
-    /// The factorised block, row-major with stride `n`.
-    pub ldl: &'a mut [f64],
-    /// Five vectors of length `n`.
-    pub vectors: &'a mut [f64],
-}
-
 const FAILED: QpStatus = QpStatus {
     outcome: QpOutcome::Failed,
     iterations: 0,
 };
 
-/// Solves the box QP of `n` variables: `h` and `w = H^-1` row-major
-/// (`n^2` each), the unconstrained minimiser `z_u`, bounds `lb <= ub`, at
-/// most `max_iterations` iterations; `z` receives the solution (feasible
-/// unless the outcome is [`QpOutcome::Failed`]).
-#[allow(clippy::too_many_arguments)]
+/// Multipliers this small against the largest one are rounding noise.
+const RELEASE_TOLERANCE: f64 = 1e-14;
+
+/// The scratch of an `N`-variable box QP (no heap): the working set, its
+/// index lists, the factorised block and four vectors.
+#[derive(Debug, Clone)]
+pub struct BoxQp<const N: usize> {
+    /// The working set as the side of the bound each variable is fixed
+    /// at: `1` lower, `-1` upper, `0` free (a multiplier times it is the
+    /// multiplier's wrong-signed part).
+    side: [f64; N],
+    /// Indices of the fixed variables (the first `b`).
+    fixed: [usize; N],
+    /// Indices of the free variables (the first `N - b`).
+    free: [usize; N],
+    /// The factorised block (`L` below the diagonal).
+    block: [[f64; N]; N],
+    /// `D` of the block's `L D L'`.
+    diag: [f64; N],
+    /// The block's right-hand side, then its solution.
+    sol: [f64; N],
+    /// The working set's minimiser.
+    cand: [f64; N],
+    /// The bound multipliers at the candidate (zero on the free variables).
+    mu: [f64; N],
+}
+
+impl<const N: usize> Default for BoxQp<N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Entry `i` (`NaN` out of range, which fails the solve's finite checks).
 #[inline(always)]
-pub fn solve_slices(
-    n: usize,
-    h: &[f64],
-    w: &[f64],
-    z_u: &[f64],
-    lb: &[f64],
-    ub: &[f64],
-    max_iterations: u32,
-    z: &mut [f64],
-    ws: &mut Workspace<'_>,
-) -> QpStatus {
-    let nn = n.saturating_mul(n);
-    if h.len() != nn
-        || w.len() != nn
-        || ws.ldl.len() < nn
-        || ws.vectors.len() < 5 * n
-        || [
-            z_u.len(),
-            lb.len(),
-            ub.len(),
-            z.len(),
-            ws.state.len(),
-            ws.fixed.len(),
-            ws.free.len(),
-        ]
-        .iter()
-        .any(|&l| l != n)
-    {
-        return FAILED;
+fn at<const N: usize>(v: &[f64; N], i: usize) -> f64 {
+    v.get(i).copied().unwrap_or(f64::NAN)
+}
+
+/// `y += a x`.
+#[inline(always)]
+fn axpy<const N: usize>(y: &mut [f64; N], a: f64, x: &[f64; N]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += a * xi;
     }
-    // no early exit: the compiler checks the vectors in wide steps
-    // (`l <= u` is false for a NaN bound)
-    let finite = z_u.iter().fold(true, |ok, v| ok & v.is_finite());
-    let ordered = lb.iter().zip(ub).fold(true, |ok, (l, u)| ok & (l <= u));
-    if !(finite && ordered) {
-        return FAILED;
+}
+
+#[inline(always)]
+fn all_finite(v: &[f64]) -> bool {
+    // no early exit: the compiler checks the vector in wide steps
+    v.iter().fold(true, |ok, x| ok & x.is_finite())
+}
+
+/// The value of a variable on `side` of its bounds, or `free` if it is free.
+#[inline(always)]
+fn at_side(side: f64, l: f64, u: f64, free: f64) -> f64 {
+    if side > 0.0 {
+        l
+    } else if side < 0.0 {
+        u
+    } else {
+        free
     }
-    let mut clamped = false;
-    for ((((zi, &zu), &l), &u), st) in z
-        .iter_mut()
-        .zip(z_u)
-        .zip(lb)
-        .zip(ub)
-        .zip(ws.state.iter_mut())
-    {
-        if zu < l {
-            *zi = l;
-            *st = BoundState::Lower;
-            clamped = true;
-        } else if zu > u {
-            *zi = u;
-            *st = BoundState::Upper;
-            clamped = true;
-        } else {
-            *zi = zu;
-            *st = BoundState::Free;
+}
+
+impl<const N: usize> BoxQp<N> {
+    /// Empty scratch.
+    pub const fn new() -> Self {
+        Self {
+            side: [0.0; N],
+            fixed: [0; N],
+            free: [0; N],
+            block: [[0.0; N]; N],
+            diag: [0.0; N],
+            sol: [0.0; N],
+            cand: [0.0; N],
+            mu: [0.0; N],
         }
     }
-    if !clamped {
-        return QpStatus {
-            outcome: QpOutcome::Unconstrained,
-            iterations: 0,
-        };
+
+    /// The working set the last solve ended with (all free after an
+    /// unconstrained solve).
+    pub fn active_set(&self) -> [BoundState; N] {
+        self.side.map(|s| {
+            if s > 0.0 {
+                BoundState::Lower
+            } else if s < 0.0 {
+                BoundState::Upper
+            } else {
+                BoundState::Free
+            }
+        })
     }
-    if n == 1 {
-        // a convex parabola on an interval: the clamped minimiser is the
-        // optimum (the one iteration the general method would take)
-        return QpStatus {
-            outcome: QpOutcome::Optimal,
-            iterations: 1,
-        };
-    }
-    let (diag, rest) = ws.vectors.split_at_mut(n);
-    let (mu, rest) = rest.split_at_mut(n);
-    let (cand, rest) = rest.split_at_mut(n);
-    let (delta, rest) = rest.split_at_mut(n);
-    let rhs = rest.get_mut(..n).unwrap_or_default();
-    let mut s = Solver {
-        n,
-        h,
-        w,
-        z_u,
-        lb,
-        ub,
-        state: ws.state,
-        fixed: ws.fixed,
-        free: ws.free,
-        ldl: ws.ldl,
-        diag,
-        mu,
-        cand,
-        delta,
-        rhs,
-    };
-    let mut it = 0;
-    while it < max_iterations {
-        it += 1;
-        let Some(b) = s.candidate() else {
-            return QpStatus {
-                outcome: QpOutcome::Failed,
-                iterations: it,
+
+    /// Solves for `z` from the unconstrained minimiser `z_u = -W q`, with
+    /// the Hessian `h` and `W = H^-1` (both symmetric positive definite),
+    /// bounds `lb <= ub` and at most `max_iterations` iterations; `z` is
+    /// feasible unless the outcome is [`QpOutcome::Failed`].
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    pub fn solve(
+        &mut self,
+        h: &[[f64; N]; N],
+        w: &[[f64; N]; N],
+        z_u: &[f64; N],
+        lb: &[f64; N],
+        ub: &[f64; N],
+        max_iterations: u32,
+        z: &mut [f64; N],
+    ) -> QpStatus {
+        // `l <= u` is false for a NaN bound
+        let ordered = lb.iter().zip(ub).fold(true, |ok, (l, u)| ok & (l <= u));
+        if !(all_finite(z_u) && ordered) {
+            return FAILED;
+        }
+        let mut free = 0usize;
+        for ((((zi, s), &zu), &l), &u) in z.iter_mut().zip(&mut self.side).zip(z_u).zip(lb).zip(ub)
+        {
+            let (below, above) = (zu < l, zu > u);
+            *zi = if below {
+                l
+            } else if above {
+                u
+            } else {
+                zu
             };
-        };
-        // step towards the candidate, limited by the first bound crossed
+            *s = f64::from(u8::from(below)) - f64::from(u8::from(above));
+            free += usize::from(!(below | above));
+        }
+        if free == N {
+            return QpStatus {
+                outcome: QpOutcome::Unconstrained,
+                iterations: 0,
+            };
+        }
+        if N == 1 {
+            // a convex parabola on an interval: the clamped minimiser is the
+            // optimum (the one iteration the general method would take)
+            return QpStatus {
+                outcome: QpOutcome::Optimal,
+                iterations: 1,
+            };
+        }
+        let mut it = 0;
+        if free == 0 {
+            // every variable clamped (a long saturation): the first
+            // iteration is the `H` route with no free block, in whole
+            // vectors and without index lists
+            it = 1;
+            let mut g = [0.0; N];
+            for ((hj, &zj), &zu) in h.iter().zip(z.iter()).zip(z_u) {
+                axpy(&mut g, zj - zu, hj);
+            }
+            for (m, &gi) in self.mu.iter_mut().zip(&g) {
+                *m = -gi;
+            }
+            if !all_finite(&self.mu) {
+                return QpStatus {
+                    outcome: QpOutcome::Failed,
+                    iterations: it,
+                };
+            }
+            match self.worst_multiplier() {
+                Some(i) => {
+                    if let Some(s) = self.side.get_mut(i) {
+                        *s = 0.0;
+                    }
+                }
+                None => {
+                    return QpStatus {
+                        outcome: QpOutcome::Optimal,
+                        iterations: it,
+                    }
+                }
+            }
+        }
+        while it < max_iterations {
+            it += 1;
+            let Some(k) = self.candidate(h, w, z_u, lb, ub) else {
+                return QpStatus {
+                    outcome: QpOutcome::Failed,
+                    iterations: it,
+                };
+            };
+            if k > 0 {
+                if let Some((i, side)) = self.step(z, lb, ub) {
+                    // a bound blocks the step: it joins the working set
+                    if let (Some(zi), Some(s)) = (z.get_mut(i), self.side.get_mut(i)) {
+                        *zi = at_side(side, at(lb, i), at(ub, i), *zi);
+                        *s = side;
+                    }
+                    continue;
+                }
+            }
+            // at the working set's minimiser: release the worst multiplier
+            match self.worst_multiplier() {
+                Some(i) => {
+                    if let Some(s) = self.side.get_mut(i) {
+                        *s = 0.0;
+                    }
+                }
+                None => {
+                    return QpStatus {
+                        outcome: QpOutcome::Optimal,
+                        iterations: it,
+                    }
+                }
+            }
+        }
+        QpStatus {
+            outcome: QpOutcome::IterationLimit,
+            iterations: it,
+        }
+    }
+
+    /// Steps the free variables of `z` towards the candidate, as far as the
+    /// first bound crossed; returns that variable and the side of its
+    /// bound, or `None` when the whole step was taken (`z` is the
+    /// candidate).
+    #[inline(always)]
+    fn step(&self, z: &mut [f64; N], lb: &[f64; N], ub: &[f64; N]) -> Option<(usize, f64)> {
         let mut alpha = 1.0f64;
-        let mut blocking: Option<(usize, BoundState)> = None;
-        for (i, ((((&c, &zi), &l), &u), &st)) in s
+        let mut blocking: Option<(usize, f64)> = None;
+        for (i, ((((&c, &zi), &l), &u), &s)) in self
             .cand
             .iter()
             .zip(z.iter())
             .zip(lb)
             .zip(ub)
-            .zip(s.state.iter())
+            .zip(&self.side)
             .enumerate()
         {
-            if st != BoundState::Free {
+            if s != 0.0 {
                 continue;
             }
-            let d = c - zi;
-            if d < 0.0 && c < l {
-                let a = (l - zi) / d;
-                if a < alpha {
-                    alpha = a.max(0.0);
-                    blocking = Some((i, BoundState::Lower));
-                }
-            } else if d > 0.0 && c > u {
-                let a = (u - zi) / d;
-                if a < alpha {
-                    alpha = a.max(0.0);
-                    blocking = Some((i, BoundState::Upper));
-                }
-            }
-        }
-        for ((((zi, &c), &l), &u), &st) in z
-            .iter_mut()
-            .zip(s.cand.iter())
-            .zip(lb)
-            .zip(ub)
-            .zip(s.state.iter())
-        {
-            if st == BoundState::Free {
-                *zi = (*zi + alpha * (c - *zi)).clamp(l, u);
-            }
-        }
-        if let Some((i, bound)) = blocking {
-            if let (Some(zi), Some(st)) = (z.get_mut(i), s.state.get_mut(i)) {
-                *zi = if bound == BoundState::Lower {
-                    lb.get(i).copied().unwrap_or(*zi)
-                } else {
-                    ub.get(i).copied().unwrap_or(*zi)
-                };
-                *st = bound;
-            }
-            continue;
-        }
-        // at the working set's minimiser: release the worst multiplier
-        let mut release: Option<usize> = None;
-        let (mut worst, mut scale) = (0.0f64, 0.0f64);
-        for (&i, &m) in s.fixed.iter().zip(s.mu.iter()).take(b) {
-            scale = scale.max(m.abs());
-            let violation = match s.state.get(i) {
-                Some(BoundState::Lower) => m,
-                Some(BoundState::Upper) => -m,
-                _ => continue,
-            };
-            if violation > worst {
-                worst = violation;
-                release = Some(i);
-            }
-        }
-        match release {
-            // multipliers this small against the others are rounding noise
-            Some(i) if worst > 1e-14 * (1.0 + scale) => {
-                if let Some(st) = s.state.get_mut(i) {
-                    *st = BoundState::Free;
-                }
-            }
-            _ => {
-                return QpStatus {
-                    outcome: QpOutcome::Optimal,
-                    iterations: it,
-                }
-            }
-        }
-    }
-    QpStatus {
-        outcome: QpOutcome::IterationLimit,
-        iterations: it,
-    }
-}
-
-/// The data and scratch of one solve.
-struct Solver<'s> {
-    n: usize,
-    h: &'s [f64],
-    w: &'s [f64],
-    z_u: &'s [f64],
-    lb: &'s [f64],
-    ub: &'s [f64],
-    state: &'s mut [BoundState],
-    fixed: &'s mut [usize],
-    free: &'s mut [usize],
-    ldl: &'s mut [f64],
-    diag: &'s mut [f64],
-    mu: &'s mut [f64],
-    cand: &'s mut [f64],
-    delta: &'s mut [f64],
-    rhs: &'s mut [f64],
-}
-
-/// Row `i` of an `n`-column row-major matrix (empty out of range).
-#[inline]
-fn row(m: &[f64], n: usize, i: usize) -> &[f64] {
-    m.get(i * n..i * n + n).unwrap_or_default()
-}
-
-#[inline]
-fn at(v: &[f64], i: usize) -> f64 {
-    v.get(i).copied().unwrap_or(f64::NAN)
-}
-
-impl Solver<'_> {
-    /// The minimiser with the working set fixed, into `cand`, and its
-    /// multipliers into `mu` (indexed like `fixed`); returns the size of
-    /// the working set, or `None` if the factorised block is not positive
-    /// definite or a number is not finite.
-    #[inline(always)]
-    fn candidate(&mut self) -> Option<usize> {
-        let (mut b, mut k) = (0, 0);
-        for (i, st) in self.state.iter().enumerate() {
-            let slot = if *st == BoundState::Free {
-                k += 1;
-                self.free.get_mut(k - 1)
+            // a free variable is inside its bounds, so `c - zi` is nonzero
+            // where `c` is outside them
+            let (a, side) = if c < l {
+                ((l - zi) / (c - zi), 1.0)
+            } else if c > u {
+                ((u - zi) / (c - zi), -1.0)
             } else {
-                b += 1;
-                self.fixed.get_mut(b - 1)
+                continue;
             };
-            if let Some(slot) = slot {
-                *slot = i;
+            if a < alpha {
+                alpha = a.max(0.0);
+                blocking = Some((i, side));
             }
         }
-        // every variable at its bound (fixed) or at z_u (free, for now)
-        for ((c, (&zu, (&l, &u))), st) in self
+        for ((((zi, &c), &l), &u), &s) in
+            z.iter_mut().zip(&self.cand).zip(lb).zip(ub).zip(&self.side)
+        {
+            if s == 0.0 {
+                *zi = if blocking.is_some() {
+                    (*zi + alpha * (c - *zi)).max(l).min(u)
+                } else {
+                    c
+                };
+            }
+        }
+        blocking
+    }
+
+    /// The fixed variable whose multiplier has the largest wrong sign, if
+    /// one is above rounding.
+    #[inline(always)]
+    fn worst_multiplier(&self) -> Option<usize> {
+        // the largest wrong-signed part and the largest multiplier, in whole
+        // vectors (the values are finite: plain comparisons); at the lower
+        // bound (side 1), mu > 0 means the objective falls upwards
+        let (mut worst, mut scale) = (0.0f64, 0.0f64);
+        for (&m, &s) in self.mu.iter().zip(&self.side) {
+            let v = s * m;
+            worst = if v > worst { v } else { worst };
+            let a = m.abs();
+            scale = if a > scale { a } else { scale };
+        }
+        if worst > RELEASE_TOLERANCE * (1.0 + scale) {
+            // the first variable with it
+            self.mu
+                .iter()
+                .zip(&self.side)
+                .position(|(&m, &s)| s * m == worst)
+        } else {
+            None
+        }
+    }
+
+    /// The minimiser with the working set fixed, into `cand`, and its
+    /// multipliers into `mu`; returns the number of free variables, or
+    /// `None` if the factorised block is not positive definite or a number
+    /// is not finite.
+    #[inline(always)]
+    fn candidate(
+        &mut self,
+        h: &[[f64; N]; N],
+        w: &[[f64; N]; N],
+        z_u: &[f64; N],
+        lb: &[f64; N],
+        ub: &[f64; N],
+    ) -> Option<usize> {
+        // every variable at its bound (fixed) or at z_u (free, for now),
+        // in one pass of whole vectors
+        for ((((c, &s), &zu), &l), &u) in self
             .cand
             .iter_mut()
-            .zip(self.z_u.iter().zip(self.lb.iter().zip(self.ub)))
-            .zip(self.state.iter())
+            .zip(&self.side)
+            .zip(z_u)
+            .zip(lb)
+            .zip(ub)
         {
-            *c = match st {
-                BoundState::Lower => l,
-                BoundState::Upper => u,
-                BoundState::Free => zu,
-            };
+            *c = at_side(s, l, u, zu);
+        }
+        // the index lists: each index goes into both and one count moves
+        let (mut b, mut k) = (0, 0);
+        for (i, &s) in self.side.iter().enumerate() {
+            if let Some(slot) = self.fixed.get_mut(b) {
+                *slot = i;
+            }
+            if let Some(slot) = self.free.get_mut(k) {
+                *slot = i;
+            }
+            let is_free = s == 0.0;
+            b += usize::from(!is_free);
+            k += usize::from(is_free);
         }
         let ok = if b <= k {
-            self.w_route(b, k)
+            self.w_route(w, z_u, b)
         } else {
-            self.h_route(b, k)
+            self.h_route(h, z_u, k)
         };
-        let finite = |v: &[f64]| v.iter().fold(true, |ok, x| ok & x.is_finite());
-        if !(ok && finite(self.cand) && finite(self.mu.get(..b).unwrap_or_default())) {
+        if !(ok && all_finite(&self.cand) && all_finite(&self.mu)) {
             return None;
         }
-        Some(b)
+        Some(k)
     }
 
-    /// `W_BB mu = z_u[B] - v_B`, then `cand_F = z_u[F] - W_FB mu`.
+    /// `W_BB mu = z_u[B] - v_B`, then `cand_F = (z_u - W[:, B] mu)_F`.
     #[inline(always)]
-    fn w_route(&mut self, b: usize, k: usize) -> bool {
-        let n = self.n;
+    fn w_route(&mut self, w: &[[f64; N]; N], z_u: &[f64; N], b: usize) -> bool {
         for (r, &ir) in self.fixed.iter().enumerate().take(b) {
-            let src = row(self.w, n, ir);
-            let Some(dst) = self.ldl.get_mut(r * n..r * n + b) else {
+            let (Some(src), Some(dst), Some(s)) =
+                (w.get(ir), self.block.get_mut(r), self.sol.get_mut(r))
+            else {
                 return false;
             };
-            for (x, &ic) in dst.iter_mut().zip(self.fixed.iter()) {
+            for (x, &ic) in dst.iter_mut().zip(&self.fixed).take(b) {
                 *x = at(src, ic);
             }
-            if let Some(m) = self.mu.get_mut(r) {
-                *m = at(self.z_u, ir) - at(self.cand, ir);
-            }
+            *s = at(z_u, ir) - at(&self.cand, ir);
         }
-        if !ldl_solve(self.ldl, n, self.diag, self.mu, b) {
+        if !ldl_solve(&mut self.block, &mut self.diag, &mut self.sol, b) {
             return false;
         }
-        for &i in self.free.iter().take(k) {
-            let wr = row(self.w, n, i);
-            let mut s = at(self.z_u, i);
-            for (&j, &m) in self.fixed.iter().zip(self.mu.iter()).take(b) {
-                s -= at(wr, j) * m;
-            }
-            if let Some(c) = self.cand.get_mut(i) {
-                *c = s;
+        // accumulated in a local: it stays in registers
+        let mut t = *z_u;
+        self.mu = [0.0; N];
+        for (&j, &m) in self.fixed.iter().zip(&self.sol).take(b) {
+            let (Some(wj), Some(mj)) = (w.get(j), self.mu.get_mut(j)) else {
+                return false;
+            };
+            axpy(&mut t, -m, wj);
+            *mj = m;
+        }
+        for ((c, &t), &s) in self.cand.iter_mut().zip(&t).zip(&self.side) {
+            if s == 0.0 {
+                *c = t;
             }
         }
         true
     }
 
-    /// `H_FF delta_F = -H_FB delta_B` with `delta = z - z_u` and
-    /// `delta_B = v_B - z_u[B]`, then `mu = -(H delta)_B`.
+    /// `H_FF delta_F = -(H delta_B)_F` with `delta = z - z_u` and
+    /// `delta_B = v_B - z_u[B]`, then `mu = -(H delta)_B`. More than half
+    /// the variables are fixed here, so `H delta_B` runs over every row of
+    /// `H` (`delta` is zero on the free ones) without an index list.
     #[inline(always)]
-    fn h_route(&mut self, b: usize, k: usize) -> bool {
-        let n = self.n;
-        self.delta.fill(0.0);
-        for &j in self.fixed.iter().take(b) {
-            if let Some(x) = self.delta.get_mut(j) {
-                *x = at(self.cand, j) - at(self.z_u, j);
-            }
+    fn h_route(&mut self, h: &[[f64; N]; N], z_u: &[f64; N], k: usize) -> bool {
+        // accumulated in a local: it stays in registers
+        let mut g = [0.0; N];
+        for ((hj, &c), &zu) in h.iter().zip(&self.cand).zip(z_u) {
+            axpy(&mut g, c - zu, hj);
         }
         for (r, &i) in self.free.iter().enumerate().take(k) {
-            let hr = row(self.h, n, i);
-            let mut s = 0.0;
-            for &j in self.fixed.iter().take(b) {
-                s -= at(hr, j) * at(self.delta, j);
-            }
-            if let Some(x) = self.rhs.get_mut(r) {
-                *x = s;
-            }
-            let Some(dst) = self.ldl.get_mut(r * n..r * n + k) else {
+            let (Some(src), Some(dst), Some(s)) =
+                (h.get(i), self.block.get_mut(r), self.sol.get_mut(r))
+            else {
                 return false;
             };
-            for (x, &jc) in dst.iter_mut().zip(self.free.iter()) {
-                *x = at(hr, jc);
+            for (x, &jc) in dst.iter_mut().zip(&self.free).take(k) {
+                *x = at(src, jc);
             }
+            *s = -at(&g, i);
         }
-        if !ldl_solve(self.ldl, n, self.diag, self.rhs, k) {
+        if !ldl_solve(&mut self.block, &mut self.diag, &mut self.sol, k) {
             return false;
         }
-        for (&i, &v) in self.free.iter().zip(self.rhs.iter()).take(k) {
-            if let (Some(c), Some(d)) = (self.cand.get_mut(i), self.delta.get_mut(i)) {
-                *c = at(self.z_u, i) + v;
-                *d = v;
-            }
+        for (&j, &x) in self.free.iter().zip(&self.sol).take(k) {
+            let (Some(hj), Some(c)) = (h.get(j), self.cand.get_mut(j)) else {
+                return false;
+            };
+            *c += x;
+            axpy(&mut g, x, hj);
         }
-        for (m, &i) in self.mu.iter_mut().zip(self.fixed.iter()).take(b) {
-            let mut g = 0.0;
-            for (a, x) in row(self.h, n, i).iter().zip(self.delta.iter()) {
-                g += a * x;
-            }
-            *m = -g;
+        for ((m, &gi), &s) in self.mu.iter_mut().zip(&g).zip(&self.side) {
+            *m = if s == 0.0 { 0.0 } else { -gi };
         }
         true
     }
 }
 
-/// Factorises the leading `m x m` block of `a` (row-major, stride `n`,
-/// symmetric) as `L D L'` in place (`L` below the diagonal; `D` into
-/// `diag`) and solves `a x = rhs` into `rhs`; `false` if the block is not
-/// positive definite.
+/// Factorises the leading `m x m` block of `a` (symmetric) as `L D L'` in
+/// place (`L` below the diagonal; `D` into `diag`) and solves `a x = rhs`
+/// into `rhs`; `false` if the block is not positive definite.
 #[inline(always)]
-fn ldl_solve(a: &mut [f64], n: usize, diag: &mut [f64], rhs: &mut [f64], m: usize) -> bool {
+fn ldl_solve<const N: usize>(
+    a: &mut [[f64; N]; N],
+    diag: &mut [f64; N],
+    rhs: &mut [f64; N],
+    m: usize,
+) -> bool {
     for r in 0..m {
-        let (done, rest) = a.split_at_mut(r * n);
-        let Some(row_r) = rest.get_mut(..n) else {
+        let Some((done, rest)) = a.split_at_mut_checked(r) else {
             return false;
         };
-        for c in 0..r {
+        let Some(row_r) = rest.first_mut() else {
+            return false;
+        };
+        for (c, prev) in done.iter().enumerate() {
             // L_rc = (a_rc - sum_{p<c} L_rp D_p L_cp) / D_c
-            let prev = row(done, n, c);
             let mut s = at(row_r, c);
             for ((&lrp, &lcp), &dp) in row_r.iter().zip(prev).zip(diag.iter()).take(c) {
                 s -= lrp * dp * lcp;
             }
-            let l = s / at(diag, c);
             if let Some(x) = row_r.get_mut(c) {
-                *x = l;
+                *x = s / at(diag, c);
             }
         }
         // D_r = a_rr - sum_p L_rp^2 D_p
@@ -470,9 +519,10 @@ fn ldl_solve(a: &mut [f64], n: usize, diag: &mut [f64], rhs: &mut [f64], m: usiz
         }
     }
     // L y = rhs
-    for r in 0..m {
-        let lr = row(a, n, r);
-        let (head, tail) = rhs.split_at_mut(r);
+    for (r, lr) in a.iter().enumerate().take(m) {
+        let Some((head, tail)) = rhs.split_at_mut_checked(r) else {
+            return false;
+        };
         let Some(x) = tail.first_mut() else {
             return false;
         };
@@ -485,76 +535,11 @@ fn ldl_solve(a: &mut [f64], n: usize, diag: &mut [f64], rhs: &mut [f64], m: usiz
         *x /= d;
     }
     // L' x = z, by columns: x_r is final, then removed from the rows above
-    for r in (0..m).rev() {
-        let lr = row(a, n, r);
+    for (r, lr) in a.iter().enumerate().take(m).rev() {
         let xr = at(rhs, r);
         for (x, l) in rhs.iter_mut().zip(lr.iter()).take(r) {
             *x -= l * xr;
         }
     }
     true
-}
-
-/// The scratch of an `N`-variable box QP (no heap), for fixed-size callers.
-#[derive(Debug, Clone)]
-pub struct BoxQp<const N: usize> {
-    state: [BoundState; N],
-    fixed: [usize; N],
-    free: [usize; N],
-    ldl: [[f64; N]; N],
-    vectors: [[f64; N]; 5],
-}
-
-impl<const N: usize> Default for BoxQp<N> {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-impl<const N: usize> BoxQp<N> {
-    /// Empty scratch.
-    pub const fn new() -> Self {
-        Self {
-            state: [BoundState::Free; N],
-            fixed: [0; N],
-            free: [0; N],
-            ldl: [[0.0; N]; N],
-            vectors: [[0.0; N]; 5],
-        }
-    }
-
-    /// Solves for `z` from the unconstrained minimiser `z_u = -W q`, with
-    /// the Hessian `h` and `W = H^-1` (both symmetric positive definite),
-    /// bounds `lb <= ub` and at most `max_iterations` iterations (see
-    /// [`solve_slices`]).
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve(
-        &mut self,
-        h: &[[f64; N]; N],
-        w: &[[f64; N]; N],
-        z_u: &[f64; N],
-        lb: &[f64; N],
-        ub: &[f64; N],
-        max_iterations: u32,
-        z: &mut [f64; N],
-    ) -> QpStatus {
-        let mut ws = Workspace {
-            state: &mut self.state,
-            fixed: &mut self.fixed,
-            free: &mut self.free,
-            ldl: self.ldl.as_flattened_mut(),
-            vectors: self.vectors.as_flattened_mut(),
-        };
-        solve_slices(
-            N,
-            h.as_flattened(),
-            w.as_flattened(),
-            z_u,
-            lb,
-            ub,
-            max_iterations,
-            z,
-            &mut ws,
-        )
-    }
 }

@@ -171,6 +171,13 @@ pub struct DesignArtefact {
     pub provenance: Provenance,
 }
 
+/// The row-major `cols x rows` transpose of a row-major `rows x cols` matrix.
+fn transposed(v: &[f64], rows: usize, cols: usize) -> Vec<f64> {
+    (0..cols)
+        .flat_map(|c| (0..rows).map(move |r| v[r * cols + c]))
+        .collect()
+}
+
 fn flat(m: &DMatrix<f64>) -> Vec<f64> {
     // row-major
     let mut v = Vec::with_capacity(m.len());
@@ -546,8 +553,14 @@ impl DesignArtefact {
                 "disturbance_in_prediction",
                 self.qp.disturbance_in_prediction.to_string(),
             ),
-            ("hinv_f", mat(&self.qp.hinv_f, nz, d.nx)),
-            ("hinv_f_c", mat(&self.qp.hinv_f_c, nz, d.nx)),
+            (
+                "hinv_f_cols",
+                mat(&transposed(&self.qp.hinv_f, nz, d.nx), d.nx, nz),
+            ),
+            (
+                "hinv_f_c_cols",
+                mat(&transposed(&self.qp.hinv_f_c, nz, d.nx), d.nx, nz),
+            ),
             ("h_inv", mat(&self.qp.h_inv, nz, nz)),
             ("h", mat(&self.qp.hessian, nz, nz)),
             ("max_iterations", self.qp.max_iterations.to_string()),
