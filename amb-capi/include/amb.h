@@ -25,7 +25,7 @@ extern "C" {
 #endif
 
 /* Bytes of the controller storage (design and state), 8-byte aligned. */
-#define AMB_PAPER_BYTES 6144
+#define AMB_PAPER_BYTES 10240
 
 typedef union {
     unsigned char bytes[AMB_PAPER_BYTES];

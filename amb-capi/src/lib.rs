@@ -31,7 +31,7 @@ struct Storage {
 const TAG: u64 = 0x616d_622d_7061_7072; // "amb-papr"
 
 /// Bytes of `amb_paper_t` (`AMB_PAPER_BYTES` in the header).
-pub const AMB_PAPER_BYTES: usize = 6144;
+pub const AMB_PAPER_BYTES: usize = 10240;
 
 const _: () = assert!(size_of::<Storage>() <= AMB_PAPER_BYTES);
 const _: () = assert!(align_of::<Storage>() <= 8);

@@ -56,6 +56,10 @@ impl<
     /// `design`, which is checked first.
     pub fn new(design: D) -> Result<Self, DesignError> {
         design.check()?;
+        let mut qp = BoxQp::new();
+        // a design that passed its checks has a positive definite H (else
+        // the solves fail and the fallback law runs)
+        let _ = qp.prepare(&design.h, &design.h_inv);
         Ok(Self {
             d: design,
             za: [0.0; NA],
@@ -66,7 +70,7 @@ impl<
             x_t: [0.0; NX],
             u_t: [0.0; NU],
             sat_qp: BoxQp::new(),
-            qp: BoxQp::new(),
+            qp,
             z_u: [0.0; NZ],
             z: [0.0; NZ],
             lb: [0.0; NZ],

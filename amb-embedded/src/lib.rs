@@ -38,15 +38,17 @@
 //! `NU (2 NU + NY) + NY ND + NX (NU + ND)`, and `Ts` and the measurement
 //! limit; a few flags and counts beside. Run-time state: the estimator
 //! `NA + NU + 2 NY`, targets `NX + NU`, the QP vectors `4 NZ` and the input
-//! `NU`, the active-set scratch `NZ^2 + 5 NZ` (and `NU^2 + 5 NU` for the
-//! bounded target, the working set among them as one `f64` per variable)
-//! plus `2 (NZ + NU)` indices. Measured with
+//! `NU`, and the active-set scratch of `n = NZ` variables (and of `n = NU`
+//! for the bounded target): `3 n^2 + 10 n`, of which `2 n^2 + 4 n` are the
+//! factors [`BoxQp::prepare`] makes at start-up (a saturation at the start
+//! of the horizon then needs no factorisation at run time), plus `2 n`
+//! indices. Measured with
 //! `size_of` (`cargo test -p amb-embedded --test const_design -- --nocapture`):
 //!
 //! | design | design data | controller state |
 //! |---|---|---|
-//! | the paper's rig, N = 12 ([`PaperDesign`]) | 3,320 bytes | 2,368 bytes |
-//! | the rotor's centralised design, N = 12 (`Design<8, 4, 12, 4, 4, 48>`) | 52,328 bytes | 23,344 bytes |
+//! | the paper's rig, N = 12 ([`PaperDesign`]) | 3,320 bytes | 5,240 bytes |
+//! | the rotor's centralised design, N = 12 (`Design<8, 4, 12, 4, 4, 48>`) | 52,328 bytes | 62,576 bytes |
 //!
 //! # Building for a microcontroller
 //!

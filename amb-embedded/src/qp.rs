@@ -19,7 +19,16 @@
 //! of `W` or `H` runs over the row (`W` and `H` are symmetric, so a row is
 //! a column), which the compiler vectorises. When every variable is at a
 //! bound (the common case of a long saturation), an iteration is one
-//! product `H (v - z_u)` and a sign check.
+//! product `H (v - z_u)` and a sign check. The fixed variables' part of
+//! the gradient is carried from one working set to the next (one row of
+//! `H` added or removed).
+//!
+//! In an MPC the bounds saturate the first inputs of the horizon: the
+//! working set is a leading run of variables, or all but a trailing run.
+//! [`BoxQp::prepare`] factorises `W` in index order and `H` in reverse
+//! order once; the block of such a working set is then the leading block
+//! of one of them, and an iteration needs no gathering or factorising,
+//! only the triangular solves.
 //!
 //! The iterate stays feasible; an iteration steps towards the minimiser
 //! and stops at the first bound it would cross (which joins `B`), or, at
@@ -93,6 +102,33 @@ pub struct BoxQp<const N: usize> {
     cand: [f64; N],
     /// The bound multipliers at the candidate (zero on the free variables).
     mu: [f64; N],
+    /// `H[:, B] (v_B - z_u[B])`, the fixed variables' part of the gradient,
+    /// kept up to date from one working set to the next when `gfix_valid`.
+    gfix: [f64; N],
+    gfix_valid: bool,
+    /// `L D L'` of `W` in index order and of `H` in reverse index order
+    /// (row `r` is variable `N - 1 - r`), from [`BoxQp::prepare`]: the
+    /// block of a working set that is a leading run of variables (the
+    /// first inputs of the horizon at their bounds) or whose free
+    /// variables are a trailing run is their leading block, with nothing
+    /// to gather or factorise.
+    prefix: Option<Prefix<N>>,
+    /// Whether `prefix` belongs to this solve's `H` and `W`, once
+    /// `prefix_checked`.
+    prefix_matches: bool,
+    prefix_checked: bool,
+}
+
+/// See `BoxQp::prefix`.
+#[derive(Debug, Clone)]
+struct Prefix<const N: usize> {
+    w_l: [[f64; N]; N],
+    w_d: [f64; N],
+    h_l: [[f64; N]; N],
+    h_d: [f64; N],
+    /// The diagonals of the `H` and `W` they were made from.
+    h_diag: [f64; N],
+    w_diag: [f64; N],
 }
 
 impl<const N: usize> Default for BoxQp<N> {
@@ -145,7 +181,46 @@ impl<const N: usize> BoxQp<N> {
             sol: [0.0; N],
             cand: [0.0; N],
             mu: [0.0; N],
+            gfix: [0.0; N],
+            gfix_valid: false,
+            prefix: None,
+            prefix_matches: false,
+            prefix_checked: false,
         }
+    }
+
+    /// Factorises `W = h^-1` in index order and `h` in reverse order once
+    /// (at start-up: `O(N^3)`), for the solves with these `h` and `w` that
+    /// follow. A working set whose fixed variables are the first `b`, or
+    /// whose free ones are the last `k` (a saturation at the start of the
+    /// horizon), then costs a triangular solve instead of gathering and
+    /// factorising its block. Returns `false` (and solves keep working
+    /// without it) if either is not positive definite or not finite.
+    /// [`solve`](Self::solve) uses the factors only for the `h` and `w` they
+    /// were made from (it compares the diagonals).
+    pub fn prepare(&mut self, h: &[[f64; N]; N], w: &[[f64; N]; N]) -> bool {
+        let mut p = Prefix {
+            w_l: *w,
+            w_d: [0.0; N],
+            h_l: [[0.0; N]; N],
+            h_d: [0.0; N],
+            h_diag: [0.0; N],
+            w_diag: [0.0; N],
+        };
+        for (r, row) in p.h_l.iter_mut().enumerate() {
+            for (c, x) in row.iter_mut().enumerate() {
+                // variable N - 1 - r against N - 1 - c
+                let src = h.get(N - 1 - r).map(|hr| at(hr, N - 1 - c));
+                *x = src.unwrap_or(f64::NAN);
+            }
+        }
+        for (i, (hd, wd)) in p.h_diag.iter_mut().zip(&mut p.w_diag).enumerate() {
+            *hd = h.get(i).map_or(f64::NAN, |r| at(r, i));
+            *wd = w.get(i).map_or(f64::NAN, |r| at(r, i));
+        }
+        let ok = ldl_factor(&mut p.w_l, &mut p.w_d, N) && ldl_factor(&mut p.h_l, &mut p.h_d, N);
+        self.prefix = ok.then_some(p);
+        ok
     }
 
     /// The working set the last solve ended with (all free after an
@@ -212,6 +287,8 @@ impl<const N: usize> BoxQp<N> {
             };
         }
         let mut it = 0;
+        self.gfix_valid = false;
+        self.prefix_checked = false;
         if free == 0 {
             // every variable clamped (a long saturation): the first
             // iteration is the `H` route with no free block, in whole
@@ -224,6 +301,8 @@ impl<const N: usize> BoxQp<N> {
             for (m, &gi) in self.mu.iter_mut().zip(&g) {
                 *m = -gi;
             }
+            self.gfix = g;
+            self.gfix_valid = true;
             if !all_finite(&self.mu) {
                 return QpStatus {
                     outcome: QpOutcome::Failed,
@@ -231,11 +310,7 @@ impl<const N: usize> BoxQp<N> {
                 };
             }
             match self.worst_multiplier() {
-                Some(i) => {
-                    if let Some(s) = self.side.get_mut(i) {
-                        *s = 0.0;
-                    }
-                }
+                Some(i) => self.release(i, h, z, z_u),
                 None => {
                     return QpStatus {
                         outcome: QpOutcome::Optimal,
@@ -258,17 +333,16 @@ impl<const N: usize> BoxQp<N> {
                     if let (Some(zi), Some(s)) = (z.get_mut(i), self.side.get_mut(i)) {
                         *zi = at_side(side, at(lb, i), at(ub, i), *zi);
                         *s = side;
+                        if let (true, Some(hi)) = (self.gfix_valid, h.get(i)) {
+                            axpy(&mut self.gfix, *zi - at(z_u, i), hi);
+                        }
                     }
                     continue;
                 }
             }
             // at the working set's minimiser: release the worst multiplier
             match self.worst_multiplier() {
-                Some(i) => {
-                    if let Some(s) = self.side.get_mut(i) {
-                        *s = 0.0;
-                    }
-                }
+                Some(i) => self.release(i, h, z, z_u),
                 None => {
                     return QpStatus {
                         outcome: QpOutcome::Optimal,
@@ -280,6 +354,18 @@ impl<const N: usize> BoxQp<N> {
         QpStatus {
             outcome: QpOutcome::IterationLimit,
             iterations: it,
+        }
+    }
+
+    /// Frees variable `i` (which stays at its bound for now), and removes
+    /// it from the fixed part of the gradient.
+    #[inline(always)]
+    fn release(&mut self, i: usize, h: &[[f64; N]; N], z: &[f64; N], z_u: &[f64; N]) {
+        if let Some(s) = self.side.get_mut(i) {
+            *s = 0.0;
+        }
+        if let (true, Some(hi)) = (self.gfix_valid, h.get(i)) {
+            axpy(&mut self.gfix, at(z_u, i) - at(z, i), hi);
         }
     }
 
@@ -329,6 +415,25 @@ impl<const N: usize> BoxQp<N> {
             }
         }
         blocking
+    }
+
+    /// Whether the prefix factors are this solve's (compared once per
+    /// solve, when first wanted).
+    #[inline(always)]
+    fn prefix_usable(&mut self, h: &[[f64; N]; N], w: &[[f64; N]; N]) -> bool {
+        if !self.prefix_checked {
+            self.prefix_checked = true;
+            self.prefix_matches = self.prefix.as_ref().is_some_and(|p| {
+                let same = |m: &[[f64; N]; N], d: &[f64; N]| {
+                    m.iter()
+                        .zip(d)
+                        .enumerate()
+                        .fold(true, |ok, (i, (row, &x))| ok & (at(row, i) == x))
+                };
+                same(h, &p.h_diag) && same(w, &p.w_diag)
+            });
+        }
+        self.prefix_matches
     }
 
     /// The fixed variable whose multiplier has the largest wrong sign, if
@@ -395,9 +500,9 @@ impl<const N: usize> BoxQp<N> {
             k += usize::from(is_free);
         }
         let ok = if b <= k {
-            self.w_route(w, z_u, b)
+            self.w_route(h, w, z_u, b)
         } else {
-            self.h_route(h, z_u, k)
+            self.h_route(h, w, z_u, k)
         };
         if !(ok && all_finite(&self.cand) && all_finite(&self.mu)) {
             return None;
@@ -407,20 +512,28 @@ impl<const N: usize> BoxQp<N> {
 
     /// `W_BB mu = z_u[B] - v_B`, then `cand_F = (z_u - W[:, B] mu)_F`.
     #[inline(always)]
-    fn w_route(&mut self, w: &[[f64; N]; N], z_u: &[f64; N], b: usize) -> bool {
-        for (r, &ir) in self.fixed.iter().enumerate().take(b) {
-            let (Some(src), Some(dst), Some(s)) =
-                (w.get(ir), self.block.get_mut(r), self.sol.get_mut(r))
-            else {
-                return false;
-            };
-            for (x, &ic) in dst.iter_mut().zip(&self.fixed).take(b) {
-                *x = at(src, ic);
-            }
+    fn w_route(&mut self, h: &[[f64; N]; N], w: &[[f64; N]; N], z_u: &[f64; N], b: usize) -> bool {
+        for (s, &ir) in self.sol.iter_mut().zip(&self.fixed).take(b) {
             *s = at(z_u, ir) - at(&self.cand, ir);
         }
-        if !ldl_solve(&mut self.block, &mut self.diag, &mut self.sol, b) {
-            return false;
+        // the fixed variables are 0..b (the list is in index order)
+        let leading = b > 0 && self.fixed.get(b - 1) == Some(&(b - 1)) && self.prefix_usable(h, w);
+        match &self.prefix {
+            Some(p) if leading => ldl_solve(&p.w_l, &p.w_d, &mut self.sol, b),
+            _ => {
+                for (r, &ir) in self.fixed.iter().enumerate().take(b) {
+                    let (Some(src), Some(dst)) = (w.get(ir), self.block.get_mut(r)) else {
+                        return false;
+                    };
+                    for (x, &ic) in dst.iter_mut().zip(&self.fixed).take(b) {
+                        *x = at(src, ic);
+                    }
+                }
+                if !ldl_factor(&mut self.block, &mut self.diag, b) {
+                    return false;
+                }
+                ldl_solve(&self.block, &self.diag, &mut self.sol, b);
+            }
         }
         // accumulated in a local: it stays in registers
         let mut t = *z_u;
@@ -445,25 +558,45 @@ impl<const N: usize> BoxQp<N> {
     /// the variables are fixed here, so `H delta_B` runs over every row of
     /// `H` (`delta` is zero on the free ones) without an index list.
     #[inline(always)]
-    fn h_route(&mut self, h: &[[f64; N]; N], z_u: &[f64; N], k: usize) -> bool {
-        // accumulated in a local: it stays in registers
-        let mut g = [0.0; N];
-        for ((hj, &c), &zu) in h.iter().zip(&self.cand).zip(z_u) {
-            axpy(&mut g, c - zu, hj);
-        }
-        for (r, &i) in self.free.iter().enumerate().take(k) {
-            let (Some(src), Some(dst), Some(s)) =
-                (h.get(i), self.block.get_mut(r), self.sol.get_mut(r))
-            else {
-                return false;
-            };
-            for (x, &jc) in dst.iter_mut().zip(&self.free).take(k) {
-                *x = at(src, jc);
+    fn h_route(&mut self, h: &[[f64; N]; N], w: &[[f64; N]; N], z_u: &[f64; N], k: usize) -> bool {
+        if !self.gfix_valid {
+            // accumulated in a local: it stays in registers
+            let mut g = [0.0; N];
+            for ((hj, &c), &zu) in h.iter().zip(&self.cand).zip(z_u) {
+                axpy(&mut g, c - zu, hj);
             }
-            *s = -at(&g, i);
+            self.gfix = g;
+            self.gfix_valid = true;
         }
-        if !ldl_solve(&mut self.block, &mut self.diag, &mut self.sol, k) {
-            return false;
+        let mut g = self.gfix;
+        // the free variables are N-k..N (the list is in index order): with
+        // the reverse factors, row r is variable N-1-r
+        let trailing = k > 0 && self.free.first() == Some(&(N - k)) && self.prefix_usable(h, w);
+        match &self.prefix {
+            Some(p) if trailing => {
+                for (s, &i) in self.sol.iter_mut().zip(self.free.iter().take(k).rev()) {
+                    *s = -at(&g, i);
+                }
+                ldl_solve(&p.h_l, &p.h_d, &mut self.sol, k);
+                self.sol.get_mut(..k).unwrap_or_default().reverse();
+            }
+            _ => {
+                for (r, &i) in self.free.iter().enumerate().take(k) {
+                    let (Some(src), Some(dst), Some(s)) =
+                        (h.get(i), self.block.get_mut(r), self.sol.get_mut(r))
+                    else {
+                        return false;
+                    };
+                    for (x, &jc) in dst.iter_mut().zip(&self.free).take(k) {
+                        *x = at(src, jc);
+                    }
+                    *s = -at(&g, i);
+                }
+                if !ldl_factor(&mut self.block, &mut self.diag, k) {
+                    return false;
+                }
+                ldl_solve(&self.block, &self.diag, &mut self.sol, k);
+            }
         }
         for (&j, &x) in self.free.iter().zip(&self.sol).take(k) {
             let (Some(hj), Some(c)) = (h.get(j), self.cand.get_mut(j)) else {
@@ -479,16 +612,11 @@ impl<const N: usize> BoxQp<N> {
     }
 }
 
-/// Factorises the leading `m x m` block of `a` (symmetric) as `L D L'` in
-/// place (`L` below the diagonal; `D` into `diag`) and solves `a x = rhs`
-/// into `rhs`; `false` if the block is not positive definite.
+/// Factorises the leading `m x m` block of `a` (symmetric; on and below
+/// the diagonal read) as `L D L'` in place (`L` below the diagonal, `D`
+/// into `diag`); `false` if the block is not positive definite.
 #[inline(always)]
-fn ldl_solve<const N: usize>(
-    a: &mut [[f64; N]; N],
-    diag: &mut [f64; N],
-    rhs: &mut [f64; N],
-    m: usize,
-) -> bool {
+fn ldl_factor<const N: usize>(a: &mut [[f64; N]; N], diag: &mut [f64; N], m: usize) -> bool {
     for r in 0..m {
         let Some((done, rest)) = a.split_at_mut_checked(r) else {
             return false;
@@ -518,13 +646,20 @@ fn ldl_solve<const N: usize>(
             *x = d;
         }
     }
+    true
+}
+
+/// Solves `L D L' x = rhs` into `rhs` with the factors of the leading
+/// `m x m` block.
+#[inline(always)]
+fn ldl_solve<const N: usize>(a: &[[f64; N]; N], diag: &[f64; N], rhs: &mut [f64; N], m: usize) {
     // L y = rhs
     for (r, lr) in a.iter().enumerate().take(m) {
         let Some((head, tail)) = rhs.split_at_mut_checked(r) else {
-            return false;
+            return;
         };
         let Some(x) = tail.first_mut() else {
-            return false;
+            return;
         };
         for (l, y) in lr.iter().zip(head.iter()) {
             *x -= l * y;
@@ -541,5 +676,4 @@ fn ldl_solve<const N: usize>(
             *x -= l * xr;
         }
     }
-    true
 }

@@ -342,3 +342,69 @@ fn one_variable_is_the_clamped_minimiser() {
     let st = qp.solve(&[[2.0]], &[[0.5]], &[0.25], &[-1.0], &[1.0], 10, &mut z);
     assert_eq!((st.outcome, z[0]), (QpOutcome::Unconstrained, 0.25));
 }
+
+/// A problem cut on a leading run of variables (the fixed set is `0..j`)
+/// or everywhere but a trailing run (the free set is `N-k..N`): the
+/// working sets the prefix factors of [`BoxQp::prepare`] serve.
+fn runs<const N: usize>(rng: &mut Rng, leading: bool) -> Problem<N> {
+    let (h, w, mut z_u, lb, ub) = problem::<N>(rng, 0.0);
+    let j = ((rng.next() + 1.0) / 2.0 * (N as f64 + 1.0)) as usize;
+    let side = rng.next().signum();
+    for i in 0..N {
+        let cut = if leading { i < j } else { i < N - j.min(N) };
+        if cut {
+            z_u[i] = if side > 0.0 { ub[i] + 2.0 } else { lb[i] - 2.0 };
+        }
+    }
+    (h, w, z_u, lb, ub)
+}
+
+#[test]
+fn prepared_factors_give_the_same_optimum() {
+    let mut rng = Rng(99);
+    let (mut plain, mut prepared) = (BoxQp::<12>::new(), BoxQp::<12>::new());
+    for case in 0..3000 {
+        let (h, w, z_u, lb, ub) = match case % 3 {
+            0 => runs::<12>(&mut rng, true),
+            1 => runs::<12>(&mut rng, false),
+            _ => problem::<12>(&mut rng, 0.5),
+        };
+        assert!(prepared.prepare(&h, &w));
+        let q = q_of(&h, &z_u);
+        let (mut z1, mut z2) = ([0.0; 12], [0.0; 12]);
+        let s1 = plain.solve(&h, &w, &z_u, &lb, &ub, 100, &mut z1);
+        let s2 = prepared.solve(&h, &w, &z_u, &lb, &ub, 100, &mut z2);
+        assert_eq!(s1, s2, "case {case}");
+        assert!(kkt_violation(&h, &q, &lb, &ub, &z2) < 1e-9, "case {case}");
+        for (a, b) in z1.iter().zip(&z2) {
+            assert!(
+                (a - b).abs() <= 1e-9 * (1.0 + a.abs()),
+                "case {case}: {a} vs {b}"
+            );
+        }
+    }
+}
+
+#[test]
+fn factors_of_other_matrices_are_not_used() {
+    // prepared for one problem, solving another: still its optimum
+    let mut rng = Rng(4242);
+    let mut qp = BoxQp::<12>::new();
+    let (h0, w0, ..) = problem::<12>(&mut rng, 0.0);
+    assert!(qp.prepare(&h0, &w0));
+    for _ in 0..500 {
+        let (h, w, z_u, lb, ub) = runs::<12>(&mut rng, true);
+        let q = q_of(&h, &z_u);
+        let mut z = [0.0; 12];
+        let st = qp.solve(&h, &w, &z_u, &lb, &ub, 100, &mut z);
+        assert!(matches!(
+            st.outcome,
+            QpOutcome::Optimal | QpOutcome::Unconstrained
+        ));
+        assert!(kkt_violation(&h, &q, &lb, &ub, &z) < 1e-9);
+    }
+    // a matrix that is not positive definite is not prepared
+    let mut bad = h0;
+    bad[0][0] = -1.0;
+    assert!(!qp.prepare(&bad, &w0));
+}

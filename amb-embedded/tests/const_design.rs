@@ -107,7 +107,10 @@ fn counted(nx: usize, nd: usize, nu: usize, ny: usize, nz: usize) -> (usize, usi
         + ny * nd
         + nx * (nu + nd)
         + 2;
-    let state = (na + nu + 2 * ny) + (nx + nu) + 4 * nz + nu + nz * nz + 5 * nz + nu * nu + 5 * nu;
+    // each active-set scratch of n variables: the block n^2, its prefix
+    // factors 2 n^2 + 4 n, and six vectors
+    let scratch = |n: usize| 3 * n * n + 10 * n;
+    let state = (na + nu + 2 * ny) + (nx + nu) + 4 * nz + nu + scratch(nz) + scratch(nu);
     (8 * design, 8 * state + 16 * (nz + nu))
 }
 
