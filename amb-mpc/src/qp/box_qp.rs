@@ -12,7 +12,12 @@
 //! current (feasible) iterate is returned with
 //! [`BoxQpOutcome::IterationLimit`].
 //!
-//! Memory: `4 n^2 + 2 n` floats, `n` indices and `n` flags, allocated in
+//! When the free variables are a trailing run (in an MPC: the first inputs
+//! of the horizon at their bounds, the common saturation), `H_FF` is the
+//! leading block of `H` factorised once in reverse order, and an
+//! iteration needs only the triangular solves.
+//!
+//! Memory: `5 n^2 + 2 n` floats, `n` indices and `n` flags, allocated in
 //! [`BoxQp::new`].
 
 use std::sync::Arc;
@@ -58,6 +63,11 @@ pub struct BoxQpFactors {
     /// `H` column-major as a flat slice (symmetric: column j is row j).
     h_flat: Vec<f64>,
     h_inv: DMatrix<f64>,
+    /// The lower Cholesky factor of `H` in reverse index order (row `r` is
+    /// variable `n - 1 - r`), column-major: when the free variables are a
+    /// trailing run `n-k..n` (the first inputs of the horizon at their
+    /// bounds), `H_FF` is its leading `k x k` block, already factorised.
+    rev_chol: Vec<f64>,
     max_iterations: u32,
 }
 
@@ -87,12 +97,15 @@ impl BoxQp {
         let n = h.nrows();
         let h_inv = h.clone().cholesky()?.inverse();
         let h_flat = h.as_slice().to_vec();
+        let reversed = DMatrix::from_fn(n, n, |i, j| h[(n - 1 - i, n - 1 - j)]);
+        let rev_chol = reversed.cholesky()?.l().as_slice().to_vec();
         Some(Self {
             f: Arc::new(BoxQpFactors {
                 n,
                 h,
                 h_flat,
                 h_inv,
+                rev_chol,
                 max_iterations,
             }),
             n,
@@ -290,6 +303,47 @@ impl BoxQp {
         }
     }
 
+    /// [`free_subproblem`](Self::free_subproblem) for free variables
+    /// `n-k..n`, with the leading block of the reverse-order factor.
+    fn trailing_subproblem(&mut self, q: &DVector<f64>, zs: &[f64]) -> bool {
+        let (n, k) = (self.n, self.free.len());
+        let l = &self.f.rev_chol;
+        // rhs in reverse order: position r is variable n - 1 - r
+        for r in 0..k {
+            let i = n - 1 - r;
+            let row = &self.f.h_flat[i * n..(i + 1) * n];
+            let mut s = -q[i];
+            for j in 0..n - k {
+                s -= row[j] * zs[j];
+            }
+            self.rhs[r] = s;
+        }
+        // L y = rhs, then L' x = y (L column-major, stride n)
+        for r in 0..k {
+            let mut s = self.rhs[r];
+            for p in 0..r {
+                s -= l[p * n + r] * self.rhs[p];
+            }
+            let d = l[r * n + r];
+            if !(d > 0.0 && d.is_finite()) {
+                return false;
+            }
+            self.rhs[r] = s / d;
+        }
+        for r in (0..k).rev() {
+            let mut s = self.rhs[r];
+            for p in (r + 1)..k {
+                s -= l[r * n + p] * self.rhs[p];
+            }
+            self.rhs[r] = s / l[r * n + r];
+        }
+        // cand is indexed like free (ascending): free[a] = n - k + a
+        for a in 0..k {
+            self.cand[a] = self.rhs[k - 1 - a];
+        }
+        true
+    }
+
     /// Solves `H_FF z_F = -(q_F + H_FB z_B)` into `cand` (indexed like
     /// `free`). Returns `false` if `H_FF` is not positive definite.
     fn free_subproblem(&mut self, q: &DVector<f64>, z: &DVector<f64>) -> bool {
@@ -301,8 +355,11 @@ impl BoxQp {
             }
         }
         let k = self.free.len();
-        // rhs = -(q_F + H_FB z_B) and H_FF (column-major k x k in chol)
         let zs = z.as_slice();
+        if k > 0 && self.free[0] == n - k {
+            return self.trailing_subproblem(q, zs);
+        }
+        // rhs = -(q_F + H_FB z_B) and H_FF (column-major k x k in chol)
         for (a, &i) in self.free.iter().enumerate() {
             let row = &self.f.h_flat[i * n..(i + 1) * n];
             let mut r = -q[i];
