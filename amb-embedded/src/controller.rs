@@ -338,12 +338,10 @@ impl<
                 *z -= fi * a + fci * b;
             }
         }
-        // the bounds u_min - u_T <= z <= u_max - u_T of every stage
-        for (lbs, ubs) in self
-            .lb
-            .chunks_exact_mut(NU)
-            .zip(self.ub.chunks_exact_mut(NU))
-        {
+        // the bounds u_min - u_T <= z <= u_max - u_T of every stage, in
+        // locals the compiler keeps in registers
+        let (mut lb, mut ub) = ([0.0; NZ], [0.0; NZ]);
+        for (lbs, ubs) in lb.chunks_exact_mut(NU).zip(ub.chunks_exact_mut(NU)) {
             for ((l, h), ((lo, hi), ut)) in lbs
                 .iter_mut()
                 .zip(ubs.iter_mut())
@@ -353,15 +351,15 @@ impl<
                 *h = hi - ut;
             }
         }
-        self.z_u = z_u;
+        (self.z_u, self.lb, self.ub) = (z_u, lb, ub);
         if !finite(&z_u) {
             return failed;
         }
         // whether z_u is inside them (the common, unconstrained period)
         let inside = z_u
             .iter()
-            .zip(&self.lb)
-            .zip(&self.ub)
+            .zip(&lb)
+            .zip(&ub)
             .fold(true, |ok, ((z, l), h)| ok & (z >= l) & (z <= h));
         if inside {
             self.z = z_u;
