@@ -289,7 +289,7 @@ impl<const N: usize> BoxQp<N> {
         let mut it = 0;
         self.gfix_valid = false;
         self.prefix_checked = false;
-        if free == 0 {
+        if free == 0 && max_iterations > 0 {
             // every variable clamped (a long saturation): the first
             // iteration is the `H` route with no free block, in whole
             // vectors and without index lists

@@ -328,9 +328,19 @@ fn bad_data_fails_without_panicking() {
     assert_eq!(st.outcome, QpOutcome::Failed);
     // the iteration cap is kept, and the point is feasible
     let (h, w, z_u, lb, ub) = problem::<12>(&mut rng, 1.0);
-    let st = qp.solve(&h, &w, &z_u, &lb, &ub, 1, &mut z);
-    assert!(st.iterations <= 1);
-    assert!((0..12).all(|i| z[i] >= lb[i] && z[i] <= ub[i]));
+    for cap in [0, 1] {
+        let st = qp.solve(&h, &w, &z_u, &lb, &ub, cap, &mut z);
+        assert!(st.iterations <= cap, "{st:?} with a cap of {cap}");
+        assert!((0..12).all(|i| z[i] >= lb[i] && z[i] <= ub[i]));
+    }
+    // every variable clamped, no iteration allowed
+    let mut far = z_u;
+    for (i, v) in far.iter_mut().enumerate() {
+        *v = ub[i] + 10.0;
+    }
+    let st = qp.solve(&h, &w, &far, &lb, &ub, 0, &mut z);
+    assert_eq!((st.outcome, st.iterations), (QpOutcome::IterationLimit, 0));
+    assert_eq!(z, ub);
 }
 
 #[test]
