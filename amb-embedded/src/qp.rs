@@ -72,10 +72,14 @@ pub enum BoundState {
     Upper,
 }
 
-const FAILED: QpStatus = QpStatus {
-    outcome: QpOutcome::Failed,
-    iterations: 0,
-};
+const FAILED: QpStatus = status(QpOutcome::Failed, 0);
+
+const fn status(outcome: QpOutcome, iterations: u32) -> QpStatus {
+    QpStatus {
+        outcome,
+        iterations,
+    }
+}
 
 /// Multipliers this small against the largest one are rounding noise.
 const RELEASE_TOLERANCE: f64 = 1e-14;
@@ -135,6 +139,17 @@ impl<const N: usize> Default for BoxQp<N> {
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// The data of one solve: `H`, `W = H^-1`, the unconstrained minimiser
+/// and the bounds.
+#[derive(Clone, Copy)]
+struct Data<'a, const N: usize> {
+    h: &'a [[f64; N]; N],
+    w: &'a [[f64; N]; N],
+    z_u: &'a [f64; N],
+    lb: &'a [f64; N],
+    ub: &'a [f64; N],
 }
 
 /// Entry `i` (`NaN` out of range, which fails the solve's finite checks).
@@ -273,19 +288,14 @@ impl<const N: usize> BoxQp<N> {
             free += usize::from(!(below | above));
         }
         if free == N {
-            return QpStatus {
-                outcome: QpOutcome::Unconstrained,
-                iterations: 0,
-            };
+            return status(QpOutcome::Unconstrained, 0);
         }
         if N == 1 {
             // a convex parabola on an interval: the clamped minimiser is the
             // optimum (the one iteration the general method would take)
-            return QpStatus {
-                outcome: QpOutcome::Optimal,
-                iterations: 1,
-            };
+            return status(QpOutcome::Optimal, 1);
         }
+        let p = Data { h, w, z_u, lb, ub };
         let mut it = 0;
         self.gfix_valid = false;
         self.prefix_checked = false;
@@ -304,31 +314,19 @@ impl<const N: usize> BoxQp<N> {
             self.gfix = g;
             self.gfix_valid = true;
             if !all_finite(&self.mu) {
-                return QpStatus {
-                    outcome: QpOutcome::Failed,
-                    iterations: it,
-                };
+                return status(QpOutcome::Failed, it);
             }
-            match self.worst_multiplier() {
-                Some(i) => self.release(i, h, z, z_u),
-                None => {
-                    return QpStatus {
-                        outcome: QpOutcome::Optimal,
-                        iterations: it,
-                    }
-                }
+            if !self.release_worst(&p, z) {
+                return status(QpOutcome::Optimal, it);
             }
         }
         while it < max_iterations {
             it += 1;
-            let Some(k) = self.candidate(h, w, z_u, lb, ub) else {
-                return QpStatus {
-                    outcome: QpOutcome::Failed,
-                    iterations: it,
-                };
+            let Some(k) = self.candidate(&p) else {
+                return status(QpOutcome::Failed, it);
             };
             if k > 0 {
-                if let Some((i, side)) = self.step(z, lb, ub) {
+                if let Some((i, side)) = self.step(&p, z) {
                     // a bound blocks the step: it joins the working set
                     if let (Some(zi), Some(s)) = (z.get_mut(i), self.side.get_mut(i)) {
                         *zi = at_side(side, at(lb, i), at(ub, i), *zi);
@@ -340,27 +338,33 @@ impl<const N: usize> BoxQp<N> {
                     continue;
                 }
             }
-            // at the working set's minimiser: release the worst multiplier
-            match self.worst_multiplier() {
-                Some(i) => self.release(i, h, z, z_u),
-                None => {
-                    return QpStatus {
-                        outcome: QpOutcome::Optimal,
-                        iterations: it,
-                    }
-                }
+            // at the working set's minimiser
+            if !self.release_worst(&p, z) {
+                return status(QpOutcome::Optimal, it);
             }
         }
-        QpStatus {
-            outcome: QpOutcome::IterationLimit,
-            iterations: it,
+        status(QpOutcome::IterationLimit, it)
+    }
+
+    /// Releases the fixed variable whose multiplier has the largest wrong
+    /// sign; `false` if there is none (the working set's minimiser is the
+    /// optimum).
+    #[inline(always)]
+    fn release_worst(&mut self, p: &Data<'_, N>, z: &[f64; N]) -> bool {
+        match self.worst_multiplier() {
+            Some(i) => {
+                self.release(i, p, z);
+                true
+            }
+            None => false,
         }
     }
 
     /// Frees variable `i` (which stays at its bound for now), and removes
     /// it from the fixed part of the gradient.
     #[inline(always)]
-    fn release(&mut self, i: usize, h: &[[f64; N]; N], z: &[f64; N], z_u: &[f64; N]) {
+    fn release(&mut self, i: usize, p: &Data<'_, N>, z: &[f64; N]) {
+        let Data { h, z_u, .. } = *p;
         if let Some(s) = self.side.get_mut(i) {
             *s = 0.0;
         }
@@ -374,7 +378,8 @@ impl<const N: usize> BoxQp<N> {
     /// bound, or `None` when the whole step was taken (`z` is the
     /// candidate).
     #[inline(always)]
-    fn step(&self, z: &mut [f64; N], lb: &[f64; N], ub: &[f64; N]) -> Option<(usize, f64)> {
+    fn step(&self, p: &Data<'_, N>, z: &mut [f64; N]) -> Option<(usize, f64)> {
+        let Data { lb, ub, .. } = *p;
         let mut alpha = 1.0f64;
         let mut blocking: Option<(usize, f64)> = None;
         for (i, ((((&c, &zi), &l), &u), &s)) in self
@@ -420,17 +425,18 @@ impl<const N: usize> BoxQp<N> {
     /// Whether the prefix factors are this solve's (compared once per
     /// solve, when first wanted).
     #[inline(always)]
-    fn prefix_usable(&mut self, h: &[[f64; N]; N], w: &[[f64; N]; N]) -> bool {
+    fn prefix_usable(&mut self, p: &Data<'_, N>) -> bool {
+        let Data { h, w, .. } = *p;
         if !self.prefix_checked {
             self.prefix_checked = true;
-            self.prefix_matches = self.prefix.as_ref().is_some_and(|p| {
+            self.prefix_matches = self.prefix.as_ref().is_some_and(|f| {
                 let same = |m: &[[f64; N]; N], d: &[f64; N]| {
                     m.iter()
                         .zip(d)
                         .enumerate()
                         .fold(true, |ok, (i, (row, &x))| ok & (at(row, i) == x))
                 };
-                same(h, &p.h_diag) && same(w, &p.w_diag)
+                same(h, &f.h_diag) && same(w, &f.w_diag)
             });
         }
         self.prefix_matches
@@ -466,14 +472,8 @@ impl<const N: usize> BoxQp<N> {
     /// `None` if the factorised block is not positive definite or a number
     /// is not finite.
     #[inline(always)]
-    fn candidate(
-        &mut self,
-        h: &[[f64; N]; N],
-        w: &[[f64; N]; N],
-        z_u: &[f64; N],
-        lb: &[f64; N],
-        ub: &[f64; N],
-    ) -> Option<usize> {
+    fn candidate(&mut self, p: &Data<'_, N>) -> Option<usize> {
+        let Data { z_u, lb, ub, .. } = *p;
         // every variable at its bound (fixed) or at z_u (free, for now),
         // in one pass of whole vectors
         for ((((c, &s), &zu), &l), &u) in self
@@ -500,9 +500,9 @@ impl<const N: usize> BoxQp<N> {
             k += usize::from(is_free);
         }
         let ok = if b <= k {
-            self.w_route(h, w, z_u, b)
+            self.w_route(p, b)
         } else {
-            self.h_route(h, w, z_u, k)
+            self.h_route(p, k)
         };
         if !(ok && all_finite(&self.cand) && all_finite(&self.mu)) {
             return None;
@@ -512,14 +512,15 @@ impl<const N: usize> BoxQp<N> {
 
     /// `W_BB mu = z_u[B] - v_B`, then `cand_F = (z_u - W[:, B] mu)_F`.
     #[inline(always)]
-    fn w_route(&mut self, h: &[[f64; N]; N], w: &[[f64; N]; N], z_u: &[f64; N], b: usize) -> bool {
+    fn w_route(&mut self, p: &Data<'_, N>, b: usize) -> bool {
+        let Data { w, z_u, .. } = *p;
         for (s, &ir) in self.sol.iter_mut().zip(&self.fixed).take(b) {
             *s = at(z_u, ir) - at(&self.cand, ir);
         }
         // the fixed variables are 0..b (the list is in index order)
-        let leading = b > 0 && self.fixed.get(b - 1) == Some(&(b - 1)) && self.prefix_usable(h, w);
+        let leading = b > 0 && self.fixed.get(b - 1) == Some(&(b - 1)) && self.prefix_usable(p);
         match &self.prefix {
-            Some(p) if leading => ldl_solve(&p.w_l, &p.w_d, &mut self.sol, b),
+            Some(f) if leading => ldl_solve(&f.w_l, &f.w_d, &mut self.sol, b),
             _ => {
                 for (r, &ir) in self.fixed.iter().enumerate().take(b) {
                     let (Some(src), Some(dst)) = (w.get(ir), self.block.get_mut(r)) else {
@@ -558,7 +559,8 @@ impl<const N: usize> BoxQp<N> {
     /// the variables are fixed here, so `H delta_B` runs over every row of
     /// `H` (`delta` is zero on the free ones) without an index list.
     #[inline(always)]
-    fn h_route(&mut self, h: &[[f64; N]; N], w: &[[f64; N]; N], z_u: &[f64; N], k: usize) -> bool {
+    fn h_route(&mut self, p: &Data<'_, N>, k: usize) -> bool {
+        let Data { h, z_u, .. } = *p;
         if !self.gfix_valid {
             // accumulated in a local: it stays in registers
             let mut g = [0.0; N];
@@ -571,13 +573,13 @@ impl<const N: usize> BoxQp<N> {
         let mut g = self.gfix;
         // the free variables are N-k..N (the list is in index order): with
         // the reverse factors, row r is variable N-1-r
-        let trailing = k > 0 && self.free.first() == Some(&(N - k)) && self.prefix_usable(h, w);
+        let trailing = k > 0 && self.free.first() == Some(&(N - k)) && self.prefix_usable(p);
         match &self.prefix {
-            Some(p) if trailing => {
+            Some(f) if trailing => {
                 for (s, &i) in self.sol.iter_mut().zip(self.free.iter().take(k).rev()) {
                     *s = -at(&g, i);
                 }
-                ldl_solve(&p.h_l, &p.h_d, &mut self.sol, k);
+                ldl_solve(&f.h_l, &f.h_d, &mut self.sol, k);
                 self.sol.get_mut(..k).unwrap_or_default().reverse();
             }
             _ => {
