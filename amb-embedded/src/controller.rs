@@ -214,15 +214,23 @@ impl<
             &d.open_loop
         };
         let (mut z_next, mut e_next) = ([0.0; NA], [0.0; NY]);
-        apply(
-            psi,
-            &self.za,
-            &self.wu,
-            &self.wy,
-            &self.we,
-            &mut z_next,
-            &mut e_next,
-        );
+        if d.filter {
+            apply(
+                psi,
+                &self.za,
+                &self.wu,
+                &self.wy,
+                &self.we,
+                &mut z_next,
+                &mut e_next,
+            );
+        } else {
+            // the predictor form carries no innovation: its `e` blocks are
+            // zero (eq 13)
+            mul(&psi.zz, &self.za, &mut z_next);
+            mul_add(&psi.zu, &self.wu, &mut z_next);
+            mul_add(&psi.zy, &self.wy, &mut z_next);
+        }
         if !(finite(&z_next) && finite(&e_next)) {
             self.pending_valid = false;
             return EstimatorStatus::OutOfRange;

@@ -119,6 +119,10 @@ pub enum DesignError {
     /// A number is not finite (`max_abs_measurement` may be infinite), or
     /// `ts <= 0`, or `u_min > u_max`.
     Values,
+    /// A predictor-form estimator (eq 13) with a nonzero innovation block
+    /// (`ze`, `ez`, `eu`, `ey` or `ee`): that form carries no innovation,
+    /// and its period skips those blocks.
+    PredictorInnovation,
 }
 
 impl<
@@ -166,6 +170,18 @@ impl<
             s.g_d.iter().for_each(|r| all(r));
             s.s_u.iter().for_each(|r| all(r));
             s.s_d.iter().for_each(|r| all(r));
+        }
+        let innovation_free = |f: &Fused<NA, NU, NY>| {
+            let zero = |m: &[f64]| m.iter().all(|&x| x == 0.0);
+            f.ze.iter().all(|r| zero(r))
+                && f.ez.iter().all(|r| zero(r))
+                && f.eu.iter().all(|r| zero(r))
+                && f.ey.iter().all(|r| zero(r))
+                && f.ee.iter().all(|r| zero(r))
+        };
+        let predictor_ok = innovation_free(&self.corrected) && innovation_free(&self.open_loop);
+        if !self.filter && !predictor_ok {
+            return Err(DesignError::PredictorInnovation);
         }
         let bounds = self
             .u_min

@@ -17,7 +17,8 @@ mod paper {
 }
 
 use amb_embedded::{
-    Controller, EstimatorStatus, LoadError, PaperController, PaperDesign, QpOutcome, TargetStatus,
+    Controller, DesignError, EstimatorStatus, LoadError, PaperController, PaperDesign, QpOutcome,
+    TargetStatus,
 };
 
 const BYTES: &[u8] = include_bytes!("data/paper_design.bin");
@@ -90,6 +91,30 @@ fn hostile_inputs_give_a_status_not_a_panic() {
     }
     assert!(!c.reset(&[f64::NAN, 0.0], &[0.0]));
     assert!(!c.set_last_input(&[f64::INFINITY]));
+}
+
+#[test]
+fn a_predictor_design_with_an_innovation_block_is_refused() {
+    // the predictor form's period skips the innovation blocks, so a design
+    // that has one is not run
+    assert!(!paper::DESIGN.filter);
+    let mut bad = paper::DESIGN;
+    bad.corrected.ze[1][0] = 1e-3;
+    assert_eq!(
+        Controller::new(&bad).map(|_| ()).unwrap_err(),
+        DesignError::PredictorInnovation
+    );
+    let mut bad = paper::DESIGN;
+    bad.open_loop.ee[0][0] = 0.5;
+    assert_eq!(
+        Controller::new(&bad).map(|_| ()).unwrap_err(),
+        DesignError::PredictorInnovation
+    );
+    // the same numbers in the filter form are its own business
+    let mut filter = paper::DESIGN;
+    filter.filter = true;
+    filter.corrected.ze[1][0] = 1e-3;
+    assert!(Controller::new(&filter).is_ok());
 }
 
 /// Bytes of `f64` data the crate docs count for a design and its state
