@@ -1,6 +1,7 @@
 //! One full control period (estimator update + target + MPC solve) on the
 //! paper's 1-DOF configuration (5 kHz, N = 12, Table 3), per backend, for an
-//! unconstrained and a constrained state; then the distribution of the
+//! unconstrained and a constrained state, and the same two periods on the
+//! `no_std` run time (`period/embedded/*`); then the distribution of the
 //! solve time alone over 10,000 seeded random states (median, p99, max).
 //!
 //! Last: one whole period (estimator, targets, QP) over 10,000 seeded
@@ -214,6 +215,46 @@ fn periods_side_by_side() {
     }
 }
 
+/// The same two periods on the `no_std` run time (the paper's design at
+/// |u| <= 5 A, exported to bytes and loaded back).
+fn embedded_periods(c: &mut Criterion) {
+    use amb_embedded::{PaperController, PaperDesign};
+    use amb_mpc::{DesignArtefact, Formulation, OfMpcSpec};
+    let spec = OfMpcSpec::default();
+    let ss = StateSpace::new(
+        dmatrix![0.0, 1.0; 11400.0 / 3.41, 0.0],
+        dmatrix![0.0; 13.65 / 3.41],
+        dmatrix![0.0; 1.0 / 3.41],
+        dmatrix![1.0, 0.0],
+        dmatrix![0.0],
+    )
+    .unwrap();
+    let d = spec
+        .design(&ContinuousLti::new(ss), 6e-4, Formulation::OffsetFree)
+        .unwrap();
+    let artefact =
+        DesignArtefact::new(&d, spec.ts, Some(spec.clone()), Default::default()).unwrap();
+    let design = Box::new(PaperDesign::from_bytes(&artefact.to_bytes()).unwrap());
+    let mut emb = PaperController::new(&design).unwrap();
+    for (label, x0) in [
+        ("unconstrained", [50e-6, 0.0]),
+        ("constrained", [0.5e-3, 0.1]),
+    ] {
+        emb.reset(&x0, &[0.0]);
+        let (_, st) = emb.step(&[0.0], &[x0[0]]);
+        println!(
+            "period/embedded/{label}: solve outcome {:?}, {} iterations",
+            st.solve.outcome, st.solve.iterations
+        );
+        c.bench_function(&format!("period/embedded/{label}"), |b| {
+            b.iter(|| {
+                emb.reset(&x0, &[0.0]);
+                black_box(emb.step(black_box(&[0.0]), black_box(&[x0[0]])))
+            })
+        });
+    }
+}
+
 fn main() {
     if std::env::args().any(|a| a == "--periods-only") {
         periods_side_by_side();
@@ -257,6 +298,7 @@ fn main() {
             x0,
         );
     }
+    embedded_periods(&mut c);
     c.final_summary();
 
     println!("\nSolve time over 10,000 random states (|q| < 0.6 mm, |v| < 0.1 m/s, |d| < 20 N):\n");
