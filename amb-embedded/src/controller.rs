@@ -8,8 +8,8 @@ use crate::linalg::{finite, mul, mul_add, mul_sub};
 use crate::qp::{BoundState, BoxQp, QpOutcome, QpStatus};
 use crate::status::{EstimatorStatus, Status, TargetStatus};
 
-/// The run-time state of one controller (a few hundred bytes to a few
-/// kilobytes: see the crate docs) and its design `D`: a reference, on a
+/// The run-time state of one controller (5 kB for the paper's design, 60 kB
+/// for the rotor's: see the crate docs) and its design `D`: a reference, on a
 /// board typically to a `static` (`&'static Design<..>`), or any owner
 /// that dereferences to the design (a `Box` where there is a heap).
 #[derive(Debug, Clone)]
