@@ -155,9 +155,36 @@ fn whole_period(label: &str, mut step: impl FnMut([f64; 2], f64, f64, f64) -> f6
     );
 }
 
-fn periods_side_by_side() {
-    use amb_embedded::{PaperController, PaperDesign};
+/// The paper's rig (Table 1) designed by `OfMpcSpec` with `|u| <= u_max`,
+/// and the same design exported to bytes and loaded by the run time.
+fn paper_design(u_max: f64) -> (amb_mpc::OfMpcDesign, Box<amb_embedded::PaperDesign>) {
     use amb_mpc::{DesignArtefact, Formulation, OfMpcSpec};
+    let spec = OfMpcSpec {
+        u_max,
+        ..OfMpcSpec::default()
+    };
+    let ss = StateSpace::new(
+        dmatrix![0.0, 1.0; 11400.0 / 3.41, 0.0],
+        dmatrix![0.0; 13.65 / 3.41],
+        dmatrix![0.0; 1.0 / 3.41],
+        dmatrix![1.0, 0.0],
+        dmatrix![0.0],
+    )
+    .unwrap();
+    let d = spec
+        .design(&ContinuousLti::new(ss), 6e-4, Formulation::OffsetFree)
+        .unwrap();
+    let artefact =
+        DesignArtefact::new(&d, spec.ts, Some(spec.clone()), Default::default()).unwrap();
+    let bytes = artefact.to_bytes();
+    (
+        d,
+        Box::new(amb_embedded::PaperDesign::from_bytes(&bytes).unwrap()),
+    )
+}
+
+fn periods_side_by_side() {
+    use amb_embedded::PaperController;
     println!("\nOne whole period (estimator + targets + QP) over 10,000 seeded states (|q| < 0.6 mm, |v| < 0.1 m/s, |d| < 20 N), std and embedded measured in this one run:\n");
     println!("| run time, bound | median | p99 | max | median of best of 5 | max of best of 5 |\n|---|---|---|---|---|---|");
     // the clock itself: a timed region with nothing in it
@@ -167,23 +194,7 @@ fn periods_side_by_side() {
         start.elapsed().as_nanos() as f64
     });
     for u_max in [5.0, 1.0] {
-        let spec = OfMpcSpec {
-            u_max,
-            ..OfMpcSpec::default()
-        };
-        let ss = StateSpace::new(
-            dmatrix![0.0, 1.0; 11400.0 / 3.41, 0.0],
-            dmatrix![0.0; 13.65 / 3.41],
-            dmatrix![0.0; 1.0 / 3.41],
-            dmatrix![1.0, 0.0],
-            dmatrix![0.0],
-        )
-        .unwrap();
-        let d = spec
-            .design(&ContinuousLti::new(ss), 6e-4, Formulation::OffsetFree)
-            .unwrap();
-        let artefact =
-            DesignArtefact::new(&d, spec.ts, Some(spec.clone()), Default::default()).unwrap();
+        let (d, design) = paper_design(u_max);
         let mut std_ctl = d.controller().unwrap();
         let (mut r, mut y, mut u) = (dvector![0.0], dvector![0.0], DVector::zeros(1));
         whole_period(
@@ -199,7 +210,6 @@ fn periods_side_by_side() {
                 start.elapsed().as_nanos() as f64
             },
         );
-        let design = Box::new(PaperDesign::from_bytes(&artefact.to_bytes()).unwrap());
         let mut emb = PaperController::new(&design).unwrap();
         whole_period(
             &format!("embedded (amb-embedded), |u| <= {u_max} A"),
@@ -218,23 +228,8 @@ fn periods_side_by_side() {
 /// The same two periods on the `no_std` run time (the paper's design at
 /// |u| <= 5 A, exported to bytes and loaded back).
 fn embedded_periods(c: &mut Criterion) {
-    use amb_embedded::{PaperController, PaperDesign};
-    use amb_mpc::{DesignArtefact, Formulation, OfMpcSpec};
-    let spec = OfMpcSpec::default();
-    let ss = StateSpace::new(
-        dmatrix![0.0, 1.0; 11400.0 / 3.41, 0.0],
-        dmatrix![0.0; 13.65 / 3.41],
-        dmatrix![0.0; 1.0 / 3.41],
-        dmatrix![1.0, 0.0],
-        dmatrix![0.0],
-    )
-    .unwrap();
-    let d = spec
-        .design(&ContinuousLti::new(ss), 6e-4, Formulation::OffsetFree)
-        .unwrap();
-    let artefact =
-        DesignArtefact::new(&d, spec.ts, Some(spec.clone()), Default::default()).unwrap();
-    let design = Box::new(PaperDesign::from_bytes(&artefact.to_bytes()).unwrap());
+    use amb_embedded::PaperController;
+    let (_, design) = paper_design(5.0);
     let mut emb = PaperController::new(&design).unwrap();
     for (label, x0) in [
         ("unconstrained", [50e-6, 0.0]),
