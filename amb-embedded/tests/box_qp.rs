@@ -15,7 +15,7 @@
     clippy::needless_range_loop
 )]
 
-use amb_embedded::{BoundState, BoxQp, QpOutcome};
+use amb_embedded::{BoundState, BoxQp, QpOutcome, QpStatus};
 
 /// A small seeded generator (xorshift64*), uniform in [-1, 1).
 struct Rng(u64);
@@ -205,6 +205,25 @@ fn brute_force<const N: usize>(
     best
 }
 
+/// Solves with `qp` and checks that the solve ended optimal (or
+/// unconstrained) at a point satisfying the KKT conditions.
+fn solve_checked<const N: usize>(
+    qp: &mut BoxQp<N>,
+    (h, w, z_u, lb, ub): &Problem<N>,
+    cap: u32,
+    case: usize,
+) -> ([f64; N], QpStatus) {
+    let mut z = [0.0; N];
+    let st = qp.solve(h, w, z_u, lb, ub, cap, &mut z);
+    assert!(
+        matches!(st.outcome, QpOutcome::Optimal | QpOutcome::Unconstrained),
+        "case {case}: {st:?}"
+    );
+    let v = kkt_violation(h, &q_of(h, z_u), lb, ub, &z);
+    assert!(v < 1e-9, "case {case}: KKT violated by {v:e}");
+    (z, st)
+}
+
 #[test]
 fn six_variables_match_brute_force_and_kkt() {
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
@@ -212,17 +231,11 @@ fn six_variables_match_brute_force_and_kkt() {
     let mut most = 0;
     for case in 0..3000 {
         let cut = [0.0, 0.3, 0.7, 1.0][case % 4];
-        let (h, w, z_u, lb, ub) = problem::<6>(&mut rng, cut);
+        let p = problem::<6>(&mut rng, cut);
+        let (z, st) = solve_checked(&mut qp, &p, 50, case);
+        let (h, _, z_u, lb, ub) = p;
         let q = q_of(&h, &z_u);
-        let mut z = [0.0; 6];
-        let st = qp.solve(&h, &w, &z_u, &lb, &ub, 50, &mut z);
-        assert!(
-            matches!(st.outcome, QpOutcome::Optimal | QpOutcome::Unconstrained),
-            "case {case}: {st:?}"
-        );
         most = most.max(st.iterations);
-        let v = kkt_violation(&h, &q, &lb, &ub, &z);
-        assert!(v < 1e-9, "case {case}: KKT violated by {v:e}");
         let (f, best) = (objective(&h, &q, &z), brute_force(&h, &q, &lb, &ub));
         assert!(
             (f - best).abs() <= 1e-9 * (1.0 + best.abs()),
@@ -247,16 +260,7 @@ fn twelve_variables_satisfy_kkt_in_every_pattern() {
     let mut qp = BoxQp::<12>::new();
     for case in 0..4000 {
         let cut = [0.0, 0.2, 0.5, 0.8, 1.0][case % 5];
-        let (h, w, z_u, lb, ub) = problem::<12>(&mut rng, cut);
-        let q = q_of(&h, &z_u);
-        let mut z = [0.0; 12];
-        let st = qp.solve(&h, &w, &z_u, &lb, &ub, 100, &mut z);
-        assert!(
-            matches!(st.outcome, QpOutcome::Optimal | QpOutcome::Unconstrained),
-            "case {case}: {st:?}"
-        );
-        let v = kkt_violation(&h, &q, &lb, &ub, &z);
-        assert!(v < 1e-9, "case {case}: KKT violated by {v:e}");
+        let _ = solve_checked(&mut qp, &problem::<12>(&mut rng, cut), 100, case);
     }
 }
 
@@ -266,7 +270,7 @@ fn every_variable_clamped_on_both_sides() {
     // clamped (the solver's first iteration has no free block)
     let mut rng = Rng(777);
     let mut qp = BoxQp::<12>::new();
-    for _ in 0..500 {
+    for case in 0..500 {
         let (h, w, _, lb, ub) = problem::<12>(&mut rng, 0.0);
         let mut z_u = [0.0; 12];
         for i in 0..12 {
@@ -276,11 +280,8 @@ fn every_variable_clamped_on_both_sides() {
                 lb[i] - 5.0
             };
         }
-        let q = q_of(&h, &z_u);
-        let mut z = [0.0; 12];
-        let st = qp.solve(&h, &w, &z_u, &lb, &ub, 100, &mut z);
+        let (_, st) = solve_checked(&mut qp, &(h, w, z_u, lb, ub), 100, case);
         assert_eq!(st.outcome, QpOutcome::Optimal);
-        assert!(kkt_violation(&h, &q, &lb, &ub, &z) < 1e-9);
     }
 }
 
@@ -374,18 +375,17 @@ fn prepared_factors_give_the_same_optimum() {
     let mut rng = Rng(99);
     let (mut plain, mut prepared) = (BoxQp::<12>::new(), BoxQp::<12>::new());
     for case in 0..3000 {
-        let (h, w, z_u, lb, ub) = match case % 3 {
+        let p = match case % 3 {
             0 => runs::<12>(&mut rng, true),
             1 => runs::<12>(&mut rng, false),
             _ => problem::<12>(&mut rng, 0.5),
         };
+        let (h, w, z_u, lb, ub) = p;
         assert!(prepared.prepare(&h, &w));
-        let q = q_of(&h, &z_u);
-        let (mut z1, mut z2) = ([0.0; 12], [0.0; 12]);
+        let mut z1 = [0.0; 12];
         let s1 = plain.solve(&h, &w, &z_u, &lb, &ub, 100, &mut z1);
-        let s2 = prepared.solve(&h, &w, &z_u, &lb, &ub, 100, &mut z2);
+        let (z2, s2) = solve_checked(&mut prepared, &p, 100, case);
         assert_eq!(s1, s2, "case {case}");
-        assert!(kkt_violation(&h, &q, &lb, &ub, &z2) < 1e-9, "case {case}");
         for (a, b) in z1.iter().zip(&z2) {
             assert!(
                 (a - b).abs() <= 1e-9 * (1.0 + a.abs()),
@@ -402,16 +402,8 @@ fn factors_of_other_matrices_are_not_used() {
     let mut qp = BoxQp::<12>::new();
     let (h0, w0, ..) = problem::<12>(&mut rng, 0.0);
     assert!(qp.prepare(&h0, &w0));
-    for _ in 0..500 {
-        let (h, w, z_u, lb, ub) = runs::<12>(&mut rng, true);
-        let q = q_of(&h, &z_u);
-        let mut z = [0.0; 12];
-        let st = qp.solve(&h, &w, &z_u, &lb, &ub, 100, &mut z);
-        assert!(matches!(
-            st.outcome,
-            QpOutcome::Optimal | QpOutcome::Unconstrained
-        ));
-        assert!(kkt_violation(&h, &q, &lb, &ub, &z) < 1e-9);
+    for case in 0..500 {
+        let _ = solve_checked(&mut qp, &runs::<12>(&mut rng, true), 100, case);
     }
     // a matrix that is not positive definite is not prepared
     let mut bad = h0;
