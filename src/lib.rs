@@ -13,25 +13,39 @@
 //! * [`embedded`] (`amb-embedded`): the `no_std`, allocation-free run time
 //!   of an exported design ([`mpc::DesignArtefact`]), for controller boards;
 //!
-//! and adds [`rotor`], the decentralised and centralised controllers of the
-//! 4-DOF rotor, where the plant and the controller crates meet.
+//! * [`rotor`] (`amb-rotor`): the rotors' controller compositions, where the
+//!   plant and the controller crates meet: the 4-DOF rotor's decentralised
+//!   and centralised OF-MPCs, the flexible rotor's rigid- and
+//!   flexible-model designs;
+//! * [`analysis`] (`amb-analysis`): loop and stability analysis (sensitivity,
+//!   margins, ISO 14839-3 zones, closed loops against speed, Campbell
+//!   diagrams, the 1x response);
+//! * [`ident`] (`amb-ident`): identification of `k_i`, `k_q` and the mass
+//!   from a recorded trace, and the design's Kalman filter replayed over one;
+//! * [`study`] (`amb-study`): Monte Carlo studies of any experiment over
+//!   drawn parameters (percentiles, per-run records, parallel with rayon);
+//!
+//! and [`deploy`], the `no_std` run time behind the `Control` trait.
 //!
 //! The paper's experiments, the `amb-rig` command, its TOML configuration,
 //! plots and report are in the `amb-rig` crate, built on this one.
 
 #![warn(missing_docs)]
 
+pub use amb_analysis as analysis;
 pub use amb_core as core;
 pub use amb_embedded as embedded;
 pub use amb_estimators as estimators;
+pub use amb_ident as ident;
 pub use amb_mpc as mpc;
 pub use amb_plants as plants;
+pub use amb_rotor as rotor;
+pub use amb_study as study;
 /// The matrix crate of every public type (nalgebra 0.35): `amb::nalgebra`
 /// spares a user the version match.
 pub use nalgebra;
 
 pub mod deploy;
-pub mod rotor;
 
 /// The names most users need.
 pub mod prelude {

@@ -180,7 +180,7 @@ pub fn reproduce(
         }
         outcomes.push((entry, outcome));
     }
-    let analysis = crate::analysis::analyse(cfg)?;
+    let analysis = loop_analysis(cfg)?;
     let adir = dir.join("analysis");
     std::fs::create_dir_all(&adir).map_err(|e| io_err(&adir, e))?;
     output::bode::plot_analysis(&adir, &analysis)?;
@@ -220,6 +220,13 @@ pub fn reproduce(
     ))
 }
 
+/// The loop analysis of `cfg`'s OF-MPC design on its plant
+/// ([`amb_analysis::one_dof::analyse`]).
+pub fn loop_analysis(cfg: &RigConfig) -> Result<amb_analysis::one_dof::AnalysisReport, RigError> {
+    let design = crate::controller::design(cfg, ControllerKind::OfMpc)?;
+    Ok(amb_analysis::one_dof::analyse(&cfg.plant, &design)?)
+}
+
 /// `amb-rig analyse`.
 pub fn analyse(
     cfg: &RigConfig,
@@ -227,7 +234,7 @@ pub fn analyse(
     json: bool,
     force: bool,
 ) -> Result<(), RigError> {
-    let a = crate::analysis::analyse(cfg)?;
+    let a = loop_analysis(cfg)?;
     if let Some(dir) = out {
         let staged = output::Staged::new(dir, force)?;
         output::bode::plot_analysis(staged.path(), &a)?;
@@ -243,16 +250,17 @@ pub fn analyse(
 }
 
 /// `amb-rig campbell`: the finite-element rotor's whirl frequencies
-/// against speed ([`crate::campbell`]), printed (or JSON) and written to
-/// `out` with the Campbell diagram and the mode shapes.
+/// against speed ([`amb_analysis::campbell`]), printed (or JSON) and
+/// written to `out` with the Campbell diagram and the mode shapes.
 pub fn campbell(
     cfg: &RigConfig,
-    options: &crate::campbell::CampbellOptions,
+    options: &amb_analysis::campbell::CampbellOptions,
     json: bool,
     out: Option<&Path>,
     force: bool,
 ) -> Result<(), RigError> {
-    let report = crate::campbell::campbell(cfg, options)?;
+    let report =
+        amb_analysis::campbell::campbell(&cfg.rotor.plant.rotor, &cfg.rotor.flexible, options)?;
     if let Some(dir) = out {
         let staged = output::Staged::new(dir, force)?;
         output::campbell::write(staged.path(), &report)?;
@@ -261,7 +269,7 @@ pub fn campbell(
     if json {
         emit_json(&report)
     } else {
-        emit(&crate::campbell::summary(&report))
+        emit(&amb_analysis::campbell::summary(&report))
     }
 }
 
@@ -317,7 +325,7 @@ pub fn sweep(
 }
 
 /// `amb-rig replay`: the design's estimator over the trace at `data`,
-/// written to `out` ([`crate::replay`]); prints the summary (JSON with
+/// written to `out` ([`amb_ident::replay()`]); prints the summary (JSON with
 /// `json`).
 pub fn replay(
     cfg: &RigConfig,
@@ -326,9 +334,10 @@ pub fn replay(
     force: bool,
     json: bool,
 ) -> Result<(), RigError> {
-    let trace = crate::replay::read_trace(data)?;
-    crate::replay::check_time(data, &trace.t, cfg.controller.ts)?;
-    let replayed = crate::replay::replay(cfg, &trace)?;
+    let trace = crate::data::read_trace(data, &["u_a"])?;
+    let mut kalman = crate::controller::design(cfg, ControllerKind::OfMpc)?.kalman;
+    let replayed = amb_ident::replay(&mut kalman, cfg.controller.ts, &trace)
+        .map_err(|e| crate::data::trace_err(data, e))?;
     let staged = output::Staged::new(out, force)?;
     output::replay::write(staged.path(), &trace, &replayed)?;
     staged.commit()?;
@@ -349,9 +358,12 @@ pub fn replay(
     }
 }
 
-/// `amb-rig identify`: [`crate::ident::identify`] on the trace at `data`.
+/// `amb-rig identify`: [`amb_ident::identify()`] on the trace at `data`
+/// with the configuration's plant and sample time.
 pub fn identify(cfg: &RigConfig, data: &Path, json: bool) -> Result<(), RigError> {
-    let r = crate::ident::identify(cfg, data)?;
+    let trace = crate::data::read_trace(data, &[])?;
+    let r = amb_ident::identify(&trace, &cfg.plant, cfg.controller.ts)
+        .map_err(|e| crate::data::trace_err(data, e))?;
     if json {
         return emit_json(&serde_json::to_value(&r)?);
     }

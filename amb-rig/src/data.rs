@@ -1,9 +1,12 @@
 //! Recorded traces as named columns: the CSV reader of `replay` and
 //! `identify` (a header row, one row per controller period, units in the
-//! column names as in the rig's own trace CSV).
+//! column names as in the rig's own trace CSV), into the library's
+//! [`Trace`].
 
 use std::collections::BTreeMap;
 use std::path::Path;
+
+use amb_ident::Trace;
 
 use crate::error::RigError;
 
@@ -72,29 +75,48 @@ pub fn read_columns(
     Ok(cols)
 }
 
-/// Checks that the time is finite and advances by `ts` \[s\] per row
-/// (within 1e-6 of a period: a recorded clock prints with limited digits).
-pub fn check_time(path: &Path, t: &[f64], ts: f64) -> Result<(), RigError> {
-    let data = |message: String| RigError::Data {
-        path: path.to_path_buf(),
-        message,
+/// The optional columns of a [`Trace`] a file may have.
+pub const TRACE_COLUMNS: [&str; 5] = ["u_a", "i_d_a", "i1_a", "i2_a", "f_ext_n"];
+
+/// The trace in the CSV at `path` as the library's [`Trace`]: `t_s`, `y_m`
+/// and the columns of `required` must be there (an error names the
+/// missing ones), the others of [`TRACE_COLUMNS`] are read where present.
+pub fn read_trace(path: &Path, required: &[&str]) -> Result<Trace, RigError> {
+    let mut names = vec!["t_s", "y_m"];
+    names.extend(required);
+    let optional: Vec<&str> = TRACE_COLUMNS
+        .iter()
+        .copied()
+        .filter(|c| !required.contains(c))
+        .collect();
+    let mut c = read_columns(path, &names, &optional)?;
+    let mut take = |name: &str| c.remove(name);
+    let (t, y) = (
+        take("t_s").unwrap_or_default(),
+        take("y_m").unwrap_or_default(),
+    );
+    let u = take("u_a");
+    let excitation = take("i_d_a");
+    let coil_currents = match (take("i1_a"), take("i2_a")) {
+        (Some(i1), Some(i2)) => Some((i1, i2)),
+        _ => None,
     };
-    if let Some(k) = t.iter().position(|v| !v.is_finite()) {
-        return Err(data(format!("row {}: the time t_s is not a number", k + 2)));
+    Ok(Trace {
+        t,
+        y,
+        u,
+        excitation,
+        coil_currents,
+        force: take("f_ext_n"),
+    })
+}
+
+/// A library error about the trace at `path` as the rig's, naming the file.
+pub fn trace_err(path: &Path, e: amb_ident::IdentError) -> RigError {
+    match e {
+        amb_ident::IdentError::Data(message) => RigError::Data {
+            path: path.to_path_buf(),
+            message,
+        },
     }
-    for (k, w) in t.windows(2).enumerate() {
-        let (row, dt) = (k + 3, w[1] - w[0]);
-        if dt <= 0.0 {
-            return Err(data(format!(
-                "row {row}: t_s = {} does not come after {} (time must increase)",
-                w[1], w[0]
-            )));
-        }
-        if (dt - ts).abs() > 1e-6 * ts {
-            return Err(data(format!(
-                "row {row}: t_s advances by {dt} s, the design's sample time controller.ts is {ts} s (resample the trace or set controller.ts)"
-            )));
-        }
-    }
-    Ok(())
 }

@@ -85,3 +85,30 @@ pub enum RigError {
     #[error("{0}")]
     Experiment(String),
 }
+
+impl From<amb_rotor::RotorError> for RigError {
+    fn from(e: amb_rotor::RotorError) -> Self {
+        match e {
+            amb_rotor::RotorError::Core(e) => Self::Core(e),
+            amb_rotor::RotorError::Mpc(e) => Self::Mpc(e),
+        }
+    }
+}
+
+impl From<amb_analysis::AnalysisError> for RigError {
+    fn from(e: amb_analysis::AnalysisError) -> Self {
+        use amb_analysis::AnalysisError as A;
+        match e {
+            A::Core(e) => Self::Core(e),
+            A::Mpc(e) => Self::Mpc(e),
+            e @ A::Invalid { .. } => Self::Unsupported(e.to_string()),
+            A::Experiment(m) => Self::Experiment(m),
+        }
+    }
+}
+
+impl From<amb_study::StudyError> for RigError {
+    fn from(e: amb_study::StudyError) -> Self {
+        Self::Unsupported(e.to_string())
+    }
+}

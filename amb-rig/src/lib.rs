@@ -19,14 +19,13 @@
 //!   `amb-rig reproduce` report.
 //! * [`rotor`]: the 4-DOF rigid rotor on two radial AMBs with the same
 //!   OF-MPC per axis (decentralised) or coupled on a speed grid
-//!   (centralised); scenarios `rotor-levitate`, `rotor-load`,
-//!   `rotor-runup` and the linear stability of both against speed
-//!   (damping ratios, speed-error margin, unbalance response); the
-//!   finite-element flexible rotor's designs and scenario
-//!   `rotor-flex-runup` ([`rotor::flexible`]).
-//! * [`campbell`]: `amb-rig campbell`, the flexible rotor's whirl
-//!   frequencies against speed, critical speeds, mode shapes and reduced
-//!   models.
+//!   (centralised), and the finite-element rotor: scenarios
+//!   `rotor-levitate`, `rotor-load`, `rotor-runup`, `rotor-flex-runup`.
+//!
+//! The analyses, identification and the Monte Carlo engine are library
+//! code ([`amb_analysis`], [`amb_ident`], [`amb_study`]); the commands
+//! `analyse`, `campbell`, `identify`, `replay` and `sweep` map the
+//! configuration to their typed inputs and their results to JSON and plots.
 //!
 //! ```
 //! use amb_rig::config::RigConfig;
@@ -43,9 +42,7 @@
 
 #![warn(missing_docs)]
 
-pub mod analysis;
 pub mod budget;
-pub mod campbell;
 pub mod cli;
 pub mod config;
 pub mod controller;
@@ -60,7 +57,6 @@ pub mod limits;
 pub mod metrics;
 pub mod output;
 pub mod registry;
-pub mod replay;
 pub mod rotor;
 pub mod runner;
 pub mod scenario;

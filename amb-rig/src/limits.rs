@@ -155,7 +155,7 @@ pub const ROTOR: &[Limit] = &[
     lim("runup_duration", 1e-3, 60.0, "s", "rotor-runup: the ramp (the trace is kept in memory at the controller rate)"),
 ];
 
-/// `[rotor.centralised]` ([`CentralisedSection`](crate::rotor::CentralisedSection)).
+/// `[rotor.centralised]` ([`CentralisedSpec`](amb_rotor::CentralisedSpec)).
 pub const ROTOR_CENTRALISED: &[Limit] = &[
     lim("q", 0.0, 1e15, "per state^2", "per-axis state weights of the coupled design, [s, v, i] with the current loops in the model, [s, v] without; >= 0"),
     lim("w", 0.0, 1e12, "per state^2", "per-axis process-noise variances of its Kalman filter, [s, v, i, d] or [s, v, d]; >= 0"),
@@ -191,7 +191,7 @@ pub const FLEXIBLE: &[Limit] = &[
     lim("stiffness_damping", 0.0, 1.0, "s", "beta of the proportional damping (5e-7: 0.1 % at 650 Hz)"),
 ];
 
-/// `[rotor.flexible_control]` ([`FlexibleControl`](crate::rotor::flexible::FlexibleControl)).
+/// `[rotor.flexible_control]` ([`FlexibleSpec`](amb_rotor::FlexibleSpec)).
 pub const FLEXIBLE_CONTROL: &[Limit] = &[
     lim(
         "plant_bending_modes",

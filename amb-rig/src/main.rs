@@ -488,10 +488,13 @@ fn main() -> ExitCode {
             out,
             force,
         } => load(&config).and_then(|cfg| {
-            let options = amb_rig::campbell::CampbellOptions {
+            let options = amb_analysis::campbell::CampbellOptions {
                 bearing_stiffness,
-                speeds_rpm: speeds_rpm
-                    .unwrap_or_else(|| amb_rig::campbell::CampbellOptions::default_speeds(&cfg)),
+                speeds_rpm: speeds_rpm.unwrap_or_else(|| {
+                    amb_analysis::campbell::CampbellOptions::default_speeds(
+                        cfg.rotor.runup_speed_rpm,
+                    )
+                }),
                 modes,
             };
             amb_rig::cli::campbell(&cfg, &options, json, out.as_deref(), force)

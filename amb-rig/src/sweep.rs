@@ -1,6 +1,10 @@
-//! Monte Carlo sweeps: a scenario run many times, each run on the
-//! configuration with some values drawn from distributions declared in the
-//! `[sweep]` section, and the percentiles of the runs' figures of merit.
+//! Monte Carlo sweeps of a scenario on the library's study engine
+//! ([`amb_study::Study`]): each run on the configuration with some values
+//! drawn from distributions declared in the `[sweep]` section, and the
+//! percentiles of the runs' figures of merit. This module maps the dotted
+//! configuration keys to the engine's parameters and a scenario's result
+//! JSON to its metrics; the draws, the records and the percentiles are the
+//! engine's.
 //!
 //! ```toml
 //! [sweep]
@@ -27,9 +31,7 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-use rand::{Rng, SeedableRng};
-use rand_distr::{Distribution as _, StandardNormal};
-use rayon::prelude::*;
+use amb_study::{Draw, Metrics, Outcome, Parameter, Study, StudyReport, Summary};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
@@ -39,29 +41,7 @@ use crate::controller::{BackendKind, ControllerKind};
 use crate::error::RigError;
 use crate::registry::Entry;
 
-/// The shape of a swept parameter's distribution.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Shape {
-    /// Normal: `percent` (or `absolute`) is the standard deviation.
-    Normal,
-    /// Uniform: `percent` (or `absolute`) is the half-width.
-    Uniform,
-}
-
-/// One swept parameter: its distribution around the configured value.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Spread {
-    /// Normal or uniform.
-    pub distribution: Shape,
-    /// Spread as a percentage of the configured (nominal) value.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub percent: Option<f64>,
-    /// Spread in the key's own unit (give `percent` or `absolute`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub absolute: Option<f64>,
-}
+pub use amb_study::{Shape, Spread};
 
 /// The `[sweep]` section: configuration key -> distribution.
 pub type SweepSection = BTreeMap<String, Spread>;
@@ -71,42 +51,22 @@ pub type SweepSection = BTreeMap<String, Spread>;
 /// of `percent` and `absolute`, finite and non-negative.
 pub fn validate(section: &SweepSection) -> Result<(), ConfigError> {
     for (key, s) in section {
-        let bad = |rule: &str| ConfigError::Value {
-            key: format!("sweep.\"{key}\""),
-            value: [("percent", s.percent), ("absolute", s.absolute)]
-                .iter()
-                .filter_map(|(n, v)| v.map(|v| format!("{n} = {v}")))
-                .collect::<Vec<_>>()
-                .join(", "),
-            rule: rule.to_string(),
-        };
         let (section_name, name) = key.rsplit_once('.').unwrap_or(("", key.as_str()));
         if crate::limits::find(section_name, name).is_none() {
             return Err(ConfigError::Parse(format!(
                 "sweep.\"{key}\": not a numeric key of the configuration (docs/config.md lists them)"
             )));
         }
-        match (s.percent, s.absolute) {
-            (Some(v), None) | (None, Some(v)) if v.is_finite() && v >= 0.0 => {}
-            (Some(_), Some(_)) | (None, None) => {
-                return Err(bad("give exactly one of percent and absolute"))
-            }
-            _ => return Err(bad("must be finite and >= 0")),
-        }
+        s.validate(key).map_err(|e| match e {
+            amb_study::StudyError::Spread { value, rule, .. } => ConfigError::Value {
+                key: format!("sweep.\"{key}\""),
+                value,
+                rule: rule.to_string(),
+            },
+            other => ConfigError::Parse(other.to_string()),
+        })?;
     }
     Ok(())
-}
-
-/// The generator of run `index` of a sweep with `seed` (SplitMix64 of the
-/// pair, so neighbouring seeds and runs give unrelated streams).
-fn run_seed(seed: u64, index: u64) -> u64 {
-    let mut z = seed
-        ^ index
-            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            .wrapping_add(0x6A09_E667_F3BC_C909);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 /// The numeric value at dotted `key` of the serialised configuration.
@@ -119,19 +79,7 @@ fn lookup<'a>(table: &'a mut toml::Table, key: &str) -> Option<&'a mut toml::Val
     matches!(here, toml::Value::Float(_) | toml::Value::Integer(_)).then_some(here)
 }
 
-/// A swept parameter as run: key, nominal value, distribution.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Parameter {
-    /// Configuration key.
-    pub key: String,
-    /// The configured value, around which the draws spread.
-    pub nominal: f64,
-    /// The distribution.
-    #[serde(flatten)]
-    pub spread: Spread,
-}
-
-/// One run of a sweep.
+/// One run of a sweep, as JSON (and as a distributed task returns it).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
     /// Run index (0-based).
@@ -146,29 +94,6 @@ pub struct RunRecord {
     /// The run's figures of merit by name (see [`SweepReport::metrics`]);
     /// `null` where the run has none (no settling within the level).
     pub metrics: BTreeMap<String, Option<f64>>,
-}
-
-/// Percentiles of one figure of merit over the runs that have it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Summary {
-    /// `<level or run>: <figure>`, e.g. `i_d = 0.25 A (noisy): settling_time_s`.
-    pub name: String,
-    /// Runs with a value.
-    pub n: usize,
-    /// Runs without one (`null`: e.g. never settled).
-    pub missing: usize,
-    /// Smallest value.
-    pub min: f64,
-    /// 5th percentile (linear interpolation between order statistics).
-    pub p5: f64,
-    /// Median.
-    pub p50: f64,
-    /// 95th percentile.
-    pub p95: f64,
-    /// Largest value.
-    pub max: f64,
-    /// Mean.
-    pub mean: f64,
 }
 
 /// The JSON of `amb-rig sweep --json` (`--out DIR` writes it as
@@ -193,6 +118,26 @@ pub struct SweepReport {
     pub metrics: Vec<Summary>,
     /// Every run.
     pub records: Vec<RunRecord>,
+}
+
+/// A scenario run's metrics: its figures of merit (read from its result
+/// JSON) and how it ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioMetrics {
+    /// Ok, touchdown or diverged.
+    pub outcome: Outcome,
+    /// The figures by unique name.
+    pub figures: BTreeMap<String, Option<f64>>,
+}
+
+impl Metrics for ScenarioMetrics {
+    fn figures(&self) -> Vec<(String, Option<f64>)> {
+        self.figures.iter().map(|(k, v)| (k.clone(), *v)).collect()
+    }
+
+    fn outcome(&self) -> Outcome {
+        self.outcome
+    }
 }
 
 /// The figures of merit kept from a 1-DOF level.
@@ -283,149 +228,57 @@ fn diverged(result: &Value) -> bool {
             })
 }
 
-/// Percentile `p` in `[0, 1]` of sorted `v` (linear between order
-/// statistics, "type 7").
-fn percentile(v: &[f64], p: f64) -> f64 {
-    if v.len() == 1 {
-        return v[0];
+/// The configuration of `draw`: the drawn values set at their keys, the
+/// run's noise seed; or why it is not a valid configuration.
+fn configure(cfg: &RigConfig, parameters: &[Parameter], draw: &Draw) -> Result<RigConfig, String> {
+    let mut base = cfg.clone();
+    base.sweep.clear();
+    let mut table = toml::Table::try_from(&base).map_err(|e| e.to_string())?;
+    for (p, &v) in parameters.iter().zip(&draw.values) {
+        let slot = lookup(&mut table, &p.key).ok_or_else(|| format!("{}: no such key", p.key))?;
+        *slot = match slot {
+            // an integer key (a seed, a horizon) takes the nearest integer
+            toml::Value::Integer(_) => toml::Value::Integer(v.round() as i64),
+            _ => toml::Value::Float(v),
+        };
     }
-    let h = p * (v.len() - 1) as f64;
-    let (lo, frac) = (h.floor() as usize, h - h.floor());
-    let hi = (lo + 1).min(v.len() - 1);
-    v[lo] + frac * (v[hi] - v[lo])
+    let mut run: RigConfig = toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| e.to_string())?;
+    run.plant.sensor.seed = draw.noise_seed;
+    run.rotor.plant.sensor.seed = draw.noise_seed;
+    run.validate().map_err(|e| e.to_string())?;
+    Ok(run)
 }
 
-fn summarise(records: &[RunRecord]) -> Vec<Summary> {
-    let mut names: Vec<&String> = Vec::new();
-    for r in records {
-        for k in r.metrics.keys() {
-            if !names.contains(&k) {
-                names.push(k);
-            }
-        }
-    }
-    names
-        .into_iter()
-        .filter_map(|name| {
-            let mut v: Vec<f64> = records
-                .iter()
-                .filter_map(|r| r.metrics.get(name).copied().flatten())
-                .filter(|x| x.is_finite())
-                .collect();
-            let ran = records.iter().filter(|r| r.outcome != "invalid").count();
-            if v.is_empty() {
-                return None;
-            }
-            v.sort_by(f64::total_cmp);
-            Some(Summary {
-                name: name.clone(),
-                n: v.len(),
-                missing: ran - v.len(),
-                min: v[0],
-                p5: percentile(&v, 0.05),
-                p50: percentile(&v, 0.5),
-                p95: percentile(&v, 0.95),
-                max: v[v.len() - 1],
-                mean: v.iter().sum::<f64>() / v.len() as f64,
-            })
-        })
-        .collect()
-}
-
-/// The configuration of run `index`: the drawn values set, the noise
-/// seeds of the run; or why the draw is not a valid configuration.
-fn draw(
-    cfg: &RigConfig,
-    parameters: &[Parameter],
-    seed: u64,
-    index: usize,
-) -> (Vec<f64>, Result<RigConfig, String>) {
-    let mut rng = rand::rngs::StdRng::seed_from_u64(run_seed(seed, index as u64));
-    let values: Vec<f64> = parameters
-        .iter()
-        .map(|p| {
-            let width = p
-                .spread
-                .absolute
-                .unwrap_or_else(|| p.nominal.abs() * p.spread.percent.unwrap_or(0.0) / 100.0);
-            let unit: f64 = match p.spread.distribution {
-                Shape::Normal => StandardNormal.sample(&mut rng),
-                Shape::Uniform => rng.random_range(-1.0..=1.0),
-            };
-            p.nominal + width * unit
-        })
-        .collect();
-    // 53 bits: a seed must be an integer TOML and f64 hold exactly
-    let noise_seed: u64 = rng.random::<u64>() >> 11;
-    let built = (|| -> Result<RigConfig, String> {
-        let mut base = cfg.clone();
-        base.sweep.clear();
-        let mut table = toml::Table::try_from(&base).map_err(|e| e.to_string())?;
-        for (p, &v) in parameters.iter().zip(&values) {
-            let slot =
-                lookup(&mut table, &p.key).ok_or_else(|| format!("{}: no such key", p.key))?;
-            *slot = match slot {
-                // an integer key (a seed, a horizon) takes the nearest integer
-                toml::Value::Integer(_) => toml::Value::Integer(v.round() as i64),
-                _ => toml::Value::Float(v),
-            };
-        }
-        let mut run: RigConfig = toml::Value::Table(table)
-            .try_into()
-            .map_err(|e: toml::de::Error| e.to_string())?;
-        run.plant.sensor.seed = noise_seed;
-        run.rotor.plant.sensor.seed = noise_seed;
-        run.validate().map_err(|e| e.to_string())?;
-        Ok(run)
-    })();
-    (values, built)
-}
-
-fn one_run(
+/// One scenario run on a draw, within `deadline` (the command's, on this
+/// worker thread).
+fn run_scenario(
     entry: &Entry,
     cfg: &RigConfig,
     parameters: &[Parameter],
-    seed: u64,
-    index: usize,
+    draw: &Draw,
     deadline: Option<Instant>,
-) -> RunRecord {
-    let (values, built) = draw(cfg, parameters, seed, index);
-    let invalid = |values: Vec<f64>, error: String| RunRecord {
-        index,
-        values,
-        outcome: "invalid".into(),
-        error: Some(error),
-        metrics: BTreeMap::new(),
-    };
-    let run_cfg = match built {
-        Ok(c) => c,
-        Err(e) => return invalid(values, e),
-    };
-    // the command's deadline, on this worker thread
+) -> Result<ScenarioMetrics, String> {
+    let run_cfg = configure(cfg, parameters, draw)?;
     let remaining = deadline.map_or(f64::INFINITY, |d| {
         d.saturating_duration_since(Instant::now()).as_secs_f64()
     });
     let _deadline = Deadline::start(remaining);
-    let result = entry
+    let json = entry
         .run(&run_cfg, ControllerKind::OfMpc, BackendKind::Fast)
-        .and_then(|o| o.json(entry));
-    match result {
-        Err(e) => invalid(values, e.to_string()),
-        Ok(json) => RunRecord {
-            index,
-            values,
-            outcome: if diverged(&json) {
-                "diverged"
-            } else if touched_down(&json) {
-                "touchdown"
-            } else {
-                "ok"
-            }
-            .into(),
-            error: None,
-            metrics: figures(&json),
+        .and_then(|o| o.json(entry))
+        .map_err(|e| e.to_string())?;
+    Ok(ScenarioMetrics {
+        outcome: if diverged(&json) {
+            Outcome::Diverged
+        } else if touched_down(&json) {
+            Outcome::Touchdown
+        } else {
+            Outcome::Ok
         },
-    }
+        figures: figures(&json),
+    })
 }
 
 /// The swept parameters of `cfg`'s `[sweep]` section with their
@@ -457,6 +310,54 @@ pub fn parameters(cfg: &RigConfig) -> Result<Vec<Parameter>, RigError> {
         .collect()
 }
 
+/// The study of `runs` runs of `cfg`'s `[sweep]` with `seed`.
+fn study(cfg: &RigConfig, runs: usize, seed: u64) -> Result<Study, RigError> {
+    Ok(Study::new(parameters(cfg)?, runs, seed)?)
+}
+
+fn to_json_record(r: amb_study::RunRecord<ScenarioMetrics>) -> RunRecord {
+    RunRecord {
+        index: r.index,
+        values: r.values,
+        outcome: r.outcome.name().into(),
+        error: r.error,
+        metrics: r.metrics.map(|m| m.figures).unwrap_or_default(),
+    }
+}
+
+fn from_json_record(r: RunRecord) -> amb_study::RunRecord<ScenarioMetrics> {
+    let outcome = match r.outcome.as_str() {
+        "ok" => Outcome::Ok,
+        "touchdown" => Outcome::Touchdown,
+        "diverged" => Outcome::Diverged,
+        _ => Outcome::Invalid,
+    };
+    amb_study::RunRecord {
+        index: r.index,
+        values: r.values,
+        outcome,
+        error: r.error,
+        metrics: (outcome != Outcome::Invalid).then_some(ScenarioMetrics {
+            outcome,
+            figures: r.metrics,
+        }),
+    }
+}
+
+fn to_report(entry: &'static Entry, r: StudyReport<ScenarioMetrics>) -> SweepReport {
+    SweepReport {
+        scenario: entry.name,
+        runs: r.runs,
+        seed: r.seed,
+        parameters: r.parameters,
+        touchdowns: r.touchdowns,
+        divergences: r.divergences,
+        invalid: r.invalid,
+        metrics: r.metrics,
+        records: r.records.into_iter().map(to_json_record).collect(),
+    }
+}
+
 /// Runs `indices` of the sweep of `entry` on `cfg` with `seed`, one after
 /// the other on this thread: the records a distributed sweep's task
 /// returns. Run `i` is the same whichever task runs it.
@@ -466,10 +367,13 @@ pub fn run_indices(
     seed: u64,
     indices: &[usize],
 ) -> Result<Vec<RunRecord>, RigError> {
-    let parameters = parameters(cfg)?;
-    Ok(indices
-        .iter()
-        .map(|&i| one_run(entry, cfg, &parameters, seed, i, None))
+    let runs = indices.iter().max().map_or(1, |&i| i + 1);
+    let study = study(cfg, runs, seed)?;
+    let exp = |d: &Draw| run_scenario(entry, cfg, study.parameters(), d, None);
+    Ok(study
+        .run_indices(&exp, indices)
+        .into_iter()
+        .map(to_json_record)
         .collect())
 }
 
@@ -480,32 +384,16 @@ pub fn report(
     entry: &'static Entry,
     runs: usize,
     seed: u64,
-    mut records: Vec<RunRecord>,
+    records: Vec<RunRecord>,
 ) -> Result<SweepReport, RigError> {
-    records.sort_by_key(|r| r.index);
-    let complete = records.len() == runs && records.iter().enumerate().all(|(k, r)| r.index == k);
-    if !complete {
-        return Err(RigError::Unsupported(format!(
-            "a sweep of {runs} runs needs each of the runs 0..{runs} once; got {} records",
-            records.len()
-        )));
-    }
-    let count = |o: &str| records.iter().filter(|r| r.outcome == o).count();
-    Ok(SweepReport {
-        scenario: entry.name,
-        runs,
-        seed,
-        parameters: parameters(cfg)?,
-        touchdowns: count("touchdown"),
-        divergences: count("diverged"),
-        invalid: count("invalid"),
-        metrics: summarise(&records),
-        records,
-    })
+    let study = study(cfg, runs, seed)?;
+    let records = records.into_iter().map(from_json_record).collect();
+    Ok(to_report(entry, study.report(records)?))
 }
 
 /// Runs `entry` `runs` times on `cfg` with the `[sweep]` draws of `seed`,
-/// on `threads` threads (0: one per core), within `budget`.
+/// on `threads` threads (0: one per core; at most
+/// [`amb_study::THREADS_PER_CORE`] per core), within `budget`.
 pub fn sweep(
     cfg: &RigConfig,
     entry: &'static Entry,
@@ -514,15 +402,8 @@ pub fn sweep(
     threads: usize,
     budget: &Budget,
 ) -> Result<SweepReport, RigError> {
-    if runs == 0 {
-        return Err(RigError::Unsupported("--runs must be at least 1".into()));
-    }
-    let parameters = parameters(cfg)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| RigError::Unsupported(format!("--threads {threads}: {e}")))?;
-    let workers = pool.current_num_threads().max(1);
+    let study = study(cfg, runs, seed)?;
+    let workers = Study::threads(threads)?;
     let mut estimate = crate::budget::estimate(cfg, entry, BackendKind::Fast)?;
     for t in &mut estimate.terms {
         t.seconds *= runs as f64 / workers.min(runs) as f64;
@@ -533,13 +414,9 @@ pub fn sweep(
     let deadline = Instant::now().checked_add(
         std::time::Duration::try_from_secs_f64(budget.seconds).unwrap_or(std::time::Duration::MAX),
     );
-    let records: Vec<RunRecord> = pool.install(|| {
-        (0..runs)
-            .into_par_iter()
-            .map(|i| one_run(entry, cfg, &parameters, seed, i, deadline))
-            .collect()
-    });
-    if let Some(past) = records.iter().find(|r| {
+    let exp = |d: &Draw| run_scenario(entry, cfg, study.parameters(), d, deadline);
+    let report = study.run(&exp, workers)?;
+    if let Some(past) = report.records.iter().find(|r| {
         r.error
             .as_deref()
             .is_some_and(|e| e.contains("time budget"))
@@ -550,28 +427,12 @@ pub fn sweep(
             past.error.as_deref().unwrap_or("")
         )));
     }
-    report(cfg, entry, runs, seed, records)
+    Ok(to_report(entry, report))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn percentiles_interpolate_between_order_statistics() {
-        let v: Vec<f64> = (1..=11).map(f64::from).collect();
-        assert_eq!(percentile(&v, 0.5), 6.0);
-        assert_eq!(percentile(&v, 0.05), 1.5);
-        assert_eq!(percentile(&v, 0.95), 10.5);
-        assert_eq!(percentile(&[4.0], 0.95), 4.0);
-    }
-
-    #[test]
-    fn run_seeds_differ_and_repeat() {
-        assert_eq!(run_seed(7, 3), run_seed(7, 3));
-        assert_ne!(run_seed(7, 3), run_seed(7, 4));
-        assert_ne!(run_seed(7, 3), run_seed(8, 3));
-    }
 
     #[test]
     fn the_section_names_numeric_keys_and_one_spread() {
@@ -600,52 +461,24 @@ mod tests {
         .is_err());
     }
 
+    /// The drawn values land at their dotted keys of the configuration.
     #[test]
-    fn draws_follow_their_distributions() {
-        // 2000 draws: uniform within +-10 %, normal with a 5 % sigma
+    fn draws_set_their_keys() {
         let mut cfg = RigConfig::default();
-        let mass = cfg.plant.params.mass;
-        let ki = cfg.plant.params.force_current_factor;
-        cfg.sweep.insert(
-            "plant.params.mass".into(),
-            Spread {
-                distribution: Shape::Uniform,
-                percent: Some(10.0),
-                absolute: None,
-            },
-        );
+        cfg.sweep
+            .insert("plant.params.mass".into(), Spread::uniform_percent(10.0));
         cfg.sweep.insert(
             "plant.params.force_current_factor".into(),
-            Spread {
-                distribution: Shape::Normal,
-                percent: Some(5.0),
-                absolute: None,
-            },
+            Spread::normal_percent(5.0),
         );
-        let params: Vec<Parameter> = cfg
-            .sweep
-            .iter()
-            .map(|(k, s)| Parameter {
-                key: k.clone(),
-                nominal: if k.ends_with("mass") { mass } else { ki },
-                spread: *s,
-            })
-            .collect();
-        let (mut ms, mut ks) = (Vec::new(), Vec::new());
-        for i in 0..2000 {
-            let (v, c) = draw(&cfg, &params, 11, i);
-            let c = c.unwrap();
+        let study = study(&cfg, 20, 11).unwrap();
+        for i in 0..20 {
+            let d = study.draw(i);
+            let c = configure(&cfg, study.parameters(), &d).unwrap();
             // BTreeMap order: force_current_factor, then mass
-            assert_eq!(c.plant.params.force_current_factor, v[0]);
-            assert_eq!(c.plant.params.mass, v[1]);
-            ks.push(v[0]);
-            ms.push(v[1]);
+            assert_eq!(c.plant.params.force_current_factor, d.values[0]);
+            assert_eq!(c.plant.params.mass, d.values[1]);
+            assert_eq!(c.plant.sensor.seed, d.noise_seed);
         }
-        assert!(ms.iter().all(|m| (m / mass - 1.0).abs() <= 0.1 + 1e-12));
-        let mean = ks.iter().sum::<f64>() / ks.len() as f64;
-        let sd = (ks.iter().map(|k| (k - mean).powi(2)).sum::<f64>() / ks.len() as f64).sqrt();
-        // the sample sigma of 2000 normal draws is within 5 % of the true one
-        assert!((sd / (0.05 * ki) - 1.0).abs() < 0.05, "{sd}");
-        assert!((mean / ki - 1.0).abs() < 0.005, "{mean}");
     }
 }

@@ -4,8 +4,16 @@
 //! closed-loop matrices. The eigenvalues now come from faer, which caps its
 //! iterations; the sweep finishes and gives finite radii.
 
+use amb_analysis::rotor_stability;
 use amb_rig::config::RigConfig;
-use amb_rig::rotor::stability::sweep;
+use amb_rig::rotor::control_spec;
+
+fn sweep(
+    cfg: &RigConfig,
+    rpms: &[f64],
+) -> Result<Vec<rotor_stability::StabilityPoint>, amb_analysis::AnalysisError> {
+    rotor_stability::sweep(&control_spec(cfg), rpms)
+}
 
 #[test]
 fn the_stability_sweep_of_a_two_point_grid_finishes() {

@@ -3,14 +3,30 @@
 //! loads and gravity shares, the run-up, linear stability against speed,
 //! the physics step, allocation-free periods and bad measurements.
 
+use amb_analysis::rotor_stability::{self, worst, StabilityPoint};
 use amb_core::alloc_count::{allocations, CountingAllocator};
 use amb_core::controller::PeriodStatus;
 use amb_core::traits::Control;
 use amb_plants::rotor::SpinProfile;
 use amb_rig::config::RigConfig;
+use amb_rig::rotor::control_spec;
 use amb_rig::rotor::scenario::run_scenario;
-use amb_rig::rotor::stability::{spectral_radius_at, sweep, worst};
-use amb_rig::rotor::{build, centralised, rpm_to_rad_s, run_rotor, Architecture, ReferenceRamp};
+
+fn spectral_radius_at(
+    cfg: &RigConfig,
+    arch: Architecture,
+    rpm: f64,
+) -> Result<f64, amb_analysis::AnalysisError> {
+    rotor_stability::spectral_radius_at(&control_spec(cfg), arch, rpm)
+}
+
+fn sweep(
+    cfg: &RigConfig,
+    rpms: &[f64],
+) -> Result<Vec<StabilityPoint>, amb_analysis::AnalysisError> {
+    rotor_stability::sweep(&control_spec(cfg), rpms)
+}
+use amb_rig::rotor::{build, rpm_to_rad_s, run_rotor, Architecture, ReferenceRamp};
 use nalgebra::DVector;
 
 /// Starts a rotor controller at the centre, at rest, with no disturbance.
@@ -390,7 +406,7 @@ fn rotor_controllers_do_not_allocate() {
 #[test]
 fn centralised_switches_to_the_nearest_grid_design() {
     let cfg = RigConfig::default();
-    let mut c = centralised(&cfg).unwrap();
+    let mut c = control_spec(&cfg).centralised().unwrap();
     assert_eq!(c.grid().len(), 31);
     start(&mut c);
     let (r, y, mut u) = (DVector::zeros(4), DVector::zeros(4), DVector::zeros(4));

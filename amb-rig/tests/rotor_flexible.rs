@@ -3,12 +3,14 @@
 //! every mode below the Nyquist frequency from 0 to 30,000 rpm, and the
 //! nonlinear run-up agrees.
 
+use amb_analysis::flexible_stability::{worst, CONTROLLERS};
 use amb_core::alloc_count::{allocations, CountingAllocator};
 use amb_core::traits::Control;
 use amb_rig::config::RigConfig;
-use amb_rig::rotor::flexible::{analysis, controller, worst, FlexDesign, CONTROLLERS};
+use amb_rig::rotor::control_spec;
 use amb_rig::rotor::rpm_to_rad_s;
 use amb_rig::rotor::scenario::run_scenario;
+use amb_rotor::FlexDesign;
 use nalgebra::DVector;
 
 #[global_allocator]
@@ -20,7 +22,7 @@ static ALLOC: CountingAllocator = CountingAllocator;
 fn flexible_designs_do_not_allocate_and_reject_nan() {
     let cfg = RigConfig::default();
     for d in FlexDesign::ALL {
-        let mut c = controller(&cfg, d).unwrap();
+        let mut c = control_spec(&cfg).flexible_controller(d).unwrap();
         let dims = c.dims();
         c.reset(&DVector::zeros(dims.nx), &DVector::zeros(dims.nd))
             .unwrap();
@@ -55,7 +57,7 @@ fn flexible_designs_do_not_allocate_and_reject_nan() {
 fn flexible_model_damps_the_bending_modes_the_rigid_designs_destabilise() {
     let cfg = RigConfig::default();
     let rpms: Vec<f64> = (0..=6).map(|k| 5000.0 * k as f64).collect();
-    let points = analysis(&cfg, &rpms).unwrap();
+    let points = amb_analysis::flexible_stability::analysis(&control_spec(&cfg), &rpms).unwrap();
     for p in &points {
         let r = &p.rigid_model;
         assert!(r.figures.spectral_radius > 1.0, "{p:?}");

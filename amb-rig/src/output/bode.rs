@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use super::figure::{self, Band, Figure, Line, Mark, Panel, Stroke, BLUE, GREEN, ORANGE, RED};
-use crate::analysis::AnalysisReport;
 use crate::error::RigError;
+use amb_analysis::one_dof::AnalysisReport;
 
 /// A phase curve in degrees made continuous: a jump of more than 180 deg
 /// between neighbouring frequencies is a wrap at +-180 deg and is undone

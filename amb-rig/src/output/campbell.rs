@@ -6,8 +6,8 @@ use std::path::Path;
 use amb_plants::flexible::Whirl;
 
 use super::figure::{self, Figure, Line, Mark, Panel, Stroke, BLUE, GREY, ORANGE, RED};
-use crate::campbell::CampbellReport;
 use crate::error::RigError;
+use amb_analysis::campbell::{CampbellReport, ModeAtSpeed};
 
 /// Writes `campbell.json`, `campbell.png/.svg` and `mode_shapes.png/.svg`
 /// into `dir`.
@@ -94,7 +94,7 @@ fn plot_shapes(path: &Path, r: &CampbellReport) -> Result<(), RigError> {
     let mm = |z: f64| 1e3 * z;
     let mut panels = Vec::new();
     for k in 0..first.len().min(last.len()) {
-        let line = |m: &crate::campbell::ModeAtSpeed, label: String, color, stroke| {
+        let line = |m: &ModeAtSpeed, label: String, color, stroke| {
             let pts = r
                 .nodes_m
                 .iter()

@@ -259,7 +259,7 @@ fn opt(v: Option<f64>, unit: &str) -> String {
 }
 
 /// The console summary of `amb-rig analyse`.
-pub fn analysis_summary(a: &crate::analysis::AnalysisReport) -> String {
+pub fn analysis_summary(a: &amb_analysis::one_dof::AnalysisReport) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,

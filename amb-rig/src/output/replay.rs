@@ -7,7 +7,7 @@ use std::path::Path;
 use super::figure::{self, Figure, Line, Panel, BLUE, GREY, ORANGE};
 use super::{csv_err, io_err};
 use crate::error::RigError;
-use crate::replay::{Replayed, Trace};
+use amb_ident::{Replayed, Trace};
 
 /// Column names of `replay.csv`.
 pub const HEADER: [&str; 7] = [
@@ -22,14 +22,17 @@ pub const HEADER: [&str; 7] = [
 
 /// Writes the three files into `dir`.
 pub fn write(dir: &Path, trace: &Trace, r: &Replayed) -> Result<(), RigError> {
+    // a replayed trace has its current (amb_ident::replay refuses one without)
+    let none = vec![f64::NAN; trace.len()];
+    let u = trace.u.as_ref().unwrap_or(&none);
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
     let path = dir.join("replay.csv");
     super::atomic(&path, |tmp| {
         let mut w = csv::Writer::from_path(tmp).map_err(|e| csv_err(tmp, e))?;
         w.write_record(HEADER).map_err(|e| csv_err(tmp, e))?;
-        for k in 0..trace.t.len() {
+        for (k, &uk) in u.iter().enumerate() {
             let mut row: Vec<String> = [
-                trace.t[k], trace.y[k], trace.u[k], r.q_hat[k], r.v_hat[k], r.d_hat[k],
+                trace.t[k], trace.y[k], uk, r.q_hat[k], r.v_hat[k], r.d_hat[k],
             ]
             .iter()
             .map(|v| format!("{v:e}"))
@@ -74,7 +77,7 @@ pub fn write(dir: &Path, trace: &Trace, r: &Replayed) -> Result<(), RigError> {
         Panel::time(
             "(c) recorded control current",
             "current [A]",
-            vec![Line::new("u", ORANGE, pts(&trace.u, 1.0)).width(1)],
+            vec![Line::new("u", ORANGE, pts(u, 1.0)).width(1)],
         ),
     ];
     let title = format!(

@@ -9,7 +9,8 @@ use std::path::Path;
 use super::figure::{self, Figure, Line, Mark, Panel, BLUE};
 use super::{csv_err, io_err};
 use crate::error::RigError;
-use crate::sweep::{Summary, SweepReport};
+use crate::sweep::SweepReport;
+use amb_study::Summary;
 
 /// Display scale and unit of a figure of merit from its name's suffix.
 fn unit(name: &str) -> (f64, &'static str) {

@@ -5,18 +5,12 @@
 //! (`[rotor.centralised]`), and the rotor scenarios' loads and speeds. The
 //! decentralised controllers' weights come from `[controller]`, per axis.
 
-use amb::rotor::CoupledModel;
-use amb_mpc::OfMpcSpec;
 use amb_plants::flexible::{FeRotor, FlexibleShaft};
 use amb_plants::rotor::{RotorAmbConfig, SpinProfile};
+use amb_rotor::{rpm_to_rad_s, CentralisedSpec, FlexibleSpec};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{bad, core_to_config, ConfigError};
-
-/// Converts \[rpm\] to \[rad/s\].
-pub fn rpm_to_rad_s(rpm: f64) -> f64 {
-    rpm * core::f64::consts::PI / 30.0
-}
 
 /// The 4-DOF rotor: the plant's defaults are documented on
 /// [`RotorAmbConfig`] and [`amb_plants::rotor::rotor_actuator`].
@@ -31,8 +25,9 @@ pub struct RotorSection {
     pub u_max: f64,
     /// Speeds of the centralised controller's design grid \[rpm\].
     pub speed_grid_rpm: Vec<f64>,
-    /// The centralised controller's prediction model and weights.
-    pub centralised: CentralisedSection,
+    /// The centralised controller's prediction model and weights
+    /// (`[rotor.centralised]`).
+    pub centralised: CentralisedSpec,
     /// How the spin speed the centralised schedule follows is measured.
     pub speed_measurement: SpeedMeasurement,
     /// The shaft as a finite-element model (`[rotor.flexible]`: material,
@@ -41,7 +36,7 @@ pub struct RotorSection {
     pub flexible: FlexibleShaft,
     /// Bending modes of the flexible plant and design, and the design's
     /// weights on them (`[rotor.flexible_control]`).
-    pub flexible_control: super::flexible::FlexibleControl,
+    pub flexible_control: FlexibleSpec,
     /// rotor-load: load step at bearing A, x direction \[N\].
     pub load_force: f64,
     /// rotor-load and rotor-levitate: spin speed \[rpm\].
@@ -58,7 +53,7 @@ impl Default for RotorSection {
             plant: RotorAmbConfig::default(),
             u_max: 4.0,
             speed_grid_rpm: (0..=30).map(|k| 1000.0 * k as f64).collect(),
-            centralised: CentralisedSection::default(),
+            centralised: CentralisedSpec::default(),
             speed_measurement: SpeedMeasurement::default(),
             flexible: FlexibleShaft::default(),
             flexible_control: Default::default(),
@@ -117,94 +112,76 @@ impl SpeedMeasurement {
     }
 }
 
-/// `[rotor.centralised]`: the coupled design's prediction model and its
-/// per-axis weights (the rest of the design, `r`, `v`, `N`, `Ts` and the
-/// estimator form, from `[controller]`; the bound from `rotor.u_max`).
-///
-/// The defaults put the current loops in the model and weight velocity
-/// more than the paper's 1-DOF rig does, in both the cost and the
-/// estimator: at 30,000 rpm the forward conical whirl then has a
-/// closed-loop damping ratio of about 12 % (2 % with the rigid model and the
-/// `[controller]` weights) and the loop stays stable with a design up to
-/// about 3,000 rpm away from the actual speed (500 rpm before); see
-/// [`stability`](super::stability).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct CentralisedSection {
-    /// Whether the four current loops (lag `L0 / K_p`) are in the
-    /// prediction model (default true).
-    pub current_loops: bool,
-    /// Diagonal of the state weight per axis: `[s, v]` with the rigid
-    /// model, `[s, v, i]` with the current loops (default `[5e6, 10, 0]`;
-    /// units `1/m^2`, `s^2/m^2`, `1/A^2` per `A^2` of cost).
-    pub q: Vec<f64>,
-    /// Diagonal of the estimator's process-noise covariance per axis:
-    /// `[s, v, d]` or `[s, v, i, d]` (default `[4e-10, 4e-6, 1e-6, 1]` in
-    /// `[m^2, (m/s)^2, A^2, N^2]`).
-    pub w: Vec<f64>,
+/// Checks `[rotor.centralised]`: one weight per state of an axis of its
+/// model, finite and non-negative.
+fn validate_centralised(c: &CentralisedSpec) -> Result<(), ConfigError> {
+    let states = c.states_per_axis();
+    let names = if c.current_loops {
+        ("[s, v, i]", "[s, v, i, d]")
+    } else {
+        ("[s, v]", "[s, v, d]")
+    };
+    for (key, v, n, name) in [
+        ("rotor.centralised.q", &c.q, states, names.0),
+        ("rotor.centralised.w", &c.w, states + 1, names.1),
+    ] {
+        if v.len() != n {
+            return Err(bad(
+                key,
+                format!("{v:?}"),
+                &format!(
+                    "needs {n} entries per axis, {name}, for current_loops = {}",
+                    c.current_loops
+                ),
+            ));
+        }
+        if v.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+            return Err(bad(
+                key,
+                format!("{v:?}"),
+                "entries must be finite and >= 0",
+            ));
+        }
+    }
+    Ok(())
 }
 
-impl Default for CentralisedSection {
-    fn default() -> Self {
-        Self {
-            current_loops: true,
-            q: vec![5e6, 10.0, 0.0],
-            w: vec![4e-10, 4e-6, 1e-6, 1.0],
+/// Checks `[rotor.flexible_control]`.
+fn validate_flexible(f: &FlexibleSpec) -> Result<(), ConfigError> {
+    if !(1..=20).contains(&f.plant_bending_modes) {
+        return Err(bad(
+            "rotor.flexible_control.plant_bending_modes",
+            f.plant_bending_modes.to_string(),
+            "must be in 1..=20",
+        ));
+    }
+    if f.model_bending_modes > f.plant_bending_modes {
+        return Err(bad(
+            "rotor.flexible_control.model_bending_modes",
+            f.model_bending_modes.to_string(),
+            "must be at most plant_bending_modes (the model cannot have modes the plant lacks)",
+        ));
+    }
+    for (key, v) in [
+        ("rotor.flexible_control.q_bending", f.q_bending),
+        ("rotor.flexible_control.w_bending", f.w_bending),
+    ] {
+        if v.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+            return Err(bad(
+                key,
+                format!("{v:?}"),
+                "entries must be finite and >= 0",
+            ));
         }
     }
-}
-
-impl CentralisedSection {
-    /// The prediction model.
-    pub fn model(&self) -> CoupledModel {
-        if self.current_loops {
-            CoupledModel::WithCurrentLoops
-        } else {
-            CoupledModel::Rigid
-        }
+    if !(f.w_disturbance.is_finite() && f.w_disturbance > 0.0) {
+        return Err(bad(
+            "rotor.flexible_control.w_disturbance",
+            f.w_disturbance.to_string(),
+            "must be finite and > 0 N^2",
+        ));
     }
-
-    /// `base` (the `[controller]` spec with the rotor's bound) with this
-    /// section's per-axis weights.
-    pub fn spec(&self, base: &OfMpcSpec) -> OfMpcSpec {
-        OfMpcSpec {
-            q: self.q.clone(),
-            w: self.w.clone(),
-            ..base.clone()
-        }
-    }
-
-    fn validate(&self) -> Result<(), ConfigError> {
-        let states = if self.current_loops { 3 } else { 2 };
-        let names = if self.current_loops {
-            ("[s, v, i]", "[s, v, i, d]")
-        } else {
-            ("[s, v]", "[s, v, d]")
-        };
-        for (key, v, n, name) in [
-            ("rotor.centralised.q", &self.q, states, names.0),
-            ("rotor.centralised.w", &self.w, states + 1, names.1),
-        ] {
-            if v.len() != n {
-                return Err(bad(
-                    key,
-                    format!("{v:?}"),
-                    &format!(
-                        "needs {n} entries per axis, {name}, for current_loops = {}",
-                        self.current_loops
-                    ),
-                ));
-            }
-            if v.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
-                return Err(bad(
-                    key,
-                    format!("{v:?}"),
-                    "entries must be finite and >= 0",
-                ));
-            }
-        }
-        Ok(())
-    }
+    Ok(())
 }
 
 impl RotorSection {
@@ -274,9 +251,9 @@ impl RotorSection {
                 "is not used: each axis carries its share of the rotor's mass (set the geometry in rotor.plant.rotor)",
             ));
         }
-        self.centralised.validate()?;
+        validate_centralised(&self.centralised)?;
         self.speed_measurement.validate()?;
-        self.flexible_control.validate()?;
+        validate_flexible(&self.flexible_control)?;
         FeRotor::new(&self.plant.rotor, &self.flexible)
             .map_err(|e| core_to_config("rotor.flexible", e))?;
         p.rotor

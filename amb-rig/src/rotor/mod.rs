@@ -1,18 +1,17 @@
 //! The 4-DOF rigid rotor on two radial AMBs in the rig: the `[rotor]`
-//! configuration, the two architectures built from a config (the
-//! compositions themselves are library code: [`amb::rotor`]), one rotor run,
-//! its scenarios (`rotor-levitate`, `rotor-load`, `rotor-runup`), metrics
-//! and plots, and the linear stability of both against speed.
+//! configuration, the controllers built from a config (the compositions
+//! themselves are library code: [`amb_rotor`]), one rotor run, its
+//! scenarios (`rotor-levitate`, `rotor-load`, `rotor-runup`,
+//! `rotor-flex-runup`), metrics and plots; the linear stability against
+//! speed is [`amb_analysis::rotor_stability`].
 
 pub mod config;
 pub mod control;
-pub mod flexible;
 pub mod output;
 pub mod run;
 pub mod scenario;
-pub mod stability;
-pub mod synchronous;
 
-pub use config::{rpm_to_rad_s, CentralisedSection, RotorSection, SpeedMeasurement};
-pub use control::{build, centralised, decentralised, Architecture};
+pub use amb_rotor::{rpm_to_rad_s, Architecture};
+pub use config::{RotorSection, SpeedMeasurement};
+pub use control::{build, control_spec};
 pub use run::{run_rotor, ReferenceRamp, RotorRunResult, RotorSample};

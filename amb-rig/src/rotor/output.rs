@@ -7,10 +7,11 @@ use std::path::Path;
 
 use core::f64::consts::PI;
 
-use super::flexible::FlexLoop;
+use amb_analysis::flexible_stability::{FlexLoop, CONTROLLERS};
+use amb_analysis::rotor_stability::{LoopFigures, StabilityPoint};
+
 use super::run::RotorSample;
 use super::scenario::{FinishedRotorRun, RotorReport};
-use super::stability::{LoopFigures, StabilityPoint};
 use crate::error::RigError;
 use crate::output::figure::{
     self, Figure, Line, Mark, Panel, Stroke, BLUE, GREEN, ORANGE, PURPLE, RED,
@@ -389,7 +390,7 @@ fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
     if !fs.is_empty() {
         let colours = [PURPLE, BLUE, ORANGE];
         let series = |f: fn(&FlexLoop) -> Option<f64>| -> Vec<Line> {
-            super::flexible::CONTROLLERS
+            CONTROLLERS
                 .iter()
                 .zip(colours)
                 .map(|((name, pick), color)| {

@@ -39,6 +39,18 @@ pub struct RotorSample {
     pub grid_index: usize,
 }
 
+impl amb_analysis::synchronous::RotorSample for RotorSample {
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn spin(&self) -> f64 {
+        self.spin
+    }
+    fn s(&self) -> [f64; 4] {
+        self.s
+    }
+}
+
 /// A reference that moves from `from` to zero, linearly, by `ramp_end`
 /// \[s\] (a lift-off trajectory), then stays at zero.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -8,12 +8,13 @@ use amb_plants::rotor::{bearing_radii, RotorAmbConfig, SpinProfile};
 use amb_plants::Schedule;
 use serde::Serialize;
 
-use super::config::rpm_to_rad_s;
-use super::control::{build, Architecture};
-use super::flexible::{self, FlexDesign, FlexPoint};
+use amb_analysis::flexible_stability::{self as flexible, FlexPoint};
+use amb_analysis::rotor_stability::{first_unstable, sweep, worst, StabilityPoint, Worst};
+use amb_analysis::synchronous;
+use amb_rotor::{rpm_to_rad_s, Architecture, FlexDesign};
+
+use super::control::{build, control_spec};
 use super::run::{ReferenceRamp, RotorRunResult, RotorSample};
-use super::stability::{first_unstable, sweep, worst, StabilityPoint, Worst};
-use super::synchronous;
 use crate::config::RigConfig;
 use crate::error::RigError;
 use crate::registry::{Entry, Kind};
@@ -32,7 +33,7 @@ pub struct RotorSetup {
     /// Label of a window from 0.3 s after the load step to the end.
     pub load_window: Option<String>,
     /// Run on the finite-element rotor with the rigid-model and the
-    /// flexible-model designs ([`super::flexible`]) instead of the rigid
+    /// flexible-model designs ([`amb_rotor::flexible`]) instead of the rigid
     /// rotor with both architectures.
     pub flexible: bool,
 }
@@ -156,7 +157,7 @@ pub struct SpeedBin {
     pub samples: usize,
     /// Once-per-revolution (1×) amplitude at bearings `[A, B]` \[m\]: the
     /// unbalance response without the sensor noise
-    /// ([`super::synchronous`]); `None` over fewer than three revolutions.
+    /// ([`amb_analysis::synchronous`]); `None` over fewer than three revolutions.
     pub synchronous_m: Option<[f64; 2]>,
 }
 
@@ -208,14 +209,14 @@ pub struct RotorReport {
     /// One report per architecture.
     pub runs: Vec<RotorRunReport>,
     /// Run-up: linear closed loop of both architectures against speed
-    /// (every 500 rpm; see [`super::stability`]).
+    /// (every 500 rpm; see [`amb_analysis::rotor_stability`]).
     pub stability: Vec<StabilityPoint>,
     /// Run-up: the centralised loop's worst damping ratio and speed-error
     /// margin over that sweep.
     pub stability_worst: Option<Worst>,
     /// Flexible run-up: the three controllers' linear loops with the
     /// finite-element plant model every 1000 rpm
-    /// ([`super::flexible::analysis`]).
+    /// ([`amb_analysis::flexible_stability::analysis`]).
     pub flexible_stability: Vec<FlexPoint>,
     /// Run-up: lowest speed of that sweep with an unstable decentralised
     /// loop \[rpm\].
@@ -397,13 +398,14 @@ pub fn run_scenario(
     let duration = setup.duration;
     let mut reports = Vec::new();
     let mut runs = Vec::new();
+    let spec = control_spec(cfg);
     let runs_of: Vec<(&'static str, Box<dyn amb_core::traits::Control>)> = if setup.flexible {
         FlexDesign::ALL
             .iter()
             .map(|&d| -> Result<_, RigError> {
                 Ok((
                     d.name(),
-                    Box::new(flexible::controller(cfg, d)?) as Box<dyn amb_core::traits::Control>,
+                    Box::new(spec.flexible_controller(d)?) as Box<dyn amb_core::traits::Control>,
                 ))
             })
             .collect::<Result<_, _>>()?
@@ -419,10 +421,9 @@ pub fn run_scenario(
             crate::rotor::run::run_rotor_on(
                 &label,
                 controller.as_mut(),
-                amb_plants::flexible::FlexibleRotorAmb::new(flexible::plant_config(
-                    cfg,
-                    setup.plant.clone(),
-                ))?,
+                amb_plants::flexible::FlexibleRotorAmb::new(
+                    spec.flexible_plant(setup.plant.clone()),
+                )?,
                 cfg.controller.ts,
                 duration,
                 lift,
@@ -465,7 +466,10 @@ pub fn run_scenario(
         Some(_) if setup.flexible => Vec::new(),
         Some((_, top)) => {
             let n = (top / 500.0).ceil().max(0.0) as usize;
-            sweep(cfg, &(0..=n).map(|k| 500.0 * k as f64).collect::<Vec<_>>())?
+            sweep(
+                &spec,
+                &(0..=n).map(|k| 500.0 * k as f64).collect::<Vec<_>>(),
+            )?
         }
         None => Vec::new(),
     };
@@ -486,7 +490,7 @@ pub fn run_scenario(
                 Some((_, top)) if setup.flexible => {
                     let n = (top / 1000.0).ceil().max(0.0) as usize;
                     flexible::analysis(
-                        cfg,
+                        &spec,
                         &(0..=n).map(|k| 1000.0 * k as f64).collect::<Vec<_>>(),
                     )?
                 }

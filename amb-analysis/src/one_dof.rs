@@ -1,4 +1,4 @@
-//! Frequency-domain analysis of the designed loop (`amb-rig analyse`): the
+//! Frequency-domain analysis of a designed 1-DOF loop: the
 //! unconstrained OF-MPC with its Kalman predictor as an LTI compensator,
 //! the loop with the plant's nominal model including the current loop and
 //! the sample-and-hold, sensitivity peak and zone (ISO 14839-3 style),
@@ -13,13 +13,11 @@ use amb_core::model::{ContinuousLti, StateSpace};
 use amb_core::structure::spectral_radius;
 use amb_core::traits::Plant;
 use amb_mpc::analysis::EquivalentCompensator;
-use amb_plants::one_dof::OneDofAmb;
+use amb_mpc::OfMpcDesign;
+use amb_plants::one_dof::{OneDofAmb, OneDofConfig};
 use nalgebra::{Complex, DMatrix, DVector};
-use serde::Serialize;
 
-use crate::config::RigConfig;
-use crate::controller::{self, BackendKind, ControllerKind};
-use crate::error::RigError;
+use crate::error::AnalysisError;
 
 /// Zone limits of the peak output sensitivity (linear): A/B, B/C, C/D. The
 /// commonly cited ISO 14839-3 values; configurable because the standard's
@@ -40,7 +38,8 @@ pub fn zone(peak: f64, limits: [f64; 3]) -> &'static str {
 }
 
 /// One frequency point of the analytic loop.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct FrequencyPoint {
     /// Frequency \[Hz\].
     pub f_hz: f64,
@@ -55,7 +54,8 @@ pub struct FrequencyPoint {
 }
 
 /// One measured point of the injection.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct InjectionPoint {
     /// Frequency \[Hz\].
     pub f_hz: f64,
@@ -65,8 +65,9 @@ pub struct InjectionPoint {
     pub analytic_db: f64,
 }
 
-/// The JSON of `amb-rig analyse --json`.
-#[derive(Debug, Clone, Serialize)]
+/// The analysis of one design (`amb-rig analyse --json` prints it).
+#[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct AnalysisReport {
     /// Controller sample time \[s\].
     pub ts_s: f64,
@@ -105,9 +106,12 @@ pub struct AnalysisReport {
 /// the closed current loop as a first-order lag `1 / (1 + s L0/K_p)`
 /// (the PI zero cancels the coil pole), discretised with the controller's
 /// zero-order hold.
-fn plant_with_current_loop(cfg: &RigConfig) -> Result<(StateSpace, f64), RigError> {
-    let p = cfg.params();
-    let tau = p.coil_inductance / cfg.plant.current_loop.kp;
+fn plant_with_current_loop(
+    plant: &OneDofConfig,
+    ts: f64,
+) -> Result<(StateSpace, f64), AnalysisError> {
+    let p = &plant.params;
+    let tau = p.coil_inductance / plant.current_loop.kp;
     let (m, ki, kq) = (p.mass, p.force_current_factor, p.negative_stiffness);
     let a = DMatrix::from_row_slice(
         3,
@@ -117,7 +121,7 @@ fn plant_with_current_loop(cfg: &RigConfig) -> Result<(StateSpace, f64), RigErro
     let b = DMatrix::from_row_slice(3, 1, &[0.0, 0.0, 1.0 / tau]);
     let c = DMatrix::from_row_slice(1, 3, &[1.0, 0.0, 0.0]);
     let ss = StateSpace::without_disturbance(a, b, c)?;
-    let d = zoh(&ContinuousLti::new(ss), cfg.controller.ts)?;
+    let d = zoh(&ContinuousLti::new(ss), ts)?;
     Ok((d.state_space().clone(), tau))
 }
 
@@ -130,17 +134,18 @@ pub struct Loop {
 }
 
 impl Loop {
-    /// Designs the controller of `cfg` and builds the loop.
-    pub fn new(cfg: &RigConfig, kind: ControllerKind) -> Result<Self, RigError> {
-        let ts = cfg.controller.ts;
-        let d = controller::design(cfg, kind)?;
+    /// The loop of `design` (its period) with `plant`'s nominal model and
+    /// current loop.
+    pub fn new(plant: &OneDofConfig, design: &OfMpcDesign) -> Result<Self, AnalysisError> {
+        let ts = design.model.ts();
+        let d = design;
         let comp = EquivalentCompensator::new(
             &d.model,
             d.kalman.design().predictor_gain(),
             d.mpc.target_calculator(),
             d.mpc.problem(),
         )?;
-        let (plant, tau) = plant_with_current_loop(cfg)?;
+        let (plant, tau) = plant_with_current_loop(plant, ts)?;
         Ok(Self {
             plant,
             comp,
@@ -165,7 +170,7 @@ impl Loop {
     }
 
     /// Spectral radius of the sampled closed loop.
-    pub fn closed_loop_radius(&self) -> Result<f64, RigError> {
+    pub fn closed_loop_radius(&self) -> Result<f64, AnalysisError> {
         let (np, nk) = (self.plant.a().nrows(), self.comp.a.nrows());
         let mut m = DMatrix::zeros(np + nk, np + nk);
         m.view_mut((0, 0), (np, np)).copy_from(self.plant.a());
@@ -183,12 +188,18 @@ fn db(x: f64) -> f64 {
 }
 
 /// Measures `|S|` at `f` \[Hz\] by injecting `amp` \[m\] at the sensor output of
-/// the nonlinear rig (noise off) and correlating the signal the controller
-/// sees with the injection over whole periods.
-pub fn inject(cfg: &RigConfig, f: f64, amp: f64) -> Result<f64, RigError> {
-    let ts = cfg.controller.ts;
-    let mut ctl = controller::build(cfg, ControllerKind::OfMpc, BackendKind::Fast)?;
-    let mut plant_cfg = cfg.one_dof_config();
+/// the nonlinear rig `plant` (noise off) run by `design`'s controller, and
+/// correlating the signal the controller sees with the injection over
+/// whole periods.
+pub fn inject(
+    plant: &OneDofConfig,
+    design: &OfMpcDesign,
+    f: f64,
+    amp: f64,
+) -> Result<f64, AnalysisError> {
+    let ts = design.model.ts();
+    let mut ctl = design.controller()?;
+    let mut plant_cfg = plant.clone();
     plant_cfg.sensor.noise_rms = 0.0;
     let mut plant = OneDofAmb::new(plant_cfg)?;
     let period = 1.0 / f;
@@ -211,7 +222,7 @@ pub fn inject(cfg: &RigConfig, f: f64, amp: f64) -> Result<f64, RigError> {
             xy += e * y[0];
         }
         if plant.step(&u, ts).touchdown {
-            return Err(RigError::Experiment(format!(
+            return Err(AnalysisError::Experiment(format!(
                 "sine injection at {f} Hz: the rig touched down"
             )));
         }
@@ -219,10 +230,14 @@ pub fn inject(cfg: &RigConfig, f: f64, amp: f64) -> Result<f64, RigError> {
     Ok((xy / xn).norm())
 }
 
-/// The full analysis of `cfg`'s design.
-pub fn analyse(cfg: &RigConfig) -> Result<AnalysisReport, RigError> {
-    let lp = Loop::new(cfg, ControllerKind::OfMpc)?;
-    let nyquist = 0.5 / cfg.controller.ts;
+/// The full analysis of `design` (an offset-free design) on `plant`.
+pub fn analyse(
+    plant: &OneDofConfig,
+    design: &OfMpcDesign,
+) -> Result<AnalysisReport, AnalysisError> {
+    let lp = Loop::new(plant, design)?;
+    let ts = design.model.ts();
+    let nyquist = 0.5 / ts;
     let f = log_space(1.0, 0.995 * nyquist, 600);
     let l: Vec<Complex<f64>> = f.iter().map(|&x| lp.loop_at(x)).collect();
     let one = Complex::new(1.0, 0.0);
@@ -247,7 +262,7 @@ pub fn analyse(cfg: &RigConfig) -> Result<AnalysisReport, RigError> {
     let f_peak = f[k_peak];
     let mut injection = Vec::new();
     for hz in log_space(5.0, 0.8 * nyquist, 14) {
-        let measured = inject(cfg, hz, 2e-6)?;
+        let measured = inject(plant, design, hz, 2e-6)?;
         let analytic = (one / (one + lp.loop_at(hz))).norm();
         injection.push(InjectionPoint {
             f_hz: hz,
@@ -261,7 +276,7 @@ pub fn analyse(cfg: &RigConfig) -> Result<AnalysisReport, RigError> {
         .map(|p| (p.measured_db - p.analytic_db).abs())
         .fold(0.0, f64::max);
     Ok(AnalysisReport {
-        ts_s: cfg.controller.ts,
+        ts_s: ts,
         peak_sensitivity: peak,
         peak_sensitivity_db: db(peak),
         peak_frequency_hz: f_peak,

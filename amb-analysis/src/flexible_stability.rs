@@ -1,20 +1,30 @@
-//! The linear loops of the three controllers with the finite-element
-//! plant model against speed.
+//! The linear loops of the flexible rotor's three controllers with the
+//! finite-element plant model against speed.
+//!
+//! The analysis closes each design's equivalent compensator with the
+//! plant's own reduced model ([`FlexibleSpec::plant_bending_modes`](amb_rotor::FlexibleSpec::plant_bending_modes),
+//! default 4) and its current loops, discretised at the controller period:
+//! the worst damping ratio of all oscillatory poles, that of the bending
+//! modes (spillover), and the ISO 14839-3 peak of each axis's sensitivity.
+//! It also closes the decentralised per-axis controllers (designed for the
+//! rigid rotor with collocated sensors, reading the sensor planes as if
+//! they were the bearings).
 
 use amb_core::discretise::zoh;
 use amb_core::model::StateSpace;
-use amb_plants::flexible::FeRotor;
 use nalgebra::{Complex, DMatrix};
-use serde::Serialize;
 
-use super::control::{designs, lagged, modal, FlexDesign};
-use crate::config::RigConfig;
-use crate::error::RigError;
-use crate::rotor::config::rpm_to_rad_s;
-use crate::rotor::stability::{closed_loop_poles, equivalent, figures, Compensator, LoopFigures};
+use amb_rotor::{rpm_to_rad_s, FlexDesign, RotorControlSpec};
+
+use crate::error::AnalysisError;
+use crate::rotor_stability::{
+    closed_loop_poles, decentralised_compensator, equivalent, figures, pole_damping, Compensator,
+    LoopFigures,
+};
 
 /// One design's closed loop with the flexible plant model at one speed.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct FlexLoop {
     /// Spectral radius and worst damping of every oscillatory pole, with
     /// every bending mode of the plant model (those above the Nyquist
@@ -35,7 +45,8 @@ pub struct FlexLoop {
 }
 
 /// The three controllers at one speed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct FlexPoint {
     /// Speed \[rpm\].
     pub rpm: f64,
@@ -49,20 +60,20 @@ pub struct FlexPoint {
 
 /// How many of the plant's bending modes (per plane) lie below the
 /// controller's Nyquist frequency (free rotor, at rest).
-fn in_band_modes(cfg: &RigConfig) -> Result<usize, RigError> {
-    let fe = FeRotor::new(&cfg.rotor.plant.rotor, &cfg.rotor.flexible)?;
+fn in_band_modes(cfg: &RotorControlSpec) -> Result<usize, AnalysisError> {
+    let fe = cfg.fe_rotor()?;
     let (w, _) = amb_plants::flexible::reduction::plane_modes(&fe)?;
-    let nyquist = core::f64::consts::PI / cfg.controller.ts;
+    let nyquist = core::f64::consts::PI / cfg.ts();
     Ok(w[2..]
         .iter()
-        .take(cfg.rotor.flexible_control.plant_bending_modes)
+        .take(cfg.flexible.plant_bending_modes)
         .filter(|&&x| x < nyquist)
         .count())
 }
 
 /// The first free bending frequency of the FE rotor \[Hz\].
-fn first_bending_hz(cfg: &RigConfig) -> Result<f64, RigError> {
-    let fe = FeRotor::new(&cfg.rotor.plant.rotor, &cfg.rotor.flexible)?;
+fn first_bending_hz(cfg: &RotorControlSpec) -> Result<f64, AnalysisError> {
+    let fe = cfg.fe_rotor()?;
     let (w, _) = amb_plants::flexible::reduction::plane_modes(&fe)?;
     Ok(w[2] / core::f64::consts::TAU)
 }
@@ -102,46 +113,47 @@ fn peak_sensitivity(p: &StateSpace, k: &Compensator, ts: f64) -> [f64; 4] {
 
 /// Both designs closed with the flexible plant model at each speed of
 /// `rpms` (each with the grid design nearest to the speed).
-pub fn analysis(cfg: &RigConfig, rpms: &[f64]) -> Result<Vec<FlexPoint>, RigError> {
-    let ts = cfg.controller.ts;
-    let grid = cfg.rotor.speed_grid_rpm.clone();
-    let plant_modal = modal(cfg, cfg.rotor.flexible_control.plant_bending_modes)?;
-    let in_band_modal = modal(cfg, in_band_modes(cfg)?)?;
+pub fn analysis(cfg: &RotorControlSpec, rpms: &[f64]) -> Result<Vec<FlexPoint>, AnalysisError> {
+    let ts = cfg.ts();
+    let grid = cfg.speed_grid_rpm.clone();
+    let plant_modal = cfg.modal(cfg.flexible.plant_bending_modes)?;
+    let in_band_modal = cfg.modal(in_band_modes(cfg)?)?;
     let bending_from = 0.8 * first_bending_hz(cfg)?;
-    let dec = crate::rotor::stability::decentralised_compensator(cfg)?;
+    let dec = decentralised_compensator(cfg)?;
     let comps: Vec<Vec<Compensator>> = FlexDesign::ALL
         .iter()
         .map(|&d| {
-            designs(cfg, d)?
+            cfg.flexible_designs(d)?
                 .iter()
                 .map(equivalent)
                 .collect::<Result<Vec<_>, _>>()
         })
-        .collect::<Result<_, RigError>>()?;
+        .collect::<Result<_, AnalysisError>>()?;
     rpms.iter()
         .map(|&rpm| {
             let w = rpm_to_rad_s(rpm);
-            let p = zoh(&lagged(cfg, &plant_modal, w)?, ts)?
+            let p = zoh(&cfg.lagged(&plant_modal, w)?, ts)?
                 .state_space()
                 .clone();
-            let pb = zoh(&lagged(cfg, &in_band_modal, w)?, ts)?
+            let pb = zoh(&cfg.lagged(&in_band_modal, w)?, ts)?
                 .state_space()
                 .clone();
             let g = amb_mpc::compose::nearest_index(&grid, rpm, 0);
-            let one = |k: &Compensator| -> Result<FlexLoop, RigError> {
+            let one = |k: &Compensator| -> Result<FlexLoop, AnalysisError> {
                 let poles = closed_loop_poles(&p, k)?;
                 let band = closed_loop_poles(&pb, k)?;
                 let (bending_damping, bending_damping_hz) = band
                     .iter()
-                    .filter_map(|&z| crate::rotor::stability::pole_damping(z, ts))
+                    .filter_map(|&z| pole_damping(z, ts))
                     .filter(|(_, f)| *f >= bending_from)
                     .fold(
                         (f64::INFINITY, f64::NAN),
                         |w, x| if x.0 < w.0 { x } else { w },
                     );
+                let in_band = figures(&band, ts);
                 let figures = figures(&poles, ts);
                 Ok(FlexLoop {
-                    in_band: crate::rotor::stability::figures(&band, ts),
+                    in_band,
                     bending_damping,
                     bending_damping_hz,
                     peak_sensitivity_db: (figures.spectral_radius < 1.0)
@@ -162,7 +174,8 @@ pub fn analysis(cfg: &RigConfig, rpms: &[f64]) -> Result<Vec<FlexPoint>, RigErro
 /// The sweep's worst figures of one controller: over every speed, the
 /// spectral radius, the in-band and bending damping ratios, and the
 /// sensitivity peak.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct FlexWorst {
     /// Largest spectral radius \[-\].
     pub spectral_radius: f64,

@@ -1,14 +1,13 @@
-//! Frequency-domain analysis: a hand-checkable PD loop, the paper's design,
-//! the injection measurement and the command line.
+//! Frequency-domain analysis: a hand-checkable PD loop, the paper's design
+//! and the injection measurement.
 
 use std::f64::consts::PI;
-use std::process::Command;
 
+use amb_analysis::one_dof::{analyse, zone, ZONE_LIMITS};
 use amb_core::discretise::zoh;
 use amb_core::frequency::siso_response;
-use amb_plants::one_dof::OneDofParams;
-use amb_rig::analysis::{analyse, zone, ZONE_LIMITS};
-use amb_rig::config::RigConfig;
+use amb_mpc::{Formulation, OfMpcSpec};
+use amb_plants::one_dof::{OneDofConfig, OneDofParams};
 use nalgebra::{dmatrix, Complex};
 
 #[test]
@@ -58,7 +57,15 @@ fn zones_follow_the_limits() {
 
 #[test]
 fn the_papers_design_is_stable_and_the_injection_agrees_within_1_db() {
-    let a = analyse(&RigConfig::default()).unwrap();
+    let plant = OneDofConfig::default();
+    let design = OfMpcSpec::default()
+        .design(
+            &plant.params.linear_model().unwrap(),
+            plant.params.nominal_gap,
+            Formulation::OffsetFree,
+        )
+        .unwrap();
+    let a = analyse(&plant, &design).unwrap();
     assert!(a.closed_loop_radius < 1.0);
     assert!(a.peak_sensitivity > 1.0 && a.peak_sensitivity.is_finite());
     assert_eq!(a.zone, zone(a.peak_sensitivity, ZONE_LIMITS));
@@ -72,27 +79,4 @@ fn the_papers_design_is_stable_and_the_injection_agrees_within_1_db() {
     );
     // below Nyquist |S| -> 1 at high frequency (the loop gain vanishes)
     assert!(a.frequency_response.last().unwrap().sensitivity_db.abs() < 0.5);
-}
-
-#[test]
-fn analyse_json_has_the_documented_keys() {
-    let out = Command::new(env!("CARGO_BIN_EXE_amb-rig"))
-        .args(["analyse", "--json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for k in [
-        "peak_sensitivity",
-        "peak_sensitivity_db",
-        "zone",
-        "gain_margin_db",
-        "phase_margin_deg",
-    ] {
-        assert!(v.get(k).is_some(), "missing {k}");
-    }
 }

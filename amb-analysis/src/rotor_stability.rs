@@ -33,13 +33,10 @@ use amb_mpc::analysis::EquivalentCompensator;
 use amb_mpc::compose::nearest_index;
 use amb_mpc::OfMpcDesign;
 use nalgebra::{Complex, DMatrix, DVector};
-use serde::Serialize;
 
-use super::config::rpm_to_rad_s;
-use super::control::Architecture;
-use crate::config::RigConfig;
-use crate::controller::rotor_spec;
-use crate::error::RigError;
+use amb_rotor::{rpm_to_rad_s, Architecture, RotorControlSpec};
+
+use crate::error::AnalysisError;
 
 /// The speed error a schedule must tolerate at speed `rpm`: 5 % of the
 /// speed or 1000 rpm, whichever is larger \[rpm\].
@@ -52,7 +49,8 @@ pub fn required_speed_error(rpm: f64) -> f64 {
 pub const REQUIRED_SPEED_ERROR: (f64, f64) = (0.05, 1000.0);
 
 /// The closed loop of one architecture at one speed.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct LoopFigures {
     /// Spectral radius \[-\] (below 1: stable).
     pub spectral_radius: f64,
@@ -65,7 +63,8 @@ pub struct LoopFigures {
 
 /// Both architectures' closed loops at one speed, the measured speed
 /// equal to the actual one.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct StabilityPoint {
     /// Speed \[rpm\].
     pub rpm: f64,
@@ -80,7 +79,7 @@ pub struct StabilityPoint {
     /// The error it must tolerate here ([`required_speed_error`]) \[rpm\].
     pub required_speed_error_rpm: f64,
     /// The linear 1× unbalance response per bearing `[A, B]` \[m\] (RMS of
-    /// x and y, [`super::synchronous::per_bearing`]) of the decentralised
+    /// x and y, [`crate::synchronous::per_bearing`]) of the decentralised
     /// and the centralised loop (`None` where unstable).
     pub unbalance_response_m: [Option<[f64; 2]>; 2],
 }
@@ -88,24 +87,30 @@ pub struct StabilityPoint {
 /// The rotor with its four current loops at `omega` \[rad/s\], discretised at
 /// the controller period: states `[s; ds/dt; i]` (12), input the current
 /// references, output the bearing displacements.
-fn plant(cfg: &RigConfig, omega: f64) -> Result<StateSpace, RigError> {
+fn plant(cfg: &RotorControlSpec, omega: f64) -> Result<StateSpace, AnalysisError> {
     Ok(plant_models(cfg, omega)?.1)
 }
 
 /// The same plant in continuous time and discretised.
-fn plant_models(cfg: &RigConfig, omega: f64) -> Result<(ContinuousLti, StateSpace), RigError> {
-    let lagged = cfg.rotor.plant.model_with_current_loops_at(omega)?;
-    let discrete = zoh(&lagged, cfg.controller.ts)?.state_space().clone();
+fn plant_models(
+    cfg: &RotorControlSpec,
+    omega: f64,
+) -> Result<(ContinuousLti, StateSpace), AnalysisError> {
+    let lagged = cfg.plant.model_with_current_loops_at(omega)?;
+    let discrete = zoh(&lagged, cfg.ts())?.state_space().clone();
     Ok((lagged, discrete))
 }
 
 /// The part of a compensator the loop at zero reference needs:
 /// `s+ = a s + b_y y`, `u = c s`.
 #[derive(Debug, Clone)]
-pub(crate) struct Compensator {
-    pub(crate) a: DMatrix<f64>,
-    pub(crate) b_y: DMatrix<f64>,
-    pub(crate) c: DMatrix<f64>,
+pub struct Compensator {
+    /// State matrix.
+    pub a: DMatrix<f64>,
+    /// Measurement input matrix.
+    pub b_y: DMatrix<f64>,
+    /// Output matrix (the current references).
+    pub c: DMatrix<f64>,
 }
 
 impl From<EquivalentCompensator> for Compensator {
@@ -119,7 +124,7 @@ impl From<EquivalentCompensator> for Compensator {
 }
 
 /// The equivalent compensator of one design.
-pub(crate) fn equivalent(d: &OfMpcDesign) -> Result<Compensator, RigError> {
+pub fn equivalent(d: &OfMpcDesign) -> Result<Compensator, AnalysisError> {
     Ok(EquivalentCompensator::new(
         &d.model,
         d.kalman.design().predictor_gain(),
@@ -131,8 +136,8 @@ pub(crate) fn equivalent(d: &OfMpcDesign) -> Result<Compensator, RigError> {
 
 /// The four per-axis compensators side by side (they do not depend on the
 /// speed).
-pub(crate) fn decentralised_compensator(cfg: &RigConfig) -> Result<Compensator, RigError> {
-    let designs = amb::rotor::axis_designs(&cfg.rotor.plant, &rotor_spec(cfg))?;
+pub fn decentralised_compensator(cfg: &RotorControlSpec) -> Result<Compensator, AnalysisError> {
+    let designs = cfg.axis_designs()?;
     let axes = designs
         .iter()
         .map(equivalent)
@@ -155,24 +160,17 @@ pub(crate) fn decentralised_compensator(cfg: &RigConfig) -> Result<Compensator, 
 }
 
 /// The coupled compensator designed at `grid_rpm` with
-/// `[rotor.centralised]`'s model and weights.
-fn centralised_compensator(cfg: &RigConfig, grid_rpm: f64) -> Result<Compensator, RigError> {
-    let c = &cfg.rotor.centralised;
-    let d = amb::rotor::coupled_design(
-        &cfg.rotor.plant,
-        &c.spec(&rotor_spec(cfg)),
-        rpm_to_rad_s(grid_rpm),
-        c.model(),
-    )?;
-    equivalent(&d)
+/// the spec's centralised model and weights.
+fn centralised_compensator(
+    cfg: &RotorControlSpec,
+    grid_rpm: f64,
+) -> Result<Compensator, AnalysisError> {
+    equivalent(&cfg.coupled_design(rpm_to_rad_s(grid_rpm))?)
 }
 
-/// The centralised design grid \[rpm\] (0 rpm alone if the config has none).
-fn grid(cfg: &RigConfig) -> &[f64] {
-    match cfg.rotor.speed_grid_rpm.as_slice() {
-        [] => &[0.0],
-        g => g,
-    }
+/// The centralised design grid \[rpm\] (0 rpm alone if the spec has none).
+fn grid(cfg: &RotorControlSpec) -> &[f64] {
+    cfg.grid_rpm()
 }
 
 /// Index of the grid speed nearest to `rpm`: the run time's rule
@@ -182,10 +180,10 @@ fn nearest_grid_index(grid: &[f64], rpm: f64) -> usize {
 }
 
 /// The poles of `plant` in closed loop with `(A_k, B_y, C_k)`.
-pub(crate) fn closed_loop_poles(
+pub fn closed_loop_poles(
     p: &StateSpace,
     k: &Compensator,
-) -> Result<Vec<Complex<f64>>, RigError> {
+) -> Result<Vec<Complex<f64>>, AnalysisError> {
     let (ak, bk, ck) = (&k.a, &k.b_y, &k.c);
     let (np, nk) = (p.a().nrows(), ak.nrows());
     let mut acl = DMatrix::zeros(np + nk, np + nk);
@@ -213,7 +211,7 @@ pub fn pole_damping(z: Complex<f64>, ts: f64) -> Option<(f64, f64)> {
 }
 
 /// The figures of one closed loop from its poles.
-pub(crate) fn figures(poles: &[Complex<f64>], ts: f64) -> LoopFigures {
+pub fn figures(poles: &[Complex<f64>], ts: f64) -> LoopFigures {
     let spectral_radius = poles.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let (worst_damping, worst_damping_hz) = poles.iter().filter_map(|&z| pole_damping(z, ts)).fold(
         (f64::INFINITY, f64::NAN),
@@ -228,7 +226,11 @@ pub(crate) fn figures(poles: &[Complex<f64>], ts: f64) -> LoopFigures {
 
 /// The closed loop of `arch` at `rpm` (the centralised one with the grid
 /// design nearest to `rpm`).
-pub fn loop_at(cfg: &RigConfig, arch: Architecture, rpm: f64) -> Result<LoopFigures, RigError> {
+pub fn loop_at(
+    cfg: &RotorControlSpec,
+    arch: Architecture,
+    rpm: f64,
+) -> Result<LoopFigures, AnalysisError> {
     let p = plant(cfg, rpm_to_rad_s(rpm))?;
     let k = match arch {
         Architecture::Decentralised => decentralised_compensator(cfg)?,
@@ -237,11 +239,15 @@ pub fn loop_at(cfg: &RigConfig, arch: Architecture, rpm: f64) -> Result<LoopFigu
             centralised_compensator(cfg, grid[nearest_grid_index(grid, rpm)])?
         }
     };
-    Ok(figures(&closed_loop_poles(&p, &k)?, cfg.controller.ts))
+    Ok(figures(&closed_loop_poles(&p, &k)?, cfg.ts()))
 }
 
 /// Spectral radius of the closed loop of `arch` at `rpm`.
-pub fn spectral_radius_at(cfg: &RigConfig, arch: Architecture, rpm: f64) -> Result<f64, RigError> {
+pub fn spectral_radius_at(
+    cfg: &RotorControlSpec,
+    arch: Architecture,
+    rpm: f64,
+) -> Result<f64, AnalysisError> {
     Ok(loop_at(cfg, arch, rpm)?.spectral_radius)
 }
 
@@ -271,12 +277,12 @@ fn speed_error_margin(grid: &[f64], stable: &[bool], rpm: f64) -> Option<f64> {
 }
 
 /// The rotor's unbalance as bearing forces at `omega` \[rad/s\]: the
-/// static unbalance `m e` (`rotor.plant.unbalance_eccentricity`) whirls
+/// static unbalance `m e` (`plant.unbalance_eccentricity`) whirls
 /// forward with the spin, `F = m e Omega^2 (cos phi, sin phi)` at the centre
 /// of mass, shared by the bearings by the lever rule. As phasors
 /// (`f(t) = Re(F e^{j Omega t})`) in the order `[x_A, x_B, y_A, y_B]` \[N\].
-fn unbalance_phasor(cfg: &RigConfig, omega: f64) -> [Complex<f64>; 4] {
-    let p = &cfg.rotor.plant;
+fn unbalance_phasor(cfg: &RotorControlSpec, omega: f64) -> [Complex<f64>; 4] {
+    let p = &cfg.plant;
     let f = p.rotor.mass() * p.unbalance_eccentricity * omega * omega;
     let (a, b) = (p.rotor.a, p.rotor.b);
     let (fa, fb) = (f * b / (a + b), f * a / (a + b));
@@ -309,7 +315,7 @@ fn forced_response(
     omega: f64,
     ts: f64,
     force: &[Complex<f64>; 4],
-) -> Result<Option<[f64; 4]>, RigError> {
+) -> Result<Option<[f64; 4]>, AnalysisError> {
     let poles = closed_loop_poles(discrete, k)?;
     if figures(&poles, ts).spectral_radius >= 1.0 {
         return Ok(None);
@@ -346,10 +352,10 @@ fn forced_response(
 /// (the exact forced response of the sampled loop; the centralised loop with the grid design nearest
 /// to `rpm`), `None` where that loop is unstable.
 pub fn unbalance_response_at(
-    cfg: &RigConfig,
+    cfg: &RotorControlSpec,
     arch: Architecture,
     rpm: f64,
-) -> Result<Option<[f64; 4]>, RigError> {
+) -> Result<Option<[f64; 4]>, AnalysisError> {
     let omega = rpm_to_rad_s(rpm);
     let (lagged, discrete) = plant_models(cfg, omega)?;
     let k = match arch {
@@ -364,7 +370,7 @@ pub fn unbalance_response_at(
         &discrete,
         &k,
         omega,
-        cfg.controller.ts,
+        cfg.ts(),
         &unbalance_phasor(cfg, omega),
     )
 }
@@ -372,8 +378,8 @@ pub fn unbalance_response_at(
 /// Both architectures at each speed of `rpms`, and the centralised
 /// schedule's speed-error margin there: every grid design is made once and
 /// closed with the rotor at every speed.
-pub fn sweep(cfg: &RigConfig, rpms: &[f64]) -> Result<Vec<StabilityPoint>, RigError> {
-    let ts = cfg.controller.ts;
+pub fn sweep(cfg: &RotorControlSpec, rpms: &[f64]) -> Result<Vec<StabilityPoint>, AnalysisError> {
+    let ts = cfg.ts();
     let grid = grid(cfg);
     let dec = decentralised_compensator(cfg)?;
     let cen = grid
@@ -386,15 +392,15 @@ pub fn sweep(cfg: &RigConfig, rpms: &[f64]) -> Result<Vec<StabilityPoint>, RigEr
             let (lagged, p) = plant_models(cfg, omega)?;
             let force = unbalance_phasor(cfg, omega);
             let g = nearest_grid_index(grid, rpm);
-            let response = |k: &Compensator| -> Result<Option<[f64; 2]>, RigError> {
+            let response = |k: &Compensator| -> Result<Option<[f64; 2]>, AnalysisError> {
                 Ok(forced_response(&lagged, &p, k, omega, ts, &force)?
-                    .map(super::synchronous::per_bearing))
+                    .map(crate::synchronous::per_bearing))
             };
             let unbalance_response_m = [response(&dec)?, response(&cen[g])?];
             let by_design = cen
                 .iter()
                 .map(|k| Ok(figures(&closed_loop_poles(&p, k)?, ts)))
-                .collect::<Result<Vec<_>, RigError>>()?;
+                .collect::<Result<Vec<_>, AnalysisError>>()?;
             let stable: Vec<bool> = by_design.iter().map(|f| f.spectral_radius < 1.0).collect();
             Ok(StabilityPoint {
                 rpm,
@@ -424,7 +430,8 @@ pub fn first_unstable(points: &[StabilityPoint], arch: Architecture) -> Option<f
 /// ratio (and where), and its smallest margin as a share of the required
 /// speed error (at least 1: the schedule tolerates the required error at
 /// every speed of the sweep).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Worst {
     /// Smallest damping ratio of the centralised loop \[-\].
     pub damping: f64,

@@ -12,7 +12,15 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::run::RotorSample;
+/// One recorded sample of a rotor run, as the fit reads it.
+pub trait RotorSample {
+    /// Time \[s\].
+    fn t(&self) -> f64;
+    /// Spin speed \[rad/s\].
+    fn spin(&self) -> f64;
+    /// Displacements `[x_A, x_B, y_A, y_B]` \[m\].
+    fn s(&self) -> [f64; 4];
+}
 
 /// Fewest revolutions a stretch must span for a fit.
 pub const MIN_REVOLUTIONS: f64 = 3.0;
@@ -20,13 +28,13 @@ pub const MIN_REVOLUTIONS: f64 = 3.0;
 /// The 1× amplitude of each axis `[x_A, x_B, y_A, y_B]` \[m\] over
 /// `samples` (in time order), or `None` when they span fewer than
 /// [`MIN_REVOLUTIONS`] or the fit is singular.
-pub fn amplitudes(samples: &[RotorSample]) -> Option<[f64; 4]> {
+pub fn amplitudes<S: RotorSample>(samples: &[S]) -> Option<[f64; 4]> {
     let first = samples.first()?;
     // phi by the trapezoidal rule over the recorded speed
     let mut phi = Vec::with_capacity(samples.len());
     let (mut angle, mut last) = (0.0, first);
     for x in samples {
-        angle += 0.5 * (x.spin + last.spin) * (x.t - last.t);
+        angle += 0.5 * (x.spin() + last.spin()) * (x.t() - last.t());
         phi.push(angle);
         last = x;
     }
@@ -41,7 +49,7 @@ pub fn amplitudes(samples: &[RotorSample]) -> Option<[f64; 4]> {
     let lu = normal.lu();
     let mut out = [0.0; 4];
     for (k, amp) in out.iter_mut().enumerate() {
-        let rhs: Vector3<f64> = basis.iter().zip(samples).map(|(v, x)| v * x.s[k]).sum();
+        let rhs: Vector3<f64> = basis.iter().zip(samples).map(|(v, x)| v * x.s()[k]).sum();
         let c = lu.solve(&rhs)?;
         *amp = c[0].hypot(c[1]);
     }
@@ -61,18 +69,26 @@ pub fn per_bearing(axes: [f64; 4]) -> [f64; 2] {
 mod tests {
     use super::*;
 
-    fn sample(t: f64, spin: f64, s: [f64; 4]) -> RotorSample {
-        RotorSample {
-            t,
-            s,
-            s_hat: [0.0; 4],
-            d_hat: [0.0; 4],
-            u: [0.0; 4],
-            f_ext: [0.0; 4],
-            spin,
-            contact: [false; 2],
-            grid_index: 0,
+    struct Sample {
+        t: f64,
+        spin: f64,
+        s: [f64; 4],
+    }
+
+    impl RotorSample for Sample {
+        fn t(&self) -> f64 {
+            self.t
         }
+        fn spin(&self) -> f64 {
+            self.spin
+        }
+        fn s(&self) -> [f64; 4] {
+            self.s
+        }
+    }
+
+    fn sample(t: f64, spin: f64, s: [f64; 4]) -> Sample {
+        Sample { t, spin, s }
     }
 
     /// A ramping speed, orbits of known radius and phase at each bearing,
@@ -81,7 +97,7 @@ mod tests {
     fn fit_recovers_the_synchronous_amplitude() {
         let ts = 2e-4;
         let (w0, alpha) = (1000.0, 2000.0); // rad/s, rad/s^2
-        let samples: Vec<RotorSample> = (0..2000)
+        let samples: Vec<Sample> = (0..2000)
             .map(|k| {
                 let t = k as f64 * ts;
                 let phi = w0 * t + 0.5 * alpha * t * t;

@@ -1,16 +1,15 @@
-//! `amb-rig campbell`: the finite-element rotor's whirl frequencies
+//! The finite-element rotor's whirl frequencies
 //! against speed on isotropic spring bearings ([`amb_plants::flexible`]),
 //! the critical speeds where forward modes cross the once-per-revolution
 //! line, and the mode shapes.
 
-use amb_plants::flexible::{whirl_modes, FeRotor, Whirl};
-use serde::Serialize;
+use amb_plants::flexible::{whirl_modes, FeRotor, FlexibleShaft, Whirl};
+use amb_plants::rotor::RotorParams;
+use amb_rotor::rpm_to_rad_s;
 
-use crate::config::RigConfig;
-use crate::error::RigError;
-use crate::rotor::rpm_to_rad_s;
+use crate::error::AnalysisError;
 
-/// What `amb-rig campbell` computes.
+/// What a Campbell analysis computes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CampbellOptions {
     /// Isotropic stiffness of each bearing \[N/m\].
@@ -28,10 +27,10 @@ pub const MAX_SPEEDS: usize = 500;
 pub const MAX_MODES: usize = 200;
 
 impl CampbellOptions {
-    /// The default speeds: 0 to `rotor.runup_speed_rpm` in 1000 rpm steps
-    /// (and the top speed).
-    pub fn default_speeds(cfg: &RigConfig) -> Vec<f64> {
-        let top = cfg.rotor.runup_speed_rpm.abs();
+    /// The default speeds: 0 to `top_rpm` in 1000 rpm steps (and the top
+    /// speed) \[rpm\].
+    pub fn default_speeds(top_rpm: f64) -> Vec<f64> {
+        let top = top_rpm.abs();
         let mut v: Vec<f64> = (0..)
             .map(|k| 1000.0 * k as f64)
             .take_while(|&s| s < top)
@@ -40,8 +39,11 @@ impl CampbellOptions {
         v
     }
 
-    fn validate(&self) -> Result<(), RigError> {
-        let bad = |what: &str, rule: &str| RigError::Unsupported(format!("{what}: {rule}"));
+    fn validate(&self) -> Result<(), AnalysisError> {
+        let bad = |what: &str, rule: &str| AnalysisError::Invalid {
+            what: what.to_string(),
+            rule: rule.to_string(),
+        };
         if !(self.bearing_stiffness.is_finite() && self.bearing_stiffness >= 0.0) {
             return Err(bad(
                 &format!("--bearing-stiffness {}", self.bearing_stiffness),
@@ -72,7 +74,8 @@ impl CampbellOptions {
 }
 
 /// A mode at one speed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ModeAtSpeed {
     /// Damped natural frequency \[Hz\].
     pub frequency_hz: f64,
@@ -85,7 +88,8 @@ pub struct ModeAtSpeed {
 }
 
 /// A forward mode crossing the 1× line (`f = rpm / 60`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct CriticalSpeed {
     /// Speed \[rpm\] (linear interpolation between the speeds).
     pub rpm: f64,
@@ -96,7 +100,8 @@ pub struct CriticalSpeed {
 }
 
 /// The Campbell diagram's data (`campbell --json`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct CampbellReport {
     /// Isotropic bearing stiffness \[N/m\].
     pub bearing_stiffness_n_per_m: f64,
@@ -122,7 +127,8 @@ pub struct CampbellReport {
 }
 
 /// One reduced model's size and error.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ReducedOrder {
     /// States of the bending part per plane (the rigid part, 4 states a
     /// plane, is kept exactly).
@@ -135,7 +141,8 @@ pub struct ReducedOrder {
 
 /// Modal and balanced truncation of the free rotor's bending part at rest
 /// ([`amb_plants::flexible::reduction`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ReductionReport {
     /// The band of the error \[Hz\]: 10 Hz to 1.15 times the first free
     /// bending frequency.
@@ -148,12 +155,12 @@ pub struct ReductionReport {
     pub balanced: Vec<ReducedOrder>,
 }
 
-/// Reduces the free rotor `fe` (see [`ReductionReport`]).
-pub fn reduction(fe: &FeRotor, cfg: &RigConfig) -> Result<ReductionReport, RigError> {
+/// Reduces the free rotor `fe` with `shaft`'s material damping (see
+/// [`ReductionReport`]).
+pub fn reduction(fe: &FeRotor, shaft: &FlexibleShaft) -> Result<ReductionReport, AnalysisError> {
     use amb_plants::flexible::reduction::{
         balanced_truncation, frf_error, modal_flexible, plane_flexible, plane_modes,
     };
-    let shaft = &cfg.rotor.flexible;
     let full = plane_flexible(fe, shaft.mass_damping, shaft.stiffness_damping)?;
     let (w, _) = plane_modes(fe)?;
     let top = 1.15 * w[2] / core::f64::consts::TAU;
@@ -168,7 +175,7 @@ pub fn reduction(fe: &FeRotor, cfg: &RigConfig) -> Result<ReductionReport, RigEr
                 max_relative_error: frf_error(fe, &modal_flexible(&full, k), &freqs)?,
             })
         })
-        .collect::<Result<Vec<_>, RigError>>()?;
+        .collect::<Result<Vec<_>, AnalysisError>>()?;
     let mut hsv = Vec::new();
     let balanced = [2, 4, 6]
         .iter()
@@ -180,7 +187,7 @@ pub fn reduction(fe: &FeRotor, cfg: &RigConfig) -> Result<ReductionReport, RigEr
                 max_relative_error: frf_error(fe, &reduced, &freqs)?,
             })
         })
-        .collect::<Result<Vec<_>, RigError>>()?;
+        .collect::<Result<Vec<_>, AnalysisError>>()?;
     hsv.truncate(12);
     Ok(ReductionReport {
         band_hz: [10.0, top],
@@ -190,11 +197,16 @@ pub fn reduction(fe: &FeRotor, cfg: &RigConfig) -> Result<ReductionReport, RigEr
     })
 }
 
-/// The FE rotor of `cfg` on springs of `options.bearing_stiffness` at each
-/// speed of `options.speeds_rpm`.
-pub fn campbell(cfg: &RigConfig, options: &CampbellOptions) -> Result<CampbellReport, RigError> {
+/// The FE rotor of `rotor`'s geometry and `shaft`'s mesh and material on
+/// springs of `options.bearing_stiffness` at each speed of
+/// `options.speeds_rpm`.
+pub fn campbell(
+    rotor: &RotorParams,
+    shaft: &FlexibleShaft,
+    options: &CampbellOptions,
+) -> Result<CampbellReport, AnalysisError> {
     options.validate()?;
-    let fe = FeRotor::new(&cfg.rotor.plant.rotor, &cfg.rotor.flexible)?;
+    let fe = FeRotor::new(rotor, shaft)?;
     let modes = options
         .speeds_rpm
         .iter()
@@ -214,7 +226,7 @@ pub fn campbell(cfg: &RigConfig, options: &CampbellOptions) -> Result<CampbellRe
             })
             .collect::<Vec<_>>())
         })
-        .collect::<Result<Vec<_>, RigError>>()?;
+        .collect::<Result<Vec<_>, AnalysisError>>()?;
     let frequencies_hz = modes
         .iter()
         .map(|ms| ms.iter().map(|m| m.frequency_hz).collect())
@@ -231,7 +243,7 @@ pub fn campbell(cfg: &RigConfig, options: &CampbellOptions) -> Result<CampbellRe
         backup_bearings_m: at(fe.backup_nodes),
         modes,
         critical_speeds,
-        model_reduction: reduction(&fe, cfg)?,
+        model_reduction: reduction(&fe, shaft)?,
     })
 }
 

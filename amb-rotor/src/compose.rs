@@ -20,18 +20,18 @@
 //! rotor plant; pass the measured spin speed as the scheduling parameter.
 //!
 //! ```no_run
-//! use amb::mpc::OfMpcSpec;
-//! use amb::plants::rotor::RotorAmbConfig;
+//! use amb_mpc::OfMpcSpec;
+//! use amb_plants::rotor::RotorAmbConfig;
 //!
 //! let plant = RotorAmbConfig::default();
 //! let spec = OfMpcSpec { u_max: 4.0, ..OfMpcSpec::default() };
 //! let speeds: Vec<f64> = (0..=30).map(|k| k as f64 * 1000.0 * std::f64::consts::PI / 30.0).collect();
-//! let per_axis = amb::rotor::decentralised(&plant, &spec)?;
-//! let coupled = amb::rotor::centralised(&plant, &spec, &speeds, amb::rotor::CoupledModel::Rigid)?;
+//! let per_axis = amb_rotor::decentralised(&plant, &spec)?;
+//! let coupled = amb_rotor::centralised(&plant, &spec, &speeds, amb_rotor::CoupledModel::Rigid)?;
 //! // with the current loops in the prediction model: weights on [s, v, i], noise on [s, v, i, d]
 //! let lagged = OfMpcSpec { q: vec![5e6, 10.0, 0.0], w: vec![4e-10, 4e-6, 1e-6, 1.0], ..spec };
-//! let coupled = amb::rotor::centralised(&plant, &lagged, &speeds, amb::rotor::CoupledModel::WithCurrentLoops)?;
-//! # Ok::<(), amb::mpc::MpcError>(())
+//! let coupled = amb_rotor::centralised(&plant, &lagged, &speeds, amb_rotor::CoupledModel::WithCurrentLoops)?;
+//! # Ok::<(), amb_mpc::MpcError>(())
 //! ```
 
 use amb_mpc::{ActiveSetOfMpc, Formulation, MpcError, OfMpcDesign, OfMpcSpec, PerAxis, Scheduled};

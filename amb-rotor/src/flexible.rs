@@ -1,0 +1,197 @@
+//! The finite-element rotor's two centralised designs: OF-MPCs on the
+//! current-loop-lagged model in bearing coordinates with the sensors where
+//! they are, scheduled on a speed grid like the rigid rotor's centralised
+//! controller; they differ in the prediction model:
+//!
+//! * [`FlexDesign::RigidModel`]: the rigid-body modes only (the 4-DOF
+//!   model, its outputs at the sensor planes), blind to the bending modes;
+//! * [`FlexDesign::FlexibleModel`]: the rigid-body modes and the first
+//!   [`FlexibleSpec::model_bending_modes`] bending modes of each plane
+//!   ([`ModalRotor::bearing_lti`]), so that the predictions, the Kalman
+//!   filter and the cost see them, with a weight on the bending rates that
+//!   damps them.
+
+use amb_core::model::ContinuousLti;
+use amb_mpc::{ActiveSetOfMpc, Formulation, OfMpcDesign, OfMpcSpec, Scheduled};
+use amb_plants::flexible::reduction::ModalRotor;
+use amb_plants::flexible::{FeRotor, FlexibleAmbConfig};
+use amb_plants::rotor::RotorAmbConfig;
+
+use crate::error::RotorError;
+use crate::spec::RotorControlSpec;
+
+/// How many bending modes the flexible plant and the flexible design keep,
+/// and the design's weights on them.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
+pub struct FlexibleSpec {
+    /// Bending modes per plane in the plant and in the analysis' plant
+    /// model (default 4).
+    pub plant_bending_modes: usize,
+    /// Bending modes per plane in the flexible design's model (default 2:
+    /// the ones below the Nyquist frequency of the 0.2 ms period).
+    pub model_bending_modes: usize,
+    /// State weights on each bending mode's amplitude and its rate
+    /// `[b, b']` (default `[0, 5e3]`, in `1/m^2`, `s^2/m^2`: damping, no
+    /// stiffness).
+    pub q_bending: [f64; 2],
+    /// Process-noise variances on them `[b, b']` (default `[1e-12, 1e-3]`
+    /// in `m^2`, `(m/s)^2`). More (a faster filter) damps the bending modes
+    /// more in the linear loop but passes more sensor noise to the
+    /// currents: at `1e-1` the rotor no longer lifts off cleanly.
+    pub w_bending: [f64; 2],
+    /// Process-noise variance of the disturbance forces \[N^2\] (default
+    /// 100; the centralised rigid design's 1 leaves a slow pole, 87 ms,
+    /// between the static bending and the load estimate).
+    pub w_disturbance: f64,
+}
+
+impl Default for FlexibleSpec {
+    fn default() -> Self {
+        Self {
+            plant_bending_modes: 4,
+            model_bending_modes: 2,
+            q_bending: [0.0, 5e3],
+            w_bending: [1e-12, 1e-3],
+            w_disturbance: 100.0,
+        }
+    }
+}
+
+/// The two designs run on the flexible rotor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FlexDesign {
+    /// Rigid-body modes only.
+    RigidModel,
+    /// Rigid-body modes and `model_bending_modes` bending modes.
+    FlexibleModel,
+}
+
+impl FlexDesign {
+    /// Both, in report order.
+    pub const ALL: [FlexDesign; 2] = [FlexDesign::RigidModel, FlexDesign::FlexibleModel];
+
+    /// The name in JSON, file names and plots.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::RigidModel => "rigid-model",
+            Self::FlexibleModel => "flexible-model",
+        }
+    }
+
+    /// Bending modes per plane in this design's model.
+    pub fn bending_modes(self, spec: &FlexibleSpec) -> usize {
+        match self {
+            Self::RigidModel => 0,
+            Self::FlexibleModel => spec.model_bending_modes,
+        }
+    }
+}
+
+impl RotorControlSpec {
+    /// The flexible plant: `rigid` (loads, spin, start) with this spec's
+    /// shaft and [`FlexibleSpec::plant_bending_modes`].
+    pub fn flexible_plant(&self, rigid: RotorAmbConfig) -> FlexibleAmbConfig {
+        FlexibleAmbConfig {
+            rigid,
+            shaft: self.shaft,
+            bending_modes: self.flexible.plant_bending_modes,
+        }
+    }
+
+    /// The finite-element rotor of this spec (the plant's geometry, the
+    /// spec's shaft).
+    pub fn fe_rotor(&self) -> Result<FeRotor, RotorError> {
+        Ok(FeRotor::new(&self.plant.rotor, &self.shaft)?)
+    }
+
+    /// The rotor's modal model with `bending` bending modes per plane and
+    /// the shaft's material damping.
+    pub fn modal(&self, bending: usize) -> Result<ModalRotor, RotorError> {
+        let fe = self.fe_rotor()?;
+        let s = &self.shaft;
+        Ok(ModalRotor::new(
+            &fe,
+            bending,
+            s.mass_damping,
+            s.stiffness_damping,
+        )?)
+    }
+
+    /// The model with the current loops the designs and the analysis use:
+    /// `m` at `omega` \[rad/s\] in bearing coordinates, lagged by the
+    /// current loops.
+    pub fn lagged(&self, m: &ModalRotor, omega: f64) -> Result<ContinuousLti, RotorError> {
+        let p = &self.plant.actuator;
+        Ok(
+            m.bearing_lti(omega, p.force_current_factor, p.negative_stiffness)?
+                .with_input_lag(self.plant.current_loop_lag())?,
+        )
+    }
+
+    /// The spec of a model with `bending` modes a plane: the centralised
+    /// per-axis weights on `s, v, i` (its current-loop model), the bending
+    /// weights on `b, b'` and the disturbance noise of [`FlexibleSpec`].
+    fn flexible_spec(&self, bending: usize) -> OfMpcSpec {
+        let c = &self.centralised;
+        let fc = &self.flexible;
+        let (qs, qv, qi) = (c.q[0], c.q[1], c.q.get(2).copied().unwrap_or(0.0));
+        let (ws, wv) = (c.w[0], c.w[1]);
+        let wi = if c.w.len() == 4 { c.w[2] } else { 1e-6 };
+        let wd = fc.w_disturbance;
+        let rep = |v: f64, n: usize| std::iter::repeat_n(v, n);
+        let b = 2 * bending;
+        let q = rep(qs, 4)
+            .chain(rep(fc.q_bending[0], b))
+            .chain(rep(qv, 4))
+            .chain(rep(fc.q_bending[1], b))
+            .chain(rep(qi, 4))
+            .collect();
+        let w = rep(ws, 4)
+            .chain(rep(fc.w_bending[0], b))
+            .chain(rep(wv, 4))
+            .chain(rep(fc.w_bending[1], b))
+            .chain(rep(wi, 4))
+            .chain(rep(wd, 4))
+            .collect();
+        OfMpcSpec {
+            q,
+            w,
+            ..self.axis.clone()
+        }
+    }
+
+    /// The designs of `which`, one per grid speed.
+    pub fn flexible_designs(&self, which: FlexDesign) -> Result<Vec<OfMpcDesign>, RotorError> {
+        let bending = which.bending_modes(&self.flexible);
+        let m = self.modal(bending)?;
+        let spec = self.flexible_spec(bending);
+        self.speed_grid()
+            .iter()
+            .map(|&w| {
+                Ok(spec.design(
+                    &self.lagged(&m, w)?,
+                    self.plant.actuator.nominal_gap,
+                    Formulation::OffsetFree,
+                )?)
+            })
+            .collect()
+    }
+
+    /// The scheduled controller of `which` (one design per grid speed).
+    pub fn flexible_controller(
+        &self,
+        which: FlexDesign,
+    ) -> Result<Scheduled<ActiveSetOfMpc>, RotorError> {
+        let ctl = self
+            .flexible_designs(which)?
+            .iter()
+            .map(OfMpcDesign::controller)
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Scheduled::new(self.speed_grid(), ctl)?)
+    }
+}
