@@ -3,7 +3,9 @@
 
 use amb_core::traits::{Control, MpcBackend};
 use amb_estimators::SteadyStateKalman;
-use amb_mpc::{Formulation, OfMpcDesign, OfMpcSpec, OffsetFreeMpc};
+use std::collections::BTreeMap;
+
+use amb_mpc::{DesignArtefact, Formulation, OfMpcDesign, OfMpcSpec, OffsetFreeMpc};
 
 use crate::config::RigConfig;
 use crate::error::RigError;
@@ -114,7 +116,7 @@ pub fn build(
 
 /// The controller of a run on `runtime`: [`build`] for the std run time;
 /// for the embedded one the design exported as bytes
-/// ([`crate::export::artefact`]) and loaded by `amb-embedded`, which runs
+/// ([`artefact`]) and loaded by `amb-embedded`, which runs
 /// the active set (`backend` must be [`BackendKind::Fast`]) and is compiled
 /// for the paper's shape with N = 12.
 pub fn build_control(
@@ -137,7 +139,7 @@ pub fn build_control(
                     cfg.controller.horizon
                 )));
             }
-            let bytes = crate::export::artefact(cfg, kind)?.to_bytes();
+            let bytes = artefact(cfg, kind)?.to_bytes();
             Ok(Box::new(amb::deploy::EmbeddedPaperControl::from_bytes(
                 &bytes,
             )?))
@@ -169,4 +171,24 @@ pub fn bias_scheduled(
         })
         .collect::<Result<Vec<_>, RigError>>()?;
     Ok(amb_mpc::Scheduled::new(BIAS_GRID.to_vec(), designs)?)
+}
+
+/// The artefact of the configuration's design (`kind`: the OF-MPC or the
+/// plain MPC), with the plant parameters and the spec as provenance.
+pub fn artefact(cfg: &RigConfig, kind: ControllerKind) -> Result<DesignArtefact, RigError> {
+    let design = design(cfg, kind)?;
+    let mut plant = BTreeMap::new();
+    if let Ok(serde_json::Value::Object(map)) = serde_json::to_value(cfg.plant.params) {
+        for (k, v) in map {
+            if let Some(x) = v.as_f64() {
+                plant.insert(k, x);
+            }
+        }
+    }
+    Ok(DesignArtefact::new(
+        &design,
+        cfg.controller.ts,
+        Some(cfg.controller.clone()),
+        plant,
+    )?)
 }

@@ -23,10 +23,10 @@ pub fn read_columns(
         path: path.to_path_buf(),
         message,
     };
-    let mut r = csv::Reader::from_path(path).map_err(|e| crate::output::csv_err(path, e))?;
+    let mut r = csv::Reader::from_path(path).map_err(|e| crate::io::csv_err(path, e))?;
     let header = r
         .headers()
-        .map_err(|e| crate::output::csv_err(path, e))?
+        .map_err(|e| crate::io::csv_err(path, e))?
         .clone();
     let index = |name: &str| header.iter().position(|h| h.trim() == name);
     let missing: Vec<&str> = required
@@ -51,7 +51,7 @@ pub fn read_columns(
         .map(|(c, _)| (c.to_string(), Vec::new()))
         .collect();
     for (k, record) in r.records().enumerate() {
-        let record = record.map_err(|e| crate::output::csv_err(path, e))?;
+        let record = record.map_err(|e| crate::io::csv_err(path, e))?;
         let row = k + 2; // the header is row 1
         for &(name, i) in &wanted {
             let cell = record.get(i).unwrap_or("").trim();

@@ -2,7 +2,7 @@
 
 use thiserror::Error;
 
-use crate::config::ConfigError;
+use crate::config::error::ConfigError;
 
 /// Errors of the rig: configuration, design, output.
 #[derive(Debug, Error)]

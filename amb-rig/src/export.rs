@@ -3,13 +3,11 @@
 //! (`docs/design.schema.json`), Rust `const` data for a firmware crate, or
 //! bytes for `amb_embedded::Design::from_bytes`.
 
-use std::collections::BTreeMap;
 use std::path::Path;
 
-use amb_mpc::DesignArtefact;
-
 use crate::config::RigConfig;
-use crate::controller::{self, ControllerKind};
+pub use crate::controller::artefact;
+use crate::controller::ControllerKind;
 use crate::error::RigError;
 
 /// The file format of `amb-rig export`.
@@ -23,34 +21,14 @@ pub enum Format {
     Bin,
 }
 
-/// The artefact of the configuration's design (`kind`: the OF-MPC or the
-/// plain MPC), with the plant parameters and the spec as provenance.
-pub fn artefact(cfg: &RigConfig, kind: ControllerKind) -> Result<DesignArtefact, RigError> {
-    let design = controller::design(cfg, kind)?;
-    let mut plant = BTreeMap::new();
-    if let Ok(serde_json::Value::Object(map)) = serde_json::to_value(cfg.plant.params) {
-        for (k, v) in map {
-            if let Some(x) = v.as_f64() {
-                plant.insert(k, x);
-            }
-        }
-    }
-    Ok(DesignArtefact::new(
-        &design,
-        cfg.controller.ts,
-        Some(cfg.controller.clone()),
-        plant,
-    )?)
-}
-
 /// Writes the artefact of `cfg` to `out` in `format` (atomically).
 pub fn export(cfg: &RigConfig, format: Format, out: &Path) -> Result<(), RigError> {
     let a = artefact(cfg, ControllerKind::OfMpc)?;
     match format {
-        Format::Json => crate::output::write_text(out, &serde_json::to_string_pretty(&a)?),
-        Format::Rust => crate::output::write_text(out, &a.to_rust()),
-        Format::Bin => crate::output::atomic(out, |tmp| {
-            std::fs::write(tmp, a.to_bytes()).map_err(|e| crate::output::io_err(tmp, e))
+        Format::Json => crate::io::write_text(out, &serde_json::to_string_pretty(&a)?),
+        Format::Rust => crate::io::write_text(out, &a.to_rust()),
+        Format::Bin => crate::io::atomic(out, |tmp| {
+            std::fs::write(tmp, a.to_bytes()).map_err(|e| crate::io::io_err(tmp, e))
         }),
     }
 }

@@ -7,9 +7,9 @@ use amb_plants::schedule::Tone;
 use amb_plants::Schedule;
 
 use crate::config::RigConfig;
+use crate::entry::{Entry, Kind, PaperEntry};
 use crate::error::RigError;
 use crate::metrics::LevelSpec;
-use crate::registry::{Entry, Kind, PaperEntry};
 use crate::scenario::{PlotLayout, RunSpec, Scenario};
 use crate::simulate::ScenarioReport;
 

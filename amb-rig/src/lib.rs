@@ -30,10 +30,10 @@
 //! ```
 //! use amb_rig::config::RigConfig;
 //! use amb_rig::controller::{BackendKind, ControllerKind};
-//! use amb_rig::{scenario, simulate::simulate};
+//! use amb_rig::{paper, simulate::simulate};
 //!
 //! let cfg = RigConfig::default();
-//! let fig3 = scenario::build("fig3", &cfg)?;
+//! let fig3 = paper::build("fig3", &cfg)?;
 //! let (report, _runs) = simulate(&cfg, &fig3, ControllerKind::OfMpc, BackendKind::Fast)?;
 //! let step = &report.levels[1]; // the 0.25 A step, noise-free
 //! assert!(step.settling_time_s.unwrap() < 0.1);
@@ -47,15 +47,19 @@ pub mod cli;
 pub mod config;
 pub mod controller;
 pub mod data;
+pub mod deadline;
 pub mod design;
+pub mod entry;
 pub mod error;
 mod events;
 pub mod export;
 pub mod faults;
 pub mod ident;
+pub mod io;
 pub mod limits;
 pub mod metrics;
 pub mod output;
+pub mod paper;
 pub mod registry;
 pub mod rotor;
 pub mod runner;

@@ -14,7 +14,7 @@
 
 use std::fmt::Write;
 
-use crate::config::ConfigError;
+use crate::config::error::{ConfigError, MAX_TS};
 
 /// The range of one key.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -127,7 +127,7 @@ pub const PLANT: &[Limit] = &[
 
 /// `[controller]` ([`OfMpcSpec`](amb_mpc::OfMpcSpec)).
 pub const CONTROLLER: &[Limit] = &[
-    pos("ts", 0.0, crate::config::MAX_TS, "s", "controller period, a multiple of the plant period; at most 10 ms so that the open-loop pole (58 rad/s on the rig) is sampled well (the paper: 0.2 ms)"),
+    pos("ts", 0.0, MAX_TS, "s", "controller period, a multiple of the plant period; at most 10 ms so that the open-loop pole (58 rad/s on the rig) is sampled well (the paper: 0.2 ms)"),
     lim("horizon", 1.0, 1000.0, "-", "prediction horizon N: the condensed QP has N nu variables and costs O(N^2) memory and up to O(N^3) per solve (the paper: 12)"),
     lim("q", 0.0, 1e15, "per state^2", "diagonal state weights [q, v], >= 0 (the paper: 5e6, 0.1)"),
     pos("r", 0.0, 1e15, "1/A^2", "input weight R > 0 (the paper: 1)"),
@@ -145,7 +145,7 @@ pub const SCENARIOS: &[Limit] = &[lim(
     "the constant load in fig5; 10 kN is beyond any bearing this size (the rig carries about 70 N)",
 )];
 
-/// `[rotor]` ([`RotorSection`](crate::rotor::RotorSection)).
+/// `[rotor]` ([`RotorSection`](crate::config::rotor::RotorSection)).
 pub const ROTOR: &[Limit] = &[
     pos("u_max", 0.0, 1e3, "A", "input bound of every axis"),
     lim("speed_grid_rpm", 0.0, 2e5, "rpm", "speeds of the gain-scheduled design grid (1 to 1000 of them, increasing); 200,000 rpm is beyond the fastest AMB spindles"),
@@ -161,7 +161,7 @@ pub const ROTOR_CENTRALISED: &[Limit] = &[
     lim("w", 0.0, 1e12, "per state^2", "per-axis process-noise variances of its Kalman filter, [s, v, i, d] or [s, v, d]; >= 0"),
 ];
 
-/// `[rotor.speed_measurement]` ([`SpeedMeasurement`](crate::rotor::SpeedMeasurement)).
+/// `[rotor.speed_measurement]` ([`SpeedMeasurement`](crate::config::rotor::SpeedMeasurement)).
 pub const SPEED_MEASUREMENT: &[Limit] = &[
     pos(
         "scale",

@@ -536,7 +536,7 @@ fn design(cfg: &RigConfig, ts: Option<f64>, json: bool) -> Result<(), RigError> 
     use amb_rig::output::tables::{is_paper_config, Tables};
     let ts = ts.unwrap_or(cfg.controller.ts);
     if json {
-        return amb_rig::cli::emit_json(&amb_rig::design::design_json(cfg, ts)?);
+        return amb_rig::cli::emit_json(&amb_rig::output::tables::design_json(cfg, ts)?);
     }
     let report = DesignReport::compute(cfg, ts)?;
     // the paper's Tables 2-3 are at 1 ms; beside them when this is the

@@ -4,8 +4,8 @@
 //! `amb-rig reproduce`, the JSON output and the tests all read this table.
 //!
 //! The entries live next to their specs: the paper's experiments in
-//! [`crate::scenario::ENTRIES`], the rotor's in
-//! [`crate::rotor::scenario::ENTRIES`], and the two design-time ones
+//! [`crate::paper::ENTRIES`], the rotor's in
+//! [`crate::rotor::scenarios::ENTRIES`], and the two design-time ones
 //! (`tables`, `faults`) here. [`ALL`] lists them in report order.
 
 use std::path::Path;
@@ -17,8 +17,10 @@ use crate::controller::{BackendKind, ControllerKind, Runtime};
 use crate::error::RigError;
 use crate::faults::FaultResult;
 use crate::output::tables::Tables;
-use crate::rotor::scenario::{FinishedRotorRun, RotorReport, RotorSetup};
+use crate::rotor::scenario::{FinishedRotorRun, RotorReport};
 use crate::scenario::Scenario;
+
+pub use crate::entry::{Entry, Kind, PaperEntry};
 use crate::simulate::{simulate_on, FinishedRun, ScenarioReport};
 
 /// Version of the JSON result schema (`docs/result.schema.json`); 2 added
@@ -48,58 +50,6 @@ fn strip_timing(v: &mut Value) {
     }
 }
 
-/// A 1-DOF experiment of the paper.
-#[derive(Debug, Clone, Copy)]
-pub struct PaperEntry {
-    /// Its runs for a configuration.
-    pub build: fn(&RigConfig) -> Result<Scenario, RigError>,
-    /// Its rows of the report's "paper says / this simulation gives" table.
-    pub claims: fn(&RigConfig, &ScenarioReport) -> String,
-    /// Text before its plots in the report, if any.
-    pub notes: Option<fn(&RigConfig) -> String>,
-}
-
-/// What a scenario is.
-#[derive(Debug, Clone, Copy)]
-pub enum Kind {
-    /// Closed-loop runs of the 1-DOF rig (either controller, either backend).
-    Paper(PaperEntry),
-    /// The 4-DOF rotor with both architectures (OF-MPC, active set).
-    Rotor(fn(&RigConfig) -> Result<RotorSetup, RigError>),
-    /// Tables 2 and 3 recomputed (design only).
-    Tables,
-    /// Sensor, solver and actuator faults on the 1-DOF rig (OF-MPC, active set).
-    Faults,
-}
-
-impl Kind {
-    /// The `kind` key of the JSON result.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Kind::Paper(_) => "paper",
-            Kind::Rotor(_) => "rotor",
-            Kind::Tables => "tables",
-            Kind::Faults => "faults",
-        }
-    }
-
-    /// Whether `--controller` and `--backend` choose anything.
-    pub fn takes_controller_options(&self) -> bool {
-        matches!(self, Kind::Paper(_))
-    }
-}
-
-/// One scenario.
-#[derive(Debug, Clone, Copy)]
-pub struct Entry {
-    /// Name for `amb-rig run NAME`.
-    pub name: &'static str,
-    /// What it shows.
-    pub description: &'static str,
-    /// What it is.
-    pub kind: Kind,
-}
-
 /// `tables` and `faults`.
 const DESIGN_ENTRIES: [Entry; 2] = [
     Entry {
@@ -116,9 +66,9 @@ const DESIGN_ENTRIES: [Entry; 2] = [
 
 /// Every scenario, in report order.
 pub static ALL: [&[Entry]; 4] = [
-    &crate::scenario::ENTRIES,
+    &crate::paper::ENTRIES,
     &DESIGN_ENTRIES,
-    &crate::rotor::scenario::ENTRIES,
+    &crate::rotor::scenarios::ENTRIES,
     &crate::ident::ENTRIES,
 ];
 
@@ -276,7 +226,7 @@ impl Outcome {
         cfg: &RigConfig,
         timing: bool,
     ) -> Result<(), RigError> {
-        std::fs::create_dir_all(dir).map_err(|e| crate::output::io_err(dir, e))?;
+        std::fs::create_dir_all(dir).map_err(|e| crate::io::io_err(dir, e))?;
         match self {
             Outcome::Paper { scenario, runs, .. } => {
                 crate::output::write_scenario(dir, cfg, scenario, runs)?
@@ -293,6 +243,6 @@ impl Outcome {
             self.json(entry)?
         };
         let text = serde_json::to_string_pretty(&v)?;
-        crate::output::write_text(&path, &text)
+        crate::io::write_text(&path, &text)
     }
 }

@@ -64,7 +64,7 @@ struct Recorder {
     solve_times_ns: Vec<f64>,
     touchdown_at: Option<f64>,
     diverged_at: Option<f64>,
-    watch: crate::budget::Watch,
+    watch: crate::deadline::Watch,
     events: crate::events::EventLog,
 }
 
@@ -156,7 +156,7 @@ pub fn run_scheduled<C: Control + ?Sized>(
         solve_times_ns: Vec::with_capacity(steps),
         touchdown_at: None,
         diverged_at: None,
-        watch: crate::budget::Watch::default(),
+        watch: crate::deadline::Watch::default(),
         events: crate::events::EventLog::new(label),
     };
     let stats = closed_loop::try_run(&mut plant, controller, ts, steps, &mut rec)?;

@@ -5,12 +5,12 @@
 use amb_rig::config::RigConfig;
 use amb_rig::controller::{BackendKind, ControllerKind};
 use amb_rig::metrics::LevelMetrics;
-use amb_rig::scenario;
+use amb_rig::paper;
 use amb_rig::simulate::{simulate, ScenarioReport};
 
 fn run(name: &str) -> ScenarioReport {
     let cfg = RigConfig::default();
-    let sc = scenario::build(name, &cfg).unwrap();
+    let sc = paper::build(name, &cfg).unwrap();
     simulate(&cfg, &sc, ControllerKind::OfMpc, BackendKind::Fast)
         .unwrap()
         .0
@@ -94,7 +94,7 @@ fn fig7_load_estimate_is_at_least_95_percent_while_both_magnets_are_on() {
 #[test]
 fn same_config_and_seed_give_identical_results() {
     let cfg = RigConfig::default();
-    let sc = scenario::build("fig3", &cfg).unwrap();
+    let sc = paper::build("fig3", &cfg).unwrap();
     let (_, a) = simulate(&cfg, &sc, ControllerKind::OfMpc, BackendKind::Fast).unwrap();
     let (_, b) = simulate(&cfg, &sc, ControllerKind::OfMpc, BackendKind::Fast).unwrap();
     for (ra, rb) in a.iter().zip(&b) {
@@ -105,7 +105,7 @@ fn same_config_and_seed_give_identical_results() {
 #[test]
 fn clarabel_backend_gives_the_same_closed_loop() {
     let cfg = RigConfig::default();
-    let sc = scenario::build("fig3", &cfg).unwrap();
+    let sc = paper::build("fig3", &cfg).unwrap();
     let fast = simulate(&cfg, &sc, ControllerKind::OfMpc, BackendKind::Fast)
         .unwrap()
         .1;

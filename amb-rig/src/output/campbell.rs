@@ -12,7 +12,7 @@ use amb_analysis::campbell::{CampbellReport, ModeAtSpeed};
 /// Writes `campbell.json`, `campbell.png/.svg` and `mode_shapes.png/.svg`
 /// into `dir`.
 pub fn write(dir: &Path, r: &CampbellReport) -> Result<(), RigError> {
-    super::write_text(
+    crate::io::write_text(
         &dir.join("campbell.json"),
         &serde_json::to_string_pretty(r)?,
     )?;

@@ -215,7 +215,7 @@ impl Figure {
     /// Refuses a figure without a title, a panel without a title or axis
     /// labels, and any text with a character [`FONT`] has no glyph for.
     pub(crate) fn check(&self, path: &Path) -> Result<(), RigError> {
-        let bad = |message: String| Err(super::plot::err(path, message));
+        let bad = |message: String| Err(err(path, message));
         if self.title.trim().is_empty() {
             return bad("the figure has no title".into());
         }
@@ -263,7 +263,7 @@ pub(crate) fn ensure_font(path: &Path) -> Result<(), RigError> {
         plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok()
     });
     if !ok {
-        return Err(super::plot::err(path, "the shipped font could not be read"));
+        return Err(err(path, "the shipped font could not be read"));
     }
     Ok(())
 }
@@ -274,14 +274,14 @@ pub(crate) fn write(path: &Path, fig: &Figure) -> Result<(), RigError> {
     fig.check(path)?;
     ensure_font(path)?;
     let size = fig.size();
-    super::atomic(path, |tmp| {
+    crate::io::atomic(path, |tmp| {
         let root = BitMapBackend::new(tmp, size).into_drawing_area();
-        render(&root, fig).map_err(|e| super::plot::err(path, e))
+        render(&root, fig).map_err(|e| err(path, e))
     })?;
     let svg = path.with_extension("svg");
-    super::atomic(&svg, |tmp| {
+    crate::io::atomic(&svg, |tmp| {
         let root = SVGBackend::new(tmp, size).into_drawing_area();
-        render(&root, fig).map_err(|e| super::plot::err(&svg, e))
+        render(&root, fig).map_err(|e| err(&svg, e))
     })
 }
 
@@ -652,6 +652,14 @@ fn draw_legend<DB: DrawingBackend>(
         ))?;
     }
     Ok(())
+}
+
+/// A plotting error naming the file.
+pub(crate) fn err(path: &Path, e: impl std::fmt::Display) -> RigError {
+    RigError::Plot {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@ pub(crate) mod figure;
 pub mod plot;
 pub mod replay;
 pub mod report;
-mod staged;
+pub mod staged;
 pub mod sweep;
 pub mod tables;
 mod trace;
@@ -20,136 +20,9 @@ use crate::error::RigError;
 use crate::scenario::{Overlay, Scenario};
 use crate::simulate::{FinishedRun, ScenarioReport};
 
-pub use staged::Staged;
+pub use crate::io::{atomic, csv_err, io_err, write_text};
+pub use staged::{prepare_out, Staged, OUTPUT_MARKER};
 pub use trace::{row as trace_row, write_csv, HEADER as TRACE_HEADER};
-
-/// An output error naming the file.
-pub(crate) fn io_err(path: &Path, source: std::io::Error) -> RigError {
-    RigError::Output {
-        path: path.to_path_buf(),
-        source,
-    }
-}
-
-/// Writes `path` atomically: `write` fills a temporary file beside it
-/// (same extension, so that format-by-extension writers work), which then
-/// replaces `path` in one rename; a failed write leaves no partial file and
-/// its error names `path`.
-pub(crate) fn atomic(
-    path: &Path,
-    write: impl FnOnce(&Path) -> Result<(), RigError>,
-) -> Result<(), RigError> {
-    let name = path
-        .file_name()
-        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-    let ext = path
-        .extension()
-        .map_or_else(String::new, |e| e.to_string_lossy().into_owned());
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}.{ext}", std::process::id()));
-    let renamed = |e: RigError| match e {
-        RigError::Output { source, .. } => RigError::Output {
-            path: path.to_path_buf(),
-            source,
-        },
-        RigError::Csv { source, .. } => RigError::Csv {
-            path: path.to_path_buf(),
-            source,
-        },
-        RigError::Plot { message, .. } => RigError::Plot {
-            path: path.to_path_buf(),
-            message,
-        },
-        other => other,
-    };
-    if let Err(e) = write(&tmp) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(renamed(e));
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io_err(path, e)
-    })
-}
-
-/// The file that marks a folder as amb-rig's output.
-pub const OUTPUT_MARKER: &str = ".amb-rig-output";
-
-/// Whether `dir` is an earlier amb-rig output: it has the
-/// [`OUTPUT_MARKER`], it is a folder `reproduce` wrote (a scenario's or
-/// `analysis`, directly in a folder that has the marker: the `out/fig5`
-/// before `run fig5 --out out/fig5`), or it holds nothing but such outputs
-/// (the `out/` of `run fig5 --out out/fig5` and `analyse --out out/an`,
-/// before `reproduce`).
-pub(super) fn is_earlier_output(dir: &Path) -> bool {
-    let written_by_reproduce = || {
-        let name = dir.file_name().and_then(|n| n.to_str());
-        let ours = name.is_some_and(|n| n == "analysis" || crate::registry::names().contains(&n));
-        ours && dir
-            .parent()
-            .is_some_and(|p| p.join(OUTPUT_MARKER).is_file())
-    };
-    if dir.join(OUTPUT_MARKER).is_file() || written_by_reproduce() {
-        return true;
-    }
-    std::fs::read_dir(dir).is_ok_and(|entries| {
-        let mut any = false;
-        for e in entries {
-            let Ok(e) = e else { return false };
-            let p = e.path();
-            if !(p.is_dir() && p.join(OUTPUT_MARKER).is_file()) {
-                return false;
-            }
-            any = true;
-        }
-        any
-    })
-}
-
-/// Prepares `dir` for a command's output. A new or empty folder is used as
-/// it is; a folder that holds an earlier amb-rig output
-/// (see `is_earlier_output`) is emptied first, so
-/// results never mix; any other non-empty folder is refused unless
-/// `force`, then written into as it is (and not marked, so that no later
-/// run empties it).
-pub fn prepare_out(dir: &Path, force: bool) -> Result<(), RigError> {
-    let has_files = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
-    if has_files {
-        if is_earlier_output(dir) {
-            std::fs::remove_dir_all(dir).map_err(|e| io_err(dir, e))?;
-        } else if force {
-            // someone else's folder: write into it, never mark it as ours
-            // (a marked folder is emptied by the next run)
-            return Ok(());
-        } else {
-            return Err(RigError::Unsupported(format!(
-                "{} is not empty and holds no earlier amb-rig output; choose another --out or pass --force",
-                dir.display()
-            )));
-        }
-    }
-    std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
-    let marker = dir.join(OUTPUT_MARKER);
-    std::fs::write(
-        &marker,
-        "written by amb-rig; the next amb-rig run into this folder empties it\n",
-    )
-    .map_err(|e| io_err(&marker, e))
-}
-
-/// Writes `text` to `path` atomically.
-pub(crate) fn write_text(path: &Path, text: &str) -> Result<(), RigError> {
-    atomic(path, |tmp| {
-        std::fs::write(tmp, text).map_err(|e| io_err(tmp, e))
-    })
-}
-
-/// A CSV error naming the file.
-pub(crate) fn csv_err(path: &Path, source: csv::Error) -> RigError {
-    RigError::Csv {
-        path: path.to_path_buf(),
-        source,
-    }
-}
 
 /// File-name stem of a run: `fig3_noise-free`.
 pub fn run_stem(scenario: &str, run: &FinishedRun) -> String {

@@ -15,13 +15,6 @@ use crate::runner::Sample;
 use crate::scenario::{PlotLayout, Scenario};
 use crate::simulate::FinishedRun;
 
-pub(crate) fn err(path: &Path, e: impl std::fmt::Display) -> RigError {
-    RigError::Plot {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
-}
-
 fn series(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
     samples.iter().map(|s| (s.t, f(s))).collect()
 }

@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use super::figure::{self, Figure, Line, Panel, BLUE, GREY, ORANGE};
-use super::{csv_err, io_err};
 use crate::error::RigError;
+use crate::io::{csv_err, io_err};
 use amb_ident::{Replayed, Trace};
 
 /// Column names of `replay.csv`.
@@ -27,7 +27,7 @@ pub fn write(dir: &Path, trace: &Trace, r: &Replayed) -> Result<(), RigError> {
     let u = trace.u.as_ref().unwrap_or(&none);
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
     let path = dir.join("replay.csv");
-    super::atomic(&path, |tmp| {
+    crate::io::atomic(&path, |tmp| {
         let mut w = csv::Writer::from_path(tmp).map_err(|e| csv_err(tmp, e))?;
         w.write_record(HEADER).map_err(|e| csv_err(tmp, e))?;
         for (k, &uk) in u.iter().enumerate() {
@@ -42,7 +42,7 @@ pub fn write(dir: &Path, trace: &Trace, r: &Replayed) -> Result<(), RigError> {
         }
         w.flush().map_err(|e| io_err(tmp, e))
     })?;
-    super::write_text(
+    crate::io::write_text(
         &dir.join("result.json"),
         &serde_json::to_string_pretty(&r.summary)?,
     )?;

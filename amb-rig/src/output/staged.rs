@@ -6,8 +6,73 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{io_err, is_earlier_output, prepare_out, OUTPUT_MARKER};
 use crate::error::RigError;
+use crate::io::io_err;
+
+/// The file that marks a folder as amb-rig's output.
+pub const OUTPUT_MARKER: &str = ".amb-rig-output";
+
+/// Whether `dir` is an earlier amb-rig output: it has the
+/// [`OUTPUT_MARKER`], it is a folder `reproduce` wrote (a scenario's or
+/// `analysis`, directly in a folder that has the marker: the `out/fig5`
+/// before `run fig5 --out out/fig5`), or it holds nothing but such outputs
+/// (the `out/` of `run fig5 --out out/fig5` and `analyse --out out/an`,
+/// before `reproduce`).
+pub(crate) fn is_earlier_output(dir: &Path) -> bool {
+    let written_by_reproduce = || {
+        let name = dir.file_name().and_then(|n| n.to_str());
+        let ours = name.is_some_and(|n| n == "analysis" || crate::registry::names().contains(&n));
+        ours && dir
+            .parent()
+            .is_some_and(|p| p.join(OUTPUT_MARKER).is_file())
+    };
+    if dir.join(OUTPUT_MARKER).is_file() || written_by_reproduce() {
+        return true;
+    }
+    std::fs::read_dir(dir).is_ok_and(|entries| {
+        let mut any = false;
+        for e in entries {
+            let Ok(e) = e else { return false };
+            let p = e.path();
+            if !(p.is_dir() && p.join(OUTPUT_MARKER).is_file()) {
+                return false;
+            }
+            any = true;
+        }
+        any
+    })
+}
+
+/// Prepares `dir` for a command's output. A new or empty folder is used as
+/// it is; a folder that holds an earlier amb-rig output
+/// (see `is_earlier_output`) is emptied first, so
+/// results never mix; any other non-empty folder is refused unless
+/// `force`, then written into as it is (and not marked, so that no later
+/// run empties it).
+pub fn prepare_out(dir: &Path, force: bool) -> Result<(), RigError> {
+    let has_files = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
+    if has_files {
+        if is_earlier_output(dir) {
+            std::fs::remove_dir_all(dir).map_err(|e| io_err(dir, e))?;
+        } else if force {
+            // someone else's folder: write into it, never mark it as ours
+            // (a marked folder is emptied by the next run)
+            return Ok(());
+        } else {
+            return Err(RigError::Unsupported(format!(
+                "{} is not empty and holds no earlier amb-rig output; choose another --out or pass --force",
+                dir.display()
+            )));
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
+    let marker = dir.join(OUTPUT_MARKER);
+    std::fs::write(
+        &marker,
+        "written by amb-rig; the next amb-rig run into this folder empties it\n",
+    )
+    .map_err(|e| io_err(&marker, e))
+}
 
 /// A folder being written; [`commit`](Self::commit) puts it in place, and
 /// dropping it uncommitted removes what was written.

@@ -7,8 +7,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::figure::{self, Figure, Line, Mark, Panel, BLUE};
-use super::{csv_err, io_err};
 use crate::error::RigError;
+use crate::io::{csv_err, io_err};
 use crate::sweep::SweepReport;
 use amb_study::Summary;
 
@@ -88,12 +88,12 @@ fn histogram(report: &SweepReport, m: &Summary) -> Panel {
 /// Writes `sweep.json`, `runs.csv` and the histograms into `dir`.
 pub fn write(dir: &Path, report: &SweepReport) -> Result<(), RigError> {
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
-    super::write_text(
+    crate::io::write_text(
         &dir.join("sweep.json"),
         &serde_json::to_string_pretty(report)?,
     )?;
     let path = dir.join("runs.csv");
-    super::atomic(&path, |tmp| {
+    crate::io::atomic(&path, |tmp| {
         let mut w = csv::Writer::from_path(tmp).map_err(|e| csv_err(tmp, e))?;
         let mut header = vec!["run".to_string()];
         header.extend(report.parameters.iter().map(|p| p.key.clone()));

@@ -97,3 +97,25 @@ impl Tables {
         s
     }
 }
+
+/// The JSON of `amb-rig design --json` (and of the Python `amb.design`):
+/// the [`DesignReport`] at sample time `ts` \[s\], with the paper's
+/// Tables 2-3 and the note on `L_x1` under `paper_tables` when `cfg` is the
+/// paper's configuration and `ts` is its 1 ms.
+pub fn design_json(cfg: &RigConfig, ts: f64) -> Result<serde_json::Value, RigError> {
+    let mut v = serde_json::to_value(DesignReport::compute(cfg, ts)?)?;
+    if is_paper_config(cfg) && ts == 1e-3 {
+        let t = Tables::compute(cfg)?;
+        if let serde_json::Value::Object(map) = &mut v {
+            map.insert(
+                "paper_tables".into(),
+                serde_json::json!({
+                    "paper_p": t.paper_p,
+                    "paper_l": t.paper_l,
+                    "note": L_X1_NOTE,
+                }),
+            );
+        }
+    }
+    Ok(v)
+}

@@ -30,16 +30,16 @@ pub fn row(s: &Sample) -> [f64; 12] {
 
 /// Writes `samples` as CSV with the column names of `HEADER` (units in the names).
 pub fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), RigError> {
-    super::atomic(path, |tmp| write_csv_to(tmp, samples))
+    crate::io::atomic(path, |tmp| write_csv_to(tmp, samples))
 }
 
 fn write_csv_to(path: &Path, samples: &[Sample]) -> Result<(), RigError> {
-    let err = |e: csv::Error| super::csv_err(path, e);
+    let err = |e: csv::Error| crate::io::csv_err(path, e);
     let mut w = csv::Writer::from_path(path).map_err(err)?;
     w.write_record(HEADER).map_err(err)?;
     for s in samples {
         w.write_record(row(s).map(|v| format!("{v:e}")))
             .map_err(err)?;
     }
-    w.flush().map_err(|e| super::io_err(path, e))
+    w.flush().map_err(|e| crate::io::io_err(path, e))
 }

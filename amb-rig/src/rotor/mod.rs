@@ -5,13 +5,14 @@
 //! `rotor-flex-runup`), metrics and plots; the linear stability against
 //! speed is [`amb_analysis::rotor_stability`].
 
-pub mod config;
 pub mod control;
 pub mod output;
 pub mod run;
 pub mod scenario;
+pub mod scenarios;
+pub mod setup;
 
+pub use crate::config::rotor::{RotorSection, SpeedMeasurement};
 pub use amb_rotor::{rpm_to_rad_s, Architecture};
-pub use config::{RotorSection, SpeedMeasurement};
 pub use control::{build, control_spec};
 pub use run::{run_rotor, ReferenceRamp, RotorRunResult, RotorSample};

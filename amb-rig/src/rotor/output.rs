@@ -13,10 +13,10 @@ use amb_analysis::rotor_stability::{LoopFigures, StabilityPoint};
 use super::run::RotorSample;
 use super::scenario::{FinishedRotorRun, RotorReport};
 use crate::error::RigError;
+use crate::io::{csv_err, io_err};
 use crate::output::figure::{
     self, Figure, Line, Mark, Panel, Stroke, BLUE, GREEN, ORANGE, PURPLE, RED,
 };
-use crate::output::{csv_err, io_err};
 
 /// Column names of the rotor trace CSV (units in the names).
 pub const HEADER: [&str; 26] = [
@@ -50,7 +50,7 @@ pub const HEADER: [&str; 26] = [
 
 /// Writes the trace as CSV.
 pub fn write_csv(path: &Path, samples: &[RotorSample]) -> Result<(), RigError> {
-    crate::output::atomic(path, |tmp| write_csv_to(tmp, samples))
+    crate::io::atomic(path, |tmp| write_csv_to(tmp, samples))
 }
 
 /// One sample as the columns of [`HEADER`] (SI units as named there; the

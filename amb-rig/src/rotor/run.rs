@@ -12,7 +12,7 @@ use amb_plants::rotor::{RotorAmb, RotorAmbConfig, RotorAmbState};
 use nalgebra::DVector;
 use serde::Serialize;
 
-use super::config::SpeedMeasurement;
+use crate::config::rotor::SpeedMeasurement;
 use crate::error::RigError;
 
 /// One controller period of a rotor trace (SI units; arrays in the order
@@ -126,7 +126,7 @@ struct Recorder {
     diverged_at: Option<f64>,
     rejected: usize,
     fallback: usize,
-    watch: crate::budget::Watch,
+    watch: crate::deadline::Watch,
     events: crate::events::EventLog,
 }
 
@@ -286,7 +286,7 @@ pub fn run_rotor_on<P: RotorPlant>(
         diverged_at: None,
         rejected: 0,
         fallback: 0,
-        watch: crate::budget::Watch::default(),
+        watch: crate::deadline::Watch::default(),
         events: crate::events::EventLog::new(label),
     };
     let stats = closed_loop::try_run(&mut plant, controller, ts, steps, &mut rec)?;

@@ -1,125 +1,23 @@
-//! The rotor scenarios: `rotor-levitate`, `rotor-load`, `rotor-runup`, each
-//! run with both architectures, and their figures of merit. Their registry
-//! entries ([`ENTRIES`]) are part of the one scenario registry
-//! ([`crate::registry`]); adding a rotor scenario is one setup function and
-//! one entry in this file.
+//! One rotor scenario run with both architectures (or, on the
+//! finite-element rotor, both of its designs), its figures of merit and
+//! its report section; the setups are in [`super::scenarios`].
 
-use amb_plants::rotor::{bearing_radii, RotorAmbConfig, SpinProfile};
-use amb_plants::Schedule;
+use amb_plants::rotor::bearing_radii;
 use serde::Serialize;
 
 use amb_analysis::flexible_stability::{self as flexible, FlexPoint};
 use amb_analysis::rotor_stability::{first_unstable, sweep, worst, StabilityPoint, Worst};
 use amb_analysis::synchronous;
-use amb_rotor::{rpm_to_rad_s, Architecture, FlexDesign};
+use amb_rotor::{Architecture, FlexDesign};
 
 use super::control::{build, control_spec};
 use super::run::{ReferenceRamp, RotorRunResult, RotorSample};
+use super::scenarios::ENTRIES;
+use super::setup::{LIFT_RAMP, SETTLED};
 use crate::config::RigConfig;
+use crate::entry::Kind;
 use crate::error::RigError;
-use crate::registry::{Entry, Kind};
 
-/// What a rotor scenario runs: every one starts at rest on the backup
-/// bearings and lifts off along a reference ramp; then its own events.
-#[derive(Debug, Clone)]
-pub struct RotorSetup {
-    /// The plant with the scenario's loads and spin command.
-    pub plant: RotorAmbConfig,
-    /// Duration \[s\].
-    pub duration: f64,
-    /// Run-up: its start \[s\] and top speed \[rpm\] (speed bins and the
-    /// stability sweep).
-    pub runup: Option<(f64, f64)>,
-    /// Label of a window from 0.3 s after the load step to the end.
-    pub load_window: Option<String>,
-    /// Run on the finite-element rotor with the rigid-model and the
-    /// flexible-model designs ([`amb_rotor::flexible`]) instead of the rigid
-    /// rotor with both architectures.
-    pub flexible: bool,
-}
-
-fn at_rest(cfg: &RigConfig) -> RotorAmbConfig {
-    let mut plant = cfg.rotor.plant_config();
-    plant.initial_offset = [0.0, -plant.backup.clearance];
-    plant
-}
-
-fn levitate(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
-    Ok(RotorSetup {
-        plant: at_rest(cfg),
-        duration: SETTLED + 0.1,
-        runup: None,
-        load_window: None,
-        flexible: false,
-    })
-}
-
-fn load(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
-    let mut plant = at_rest(cfg);
-    plant.external_force[0] = Schedule::step_at(SETTLED, 0.0, cfg.rotor.load_force)?;
-    Ok(RotorSetup {
-        plant,
-        duration: SETTLED + 0.6,
-        runup: None,
-        load_window: Some(format!("{} N load at bearing A (x)", cfg.rotor.load_force)),
-        flexible: false,
-    })
-}
-
-fn runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
-    let rc = &cfg.rotor;
-    let mut plant = at_rest(cfg);
-    plant.spin.command = SpinProfile {
-        start: 0.0,
-        end: rpm_to_rad_s(rc.runup_speed_rpm),
-        ramp_start: SETTLED,
-        ramp_end: SETTLED + rc.runup_duration,
-    };
-    Ok(RotorSetup {
-        plant,
-        duration: SETTLED + rc.runup_duration + 0.2,
-        runup: Some((SETTLED, rc.runup_speed_rpm)),
-        load_window: None,
-        flexible: false,
-    })
-}
-
-fn flex_runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
-    Ok(RotorSetup {
-        flexible: true,
-        ..runup(cfg)?
-    })
-}
-
-/// The registry entries of the rotor scenarios, in report order.
-pub const ENTRIES: [Entry; 4] = [
-    Entry {
-        name: "rotor-levitate",
-        description: "4-DOF rotor: lift-off from rest on the backup bearings to the centre",
-        kind: Kind::Rotor(levitate),
-    },
-    Entry {
-        name: "rotor-load",
-        description:
-            "4-DOF rotor: radial load step at bearing A after lift-off; offsets and disturbance estimates",
-        kind: Kind::Rotor(load),
-    },
-    Entry {
-        name: "rotor-runup",
-        description: "4-DOF rotor: run-up 0-30,000 rpm with unbalance; unbalance response, damping and speed-error margin vs speed",
-        kind: Kind::Rotor(runup),
-    },
-    Entry {
-        name: "rotor-flex-runup",
-        description: "finite-element rotor (bending modes, sensors 20 mm outboard): run-up 0-30,000 rpm with the rigid-model and the flexible-model OF-MPC; spillover, damping and sensitivity vs speed",
-        kind: Kind::Rotor(flex_runup),
-    },
-];
-
-/// Lift-off reference ramp duration \[s\].
-const LIFT_RAMP: f64 = 0.1;
-/// Time the load step or the run-up starts \[s\].
-const SETTLED: f64 = 0.4;
 /// Band around the centre for the settling time \[m\].
 const CENTRE_BAND: f64 = 5e-6;
 /// Width of the speed bins of the run-up \[rpm\].
@@ -376,13 +274,18 @@ pub fn section(r: &RotorReport, dir: &str) -> String {
     out
 }
 
-/// Runs rotor scenario `name` (from the registry) with both architectures
+/// Runs rotor scenario `name` ([`ENTRIES`]) with both architectures
 /// (a flexible setup: on the finite-element rotor with both of its designs).
 pub fn run_scenario(
     cfg: &RigConfig,
     name: &str,
 ) -> Result<(RotorReport, Vec<FinishedRotorRun>), RigError> {
-    let entry = crate::registry::find(name)?;
+    let Some(entry) = ENTRIES.iter().find(|e| e.name == name) else {
+        return Err(RigError::Unsupported(format!(
+            "'{name}' is not a rotor scenario (known: {})",
+            ENTRIES.map(|e| e.name).join(", ")
+        )));
+    };
     let Kind::Rotor(setup) = entry.kind else {
         return Err(RigError::Unsupported(format!(
             "'{name}' is not a rotor scenario"

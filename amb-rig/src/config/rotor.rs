@@ -10,7 +10,7 @@ use amb_plants::rotor::{RotorAmbConfig, SpinProfile};
 use amb_rotor::{rpm_to_rad_s, CentralisedSpec, FlexibleSpec};
 use serde::{Deserialize, Serialize};
 
-use crate::config::{bad, core_to_config, ConfigError};
+use super::error::{bad, core_to_config, ConfigError};
 
 /// The 4-DOF rotor: the plant's defaults are documented on
 /// [`RotorAmbConfig`] and [`amb_plants::rotor::rotor_actuator`].

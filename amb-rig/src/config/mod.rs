@@ -12,10 +12,13 @@
 //! Missing keys take their defaults; unknown keys and bad values are
 //! errors that name the section and the key (or the quantity).
 
-use amb_core::CoreError;
 use amb_mpc::{Formulation, OfMpcSpec};
 use amb_plants::one_dof::{OneDofConfig, OneDofParams};
 use serde::{Deserialize, Serialize};
+
+pub mod error;
+pub mod rotor;
+pub mod sweep;
 
 /// Scenario options.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -46,45 +49,15 @@ pub struct RigConfig {
     /// Scenarios.
     pub scenarios: ScenarioSection,
     /// The 4-DOF rotor.
-    pub rotor: crate::rotor::RotorSection,
+    pub rotor: rotor::RotorSection,
     /// Monte Carlo distributions of `amb-rig sweep` (configuration key ->
     /// spread; see [`crate::sweep`]); empty by default.
     #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
-    pub sweep: crate::sweep::SweepSection,
+    pub sweep: sweep::SweepSection,
 }
 
-/// A configuration error, naming the key.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ConfigError {
-    /// The TOML text does not parse or has unknown keys / wrong types.
-    #[error("config: {0}")]
-    Parse(String),
-    /// A value is outside its admissible range.
-    #[error("config: {key} = {value}: {rule}")]
-    Value {
-        /// The key, e.g. `controller.ts`, or the section when the library
-        /// check names the quantity in `value`.
-        key: String,
-        /// The value as written.
-        value: String,
-        /// The rule it broke.
-        rule: String,
-    },
-}
-
-/// The longest controller period accepted \[s\]: 10 ms. The rig's
-/// open-loop pole `sqrt(k_q / m)` = 58 rad/s (the rotor's are faster) must be
-/// sampled well within its time constant (17 ms) for the ZOH design and the
-/// Riccati equations to be meaningful; the paper runs at 0.2 ms.
-pub const MAX_TS: f64 = 0.01;
-
-pub(crate) fn bad(key: &str, value: String, rule: &str) -> ConfigError {
-    ConfigError::Value {
-        key: key.to_string(),
-        value,
-        rule: rule.to_string(),
-    }
-}
+pub(crate) use error::{bad, core_to_config};
+pub use error::{ConfigError, MAX_TS};
 
 impl RigConfig {
     /// Parses TOML text and validates it. Missing keys take the values of
@@ -158,7 +131,7 @@ impl RigConfig {
         // the sweep's spreads are checked by their own rules
         table.remove("sweep");
         crate::limits::check(&table)?;
-        crate::sweep::validate(&self.sweep)?;
+        sweep::validate(&self.sweep)?;
         self.validate_controller()?;
         if !self.scenarios.fig5_external_force.is_finite() {
             return Err(bad(
@@ -269,20 +242,5 @@ fn overlay(base: &mut toml::Table, user: toml::Table) {
                 base.insert(key, value);
             }
         }
-    }
-}
-
-pub(crate) fn core_to_config(section: &str, e: CoreError) -> ConfigError {
-    match e {
-        CoreError::InvalidParameter { what, value, rule } => ConfigError::Value {
-            key: section.to_string(),
-            value: format!("{what} = {}", amb_core::error::readable(value)),
-            rule: rule.to_string(),
-        },
-        other => ConfigError::Value {
-            key: section.to_string(),
-            value: String::new(),
-            rule: other.to_string(),
-        },
     }
 }

@@ -1,0 +1,91 @@
+//! The rotor scenarios' setups: `rotor-levitate`, `rotor-load`,
+//! `rotor-runup` and `rotor-flex-runup`, each a function of the
+//! configuration, and their registry entries ([`ENTRIES`]); adding a rotor
+//! scenario is one setup function and one entry in this file.
+
+use amb_plants::rotor::{RotorAmbConfig, SpinProfile};
+use amb_plants::Schedule;
+use amb_rotor::rpm_to_rad_s;
+
+use super::setup::{RotorSetup, SETTLED};
+use crate::config::RigConfig;
+use crate::entry::{Entry, Kind};
+use crate::error::RigError;
+
+fn at_rest(cfg: &RigConfig) -> RotorAmbConfig {
+    let mut plant = cfg.rotor.plant_config();
+    plant.initial_offset = [0.0, -plant.backup.clearance];
+    plant
+}
+
+fn levitate(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
+    Ok(RotorSetup {
+        plant: at_rest(cfg),
+        duration: SETTLED + 0.1,
+        runup: None,
+        load_window: None,
+        flexible: false,
+    })
+}
+
+fn load(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
+    let mut plant = at_rest(cfg);
+    plant.external_force[0] = Schedule::step_at(SETTLED, 0.0, cfg.rotor.load_force)?;
+    Ok(RotorSetup {
+        plant,
+        duration: SETTLED + 0.6,
+        runup: None,
+        load_window: Some(format!("{} N load at bearing A (x)", cfg.rotor.load_force)),
+        flexible: false,
+    })
+}
+
+fn runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
+    let rc = &cfg.rotor;
+    let mut plant = at_rest(cfg);
+    plant.spin.command = SpinProfile {
+        start: 0.0,
+        end: rpm_to_rad_s(rc.runup_speed_rpm),
+        ramp_start: SETTLED,
+        ramp_end: SETTLED + rc.runup_duration,
+    };
+    Ok(RotorSetup {
+        plant,
+        duration: SETTLED + rc.runup_duration + 0.2,
+        runup: Some((SETTLED, rc.runup_speed_rpm)),
+        load_window: None,
+        flexible: false,
+    })
+}
+
+fn flex_runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
+    Ok(RotorSetup {
+        flexible: true,
+        ..runup(cfg)?
+    })
+}
+
+/// The registry entries of the rotor scenarios, in report order.
+pub const ENTRIES: [Entry; 4] = [
+    Entry {
+        name: "rotor-levitate",
+        description: "4-DOF rotor: lift-off from rest on the backup bearings to the centre",
+        kind: Kind::Rotor(levitate),
+    },
+    Entry {
+        name: "rotor-load",
+        description:
+            "4-DOF rotor: radial load step at bearing A after lift-off; offsets and disturbance estimates",
+        kind: Kind::Rotor(load),
+    },
+    Entry {
+        name: "rotor-runup",
+        description: "4-DOF rotor: run-up 0-30,000 rpm with unbalance; unbalance response, damping and speed-error margin vs speed",
+        kind: Kind::Rotor(runup),
+    },
+    Entry {
+        name: "rotor-flex-runup",
+        description: "finite-element rotor (bending modes, sensors 20 mm outboard): run-up 0-30,000 rpm with the rigid-model and the flexible-model OF-MPC; spillover, damping and sensitivity vs speed",
+        kind: Kind::Rotor(flex_runup),
+    },
+];
