@@ -4,6 +4,10 @@
 //! command line, file format or plotting crate (the results derive
 //! `serde::Serialize` behind the `serde` feature):
 //!
+//! * [`design_report`]: a design's model, weights, `P` (eq 18), gains and
+//!   poles, as one report;
+//! * [`levels`]: figures of merit of a 1-DOF run per level (settling
+//!   time, steady offset, disturbance estimate, noise RMS);
 //! * [`one_dof`]: the paper's 1-DOF loop, the unconstrained OF-MPC as its
 //!   equivalent compensator (eq 13, 15-17) with the nominal plant and the
 //!   current loop: sensitivity peak and its ISO 14839-3 zone, margins,
@@ -38,8 +42,10 @@
 #![warn(missing_docs)]
 
 pub mod campbell;
+pub mod design_report;
 pub mod error;
 pub mod flexible_stability;
+pub mod levels;
 pub mod one_dof;
 pub mod rotor_stability;
 pub mod synchronous;

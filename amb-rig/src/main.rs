@@ -6,7 +6,6 @@ use std::process::ExitCode;
 use amb_rig::budget::Budget;
 use amb_rig::config::RigConfig;
 use amb_rig::controller::{BackendKind, ControllerKind};
-use amb_rig::design::DesignReport;
 use amb_rig::error::RigError;
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -538,7 +537,7 @@ fn design(cfg: &RigConfig, ts: Option<f64>, json: bool) -> Result<(), RigError> 
     if json {
         return amb_rig::cli::emit_json(&amb_rig::output::tables::design_json(cfg, ts)?);
     }
-    let report = DesignReport::compute(cfg, ts)?;
+    let report = amb_rig::design::compute(cfg, ts)?;
     // the paper's Tables 2-3 are at 1 ms; beside them when this is the
     // paper's configuration at that rate
     let paper = (is_paper_config(cfg) && ts == 1e-3)

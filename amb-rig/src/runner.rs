@@ -7,38 +7,10 @@ use amb_core::closed_loop::{self, Observer, Period};
 use amb_core::traits::{Control, Plant, PlantStatus};
 use amb_plants::one_dof::{OneDofAmb, OneDofConfig};
 use nalgebra::DVector;
-use serde::Serialize;
 
 use crate::error::RigError;
 
-/// One controller period of a trace (SI units).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Sample {
-    /// Time \[s\].
-    pub t: f64,
-    /// True displacement \[m\].
-    pub q: f64,
-    /// Measured displacement \[m\].
-    pub y: f64,
-    /// Estimated displacement \[m\].
-    pub q_hat: f64,
-    /// Estimated velocity \[m/s\].
-    pub v_hat: f64,
-    /// Estimated disturbance force \[N\].
-    pub d_hat: f64,
-    /// Control current command \[A\].
-    pub u: f64,
-    /// Current of the `+q` coil \[A\].
-    pub i1: f64,
-    /// Current of the `-q` coil \[A\].
-    pub i2: f64,
-    /// External force applied \[N\].
-    pub f_ext: f64,
-    /// Disturbance current applied \[A\].
-    pub i_d: f64,
-    /// Plant bias current \[A\].
-    pub i0: f64,
-}
+pub use amb_analysis::levels::Sample;
 
 /// What one run produced.
 #[derive(Debug, Clone)]

@@ -38,9 +38,7 @@ fn the_scheduled_plain_mpc_keeps_the_load_offset_of_its_designs() {
         let scale = b / p.bias_current;
         c.plant.params.force_current_factor *= scale;
         c.plant.params.negative_stiffness *= scale * scale;
-        let k1 = amb_rig::design::DesignReport::compute(&c, cfg.controller.ts)
-            .unwrap()
-            .k[0][0];
+        let k1 = amb_rig::design::compute(&c, cfg.controller.ts).unwrap().k[0][0];
         let pair = ElectromagnetPair::new(&p);
         let balance = |q: f64| {
             let u = -k1 * q;

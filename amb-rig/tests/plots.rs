@@ -10,7 +10,7 @@ use std::process::Command;
 
 use ab_glyph::{Font, FontRef};
 
-static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../amb-figure/assets/fonts/DejaVuSans.ttf");
 
 /// The `<text>` contents of an SVG written by plotters, entities decoded.
 fn svg_texts(svg: &str) -> Vec<String> {

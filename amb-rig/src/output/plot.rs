@@ -283,7 +283,7 @@ pub fn plot_samples(
     figure::write(path, &Figure::stacked(title, panels))
 }
 
-const RUN_COLOURS: [plotters::style::RGBColor; 4] = [BLUE, ORANGE, GREEN, PURPLE];
+const RUN_COLOURS: [amb_figure::RGBColor; 4] = [BLUE, ORANGE, GREEN, PURPLE];
 
 /// Fig. 4 as in the paper: the amplitudes' (a) nominal and estimated
 /// forces, the estimate less its value before the step (the paper removes

@@ -54,8 +54,8 @@ pub struct Tables {
 impl Tables {
     /// Recomputes the design of `cfg` at 1 ms and at `cfg.controller.ts`.
     pub fn compute(cfg: &RigConfig) -> Result<Self, RigError> {
-        let at_1ms = DesignReport::compute(cfg, 1e-3)?;
-        let at_rate = DesignReport::compute(cfg, cfg.controller.ts)?;
+        let at_1ms = crate::design::compute(cfg, 1e-3)?;
+        let at_rate = crate::design::compute(cfg, cfg.controller.ts)?;
         Ok(Self {
             ts_s: 1e-3,
             p: at_1ms.p.clone(),
@@ -103,7 +103,7 @@ impl Tables {
 /// Tables 2-3 and the note on `L_x1` under `paper_tables` when `cfg` is the
 /// paper's configuration and `ts` is its 1 ms.
 pub fn design_json(cfg: &RigConfig, ts: f64) -> Result<serde_json::Value, RigError> {
-    let mut v = serde_json::to_value(DesignReport::compute(cfg, ts)?)?;
+    let mut v = serde_json::to_value(crate::design::compute(cfg, ts)?)?;
     if is_paper_config(cfg) && ts == 1e-3 {
         let t = Tables::compute(cfg)?;
         if let serde_json::Value::Object(map) = &mut v {
