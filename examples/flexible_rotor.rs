@@ -92,7 +92,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         off * 1e6,
         c * 1e6
     );
-    if obs.contact_after_ramp || !(off < 5e-6) {
+    if obs.contact_after_ramp || off.is_nan() || off >= 5e-6 {
         return Err("the flexible rotor did not levitate centred".into());
     }
     Ok(())
