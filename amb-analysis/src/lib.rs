@@ -13,6 +13,8 @@
 //!   current loop: sensitivity peak and its ISO 14839-3 zone, margins,
 //!   closed-loop spectral radius, and `|S|` measured by a sine injection on
 //!   the nonlinear rig;
+//! * [`paper_tables`]: the paper's Tables 2-3, to stand beside a
+//!   recomputation;
 //! * [`rotor_stability`]: the rigid rotor's two architectures closed with
 //!   the coupled rotor model against speed: spectral radius, worst damping
 //!   ratio, the schedule's speed-error margin, the linear 1x unbalance
@@ -47,6 +49,7 @@ pub mod error;
 pub mod flexible_stability;
 pub mod levels;
 pub mod one_dof;
+pub mod paper_tables;
 pub mod rotor_stability;
 pub mod synchronous;
 

@@ -1,19 +1,28 @@
-//! `amb.Controller`: the rig's OF-MPC controller (Kalman predictor, eq 17
-//! targets, the constrained MPC) stepped from Python, one period per call,
-//! with the GIL released and no Rust heap allocation.
+//! `amb.Controller`: the OF-MPC controller of the library's design pipeline
+//! (Kalman predictor, eq 17 targets, the constrained MPC) stepped from
+//! Python, one period per call, with the GIL released and no Rust heap
+//! allocation.
 
 use std::sync::{Mutex, PoisonError};
 
 use amb::nalgebra::DVector;
-use amb_core::traits::{Control, EstimatorStatus, MeasurementFault, SolveOutcome, TargetStatus};
-use amb_rig::controller::{BackendKind, ControllerKind, RigController};
+use amb::estimators::SteadyStateKalman;
+use amb::mpc::OffsetFreeMpc;
+use amb_core::traits::{
+    Control, EstimatorStatus, MeasurementFault, MpcBackend, SolveOutcome, TargetStatus,
+};
 use numpy::PyArray1;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::error::to_py_err;
+use crate::config::LoopConfig;
+use crate::error::value_err;
+
+/// The controller: Kalman predictor, eq (17) targets, a boxed backend
+/// (`Send`: a step releases the GIL).
+type LoopController = OffsetFreeMpc<SteadyStateKalman, Box<dyn MpcBackend + Send>>;
 
 /// The 1-DOF OF-MPC controller of a configuration.
 ///
@@ -25,7 +34,7 @@ pub struct Controller {
     /// A Python object may be shared between threads (PyO3 requires
     /// `Sync`); the controller is `Send`, and `&mut self` reaches it
     /// through `Mutex::get_mut` without locking.
-    inner: Mutex<RigController>,
+    inner: Mutex<LoopController>,
     r: DVector<f64>,
     y: DVector<f64>,
     u: DVector<f64>,
@@ -65,6 +74,33 @@ fn solve<'py>(py: Python<'py>, s: SolveOutcome) -> &'py Bound<'py, PyString> {
     }
 }
 
+/// A float from `v`: a Python float or int, a NumPy scalar, or an
+/// array-like of one entry (a 1-element list, tuple or 1-D array). Reads
+/// without a Rust heap allocation.
+fn scalar(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(x);
+    }
+    let type_err = || {
+        PyTypeError::new_err(format!(
+            "{name} must be a float or an array-like of one float, not {}",
+            v.get_type()
+                .name()
+                .map_or_else(|_| "this type".to_string(), |n| n.to_string())
+        ))
+    };
+    if v.is_instance_of::<PyString>() {
+        return Err(type_err());
+    }
+    let n = v.len().map_err(|_| type_err())?;
+    if n != 1 {
+        return Err(PyValueError::new_err(format!(
+            "{name} has {n} entries, the controller takes 1"
+        )));
+    }
+    v.get_item(0)?.extract::<f64>().map_err(|_| type_err())
+}
+
 fn vector(name: &str, v: Vec<f64>, n: usize) -> PyResult<DVector<f64>> {
     if v.len() != n {
         return Err(PyValueError::new_err(format!(
@@ -80,19 +116,21 @@ impl Controller {
     #[new]
     #[pyo3(signature = (config=None, backend="fast"))]
     fn new(py: Python<'_>, config: Option<&str>, backend: &str) -> PyResult<Self> {
-        let cfg = crate::_native::config(config)?;
-        let kind = match backend {
-            "fast" => BackendKind::Fast,
-            "clarabel" => BackendKind::Clarabel,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "backend {other:?}: expected \"fast\" or \"clarabel\""
-                )))
-            }
-        };
-        let inner = py
-            .detach(|| amb_rig::controller::build(&cfg, ControllerKind::OfMpc, kind))
-            .map_err(to_py_err)?;
+        let cfg = LoopConfig::from_toml(config)?;
+        if !matches!(backend, "fast" | "clarabel") {
+            return Err(PyValueError::new_err(format!(
+                "backend {backend:?}: expected \"fast\" or \"clarabel\""
+            )));
+        }
+        let inner = py.detach(|| -> PyResult<LoopController> {
+            let d = cfg.design()?;
+            let backend: Box<dyn MpcBackend + Send> = if backend == "fast" {
+                Box::new(d.mpc.active_set_backend().map_err(value_err)?)
+            } else {
+                Box::new(d.mpc.clarabel_backend().map_err(value_err)?)
+            };
+            d.controller_with(backend).map_err(value_err)
+        })?;
         let dims = inner.dims();
         Ok(Self {
             inner: Mutex::new(inner),
@@ -105,17 +143,18 @@ impl Controller {
     }
 
     /// One control period: reference `r` and measured displacement `y`
-    /// [m] in; the control current `u` [A] and the period's status out.
-    /// A non-finite or out-of-range `y` is not an error: the estimator
-    /// predicts without it and `status["measurement"]` says so.
+    /// [m] in (each a float or an array-like of one entry, e.g.
+    /// `np.zeros(1)`); the control current `u` [A] and the period's status
+    /// out. A non-finite or out-of-range `y` is not an error: the
+    /// estimator predicts without it and `status["measurement"]` says so.
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        r: f64,
-        y: f64,
+        r: &Bound<'py, PyAny>,
+        y: &Bound<'py, PyAny>,
     ) -> PyResult<(f64, Bound<'py, PyDict>)> {
-        self.r[0] = r;
-        self.y[0] = y;
+        self.r[0] = scalar("r", r)?;
+        self.y[0] = scalar("y", y)?;
         let inner = self.inner.get_mut().unwrap_or_else(PoisonError::into_inner);
         let (rv, yv, uv) = (&self.r, &self.y, &mut self.u);
         let status = py.detach(|| inner.step(rv, yv, uv));

@@ -1,9 +1,7 @@
 //! JSON results as Python objects: objects as dicts, numeric arrays as
 //! numpy arrays (a list of floats as 1-D, a list of equal-length float
-//! lists as 2-D), integer lists and everything else as Python values; and
-//! the traces of a run as numpy columns.
+//! lists as 2-D), integer lists and everything else as Python values.
 
-use amb_rig::registry::Outcome;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -68,55 +66,4 @@ pub fn to_py(py: Python<'_>, v: &Value) -> PyResult<Py<PyAny>> {
             d.into_any().unbind()
         }
     })
-}
-
-/// The columns `names` of `rows` as a dict of numpy arrays.
-fn columns<const N: usize>(
-    py: Python<'_>,
-    names: &[&str; N],
-    rows: impl Iterator<Item = [f64; N]>,
-) -> PyResult<Py<PyDict>> {
-    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); N];
-    for r in rows {
-        for (c, v) in cols.iter_mut().zip(r) {
-            c.push(v);
-        }
-    }
-    let d = PyDict::new(py);
-    for (name, c) in names.iter().zip(cols) {
-        d.set_item(*name, PyArray1::from_vec(py, c))?;
-    }
-    Ok(d.unbind())
-}
-
-/// Every run's trace of `outcome`, by run label (1-DOF) or architecture
-/// (rotor); empty for the scenarios without traces (tables, faults).
-pub fn traces(py: Python<'_>, outcome: &Outcome) -> PyResult<Py<PyDict>> {
-    let d = PyDict::new(py);
-    match outcome {
-        Outcome::Paper { runs, .. } => {
-            for run in runs {
-                let s = &run.result.samples;
-                let cols = columns(
-                    py,
-                    &amb_rig::output::TRACE_HEADER,
-                    s.iter().map(amb_rig::output::trace_row),
-                )?;
-                d.set_item(&run.spec.label, cols)?;
-            }
-        }
-        Outcome::Rotor { runs, .. } => {
-            for run in runs {
-                let s = &run.result.samples;
-                let cols = columns(
-                    py,
-                    &amb_rig::rotor::output::HEADER,
-                    s.iter().map(amb_rig::rotor::output::row),
-                )?;
-                d.set_item(run.architecture, cols)?;
-            }
-        }
-        _ => {}
-    }
-    Ok(d.unbind())
 }

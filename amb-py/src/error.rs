@@ -1,13 +1,21 @@
 //! Rust errors as Python exceptions: bad input (configuration values,
-//! unknown scenarios, unsupported combinations, wrong lengths) as
-//! `ValueError`, everything else as `RuntimeError`, with the Rust text.
+//! unknown scenarios, unsupported combinations, wrong lengths, a trace that
+//! cannot be identified) as `ValueError`, everything else as
+//! `RuntimeError`, with the Rust text.
 
-use amb_rig::error::RigError;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::PyErr;
 
-/// The Python exception of `e`.
-pub fn to_py_err(e: RigError) -> PyErr {
+/// A library's error about the user's input, as `ValueError`.
+pub fn value_err(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// The Python exception of a rig error.
+#[cfg(feature = "rig")]
+pub fn to_py_err(e: amb_rig::error::RigError) -> PyErr {
+    use amb_rig::error::RigError;
+    use pyo3::exceptions::PyRuntimeError;
     let text = e.to_string();
     match e {
         RigError::Config(_)

@@ -8,10 +8,13 @@ import amb
 def test_bad_toml_and_bad_values_name_the_key():
     with pytest.raises(ValueError, match="horizn"):
         amb.design("[controller]\nhorizn = 8\n")
-    with pytest.raises(ValueError, match="controller.horizon"):
+    # the section and the quantity with its value and rule
+    with pytest.raises(ValueError, match=r"\[controller\].*horizon"):
         amb.design("[controller]\nhorizon = 0\n")
-    with pytest.raises(ValueError, match="controller.ts"):
+    with pytest.raises(ValueError, match=r"\[controller\].*Ts \[s\] = -1"):
         amb.Controller("[controller]\nts = -1.0\n")
+    with pytest.raises(ValueError, match=r"\[controler\]"):
+        amb.design("[controler]\nts = 1e-3\n")
     with pytest.raises(ValueError):
         amb.design("this is not toml [")
 

@@ -156,3 +156,108 @@ fn design_and_analysis_unchanged() {
     check("design.json", &["design", "--json"]);
     check("analyse.json", &["analyse", "--json"]);
 }
+
+/// `examples/NAME` of the workspace.
+fn example(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn second_pass_outputs_unchanged() {
+    let w = |f: &str| format!("wave3/{f}");
+    check(
+        &w("bias-schedule.json"),
+        &["run", "bias-schedule", "--json"],
+    );
+    check(
+        &w("rotor-flex-runup.json"),
+        &["run", "rotor-flex-runup", "--json"],
+    );
+    check(
+        &w("campbell.json"),
+        &[
+            "campbell",
+            "--speeds-rpm",
+            "0,10000,30000",
+            "--modes",
+            "8",
+            "--json",
+        ],
+    );
+    check(
+        &w("sweep.json"),
+        &[
+            "sweep",
+            "--scenario",
+            "fig3",
+            "--runs",
+            "8",
+            "--seed",
+            "3",
+            "--config",
+            &example("sweep.toml"),
+            "--json",
+        ],
+    );
+    check(
+        &w("sweep-rotor.json"),
+        &[
+            "sweep",
+            "--scenario",
+            "rotor-levitate",
+            "--runs",
+            "2",
+            "--config",
+            &example("sweep-rotor.toml"),
+            "--json",
+        ],
+    );
+    // the ident trace, identified with its coil currents, without them,
+    // and replayed
+    let dir = std::env::temp_dir().join(format!("amb-snapshot-ident-{}", std::process::id()));
+    let out = dir.join("ident");
+    check(
+        &w("ident.json"),
+        &["run", "ident", "--json", "--out", out.to_str().unwrap()],
+    );
+    let csv = out.join("ident_stepped_sine.csv");
+    check(
+        &w("identify.json"),
+        &["identify", "--data", csv.to_str().unwrap(), "--json"],
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let keep: Vec<usize> = (0..header.len())
+        .filter(|&i| header[i] != "i1_a" && header[i] != "i2_a")
+        .collect();
+    let without: String = text
+        .lines()
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            keep.iter().map(|&i| cells[i]).collect::<Vec<_>>().join(",") + "\n"
+        })
+        .collect();
+    let csv_u = dir.join("ident_u.csv");
+    std::fs::write(&csv_u, without).unwrap();
+    check(
+        &w("identify_u.json"),
+        &["identify", "--data", csv_u.to_str().unwrap(), "--json"],
+    );
+    let replay_out = dir.join("replay");
+    check(
+        &w("replay.json"),
+        &[
+            "replay",
+            "--data",
+            csv.to_str().unwrap(),
+            "--json",
+            "--out",
+            replay_out.to_str().unwrap(),
+        ],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,6 +1,6 @@
 """Type stubs of the native module (re-exported as ``amb``)."""
 
-from typing import Any, Optional, Tuple
+from typing import Any, Callable, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -16,6 +16,25 @@ def design(config: Optional[str] = None, ts: Optional[float] = None) -> dict[str
     ``config``: TOML text, missing keys take the defaults; ``ts``: sample
     time [s] overriding ``controller.ts``. ``lq_gain`` is ``k`` (eq 18).
     """
+
+def analyse(config: Optional[str] = None) -> dict[str, Any]:
+    """The loop analysis of the design (``amb-rig analyse --json``): peak
+    |S| and its ISO 14839-3 zone, margins, spectral radius, the curves and
+    the sine injection on the simulated rig."""
+
+def identify(t: npt.ArrayLike, y: npt.ArrayLike, u: Optional[npt.ArrayLike] = None,
+             excitation: Optional[npt.ArrayLike] = None, i1: Optional[npt.ArrayLike] = None,
+             i2: Optional[npt.ArrayLike] = None, force: Optional[npt.ArrayLike] = None,
+             config: Optional[str] = None, ts: Optional[float] = None) -> dict[str, Any]:
+    """k_i [N/A], k_q [N/m] and the mass [kg] with 95 % intervals from a
+    closed-loop trace (``amb-rig identify --json``'s keys)."""
+
+def study(parameters: Sequence[dict[str, Any]], runs: int,
+          experiment: Callable[[list[float], int, int], dict[str, Optional[float]]],
+          seed: int = 0) -> dict[str, Any]:
+    """A Monte Carlo study of ``experiment(values, index, noise_seed)`` on
+    the library's engine: parameters, percentiles (``metrics``), every run
+    (``records``)."""
 
 def run(scenario: str, config: Optional[str] = None) -> dict[str, Any]:
     """Runs a scenario: the object of ``amb-rig run NAME --json`` plus
@@ -37,8 +56,10 @@ class Controller:
     """
 
     def __init__(self, config: Optional[str] = None, backend: str = "fast") -> None: ...
-    def step(self, r: float, y: float) -> Tuple[float, dict[str, Any]]:
-        """One period: reference and measurement [m] in, current [A] and
+    def step(self, r: Union[float, npt.ArrayLike],
+             y: Union[float, npt.ArrayLike]) -> Tuple[float, dict[str, Any]]:
+        """One period: reference and measurement [m] in (floats or arrays
+        of one entry), current [A] and
         the status (``measurement``, ``target``, ``solve``, ``iterations``,
         ``fallback_used``, ``held_previous_input``) out."""
     def reset(self, x_hat: npt.ArrayLike, d_hat: npt.ArrayLike) -> None:

@@ -10,28 +10,13 @@ use crate::config::RigConfig;
 use crate::design::DesignReport;
 use crate::error::RigError;
 
-/// The paper's Table 3 `P`.
-pub const PAPER_P: [[f64; 2]; 2] = [[98255756.0, 804198.0], [804198.0, 10020.0]];
-/// The paper's Table 2 `[L_x; L_d]`.
-pub const PAPER_L: [f64; 3] = [1.0, 119.0, 28325.0];
-
-/// Why the recomputed `L_x1` differs from the paper's, printed with every
-/// comparison.
-pub const L_X1_NOTE: &str = "L_x1: the paper prints 1; the same filter Riccati equation gives 0.793 while L_x2 and L_d agree to 0.14 % and 0.001 %, so the printed 1 reads as a rounding in the paper's table, not another design (the design uses the computed gain).";
+pub use amb_analysis::paper_tables::{L_X1_NOTE, PAPER_L, PAPER_P};
 
 /// Whether `cfg` is the paper's design (Tables 1-3 weights, noise
 /// covariances and plant parameters), so that its values can stand beside
-/// the paper's.
+/// the paper's ([`amb_analysis::paper_tables::is_paper_design`]).
 pub fn is_paper_config(cfg: &RigConfig) -> bool {
-    let d = RigConfig::default();
-    let (c, p) = (&cfg.controller, &d.controller);
-    c.horizon == p.horizon
-        && c.q == p.q
-        && c.r == p.r
-        && c.w == p.w
-        && c.v == p.v
-        && c.form == p.form
-        && cfg.plant.params == d.plant.params
+    amb_analysis::paper_tables::is_paper_design(&cfg.plant.params, &cfg.controller)
 }
 
 /// The recomputed tables.
