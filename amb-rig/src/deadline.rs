@@ -1,6 +1,6 @@
 //! The time budget of a command: its [`Budget`] (time and memory), the
 //! [`Deadline`] the runs of a thread check, and the cheap check inside a
-//! run ([`Watch`]). The estimate a command is refused on is
+//! run (`Watch`). The estimate a command is refused on is
 //! [`crate::budget`].
 
 use std::cell::Cell;

@@ -1,5 +1,5 @@
 //! `amb-rig export`: the design every scenario runs, as a deployable
-//! artefact ([`DesignArtefact`]): JSON for outside tools
+//! artefact ([`amb_mpc::DesignArtefact`]): JSON for outside tools
 //! (`docs/design.schema.json`), Rust `const` data for a firmware crate, or
 //! bytes for `amb_embedded::Design::from_bytes`.
 

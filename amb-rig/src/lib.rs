@@ -7,16 +7,21 @@
 //! library crates behind the facade `amb`; this crate builds on them.
 //!
 //! * [`config`]: the rig configuration (the library's parameter structs:
-//!   Tables 1-3, Section 4.1) with TOML loading; [`design`]: the design report
-//!   of `amb-rig design` (eq 18, eq 12, eq 13 gains).
+//!   Tables 1-3, Section 4.1) with TOML loading and the ranges of
+//!   [`limits`]; [`design`]: the text of `amb-rig design` (the library's
+//!   design report).
 //! * [`controller`]: the OF-MPC (or the paper's plain MPC) built from a config.
 //! * [`runner`]: one 1-DOF run through the library's closed loop
 //!   (`amb_core::closed_loop`), recorded per period.
 //! * [`registry`]: the one scenario registry (every name `amb-rig run`
-//!   takes), with [`scenario`], [`simulate`], [`metrics`]: the experiments of
-//!   Figs 3, 4, 5 and 7 and their figures of merit.
-//! * [`output`], [`cli`]: CSV traces, PNG plots, JSON metrics and the
-//!   `amb-rig reproduce` report.
+//!   takes) over the [`entry`] of each scenario: [`paper`] (Figs 3, 4, 5 and
+//!   7), [`ident`], [`faults`], the rotor's ([`rotor::scenarios`]), run by
+//!   [`simulate`] with the figures of merit of [`metrics`].
+//! * [`output`], [`cli`]: CSV traces, PNG/SVG plots (through
+//!   [`amb_figure`]), JSON metrics and the `amb-rig reproduce` report;
+//!   [`io`]: atomic writes.
+//! * [`budget`], [`deadline`]: the cost estimate a command must fit and the
+//!   time budget its runs check.
 //! * [`rotor`]: the 4-DOF rigid rotor on two radial AMBs with the same
 //!   OF-MPC per axis (decentralised) or coupled on a speed grid
 //!   (centralised), and the finite-element rotor: scenarios
