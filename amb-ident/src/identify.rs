@@ -433,4 +433,34 @@ mod tests {
         assert!((r.force_current_factor / ki - 1.0).abs() < 2e-3, "{r:?}");
         assert!((r.negative_stiffness / kq - 1.0).abs() < 5e-3, "{r:?}");
     }
+
+    /// The QR solves on data a line fits exactly: least squares and
+    /// instrumental variables (another basis of the same span) give the
+    /// parameters back to rounding, however differently the regressors are
+    /// scaled; a regressor without information is refused.
+    #[test]
+    fn the_qr_solves_are_exact_on_exact_data_and_refuse_singular_ones() {
+        let n = 500;
+        let x1: Vec<f64> = (0..n).map(|k| (k as f64 * 0.1).sin()).collect();
+        let x2: Vec<f64> = (0..n).map(|k| 1e-6 * (k as f64 * 0.37).cos()).collect();
+        let y: Vec<f64> = (0..n).map(|k| 3.0 * x1[k] - 2e6 * x2[k]).collect();
+        let rows: Vec<usize> = (0..n).collect();
+        let phi = vec![x1.clone(), x2.clone()];
+        let t = solve(&phi, &y, &rows).unwrap();
+        assert!(
+            (t[0] - 3.0).abs() < 1e-12 && (t[1] / -2e6 - 1.0).abs() < 1e-12,
+            "{t:?}"
+        );
+        let z = vec![
+            x1.iter().zip(&x2).map(|(a, b)| a + 1e6 * b).collect(),
+            x2.clone(),
+        ];
+        let t = solve_iv(&phi, &z, &y, &rows).unwrap();
+        assert!(
+            (t[0] - 3.0).abs() < 1e-11 && (t[1] / -2e6 - 1.0).abs() < 1e-11,
+            "{t:?}"
+        );
+        assert!(solve(&[x1, vec![0.0; n]], &y, &rows).is_none());
+        assert!(solve(&phi, &y, &rows[..1]).is_none());
+    }
 }

@@ -217,7 +217,8 @@ enum Command {
         /// noise); the result is the same for a seed whatever --threads.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Worker threads (0: one per core).
+        /// Worker threads (0: one per core; at most 4 per core, a larger
+        /// count is refused with the bound).
         #[arg(long, default_value_t = 0)]
         threads: usize,
         /// Configuration file (TOML) with the [sweep] section.

@@ -206,3 +206,24 @@ fn chunks_of_runs_give_the_sweep_in_any_order() {
     records.pop();
     assert!(amb_rig::sweep::report(&cfg, entry("fig3"), 7, 9, records).is_err());
 }
+
+#[test]
+fn a_thread_count_beyond_the_bound_is_refused_with_the_bound() {
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let too_many = amb_study::THREADS_PER_CORE * cores + 1;
+    let e = sweep(
+        &spread_cfg(),
+        entry("fig3"),
+        2,
+        1,
+        too_many,
+        &Budget::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains(&format!("--threads {too_many}"))
+            && e.contains(&format!("at most {}", too_many - 1)),
+        "{e}"
+    );
+}
