@@ -79,7 +79,10 @@ def test_study_runs_a_python_experiment_on_the_engine():
     assert all(abs(x["values"][1] - 2.0) <= 0.2 + 1e-12 for x in r["records"])
     # the same seed gives the same draws
     again = amb.study(params, 200, experiment, seed=5)
-    assert [x["values"] for x in again["records"]] == [x["values"] for x in r["records"]]
+    np.testing.assert_array_equal(
+        np.array([x["values"] for x in again["records"]]),
+        np.array([x["values"] for x in r["records"]]),
+    )
 
 
 def test_controller_step_takes_array_likes():
