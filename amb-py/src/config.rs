@@ -36,7 +36,11 @@ impl LoopConfig {
         let mut table: toml::Table = text
             .parse()
             .map_err(|e: toml::de::Error| PyValueError::new_err(format!("config: {e}")))?;
-        let mut section = |name: &str| table.remove(name).unwrap_or(toml::Value::Table(Default::default()));
+        let mut section = |name: &str| {
+            table
+                .remove(name)
+                .unwrap_or(toml::Value::Table(Default::default()))
+        };
         let plant: OneDofConfig = section("plant").try_into().map_err(|e| bad("plant", e))?;
         let controller: OfMpcSpec = section("controller")
             .try_into()
@@ -56,9 +60,7 @@ impl LoopConfig {
     /// rejected).
     pub fn design(&self) -> PyResult<amb::mpc::OfMpcDesign> {
         let p = &self.plant.params;
-        let model = p
-            .linear_model()
-            .map_err(|e| bad("plant", e))?;
+        let model = p.linear_model().map_err(|e| bad("plant", e))?;
         self.controller
             .design(&model, p.nominal_gap, amb::mpc::Formulation::OffsetFree)
             .map_err(|e| bad("controller", e))

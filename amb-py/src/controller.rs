@@ -5,9 +5,9 @@
 
 use std::sync::{Mutex, PoisonError};
 
-use amb::nalgebra::DVector;
 use amb::estimators::SteadyStateKalman;
 use amb::mpc::OffsetFreeMpc;
+use amb::nalgebra::DVector;
 use amb_core::traits::{
     Control, EstimatorStatus, MeasurementFault, MpcBackend, SolveOutcome, TargetStatus,
 };

@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 
 use amb::analysis::design_report::DesignReport;
-use amb::analysis::paper_tables::{is_paper_design, PAPER_L, PAPER_P, L_X1_NOTE};
+use amb::analysis::paper_tables::{is_paper_design, L_X1_NOTE, PAPER_L, PAPER_P};
 use amb::ident::Trace;
 use amb::mpc::DesignArtefact;
 use amb::study::{Draw, Metrics, Parameter, Spread, Study};
@@ -42,10 +42,9 @@ fn loop_config(config: Option<&str>, ts: Option<f64>) -> PyResult<LoopConfig> {
 #[pyo3(signature = (config=None, ts=None))]
 pub fn design(py: Python<'_>, config: Option<&str>, ts: Option<f64>) -> PyResult<Py<PyAny>> {
     let c = loop_config(config, ts)?;
-    let report = py
-        .detach(|| -> PyResult<DesignReport> {
-            DesignReport::of(&c.design()?, c.controller.u_max).map_err(value_err)
-        })?;
+    let report = py.detach(|| -> PyResult<DesignReport> {
+        DesignReport::of(&c.design()?, c.controller.u_max).map_err(value_err)
+    })?;
     let mut v = serde_json::to_value(&report).map_err(json_err)?;
     if let Value::Object(map) = &mut v {
         if let Some(k) = map.get("k").cloned() {
@@ -171,7 +170,9 @@ impl Metrics for Figures {
 /// "normal" | "uniform", "percent" | "absolute"}`.
 fn parameter(d: &Bound<'_, PyAny>) -> PyResult<Parameter> {
     let d = d.cast::<PyDict>().map_err(|_| {
-        PyTypeError::new_err("a parameter is a dict with key, nominal, distribution and percent or absolute")
+        PyTypeError::new_err(
+            "a parameter is a dict with key, nominal, distribution and percent or absolute",
+        )
     })?;
     let get = |k: &str| d.get_item(k);
     let key: String = get("key")?
@@ -240,7 +241,8 @@ pub fn study(
             dict.iter()
                 .map(|(k, v)| {
                     let name: String = k.extract().map_err(|e: PyErr| e.to_string())?;
-                    let value: Option<f64> = v.extract().map_err(|e: PyErr| format!("{name}: {e}"))?;
+                    let value: Option<f64> =
+                        v.extract().map_err(|e: PyErr| format!("{name}: {e}"))?;
                     Ok((name, value))
                 })
                 .collect::<Result<Vec<_>, String>>()
