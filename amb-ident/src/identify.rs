@@ -75,6 +75,22 @@ pub struct Identified {
     pub filter_hz: f64,
     /// RMS of the fit's residual over the RMS of `(s^2 F) y` (0: exact).
     pub relative_residual: f64,
+    /// Condition number of the column-scaled system the estimate solves
+    /// (largest over smallest singular value) \[-\]: near 1 the data separate
+    /// the parameters well, above about 1e6 they barely do; above
+    /// [`MAX_CONDITION`] the fit is refused.
+    pub condition_number: f64,
+}
+
+/// The largest condition number of a fit that is reported; a worse one is
+/// [`IdentError::Unidentifiable`] (in double precision its estimates carry
+/// no significant digit beyond the fourth).
+pub const MAX_CONDITION: f64 = 1e12;
+
+/// An estimate and the condition number of the system it solved.
+struct Fit {
+    theta: Vec<f64>,
+    condition: f64,
 }
 
 /// The configured values next to the identified ones.
@@ -158,7 +174,7 @@ impl Svf {
 /// Least squares `y = Phi theta` over rows `rows` of the regressors (the
 /// instrumental-variable solve with the regressors as their own
 /// instruments).
-fn solve(phi: &[Vec<f64>], y: &[f64], rows: &[usize]) -> Option<Vec<f64>> {
+fn solve(phi: &[Vec<f64>], y: &[f64], rows: &[usize]) -> Option<Fit> {
     solve_iv(phi, phi, y, rows)
 }
 
@@ -184,7 +200,7 @@ fn scaled(cols: &[Vec<f64>], rows: &[usize]) -> (DMatrix<f64>, Vec<f64>) {
 /// has none of the bias closed-loop least squares has. Solved through the
 /// QR factorisation `Z = Q R` of the scaled instruments as
 /// `theta = (Q' Phi)^-1 Q' y` (`R'` cancels), without forming `Z' Phi`.
-fn solve_iv(phi: &[Vec<f64>], z: &[Vec<f64>], y: &[f64], rows: &[usize]) -> Option<Vec<f64>> {
+fn solve_iv(phi: &[Vec<f64>], z: &[Vec<f64>], y: &[f64], rows: &[usize]) -> Option<Fit> {
     if rows.len() < phi.len() || phi.len() != z.len() {
         return None;
     }
@@ -193,9 +209,14 @@ fn solve_iv(phi: &[Vec<f64>], z: &[Vec<f64>], y: &[f64], rows: &[usize]) -> Opti
     let q = zs.qr().q();
     let rhs = DVector::from_iterator(rows.len(), rows.iter().map(|&k| y[k]));
     let square = q.transpose() * &p;
+    let sv = square.singular_values();
+    let condition = sv.max() / sv.min();
     let theta = square.qr().solve(&(q.transpose() * rhs))?;
     let theta: Vec<f64> = (0..phi.len()).map(|j| theta[j] / d[j]).collect();
-    theta.iter().all(|t| t.is_finite()).then_some(theta)
+    theta
+        .iter()
+        .all(|t| t.is_finite())
+        .then_some(Fit { theta, condition })
 }
 
 /// Identifies `k_i`, `k_q` (and the mass) from `trace`, sampled at `ts`
@@ -327,12 +348,48 @@ pub fn identify(trace: &Trace, plant: &OneDofConfig, ts: f64) -> Result<Identifi
         };
         [theta[1] * m, theta[0] * m, m]
     };
+    let singular = || {
+        IdentError::Unidentifiable(
+            "the data do not excite the model (singular fit): add an excitation to the control current"
+                .into(),
+        )
+    };
     let fit = |rows: &[usize]| -> Result<[f64; 3], IdentError> {
         estimate(rows)
-            .map(|t| physical(&t))
-            .ok_or_else(|| data("the data do not excite the model (singular fit): add an excitation to the control current".into()))
+            .map(|f| physical(&f.theta))
+            .ok_or_else(singular)
     };
-    let all = fit(&rows)?;
+    let whole = estimate(&rows).ok_or_else(singular)?;
+    if whole.condition.is_nan() || whole.condition > MAX_CONDITION {
+        return Err(IdentError::Unidentifiable(format!(
+            "the fit's condition number is {:e} (at most {MAX_CONDITION:e}): the regressors are nearly dependent; excite more frequencies or vary the known force",
+            whole.condition
+        )));
+    }
+    let all = physical(&whole.theta);
+    for (quantity, value, ok, rule) in [
+        (
+            "k_i [N/A]",
+            all[0],
+            all[0] > 0.0,
+            "must be > 0 (a current pulls the rotor towards the coil it drives)",
+        ),
+        (
+            "k_q [N/m]",
+            all[1],
+            all[1] > 0.0,
+            "must be > 0 (the bias flux pulls the rotor towards the nearer coil, eq 3)",
+        ),
+        ("mass [kg]", all[2], all[2] > 0.0, "must be > 0"),
+    ] {
+        if !ok || !value.is_finite() {
+            return Err(IdentError::Unphysical {
+                quantity,
+                value,
+                rule,
+            });
+        }
+    }
     // ten interleaved blocks of 50 ms chunks: each sees every part of the
     // excitation, and chunks much longer than the filters' memory are
     // close to independent
@@ -348,26 +405,38 @@ pub fn identify(trace: &Trace, plant: &OneDofConfig, ts: f64) -> Result<Identifi
             fit(&mine)
         })
         .collect::<Result<_, _>>()?;
-    let ci = |j: usize| {
+    let ci = |j: usize, what: &str| -> Result<f64, IdentError> {
         let mean = per_block.iter().map(|p| p[j]).sum::<f64>() / BLOCKS as f64;
         let var =
             per_block.iter().map(|p| (p[j] - mean).powi(2)).sum::<f64>() / (BLOCKS - 1) as f64;
-        T_975_9 * (var / BLOCKS as f64).sqrt()
+        let half = T_975_9 * (var / BLOCKS as f64).sqrt();
+        if half.is_finite() && half > 0.0 {
+            Ok(half)
+        } else {
+            Err(IdentError::Unidentifiable(format!(
+                "the interval of {what} is {half:e} wide: the ten blocks of the data give no spread to estimate it from (a repeated or constant trace)"
+            )))
+        }
     };
-    let theta = estimate(&rows).unwrap_or_default();
+    let theta = whole.theta;
     let (mut r2, mut t2) = (0.0, 0.0);
     for &k in &rows {
         let model: f64 = phi.iter().zip(&theta).map(|(p, t)| p[k] * t).sum();
         r2 += (target[k] - model).powi(2);
         t2 += target[k].powi(2);
     }
+    if t2.is_nan() || t2 <= 0.0 {
+        return Err(IdentError::Unidentifiable(
+            "the filtered acceleration of the measurement is zero: the rotor does not move in this trace".into(),
+        ));
+    }
     Ok(Identified {
         force_current_factor: all[0],
-        force_current_factor_ci95: ci(0),
+        force_current_factor_ci95: ci(0, "k_i")?,
         negative_stiffness: all[1],
-        negative_stiffness_ci95: ci(1),
+        negative_stiffness_ci95: ci(1, "k_q")?,
         mass: all[2],
-        mass_ci95: force_varies.then(|| ci(2)),
+        mass_ci95: force_varies.then(|| ci(2, "the mass")).transpose()?,
         mass_source: if force_varies {
             "identified"
         } else {
@@ -381,7 +450,8 @@ pub fn identify(trace: &Trace, plant: &OneDofConfig, ts: f64) -> Result<Identifi
         current_from,
         rows_used: rows.len(),
         filter_hz: FILTER_HZ,
-        relative_residual: (r2 / t2.max(f64::MIN_POSITIVE)).sqrt(),
+        relative_residual: (r2 / t2).sqrt(),
+        condition_number: whole.condition,
     })
 }
 
@@ -394,15 +464,15 @@ mod tests {
     /// 20 substeps), stabilised by a PD law, excited by two tones on the
     /// current and no known force: the fit must return the simulated `k_i`,
     /// `k_q` with the configuration's mass.
-    #[test]
-    fn recovers_a_linear_plant_without_a_known_force() {
+    /// The linear plant's closed-loop trace (see the test below): `sign`
+    /// flips the recorded current, as a wrongly wired column would.
+    fn linear_trace(sign: f64) -> (Trace, OneDofConfig, f64, f64, f64) {
         let plant = OneDofConfig::default();
         let (m, ki, kq, ts) = (plant.params.mass, 12.0, 10_000.0, 2e-4);
         let tau = plant.params.coil_inductance / plant.current_loop.kp;
         let (mut q, mut v, mut i) = (0.0f64, 0.0f64, 0.0f64);
         let mut trace = Trace::default();
-        let mut excitation = Vec::new();
-        let mut current = Vec::new();
+        let (mut excitation, mut current) = (Vec::new(), Vec::new());
         for k in 0..40_000 {
             let t = k as f64 * ts;
             let e = 0.05 * (2.0 * std::f64::consts::PI * 7.0 * t).sin()
@@ -410,8 +480,8 @@ mod tests {
             let u = -(2.0 * kq / ki) * q - 30.0 * v;
             trace.t.push(t);
             trace.y.push(q);
-            current.push(u);
-            excitation.push(e);
+            current.push(sign * u);
+            excitation.push(sign * e);
             let r = u + e;
             let h = ts / 20.0;
             let f = |q: f64, v: f64, i: f64| (v, (kq * q + ki * i) / m, (r - i) / tau);
@@ -427,11 +497,56 @@ mod tests {
         }
         trace.u = Some(current);
         trace.excitation = Some(excitation);
+        (trace, plant, ki, kq, ts)
+    }
+
+    /// A linear plant `m q'' = k_q q + k_i i_c` whose current follows the
+    /// held reference through the configuration's current-loop lag (RK4,
+    /// 20 substeps), stabilised by a PD law, excited by two tones on the
+    /// current and no known force: the fit must return the simulated `k_i`,
+    /// `k_q` with the configuration's mass, and a well-conditioned system.
+    #[test]
+    fn recovers_a_linear_plant_without_a_known_force() {
+        let (trace, plant, ki, kq, ts) = linear_trace(1.0);
         let r = identify(&trace, &plant, ts).unwrap();
         assert_eq!(r.mass_source, "configuration");
         assert!(r.mass_ci95.is_none());
         assert!((r.force_current_factor / ki - 1.0).abs() < 2e-3, "{r:?}");
         assert!((r.negative_stiffness / kq - 1.0).abs() < 5e-3, "{r:?}");
+        assert!(
+            r.condition_number >= 1.0 && r.condition_number < 1e3,
+            "{r:?}"
+        );
+        assert!(r.force_current_factor_ci95 > 0.0 && r.negative_stiffness_ci95 > 0.0);
+    }
+
+    /// No nonsense as a result: a current column of the wrong sign gives a
+    /// negative k_i, refused naming it; a trace in which nothing moves is
+    /// refused, not reported as a zero-width result.
+    #[test]
+    fn unphysical_and_empty_fits_are_refused() {
+        let (trace, plant, _, _, ts) = linear_trace(-1.0);
+        let e = identify(&trace, &plant, ts).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                IdentError::Unphysical {
+                    quantity: "k_i [N/A]",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let n = 4000;
+        let still = Trace {
+            t: (0..n).map(|k| k as f64 * ts).collect(),
+            y: vec![0.0; n],
+            u: Some(vec![0.0; n]),
+            excitation: Some(vec![0.0; n]),
+            ..Trace::default()
+        };
+        let e = identify(&still, &plant, ts).unwrap_err();
+        assert!(matches!(e, IdentError::Unidentifiable(_)), "{e}");
     }
 
     /// The QR solves on data a line fits exactly: least squares and
@@ -446,7 +561,7 @@ mod tests {
         let y: Vec<f64> = (0..n).map(|k| 3.0 * x1[k] - 2e6 * x2[k]).collect();
         let rows: Vec<usize> = (0..n).collect();
         let phi = vec![x1.clone(), x2.clone()];
-        let t = solve(&phi, &y, &rows).unwrap();
+        let t = solve(&phi, &y, &rows).unwrap().theta;
         assert!(
             (t[0] - 3.0).abs() < 1e-12 && (t[1] / -2e6 - 1.0).abs() < 1e-12,
             "{t:?}"
@@ -455,7 +570,7 @@ mod tests {
             x1.iter().zip(&x2).map(|(a, b)| a + 1e6 * b).collect(),
             x2.clone(),
         ];
-        let t = solve_iv(&phi, &z, &y, &rows).unwrap();
+        let t = solve_iv(&phi, &z, &y, &rows).unwrap().theta;
         assert!(
             (t[0] - 3.0).abs() < 1e-11 && (t[1] / -2e6 - 1.0).abs() < 1e-11,
             "{t:?}"

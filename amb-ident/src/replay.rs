@@ -106,6 +106,18 @@ pub fn replay<E: Estimator>(
         out.d_hat.push(d[0]);
         u_prev[0] = uk;
     }
+    if let Some(k) = out
+        .q_hat
+        .iter()
+        .zip(&out.v_hat)
+        .zip(&out.d_hat)
+        .position(|((q, v), d)| !(q.is_finite() && v.is_finite() && d.is_finite()))
+    {
+        return Err(IdentError::Unidentifiable(format!(
+            "the estimate is not finite from row {} on (|u_a| that large overflows the model)",
+            k + 2
+        )));
+    }
     // the last 0.2 s: round(0.2 / Ts) rows (1000 at 5 kHz)
     let n = ((LOAD_WINDOW_S / ts).round() as usize).clamp(1, out.d_hat.len());
     let steady = &out.d_hat[out.d_hat.len() - n..];
@@ -117,4 +129,68 @@ pub fn replay<E: Estimator>(
     ];
     out.summary = s;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use amb_core::Dims;
+
+    use super::*;
+
+    /// An estimator whose disturbance estimate is the last input times
+    /// 1e10: an input of 1e300 overflows it.
+    struct Amplifier {
+        x: DVector<f64>,
+        d: DVector<f64>,
+    }
+
+    impl Estimator for Amplifier {
+        fn dims(&self) -> Dims {
+            Dims {
+                nx: 2,
+                nu: 1,
+                ny: 1,
+                nd: 1,
+            }
+        }
+        fn update(&mut self, u_prev: &DVector<f64>, y: &DVector<f64>) -> EstimatorStatus {
+            self.x[0] = y[0];
+            self.d[0] = 1e10 * u_prev[0];
+            EstimatorStatus::Corrected
+        }
+        fn x_hat(&self) -> &DVector<f64> {
+            &self.x
+        }
+        fn d_hat(&self) -> &DVector<f64> {
+            &self.d
+        }
+        fn reset(&mut self, x: &DVector<f64>, d: &DVector<f64>) -> amb_core::Result<()> {
+            self.x.copy_from(x);
+            self.d.copy_from(d);
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_non_finite_estimate_is_an_error_naming_the_row() {
+        let ts = 2e-4;
+        let t: Vec<f64> = (0..10).map(|k| k as f64 * ts).collect();
+        let mut u = vec![1.0; 10];
+        let mut est = Amplifier {
+            x: DVector::zeros(2),
+            d: DVector::zeros(1),
+        };
+        let ok = replay(
+            &mut est,
+            ts,
+            &Trace::new(t.clone(), vec![0.0; 10], u.clone()),
+        )
+        .unwrap();
+        assert_eq!(ok.summary.rows, 10);
+        assert_eq!(ok.summary.d_hat_final_n, 1e10);
+        u[4] = 1e300;
+        let e = replay(&mut est, ts, &Trace::new(t, vec![0.0; 10], u)).unwrap_err();
+        // u(4) reaches the estimate in row 5, CSV row 7
+        assert!(e.to_string().contains("row 7"), "{e}");
+    }
 }

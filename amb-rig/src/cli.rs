@@ -398,8 +398,8 @@ pub fn identify(cfg: &RigConfig, data: &Path, json: bool) -> Result<(), RigError
         ),
     });
     text.push_str(&format!(
-        "  (95 % intervals from ten blocks; relative residual {:.3})",
-        r.relative_residual
+        "  (95 % intervals from ten blocks; relative residual {:.3}; condition number {:.1e})",
+        r.relative_residual, r.condition_number
     ));
     emit(&text)
 }

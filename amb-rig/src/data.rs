@@ -113,10 +113,12 @@ pub fn read_trace(path: &Path, required: &[&str]) -> Result<Trace, RigError> {
 
 /// A library error about the trace at `path` as the rig's, naming the file.
 pub fn trace_err(path: &Path, e: amb_ident::IdentError) -> RigError {
-    match e {
-        amb_ident::IdentError::Data(message) => RigError::Data {
-            path: path.to_path_buf(),
-            message,
-        },
+    let message = match e {
+        amb_ident::IdentError::Data(message) => message,
+        other => other.to_string(),
+    };
+    RigError::Data {
+        path: path.to_path_buf(),
+        message,
     }
 }
