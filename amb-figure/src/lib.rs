@@ -31,7 +31,7 @@ pub use model::{
     PURPLE, RED,
 };
 pub use plotters::style::RGBColor;
-pub use render::{ensure_font, render_png, render_svg};
+pub use render::{ensure_font, render_png, render_svg, MAX_PLOTTED};
 
 /// Drawing a figure failed.
 #[derive(Debug, Clone, thiserror::Error)]

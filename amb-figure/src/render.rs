@@ -64,18 +64,35 @@ fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure) -> Re
     root.present().map_err(s)
 }
 
+/// The largest magnitude drawn: points beyond it are left out like
+/// non-finite ones (the curve breaks there), and ranges are kept within it.
+/// Plotters' search for tick positions does not end on a range near
+/// `f64::MAX` (a trace holding 1e308); 1e30 is far beyond any quantity in
+/// SI units these figures show.
+pub const MAX_PLOTTED: f64 = 1e30;
+
+/// Whether `v` is drawn: finite and at most [`MAX_PLOTTED`] in magnitude.
+fn plottable(v: f64) -> bool {
+    v.is_finite() && v.abs() <= MAX_PLOTTED
+}
+
+/// A given axis range, or `None` when it is not a drawable one.
+fn given(r: Option<(f64, f64)>) -> Option<(f64, f64)> {
+    r.filter(|&(a, b)| plottable(a) && plottable(b) && a < b)
+}
+
 fn finite_points(panel: &Panel) -> impl Iterator<Item = (f64, f64)> + '_ {
     panel
         .lines
         .iter()
         .flat_map(|l| l.points.iter().copied())
-        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .filter(|&(x, y)| plottable(x) && plottable(y))
 }
 
 /// The x range: given, or the data's (padded 4 % where dots would sit on
 /// the frame).
 fn x_range(panel: &Panel) -> (f64, f64) {
-    if let Some(r) = panel.x_range {
+    if let Some(r) = given(panel.x_range) {
         return r;
     }
     let dots = panel.lines.iter().any(|l| l.stroke == Stroke::Dots);
@@ -132,14 +149,14 @@ fn y_range_and_legend<DB: DrawingBackend>(
     panel: &Panel,
     (x0, x1): (f64, f64),
 ) -> (f64, f64, Corner) {
-    let (mut y0, mut y1) = match panel.y_range {
+    let (mut y0, mut y1) = match given(panel.y_range) {
         Some(r) => r,
         None => {
             let (mut y0, mut y1) = (f64::MAX, f64::MIN);
             let marks = panel.h_marks.iter().map(|m| m.value);
             let bands = panel.bands.iter().flat_map(|b| [b.lo, b.hi]);
             for y in finite_points(panel).map(|p| p.1).chain(marks).chain(bands) {
-                if y.is_finite() {
+                if plottable(y) {
                     y0 = y0.min(y);
                     y1 = y1.max(y);
                 }
@@ -300,7 +317,7 @@ where
             .points
             .iter()
             .copied()
-            .filter(|(x, y)| x.is_finite() && y.is_finite());
+            .filter(|&(x, y)| plottable(x) && plottable(y));
         match l.stroke {
             Stroke::Solid => chart.draw_series(LineSeries::new(pts, style))?,
             Stroke::Dashed => chart.draw_series(DashedLineSeries::new(pts, 8, 5, style))?,
@@ -459,5 +476,43 @@ mod tests {
             }
         );
         assert!(y0 < 0.0 && y1 > 1.3, "{y0}..{y1}");
+    }
+
+    /// NaN, infinities, 1e308 and constant curves, and ranges given out of
+    /// bounds: every panel is drawn (with a finite range) and the file is
+    /// written, instead of plotters' tick search running forever.
+    #[test]
+    fn hostile_values_are_left_out_and_ranges_kept_finite() {
+        let big = vec![
+            (0.0, 1e308),
+            (1.0, -1e308),
+            (2.0, f64::NAN),
+            (3.0, f64::INFINITY),
+        ];
+        let mut fixed = panel(vec![(0.0, 1.0), (1.0, 2.0)]);
+        fixed.y_range = Some((-f64::MAX, f64::MAX));
+        fixed.x_range = Some((f64::NAN, 1.0));
+        let fig = Figure::stacked(
+            "hostile",
+            vec![
+                panel(big.clone()),
+                panel(vec![(0.0, 1e305), (1.0, 1e305)]),
+                panel(vec![(0.0, 3.0), (1.0, 3.0), (2.0, 3.0)]),
+                panel(vec![(1e308, 0.0), (f64::NEG_INFINITY, 1.0)]),
+                fixed,
+            ],
+        );
+        for p in &fig.panels {
+            let (x0, x1) = x_range(p);
+            assert!(x0.is_finite() && x1.is_finite() && x0 < x1, "{x0} {x1}");
+        }
+        let (y0, y1, _) = corner_and_range(&fig.panels[0]);
+        assert!(y0.is_finite() && y1.is_finite() && y0 < y1);
+        let dir = std::env::temp_dir().join(format!("amb-figure-hostile-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        render_svg(&fig, &dir.join("h.svg")).unwrap();
+        render_png(&fig, &dir.join("h.png")).unwrap();
+        assert!(std::fs::metadata(dir.join("h.png")).unwrap().len() > 0);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
