@@ -25,6 +25,11 @@ pub struct CampbellOptions {
 pub const MAX_SPEEDS: usize = 500;
 /// Largest number of modes per speed.
 pub const MAX_MODES: usize = 200;
+/// Stiffest bearing analysed \[N/m\]: a hundred times a stiff
+/// rolling-element bearing (about 1e9 N/m). Beyond it the bearing terms
+/// swamp the shaft's in double precision: at 1e100 N/m a mode of 3.8e51 Hz
+/// came out, at 1e300 N/m none (issue 36).
+pub const MAX_BEARING_STIFFNESS: f64 = 1e11;
 
 impl CampbellOptions {
     /// The default speeds: 0 to `top_rpm` in 1000 rpm steps (and the top
@@ -44,10 +49,12 @@ impl CampbellOptions {
             what: what.to_string(),
             rule: rule.to_string(),
         };
-        if !(self.bearing_stiffness.is_finite() && self.bearing_stiffness >= 0.0) {
+        if !(self.bearing_stiffness.is_finite()
+            && (0.0..=MAX_BEARING_STIFFNESS).contains(&self.bearing_stiffness))
+        {
             return Err(bad(
                 &format!("--bearing-stiffness {}", self.bearing_stiffness),
-                "must be finite and >= 0 N/m",
+                "must be finite, >= 0 and at most 1e11 N/m (a hundred times a stiff rolling-element bearing; beyond it the eigenproblem loses the rotor's modes to rounding)",
             ));
         }
         if self.speeds_rpm.is_empty()
@@ -328,4 +335,40 @@ pub fn summary(r: &CampbellReport) -> String {
         ));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn options_out_of_range_are_refused_naming_the_flag() {
+        let ok = CampbellOptions {
+            bearing_stiffness: 2e6,
+            speeds_rpm: vec![0.0, 1000.0],
+            modes: 4,
+        };
+        assert!(ok.validate().is_ok());
+        for k in [1e100, 1e300, f64::INFINITY, -1.0, 1.0001e11] {
+            let e = CampbellOptions {
+                bearing_stiffness: k,
+                ..ok.clone()
+            }
+            .validate()
+            .unwrap_err()
+            .to_string();
+            assert!(
+                e.contains("--bearing-stiffness") && e.contains("1e11"),
+                "{k}: {e}"
+            );
+        }
+        assert!(CampbellOptions {
+            bearing_stiffness: MAX_BEARING_STIFFNESS,
+            ..ok.clone()
+        }
+        .validate()
+        .is_ok());
+        let e = CampbellOptions { modes: 0, ..ok }.validate().unwrap_err();
+        assert!(e.to_string().contains("--modes 0"), "{e}");
+    }
 }
