@@ -177,7 +177,7 @@ enum Command {
         /// Configuration file (TOML).
         #[arg(long)]
         config: Option<PathBuf>,
-        /// Stiffness of each bearing, x and y [N/m].
+        /// Stiffness of each bearing, x and y [N/m] (0 to 1e11).
         #[arg(long, default_value_t = 2e6)]
         bearing_stiffness: f64,
         /// Speeds [rpm], ascending, comma-separated (default: 0 to
