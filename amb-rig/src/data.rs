@@ -10,6 +10,28 @@ use amb_ident::Trace;
 
 use crate::error::RigError;
 
+/// A CSV error while reading `path`: an I/O failure as
+/// [`RigError::Input`] ("reading FILE"), a malformed file (unequal rows,
+/// invalid UTF-8) as [`RigError::Data`] naming the record.
+fn read_err(path: &Path, e: csv::Error) -> RigError {
+    if !e.is_io_error() {
+        return RigError::Data {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+    }
+    match e.into_kind() {
+        csv::ErrorKind::Io(source) => RigError::Input {
+            path: path.to_path_buf(),
+            source,
+        },
+        other => RigError::Data {
+            path: path.to_path_buf(),
+            message: format!("{other:?}"),
+        },
+    }
+}
+
 /// The columns `required` (an error names the missing ones and lists the
 /// file's) and those of `optional` the file has, from the CSV at `path`.
 /// An empty cell or `NaN` reads as NaN; anything else that is not a number
@@ -23,11 +45,8 @@ pub fn read_columns(
         path: path.to_path_buf(),
         message,
     };
-    let mut r = csv::Reader::from_path(path).map_err(|e| crate::io::csv_err(path, e))?;
-    let header = r
-        .headers()
-        .map_err(|e| crate::io::csv_err(path, e))?
-        .clone();
+    let mut r = csv::Reader::from_path(path).map_err(|e| read_err(path, e))?;
+    let header = r.headers().map_err(|e| read_err(path, e))?.clone();
     let index = |name: &str| header.iter().position(|h| h.trim() == name);
     let missing: Vec<&str> = required
         .iter()
@@ -51,7 +70,7 @@ pub fn read_columns(
         .map(|(c, _)| (c.to_string(), Vec::new()))
         .collect();
     for (k, record) in r.records().enumerate() {
-        let record = record.map_err(|e| crate::io::csv_err(path, e))?;
+        let record = record.map_err(|e| read_err(path, e))?;
         let row = k + 2; // the header is row 1
         for &(name, i) in &wanted {
             let cell = record.get(i).unwrap_or("").trim();

@@ -178,3 +178,25 @@ fn nan_rows_are_predicted_through_and_counted() {
     assert_eq!(used.iter().filter(|u| **u == 0.0).count(), 11);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A file that cannot be read says reading, a malformed one names its
+/// record (issue 36: both were reported as "writing FILE").
+#[test]
+fn unreadable_and_malformed_traces_say_so() {
+    let dir = std::env::temp_dir().join(format!("amb-replay-read-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let missing = dir.join("missing.csv");
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "t_s,y_m,u_a\n0,0,0\n0.0002,0\n").unwrap();
+    for (file, want) in [(&missing, "reading"), (&bad, "record")] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_amb-rig"))
+            .args(["replay", "--data", file.to_str().unwrap(), "--out"])
+            .arg(dir.join("out"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(err.contains(want) && !err.contains("writing"), "{err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
