@@ -21,8 +21,13 @@ use nalgebra::DMatrix;
 
 use crate::dims::Dims;
 use crate::error::{CoreError, Result};
+use crate::harmonic::{DisturbanceState, HarmonicSet, HarmonicSide};
 use crate::model::DiscreteLti;
-use crate::structure::{check_detectable, rank};
+use crate::structure::{check_detectable, eigenvalues, rank, unobservable_at};
+
+/// A harmonic at `e^{j theta}` closer than this to a pole of the plant's
+/// `A` sits on it (the regulator equations of its targets have no solution).
+pub const HARMONIC_POLE_DISTANCE: f64 = 1e-6;
 
 /// Relative tolerance of the eq (12) rank test (after column scaling).
 pub const RANK_RTOL: f64 = 1e-10;
@@ -38,13 +43,26 @@ pub enum DisturbanceModel {
     General,
 }
 
-/// The augmented model of eq (10), validated against eq (12).
+/// The augmented model of eq (10), validated against eq (12), optionally
+/// with harmonic disturbance states ([`AugmentedModel::with_harmonics`]):
+///
+/// ```text
+/// | x(k+1) |   | A  B_d | | x(k) |   | B |
+/// | d(k+1) | = | 0  A_d | | d(k) | + | 0 | u(k),   y = [C  C_d] [x; d]
+/// ```
+///
+/// with `A_d = I` on the constant states and a rotation per oscillator pair.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AugmentedModel {
     plant: DiscreteLti,
     a: DMatrix<f64>,
     b: DMatrix<f64>,
     c: DMatrix<f64>,
+    bd: DMatrix<f64>,
+    cd: DMatrix<f64>,
+    ad: DMatrix<f64>,
+    states: Vec<DisturbanceState>,
+    harmonics: Option<HarmonicSet>,
     kind: DisturbanceModel,
     rank: usize,
 }
@@ -98,12 +116,124 @@ impl AugmentedModel {
         c.view_mut((0, 0), (ny, nx)).copy_from(plant.c());
         c.view_mut((0, nx), (ny, nd)).copy_from(plant.cd());
         Ok(Self {
+            bd: plant.bd().clone(),
+            cd: plant.cd().clone(),
+            ad: DMatrix::identity(nd, nd),
+            states: (0..nd)
+                .map(|channel| DisturbanceState::Constant { channel })
+                .collect(),
+            harmonics: None,
             plant,
             a,
             b,
             c,
             kind,
             rank: r,
+        })
+    }
+
+    /// The model of [`AugmentedModel::new`] with the oscillator pairs of
+    /// `set` appended after the constant states (see [`crate::harmonic`]):
+    /// on the input side one pair per column of the plant's `B_d` (the
+    /// cosine enters through that column), on the output side one pair per
+    /// output (the cosine is added to it).
+    ///
+    /// Errors, besides those of [`AugmentedModel::new`]: the set's own
+    /// rules ([`HarmonicSet::validate`]: > 0 Hz, below Nyquist), and
+    /// [`CoreError::Harmonic`] for a harmonic within
+    /// [`HARMONIC_POLE_DISTANCE`] of a pole of `A`, or one the PBH test of
+    /// the augmented pair at `e^{j theta}` finds unobservable (an input and
+    /// an output harmonic of the same order on a plant whose outputs cannot
+    /// tell a force from a sensor signal, for one).
+    pub fn with_harmonics(plant: DiscreteLti, set: &HarmonicSet) -> Result<Self> {
+        let base = Self::new(plant)?;
+        let ts = base.ts();
+        set.validate(ts)?;
+        let Dims { nx, ny, nd, .. } = base.plant.dims();
+        let n_h = set.states(nd, ny);
+        let nd_all = nd + n_h;
+        let poles = eigenvalues(base.plant.a())?;
+        let mut bd = DMatrix::<f64>::zeros(nx, nd_all);
+        let mut cd = DMatrix::<f64>::zeros(ny, nd_all);
+        let mut ad = DMatrix::<f64>::identity(nd_all, nd_all);
+        bd.view_mut((0, 0), (nx, nd)).copy_from(base.plant.bd());
+        cd.view_mut((0, 0), (ny, nd)).copy_from(base.plant.cd());
+        let mut states = base.states.clone();
+        let mut col = nd;
+        for &h in &set.harmonics {
+            let theta = set.angle(h, ts);
+            let lambda = nalgebra::Complex::new(theta.cos(), theta.sin());
+            if poles
+                .iter()
+                .any(|p| (p - lambda).norm() < HARMONIC_POLE_DISTANCE)
+            {
+                return Err(CoreError::Harmonic {
+                    order: h.order,
+                    side: h.side.name(),
+                    frequency_hz: set.frequency_hz(h),
+                    rule: "sits on a pole of the plant (no periodic steady state to aim at)",
+                });
+            }
+            let channels = match h.side {
+                HarmonicSide::Input => nd,
+                HarmonicSide::Output => ny,
+            };
+            for channel in 0..channels {
+                match h.side {
+                    HarmonicSide::Input => bd
+                        .column_mut(col)
+                        .copy_from(&base.plant.bd().column(channel)),
+                    HarmonicSide::Output => cd[(channel, col)] = 1.0,
+                }
+                let (c, s) = (theta.cos(), theta.sin());
+                ad[(col, col)] = c;
+                ad[(col, col + 1)] = -s;
+                ad[(col + 1, col)] = s;
+                ad[(col + 1, col + 1)] = c;
+                for quadrature in [false, true] {
+                    states.push(DisturbanceState::Harmonic {
+                        harmonic: h,
+                        channel,
+                        quadrature,
+                    });
+                }
+                col += 2;
+            }
+        }
+        let n = nx + nd_all;
+        let mut a = DMatrix::<f64>::zeros(n, n);
+        a.view_mut((0, 0), (nx, nx)).copy_from(base.plant.a());
+        a.view_mut((0, nx), (nx, nd_all)).copy_from(&bd);
+        a.view_mut((nx, nx), (nd_all, nd_all)).copy_from(&ad);
+        let mut b = DMatrix::<f64>::zeros(n, base.b.ncols());
+        b.view_mut((0, 0), (nx, b.ncols()))
+            .copy_from(base.plant.b());
+        let mut c = DMatrix::<f64>::zeros(ny, n);
+        c.view_mut((0, 0), (ny, nx)).copy_from(base.plant.c());
+        c.view_mut((0, nx), (ny, nd_all)).copy_from(&cd);
+        for &h in &set.harmonics {
+            let theta = set.angle(h, ts);
+            let lambda = nalgebra::Complex::new(theta.cos(), theta.sin());
+            if unobservable_at(&c, &a, lambda) {
+                return Err(CoreError::Harmonic {
+                    order: h.order,
+                    side: h.side.name(),
+                    frequency_hz: set.frequency_hz(h),
+                    rule: "is not detectable: rank [A_a - e^{j theta} I; C_a] < nx + nd \
+                           (the PBH analogue of eq 12 at its frequency)",
+                });
+            }
+        }
+        Ok(Self {
+            a,
+            b,
+            c,
+            bd,
+            cd,
+            ad,
+            states,
+            harmonics: Some(set.clone()),
+            ..base
         })
     }
 
@@ -123,6 +253,31 @@ impl AugmentedModel {
     pub fn c(&self) -> &DMatrix<f64> {
         &self.c
     }
+    /// `B_d` of every disturbance state, constant and harmonic (`nx x nd`).
+    pub fn bd(&self) -> &DMatrix<f64> {
+        &self.bd
+    }
+    /// `C_d` of every disturbance state (`ny x nd`).
+    pub fn cd(&self) -> &DMatrix<f64> {
+        &self.cd
+    }
+    /// The disturbance dynamics `A_d` (`nd x nd`): `I` on the constant
+    /// states, a rotation by `theta = 2 pi h f Ts` on each oscillator pair.
+    pub fn ad(&self) -> &DMatrix<f64> {
+        &self.ad
+    }
+    /// What each disturbance state is, in order.
+    pub fn disturbance_states(&self) -> &[DisturbanceState] {
+        &self.states
+    }
+    /// The harmonic set, if the model has oscillator states.
+    pub fn harmonics(&self) -> Option<&HarmonicSet> {
+        self.harmonics.as_ref()
+    }
+    /// Number of constant disturbance states (the first ones).
+    pub fn constant_states(&self) -> usize {
+        self.plant.dims().nd
+    }
     /// Which disturbance model this is.
     pub fn kind(&self) -> DisturbanceModel {
         self.kind
@@ -131,9 +286,13 @@ impl AugmentedModel {
     pub fn rank_eq12(&self) -> usize {
         self.rank
     }
-    /// Dimensions (of the plant and the disturbance).
+    /// Dimensions (of the plant and the disturbance: `nd` counts the
+    /// constant and the harmonic states).
     pub fn dims(&self) -> Dims {
-        self.plant.dims()
+        Dims {
+            nd: self.states.len(),
+            ..self.plant.dims()
+        }
     }
     /// Sample time \[s\].
     pub fn ts(&self) -> f64 {

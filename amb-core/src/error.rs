@@ -119,6 +119,18 @@ pub enum CoreError {
         /// Number of measured outputs.
         ny: usize,
     },
+    /// A harmonic disturbance state cannot be part of the model.
+    #[error("harmonic {order}x on the {side} side at {} Hz {rule}", readable(*frequency_hz))]
+    Harmonic {
+        /// The harmonic's order `h`.
+        order: u32,
+        /// `input` or `output`.
+        side: &'static str,
+        /// Its frequency `h f` \[Hz\].
+        frequency_hz: f64,
+        /// The rule it broke.
+        rule: &'static str,
+    },
     /// Two plug-ins composed into one controller disagree on dimensions.
     #[error("{what} has dimensions {got:?}, the estimator has {expected:?}")]
     IncompatibleDims {

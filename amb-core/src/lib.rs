@@ -39,6 +39,7 @@
 //! | [`riccati`] | control DARE and steady-state Kalman gains (doubling algorithm) | eq 18, 13 |
 //! | [`structure`] | PBH stabilisability / detectability, rank, spectral radius | |
 //! | [`augment`] | the augmented model and its rank condition | eq 10, 12 |
+//! | [`harmonic`] | harmonic (rotating) disturbance states: unbalance, runout | |
 //! | [`traits`] | `Plant`, `Estimator`, `TargetSolver`, `MpcBackend` | Fig. 2 |
 //! | [`frequency`] | discrete frequency responses, loop margins | |
 //! | [`linalg`] | allocation-free Cholesky kernels for run-time code | |
@@ -78,6 +79,7 @@ pub mod dims;
 pub mod discretise;
 pub mod error;
 pub mod frequency;
+pub mod harmonic;
 pub mod linalg;
 pub mod model;
 pub mod riccati;

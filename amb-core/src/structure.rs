@@ -132,6 +132,15 @@ pub fn unobservable_unstable_mode(
         .find(|&l| rank_deficient(a_minus_lambda(&at, l.conj()), to_complex(&c.transpose()))))
 }
 
+/// `true` when `lambda` is an unobservable mode of `(C, A)`: `rank [A -
+/// lambda I; C] < nx` (the PBH test at one point, with the scaling above).
+pub fn unobservable_at(c: &DMatrix<f64>, a: &DMatrix<f64>, lambda: Complex<f64>) -> bool {
+    rank_deficient(
+        a_minus_lambda(&a.transpose(), lambda.conj()),
+        to_complex(&c.transpose()),
+    )
+}
+
 /// `Ok` when `(A, B)` is stabilisable, else [`CoreError::NotStabilisable`]
 /// naming the mode.
 pub fn check_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<()> {

@@ -61,7 +61,12 @@ impl EquivalentCompensator {
             }
             .into());
         }
-        let (t_r, t_d) = (targets.reference_map(), targets.disturbance_map());
+        let t_r = targets.reference_map();
+        // eq (17) and the periodic targets of harmonic states
+        let t_d = match targets.harmonic_map() {
+            Some(t_h) => targets.disturbance_map() + t_h,
+            None => targets.disturbance_map().clone(),
+        };
         // selectors: x_hat = E_x s, d_hat = E_d s
         let mut e_x = DMatrix::zeros(nx, n);
         e_x.view_mut((0, 0), (nx, nx)).fill_with_identity();

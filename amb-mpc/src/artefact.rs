@@ -198,6 +198,14 @@ impl DesignArtefact {
         spec: Option<OfMpcSpec>,
         plant: BTreeMap<String, f64>,
     ) -> Result<Self> {
+        if let Some(set) = design.model.harmonics() {
+            return Err(MpcError::Core(amb_core::CoreError::Harmonic {
+                order: set.harmonics[0].order,
+                side: set.harmonics[0].side.name(),
+                frequency_hz: set.frequency_hz(set.harmonics[0]),
+                rule: "is not carried by the design artefact (schema 1) nor the embedded run time",
+            }));
+        }
         let kalman = &design.kalman;
         let kd = kalman.design();
         let dims = kd.dims();

@@ -20,6 +20,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::{MpcError, Result};
 use crate::settings::{MpcSettings, SoftStateBounds, TargetMode};
+use crate::targets::HarmonicObjective;
 
 /// Builds [`MpcSettings`]; `horizon`, `state_weight`, `input_weight` and
 /// the input bounds are required, everything else has the defaults of
@@ -36,6 +37,7 @@ pub struct MpcSettingsBuilder {
     plain: bool,
     target_weights: (Option<DMatrix<f64>>, Option<DMatrix<f64>>),
     state_bounds: Option<SoftStateBounds>,
+    harmonic_objective: HarmonicObjective,
 }
 
 #[derive(Debug, Clone)]
@@ -109,6 +111,13 @@ impl MpcSettingsBuilder {
         self
     }
 
+    /// What the periodic targets of harmonic disturbance states keep at
+    /// zero (default: centring).
+    pub fn harmonic_objective(mut self, objective: HarmonicObjective) -> Self {
+        self.harmonic_objective = objective;
+        self
+    }
+
     /// The settings; [`MpcError::Incomplete`] names a required field that
     /// was not given. The numbers are checked against a model by
     /// [`MpcSettings::validate`] when a design uses them.
@@ -136,6 +145,7 @@ impl MpcSettingsBuilder {
         }
         (s.target_output_weight, s.target_input_weight) = self.target_weights;
         s.state_bounds = self.state_bounds;
+        s.harmonic_objective = self.harmonic_objective;
         Ok(s)
     }
 }

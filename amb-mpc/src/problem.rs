@@ -15,6 +15,14 @@
 //! H = G' Qb G + Rb,   q = F dx_0 + F_c c,   F = G' Qb Phi,   F_c = G' Qb Lambda
 //! ```
 //!
+//! With harmonic disturbance states `xi` (`xi+ = A_xi xi`), the targets
+//! carry their periodic part `Pi xi`, `Gamma xi` (the regulator equations,
+//! [`harmonic_targets`]); along it the deviations obey `dx+ = A dx + B du`
+//! exactly, so `c` holds only the constant part (the harmonic columns of
+//! the `B_d` used for `c` are `(I - A) Pi - B Gamma`, which cancels
+//! the periodic part of `A x_T + B u_T - x_T`), and the bounds of stage `j`
+//! move by `-Gamma (A_xi^j - I) xi`.
+//!
 //! with `Phi = [A; A^2; ...; A^N]`, `G` the block lower-triangular matrix of
 //! `A^(j-1-i) B`, `Lambda = [I; I + A; ...; sum_{i<N} A^i]`,
 //! `Qb = diag(Q, ..., Q, P)` and `Rb = diag(R, ..., R)`. With `P` from eq (18)
@@ -25,8 +33,9 @@ use amb_core::riccati::solve_dare;
 use amb_core::{CoreError, Dims};
 use nalgebra::{DMatrix, DVector};
 
-use crate::error::Result;
-use crate::settings::MpcSettings;
+use crate::error::{MpcError, Result};
+use crate::settings::{MpcSettings, TargetMode};
+use crate::targets::harmonic_targets;
 
 /// The condensed QP data and the model it came from.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,7 +46,12 @@ pub struct CondensedMpc {
     pub(crate) ts: f64,
     pub(crate) a: DMatrix<f64>,
     pub(crate) b: DMatrix<f64>,
+    /// `B_d` as `c` uses it (`nx x nd`): the plant's on the constant states,
+    /// `(I - A) Pi - B Gamma` on the harmonic ones.
     pub(crate) bd: DMatrix<f64>,
+    /// `Gamma (A_xi^j - I)` stacked over the stages `j = 0..N-1`
+    /// (`N nu x nd`): the bound shift of harmonic designs.
+    pub(crate) u_shift: Option<DMatrix<f64>>,
     pub(crate) h: DMatrix<f64>,
     pub(crate) f: DMatrix<f64>,
     pub(crate) f_c: DMatrix<f64>,
@@ -57,9 +71,10 @@ impl CondensedMpc {
     /// Builds the QP for the plant model inside `model` (its `A`, `B`, `B_d`).
     pub fn new(model: &AugmentedModel, settings: MpcSettings) -> Result<Self> {
         let plant = model.plant();
-        let dims = plant.dims();
-        settings.validate(dims)?;
-        let (a, b, bd) = (plant.a(), plant.b(), plant.bd());
+        settings.validate(plant.dims())?;
+        let dims = model.dims();
+        let (a, b) = (plant.a(), plant.b());
+        let (bd, u_shift) = prediction_disturbance(model, &settings)?;
         let lq = solve_dare(a, b, &settings.q, &settings.r)?;
         let p = settings.p.clone().unwrap_or_else(|| lq.p.clone());
         let (nx, nu, n) = (dims.nx, dims.nu, settings.horizon);
@@ -113,7 +128,8 @@ impl CondensedMpc {
             ts: model.ts(),
             a: a.clone(),
             b: b.clone(),
-            bd: bd.clone(),
+            bd,
+            u_shift,
             h,
             f,
             f_c,
@@ -182,7 +198,15 @@ impl CondensedMpc {
         &self.settings
     }
 
-    /// Stacked bounds on `z` for input target `u_T`.
+    /// `Gamma (A_xi^j - I)` over the stages (`N nu x nd`) of a design with
+    /// harmonic states: the bounds of stage `j` are `u_min - u_T - (this
+    /// d_hat)_j` and likewise above.
+    pub fn bound_shift(&self) -> Option<&DMatrix<f64>> {
+        self.u_shift.as_ref()
+    }
+
+    /// Stacked bounds on `z` for input target `u_T` (without the stage
+    /// shifts of harmonic states: see [`bound_shift`](Self::bound_shift)).
     pub fn bounds(&self, u_target: &DVector<f64>) -> (DVector<f64>, DVector<f64>) {
         let (nu, n) = (self.dims.nu, self.horizon);
         let lb = DVector::from_fn(n * nu, |i, _| {
@@ -193,6 +217,53 @@ impl CondensedMpc {
         });
         (lb, ub)
     }
+}
+
+/// `B_d` as `c` uses it and the stage bound shifts (see the module docs).
+fn prediction_disturbance(
+    model: &AugmentedModel,
+    settings: &MpcSettings,
+) -> Result<(DMatrix<f64>, Option<DMatrix<f64>>)> {
+    let plant = model.plant();
+    if model.harmonics().is_none() {
+        return Ok((plant.bd().clone(), None));
+    }
+    if settings.state_bounds.is_some() {
+        return Err(MpcError::Unsupported(
+            "soft state bounds with harmonic disturbance states (their targets move over the horizon)",
+        ));
+    }
+    let Dims { nx, nu, nd, .. } = model.dims();
+    let mut bd = DMatrix::zeros(nx, nd);
+    bd.columns_mut(0, model.constant_states())
+        .copy_from(plant.bd());
+    let t_h = if settings.target == TargetMode::Origin {
+        None
+    } else {
+        harmonic_targets(model, &settings.harmonic_objective)?
+    };
+    let Some(t_h) = t_h else {
+        return Ok((model.bd().clone(), None));
+    };
+    let (pi, gamma) = (t_h.rows(0, nx), t_h.rows(nx, nu));
+    let nc = model.constant_states();
+    let i_minus_a = DMatrix::<f64>::identity(nx, nx) - plant.a();
+    let harmonic = &i_minus_a * pi.columns(nc, nd - nc) - plant.b() * gamma.columns(nc, nd - nc);
+    bd.columns_mut(nc, nd - nc).copy_from(&harmonic);
+    let n = settings.horizon;
+    let mut shift = DMatrix::zeros(n * nu, nd);
+    let mut ad_j = DMatrix::<f64>::identity(nd, nd);
+    for j in 0..n {
+        let mut m = ad_j.clone();
+        for i in 0..nd {
+            m[(i, i)] -= 1.0;
+        }
+        shift
+            .view_mut((j * nu, 0), (nu, nd))
+            .copy_from(&(gamma * m));
+        ad_j = model.ad() * ad_j;
+    }
+    Ok((bd, Some(shift)))
 }
 
 /// The run-time data of one solve, filled without allocation.
@@ -246,9 +317,18 @@ impl QpData {
         self.z.gemv(-1.0, &p.hinv_f, &self.dx0, 0.0);
         self.z.gemv(-1.0, &p.hinv_f_c, &self.c, 1.0);
         let nu = p.dims.nu;
-        for i in 0..self.lb.len() {
-            self.lb[i] = p.settings.u_min[i % nu] - u_t[i % nu];
-            self.ub[i] = p.settings.u_max[i % nu] - u_t[i % nu];
+        if let Some(shift) = &p.u_shift {
+            self.lb.gemv(-1.0, shift, d_hat, 0.0);
+            self.ub.copy_from(&self.lb);
+            for i in 0..self.lb.len() {
+                self.lb[i] += p.settings.u_min[i % nu] - u_t[i % nu];
+                self.ub[i] += p.settings.u_max[i % nu] - u_t[i % nu];
+            }
+        } else {
+            for i in 0..self.lb.len() {
+                self.lb[i] = p.settings.u_min[i % nu] - u_t[i % nu];
+                self.ub[i] = p.settings.u_max[i % nu] - u_t[i % nu];
+            }
         }
         finite(&self.z)
     }

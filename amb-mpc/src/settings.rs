@@ -4,6 +4,7 @@ use amb_core::{validate, Dims};
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{MpcError, Result};
+use crate::targets::HarmonicObjective;
 
 /// Where the MPC's targets come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -50,6 +51,10 @@ pub struct MpcSettings {
     /// displacement within the backup-bearing clearance). Supported by the
     /// clarabel backend.
     pub state_bounds: Option<SoftStateBounds>,
+    /// What the periodic targets of harmonic disturbance states keep at
+    /// zero (centring by default; ignored by models without them).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub harmonic_objective: HarmonicObjective,
 }
 
 /// Soft state bounds `x_min - e <= x_j <= x_max + e`, `e >= 0`, with the
@@ -87,6 +92,7 @@ impl MpcSettings {
             target_output_weight: None,
             target_input_weight: None,
             state_bounds: None,
+            harmonic_objective: HarmonicObjective::Centring,
         }
     }
 

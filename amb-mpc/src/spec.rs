@@ -15,6 +15,7 @@
 
 use amb_core::augment::AugmentedModel;
 use amb_core::discretise::zoh;
+use amb_core::harmonic::{Harmonic, HarmonicSet, HarmonicSide};
 use amb_core::model::ContinuousLti;
 use amb_core::traits::MpcBackend;
 use amb_core::Dims;
@@ -25,6 +26,7 @@ use crate::backend::ActiveSetBackend;
 use crate::design::{MpcDesign, OffsetFreeMpc};
 use crate::error::{MpcError, Result};
 use crate::settings::MpcSettings;
+use crate::targets::HarmonicObjective;
 
 /// The paper's controller period: 5 kHz (Section 4.1).
 pub const PAPER_TS: f64 = 200e-6;
@@ -80,6 +82,77 @@ pub struct OfMpcSpec {
     pub v: f64,
     /// Estimator form: `predictor` (eq 13, the default) or `filter`.
     pub form: EstimatorForm,
+    /// Harmonic disturbance states beside the constant ones (`None`: the
+    /// paper's constant model only).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub harmonic: Option<HarmonicSpec>,
+}
+
+/// Harmonic disturbance states of a design ([`amb_core::harmonic`]): the
+/// frequency, the harmonics, their process noise and the objective of
+/// their periodic targets ([`HarmonicObjective`]).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
+pub struct HarmonicSpec {
+    /// Fundamental frequency `f` \[Hz\] (harmonic `h` is at `h f`; for a
+    /// rotor the spin frequency `Omega / 2 pi`).
+    pub fundamental_hz: f64,
+    /// The harmonics, each on the input (force) or the output (sensor) side.
+    pub harmonics: Vec<Harmonic>,
+    /// Process-noise covariance of each oscillator state, one entry per
+    /// harmonic (\[N^2\] on the input side, \[m^2\] on the output side, as
+    /// the constant state's entry of `w`): how fast its amplitude and phase
+    /// may drift.
+    pub w: Vec<f64>,
+    /// What the periodic targets keep at zero (default: centring).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub objective: HarmonicObjective,
+}
+
+impl HarmonicSpec {
+    /// One harmonic of order `order` on `side` at `order * fundamental_hz`
+    /// with process noise `w` and the centring objective.
+    pub fn single(fundamental_hz: f64, order: u32, side: HarmonicSide, w: f64) -> Self {
+        Self {
+            fundamental_hz,
+            harmonics: vec![Harmonic { order, side }],
+            w: vec![w],
+            objective: HarmonicObjective::Centring,
+        }
+    }
+
+    /// The set of harmonics (for [`AugmentedModel::with_harmonics`]).
+    pub fn set(&self) -> HarmonicSet {
+        HarmonicSet {
+            fundamental_hz: self.fundamental_hz,
+            harmonics: self.harmonics.clone(),
+        }
+    }
+
+    /// The diagonal of `W` over the oscillator states of a plant with `nd`
+    /// disturbance channels and `ny` outputs (each harmonic's entry repeated
+    /// over its pairs); [`MpcError::WeightLength`] unless `w` has one entry
+    /// per harmonic, and an error naming any entry that is not finite and > 0.
+    pub fn w_diagonal(&self, nd: usize, ny: usize) -> Result<Vec<f64>> {
+        if self.w.len() != self.harmonics.len() {
+            return Err(MpcError::WeightLength {
+                what: "harmonic process noise w (one entry per harmonic)",
+                expected: self.harmonics.len(),
+                got: self.w.len(),
+            });
+        }
+        let mut out = Vec::new();
+        for (h, &w) in self.harmonics.iter().zip(&self.w) {
+            amb_core::validate::positive("harmonic process noise w", w)?;
+            let states = HarmonicSet::single(self.fundamental_hz, h.order, h.side).states(nd, ny);
+            out.extend(std::iter::repeat_n(w, states));
+        }
+        Ok(out)
+    }
 }
 
 impl Default for OfMpcSpec {
@@ -93,6 +166,7 @@ impl Default for OfMpcSpec {
             w: vec![4e-10, 4e-10, 1.0],
             v: 4e-10,
             form: EstimatorForm::Predictor,
+            harmonic: None,
         }
     }
 }
@@ -200,7 +274,9 @@ impl OfMpcSpec {
     }
 
     /// Runs the pipeline on the continuous-time `model` (with its input
-    /// disturbance `B_d`): ZOH at `ts` (eq 9), augmentation and eq (12),
+    /// disturbance `B_d`): ZOH at `ts` (eq 9), augmentation and eq (12)
+    /// (with the oscillator states of [`OfMpcSpec::harmonic`] when given,
+    /// checked by [`AugmentedModel::with_harmonics`]),
     /// the Kalman predictor or filter (eq 13), targets and MPC (eq 15-18).
     /// `max_abs_measurement` bounds plausible readings (units of `y`).
     pub fn design(
@@ -227,9 +303,26 @@ impl OfMpcSpec {
                 });
             }
         }
-        let aug = AugmentedModel::new(zoh(model, self.ts)?)?;
-        let kalman = SteadyStateKalman::new(&aug, self.kalman_settings(dims, max_abs_measurement))?;
-        let mpc = MpcDesign::new(&aug, self.mpc_settings(dims, formulation))?;
+        let plant = zoh(model, self.ts)?;
+        let (aug, kalman_settings, mpc_settings) = match &self.harmonic {
+            None => (
+                AugmentedModel::new(plant)?,
+                self.kalman_settings(dims, max_abs_measurement),
+                self.mpc_settings(dims, formulation),
+            ),
+            Some(h) => {
+                let mut w = self.w.clone();
+                w.extend(h.w_diagonal(dims.nd, dims.ny)?);
+                let aug = AugmentedModel::with_harmonics(plant, &h.set())?;
+                let ks =
+                    Self { w, ..self.clone() }.kalman_settings(aug.dims(), max_abs_measurement);
+                let mut ms = self.mpc_settings(dims, formulation);
+                ms.harmonic_objective = h.objective.clone();
+                (aug, ks, ms)
+            }
+        };
+        let kalman = SteadyStateKalman::new(&aug, kalman_settings)?;
+        let mpc = MpcDesign::new(&aug, mpc_settings)?;
         Ok(OfMpcDesign {
             model: aug,
             kalman,

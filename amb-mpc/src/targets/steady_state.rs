@@ -60,6 +60,8 @@ pub struct TargetDesign {
     /// `[x_T; u_T] = t_r r + t_d d`.
     t_r: DMatrix<f64>,
     t_d: DMatrix<f64>,
+    /// `[x_T; u_T] += t_h d`: the periodic targets of harmonic states.
+    t_h: Option<DMatrix<f64>>,
     u_min: DVector<f64>,
     u_max: DVector<f64>,
     saturation: Option<Saturation>,
@@ -90,9 +92,10 @@ impl TargetCalculator {
     /// target weights of `settings`.
     pub fn new(model: &AugmentedModel, settings: &MpcSettings) -> Result<Self> {
         let plant = model.plant();
-        let dims = plant.dims();
-        settings.validate(dims)?;
-        let Dims { nx, nu, ny, nd } = dims;
+        settings.validate(plant.dims())?;
+        // eq (17) on the constant states; harmonic states are appended below
+        let Dims { nx, nu, ny, nd } = plant.dims();
+        let dims = model.dims();
         let (a, b, bd, c, cd) = (plant.a(), plant.b(), plant.bd(), plant.c(), plant.cd());
         let qs = settings
             .target_output_weight
@@ -198,9 +201,30 @@ impl TargetCalculator {
             }
             _ => None,
         };
-        let (saturation, scratch) = match saturation {
+        let (mut saturation, scratch) = match saturation {
             Some((s, b)) => (Some(s), Some(b)),
             None => (None, None),
+        };
+        // harmonic states: no part in the constant target (zero columns),
+        // their periodic targets in t_h (the regulator equations)
+        let (t_d, t_h) = if dims.nd > nd {
+            let pad = |m: &DMatrix<f64>| {
+                let mut p = DMatrix::zeros(m.nrows(), dims.nd);
+                p.columns_mut(0, nd).copy_from(m);
+                p
+            };
+            if let Some(sat) = &mut saturation {
+                sat.g_d = pad(&sat.g_d);
+                sat.s_d = pad(&sat.s_d);
+            }
+            let t_h = if kind == TargetKind::Origin {
+                None
+            } else {
+                super::harmonic::harmonic_targets(model, &settings.harmonic_objective)?
+            };
+            (pad(&t_d), t_h)
+        } else {
+            (t_d, None)
         };
 
         Ok(Self {
@@ -209,6 +233,7 @@ impl TargetCalculator {
                 kind,
                 t_r,
                 t_d,
+                t_h,
                 u_min: settings.u_min.clone(),
                 u_max: settings.u_max.clone(),
                 saturation,
@@ -229,9 +254,17 @@ impl TargetCalculator {
         &self.d.t_r
     }
 
-    /// `[x_T; u_T] = T_r r + T_d d`: the disturbance part.
+    /// `[x_T; u_T] = T_r r + T_d d`: the disturbance part of eq (17)
+    /// (zero on harmonic states).
     pub fn disturbance_map(&self) -> &DMatrix<f64> {
         &self.d.t_d
+    }
+
+    /// `[x_T; u_T] += T_h d`: the periodic targets `[Pi; Gamma]` of the
+    /// harmonic states (the regulator equations), added after eq (17) and
+    /// its bounds; `None` without harmonic states.
+    pub fn harmonic_map(&self) -> Option<&DMatrix<f64>> {
+        self.d.t_h.as_ref()
     }
 
     /// The bounded target problem, if there is one: `(H, H^-1, G' Q_s,
@@ -344,6 +377,11 @@ impl TargetSolver for TargetCalculator {
                     }
                 }
             }
+        }
+        if let Some(t_h) = &d.t_h {
+            self.stacked.gemv(1.0, t_h, d_hat, 0.0);
+            target.x += &self.stacked.rows(0, nx);
+            target.u += &self.stacked.rows(nx, nu);
         }
         self.last.x.copy_from(&target.x);
         self.last.u.copy_from(&target.u);
