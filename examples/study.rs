@@ -92,6 +92,7 @@ fn fig3(draw: &Draw) -> Result<StepFigures, Box<dyn std::error::Error>> {
         // the disturbance force of the nominal plant, k_i i_d
         d_applied: Some(nominal.force_current_factor * I_D),
         rms_window: None,
+        tone: None,
     };
     Ok(StepFigures(evaluate(&samples, &level, 0.0)))
 }

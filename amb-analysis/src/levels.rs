@@ -47,6 +47,20 @@ pub struct LevelSpec {
     pub d_applied: Option<f64>,
     /// Window for the noise RMS figures \[s\], if any.
     pub rms_window: Option<(f64, f64)>,
+    /// A periodic disturbance whose amplitude in the displacement and the
+    /// command to measure, if any.
+    pub tone: Option<ToneSpec>,
+}
+
+/// A tone to measure: its frequency and the window of the fit (long
+/// windows average the sensor noise at that frequency away, as `1 /
+/// sqrt(window)`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ToneSpec {
+    /// Frequency \[Hz\].
+    pub f_hz: f64,
+    /// Window of the fit `[start, end)` \[s\].
+    pub window: (f64, f64),
 }
 
 /// The metrics of one level (the JSON keys of `amb-rig run --json`).
@@ -77,6 +91,13 @@ pub struct LevelMetrics {
     /// Mean of the coil-current split `i_c = u + i_d` over the last 0.2 s
     /// \[A\]; one electromagnet is off when `|i_c| > i0`.
     pub steady_control_current_a: Option<f64>,
+    /// Amplitude of the [`LevelSpec::tone`] component of the true
+    /// displacement over its window \[m\] (least squares, [`crate::tone`]).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub tone_displacement_m: Option<f64>,
+    /// Amplitude of that component in the control current \[A\].
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub tone_current_a: Option<f64>,
 }
 
 /// Settling band \[m\].
@@ -96,6 +117,15 @@ fn mean(v: impl Iterator<Item = f64>) -> Option<f64> {
 fn std_dev(v: &[f64]) -> Option<f64> {
     let m = mean(v.iter().copied())?;
     mean(v.iter().map(|x| (x - m) * (x - m))).map(f64::sqrt)
+}
+
+fn tone(samples: &[Sample], spec: Option<ToneSpec>, value: impl Fn(&Sample) -> f64) -> Option<f64> {
+    let spec = spec?;
+    let (a, b) = spec.window;
+    let w: Vec<&Sample> = samples.iter().filter(|s| s.t >= a && s.t < b).collect();
+    let t: Vec<f64> = w.iter().map(|s| s.t).collect();
+    let x: Vec<f64> = w.iter().map(|s| value(s)).collect();
+    crate::tone::amplitude(&t, &x, spec.f_hz)
 }
 
 /// Evaluates `level` on `samples` with reference `r` \[m\]. Levels cut short
@@ -155,5 +185,7 @@ pub fn evaluate(samples: &[Sample], level: &LevelSpec, r: f64) -> LevelMetrics {
         rms_estimated_m,
         max_abs_u_a: inside.iter().map(|s| s.u.abs()).reduce(f64::max),
         steady_control_current_a: mean(steady.iter().map(|s| s.u + s.i_d)),
+        tone_displacement_m: tone(samples, level.tone, |s| s.q),
+        tone_current_a: tone(samples, level.tone, |s| s.u),
     }
 }

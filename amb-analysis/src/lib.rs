@@ -52,5 +52,6 @@ pub mod one_dof;
 pub mod paper_tables;
 pub mod rotor_stability;
 pub mod synchronous;
+pub mod tone;
 
 pub use error::AnalysisError;

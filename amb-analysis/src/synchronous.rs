@@ -10,8 +10,6 @@
 //! synchronous with the spin averages out over the revolutions of the
 //! stretch (its share falls as `sigma / sqrt(samples)`).
 
-use nalgebra::{Matrix3, Vector3};
-
 /// One recorded sample of a rotor run, as the fit reads it.
 pub trait RotorSample {
     /// Time \[s\].
@@ -23,7 +21,7 @@ pub trait RotorSample {
 }
 
 /// Fewest revolutions a stretch must span for a fit.
-pub const MIN_REVOLUTIONS: f64 = 3.0;
+pub const MIN_REVOLUTIONS: f64 = crate::tone::MIN_PERIODS;
 
 /// The 1× amplitude of each axis `[x_A, x_B, y_A, y_B]` \[m\] over
 /// `samples` (in time order), or `None` when they span fewer than
@@ -38,20 +36,10 @@ pub fn amplitudes<S: RotorSample>(samples: &[S]) -> Option<[f64; 4]> {
         phi.push(angle);
         last = x;
     }
-    if angle.is_nan() || angle.abs() < MIN_REVOLUTIONS * core::f64::consts::TAU {
-        return None;
-    }
-    let basis: Vec<Vector3<f64>> = phi
-        .iter()
-        .map(|&p| Vector3::new(p.cos(), p.sin(), 1.0))
-        .collect();
-    let normal: Matrix3<f64> = basis.iter().map(|v| v * v.transpose()).sum();
-    let lu = normal.lu();
     let mut out = [0.0; 4];
     for (k, amp) in out.iter_mut().enumerate() {
-        let rhs: Vector3<f64> = basis.iter().zip(samples).map(|(v, x)| v * x.s()[k]).sum();
-        let c = lu.solve(&rhs)?;
-        *amp = c[0].hypot(c[1]);
+        let (a, b, _) = crate::tone::fit(&phi, |i| samples[i].s()[k])?;
+        *amp = a.hypot(b);
     }
     out.iter().all(|a| a.is_finite()).then_some(out)
 }

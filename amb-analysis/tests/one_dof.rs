@@ -80,3 +80,46 @@ fn the_papers_design_is_stable_and_the_injection_agrees_within_1_db() {
     // below Nyquist |S| -> 1 at high frequency (the loop gain vanishes)
     assert!(a.frequency_response.last().unwrap().sensitivity_db.abs() < 0.5);
 }
+
+/// The internal model in the frequency domain: with a 1x harmonic state at
+/// 120 Hz the equivalent compensator has its poles at `e^{+-j 2 pi 120 Ts}`,
+/// so the sensitivity `S = 1 / (1 + L)` of the loop (with the current loop
+/// the design does not model) vanishes there, and the loop stays stable;
+/// the paper's constant-only design has `|S| ~ 1` at 120 Hz.
+#[test]
+fn a_harmonic_state_puts_a_zero_of_the_sensitivity_at_its_frequency() {
+    use amb_analysis::one_dof::Loop;
+    use amb_core::harmonic::HarmonicSide;
+    use amb_mpc::HarmonicSpec;
+    let cfg = OneDofConfig::default();
+    let p = &cfg.params;
+    let design = |harmonic| {
+        OfMpcSpec {
+            harmonic,
+            ..OfMpcSpec::default()
+        }
+        .design(
+            &p.linear_model().unwrap(),
+            p.nominal_gap,
+            Formulation::OffsetFree,
+        )
+        .unwrap()
+    };
+    let constant = Loop::new(&cfg, &design(None)).unwrap();
+    let harmonic = Loop::new(
+        &cfg,
+        &design(Some(HarmonicSpec::single(
+            120.0,
+            1,
+            HarmonicSide::Input,
+            1.0,
+        ))),
+    )
+    .unwrap();
+    let s = |l: &Loop, f: f64| (Complex::new(1.0, 0.0) + l.loop_at(f)).inv().norm();
+    assert!(s(&constant, 120.0) > 0.3, "{}", s(&constant, 120.0));
+    assert!(s(&harmonic, 120.0) < 1e-6, "{}", s(&harmonic, 120.0));
+    // a notch, not a shift of the whole loop: at 60 Hz it is of the constant design's order
+    assert!(s(&harmonic, 60.0) > 0.1 * s(&constant, 60.0));
+    assert!(harmonic.closed_loop_radius().unwrap() < 1.0);
+}

@@ -76,6 +76,50 @@ fn period<B: MpcBackend>(
     });
 }
 
+/// One period of the OF-MPC with a 1x harmonic disturbance state at 120 Hz
+/// (input side, centring) beside the constant one, from the estimate `x0`.
+fn harmonic_period(c: &mut Criterion, name: &str, x0: [f64; 2]) {
+    let (m, ki, kq) = (3.41, 13.65, 11400.0);
+    let plant = ContinuousLti::new(
+        StateSpace::new(
+            dmatrix![0.0, 1.0; kq / m, 0.0],
+            dmatrix![0.0; ki / m],
+            dmatrix![0.0; 1.0 / m],
+            dmatrix![1.0, 0.0],
+            dmatrix![0.0],
+        )
+        .unwrap(),
+    );
+    let spec = amb_mpc::OfMpcSpec {
+        harmonic: Some(amb_mpc::HarmonicSpec::single(
+            120.0,
+            1,
+            amb_core::harmonic::HarmonicSide::Input,
+            1.0,
+        )),
+        ..amb_mpc::OfMpcSpec::default()
+    };
+    let design = spec
+        .design(&plant, 6e-4, amb_mpc::Formulation::OffsetFree)
+        .unwrap();
+    let mut ctl = design.controller().unwrap();
+    let (x0, d0) = (dvector![x0[0], x0[1]], DVector::zeros(3));
+    let (r, y) = (dvector![0.0], dvector![x0[0]]);
+    let mut u = DVector::zeros(1);
+    ctl.estimator_mut().reset(&x0, &d0).unwrap();
+    let st = ctl.step(&r, &y, &mut u);
+    println!(
+        "{name}: solve outcome {:?}, {} iterations",
+        st.solve.outcome, st.solve.iterations
+    );
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            ctl.estimator_mut().reset(&x0, &d0).unwrap();
+            black_box(ctl.step(black_box(&r), black_box(&y), &mut u))
+        })
+    });
+}
+
 /// Solve-time distribution of `solve` over seeded random states.
 fn distribution(
     name: &str,
@@ -270,6 +314,7 @@ fn main() {
             design.active_set_backend().unwrap(),
             x0,
         );
+        harmonic_period(&mut c, &format!("period/active_set_harmonic/{label}"), x0);
         period(
             &mut c,
             &format!("period/clarabel/{label}"),

@@ -66,9 +66,11 @@ pub fn scenario(cfg: &RigConfig) -> Result<Scenario, RigError> {
                 end: SETTLE + (k + 1) as f64,
                 d_applied: None,
                 rms_window: None,
+                tone: None,
             })
             .collect(),
         bias_scheduled: false,
+        design: None,
     };
     Ok(Scenario {
         name: "ident",

@@ -59,6 +59,7 @@ pub mod error;
 mod events;
 pub mod export;
 pub mod faults;
+pub mod harmonic;
 pub mod ident;
 pub mod io;
 pub mod limits;

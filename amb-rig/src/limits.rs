@@ -136,6 +136,21 @@ pub const CONTROLLER: &[Limit] = &[
     pos("v", 0.0, 1.0, "m^2", "measurement-noise variance, > 0 (the paper: 4e-10)"),
 ];
 
+/// `[controller.harmonic]` ([`HarmonicSpec`](amb_mpc::HarmonicSpec)).
+pub const CONTROLLER_HARMONIC: &[Limit] = &[
+    pos("fundamental_hz", 0.0, 1e5, "Hz", "frequency f of the harmonic disturbance states (harmonic h at h f, below the controller's Nyquist frequency; a rotor's spin frequency)"),
+    pos("w", 0.0, 1e12, "N^2 or m^2", "process-noise variance of each oscillator state, one per harmonic (input side in N^2, output side in m^2)"),
+];
+
+/// `[[controller.harmonic.harmonics]]`.
+pub const CONTROLLER_HARMONICS: &[Limit] = &[lim(
+    "order",
+    1.0,
+    16.0,
+    "-",
+    "the harmonic's order h (an integer; 1x unbalance, 2x runout)",
+)];
+
 /// `[scenarios]`.
 pub const SCENARIOS: &[Limit] = &[lim(
     "fig5_external_force",
@@ -294,6 +309,8 @@ pub const SECTIONS: &[(&str, &[Limit])] = &[
     ("plant.current_loop", CURRENT_LOOP),
     ("plant.sensor", SENSOR),
     ("controller", CONTROLLER),
+    ("controller.harmonic", CONTROLLER_HARMONIC),
+    ("controller.harmonic.harmonics", CONTROLLER_HARMONICS),
     ("scenarios", SCENARIOS),
     ("rotor", ROTOR),
     ("rotor.centralised", ROTOR_CENTRALISED),
@@ -376,6 +393,14 @@ fn walk(section: &str, table: &toml::Table) -> Result<(), ConfigError> {
             }
             toml::Value::Float(v) => vec![*v],
             toml::Value::Integer(v) => vec![*v as f64],
+            toml::Value::Array(items)
+                if !items.is_empty() && items.iter().all(|i| i.is_table()) =>
+            {
+                for t in items.iter().filter_map(toml::Value::as_table) {
+                    walk(&path, t)?;
+                }
+                continue;
+            }
             toml::Value::Array(items) => items
                 .iter()
                 .filter_map(|i| match i {

@@ -1,4 +1,6 @@
 //! Figures of merit of a run, per level: the library's
 //! [`amb_analysis::levels`].
 
-pub use amb_analysis::levels::{evaluate, LevelMetrics, LevelSpec, SETTLING_BAND, STEADY_WINDOW};
+pub use amb_analysis::levels::{
+    evaluate, LevelMetrics, LevelSpec, ToneSpec, SETTLING_BAND, STEADY_WINDOW,
+};

@@ -28,6 +28,7 @@ fn base(label: &str, duration: f64) -> RunSpec {
         noise: true,
         levels: Vec::new(),
         bias_scheduled: false,
+        design: None,
     }
 }
 
@@ -49,6 +50,7 @@ fn disturbance_current_run(
             end: 0.1,
             d_applied: None,
             rms_window: None,
+            tone: None,
         },
         LevelSpec {
             label: format!("i_d = {i_d} A ({label})"),
@@ -57,6 +59,7 @@ fn disturbance_current_run(
             // the nominal force k_i i_d (Fig. 3a, dotted)
             d_applied: Some(k_i * i_d),
             rms_window: (noise && duration >= 1.6).then_some((0.6, 1.6)),
+            tone: None,
         },
     ];
     Ok(run)
@@ -144,6 +147,7 @@ fn bias_staircase_run(
             end: 0.5 * (k + 1) as f64,
             d_applied: None,
             rms_window: None,
+            tone: None,
         })
         .collect();
     Ok(run)
@@ -220,6 +224,7 @@ fn fig7(_cfg: &RigConfig) -> Result<Scenario, RigError> {
         end: 0.25,
         d_applied: None,
         rms_window: None,
+        tone: None,
     });
     for (k, &f) in loads.iter().enumerate() {
         run.levels.push(LevelSpec {
@@ -228,6 +233,7 @@ fn fig7(_cfg: &RigConfig) -> Result<Scenario, RigError> {
             end: 0.75 + 0.5 * k as f64,
             d_applied: Some(f),
             rms_window: None,
+            tone: None,
         });
     }
     scenario("fig7", vec![run], PlotLayout::LoadStaircase)

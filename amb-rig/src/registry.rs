@@ -65,8 +65,9 @@ const DESIGN_ENTRIES: [Entry; 2] = [
 ];
 
 /// Every scenario, in report order.
-pub static ALL: [&[Entry]; 4] = [
+pub static ALL: [&[Entry]; 5] = [
     &crate::paper::ENTRIES,
+    &crate::harmonic::ENTRIES,
     &DESIGN_ENTRIES,
     &crate::rotor::scenarios::ENTRIES,
     &crate::ident::ENTRIES,

@@ -2,6 +2,7 @@
 //! schedules, noise, the levels to evaluate) and its plot layout. The
 //! paper's scenarios are in [`crate::paper`].
 
+use amb_mpc::OfMpcSpec;
 use amb_plants::Schedule;
 
 use crate::controller::ControllerKind;
@@ -32,6 +33,9 @@ pub struct RunSpec {
     /// [`crate::controller::BIAS_GRID`], switched on the plant's bias
     /// current ([`crate::controller::bias_scheduled`]).
     pub bias_scheduled: bool,
+    /// The controller design of this run instead of the configuration's
+    /// `[controller]` (e.g. with or without harmonic disturbance states).
+    pub design: Option<OfMpcSpec>,
 }
 
 /// Which panels the plot of one run shows.
@@ -68,4 +72,7 @@ pub enum Overlay {
     Runs,
     /// Two runs, OF-MPC then plain MPC, panel by panel (Fig. 5).
     Controllers,
+    /// Runs under a periodic load: the displacement over the whole run and
+    /// the displacement and command over its last 50 ms.
+    PeriodicLoad,
 }

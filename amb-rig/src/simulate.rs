@@ -84,6 +84,17 @@ pub fn simulate_on(
     let mut divergences = Vec::new();
     for spec in &scenario.runs {
         let k = spec.controller.unwrap_or(kind);
+        let own;
+        let cfg = match &spec.design {
+            Some(design) => {
+                own = RigConfig {
+                    controller: design.clone(),
+                    ..cfg.clone()
+                };
+                &own
+            }
+            None => cfg,
+        };
         let mut ctl: Box<dyn amb_core::traits::Control> = if spec.bias_scheduled {
             if backend != BackendKind::Fast || runtime != Runtime::Std {
                 return Err(RigError::Unsupported(format!(

@@ -314,8 +314,30 @@ fn every_key_has_a_documented_range() {
         amb_rig::limits::markdown(),
         "docs/config.md is out of date: rerun this test with AMB_WRITE_DOCS=1"
     );
-    let table = toml::Table::try_from(RigConfig::default()).unwrap();
+    // the defaults, with the optional harmonic section present
+    let mut with_optional = RigConfig::default();
+    with_optional.controller.harmonic = Some(amb_mpc::HarmonicSpec::single(
+        120.0,
+        1,
+        amb_core::harmonic::HarmonicSide::Input,
+        1.0,
+    ));
+    let table = toml::Table::try_from(with_optional).unwrap();
     for (section, limits) in amb_rig::limits::SECTIONS {
+        if *section == "controller.harmonic.harmonics" {
+            // an array of tables: its entries carry the keys
+            let h = table["controller"]["harmonic"]["harmonics"]
+                .as_array()
+                .unwrap();
+            for l in *limits {
+                assert!(
+                    h[0].as_table().unwrap().contains_key(l.name),
+                    "{section}.{}",
+                    l.name
+                );
+            }
+            continue;
+        }
         let mut t = &table;
         for part in section.split('.') {
             t = t[part].as_table().unwrap();

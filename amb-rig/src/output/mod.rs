@@ -60,6 +60,11 @@ pub fn write_scenario(
     match (scenario.overlay, runs) {
         (Some(Overlay::Controllers), [of, plain]) => plot::plot_fig5(&path, cfg, of, plain)?,
         (Some(Overlay::Runs), runs) if !runs.is_empty() => plot::plot_fig4(&path, cfg, runs)?,
+        (Some(Overlay::PeriodicLoad), runs) if !runs.is_empty() => plot::plot_periodic_load(
+            &path,
+            &format!("{}: the runs under a periodic load", scenario.name),
+            runs,
+        )?,
         _ => {}
     }
     Ok(())
@@ -93,6 +98,27 @@ pub fn levels_table(report: &ScenarioReport) -> String {
             fmt_opt(l.max_abs_u_a, 1.0, 3),
             fmt_opt(l.steady_control_current_a, 1.0, 3),
         );
+    }
+    let tones: Vec<_> = report
+        .levels
+        .iter()
+        .filter(|l| l.tone_displacement_m.is_some() || l.tone_current_a.is_some())
+        .collect();
+    if !tones.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n| level | periodic load: displacement amplitude [um] | command amplitude [A] |"
+        );
+        let _ = writeln!(s, "|---|---|---|");
+        for l in tones {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} |",
+                l.label,
+                fmt_opt(l.tone_displacement_m, 1e6, 4),
+                fmt_opt(l.tone_current_a, 1.0, 4),
+            );
+        }
     }
     s
 }

@@ -336,6 +336,35 @@ pub fn plot_fig4(path: &Path, cfg: &RigConfig, runs: &[FinishedRun]) -> Result<(
     )
 }
 
+/// The runs of a periodic-load scenario over each other: the displacement
+/// over the whole run, then the displacement and the command over the
+/// last 50 ms (a few periods of the load).
+pub fn plot_periodic_load(path: &Path, title: &str, runs: &[FinishedRun]) -> Result<(), RigError> {
+    const ZOOM: f64 = 0.05;
+    let mut whole = Vec::new();
+    let mut zoom = Vec::new();
+    let mut current = Vec::new();
+    for (run, &color) in runs.iter().zip(RUN_COLOURS.iter().cycle()) {
+        let s = &run.result.samples;
+        let end = s.last().map_or(0.0, |x| x.t);
+        let tail: Vec<Sample> = s.iter().filter(|x| x.t >= end - ZOOM).copied().collect();
+        let name = &run.spec.label;
+        whole.push(Line::new(format!("q, {name}"), color, series(s, |x| x.q * 1e6)).width(1));
+        zoom.push(Line::new(format!("q, {name}"), color, series(&tail, |x| x.q * 1e6)).width(1));
+        current.push(Line::new(format!("u, {name}"), color, series(&tail, |x| x.u)).width(1));
+    }
+    let panels = vec![
+        Panel::time("(a) displacement of the mass", "displacement [µm]", whole),
+        Panel::time("(b) displacement, last 50 ms", "displacement [µm]", zoom),
+        Panel::time(
+            "(c) MPC command, last 50 ms",
+            "control current u [A]",
+            current,
+        ),
+    ];
+    figure::write(path, &Figure::stacked(title, panels))
+}
+
 /// Fig. 5 as in the paper: OF-MPC displacement, MPC displacement, d_hat,
 /// bias, and the control currents of both.
 pub fn plot_fig5(
