@@ -302,6 +302,9 @@ impl<E: Estimator, T: TargetSolver, M: MpcBackend> Control for Controller<E, T, 
     fn set_last_input(&mut self, u: &DVector<f64>) -> Result<()> {
         Controller::set_last_input(self, u)
     }
+    fn follow(&mut self, f_hz: f64) -> bool {
+        self.estimator.follow(f_hz)
+    }
 }
 
 /// The design data of a [`Controller`] whose plug-ins implement

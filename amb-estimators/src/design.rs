@@ -31,6 +31,13 @@ pub struct KalmanDesign {
     /// `N V^-1` (the known-input term of the decorrelated model).
     pub(crate) g_measurement: DMatrix<f64>,
     pub(crate) settings: KalmanSettings,
+    /// The oscillator pairs of harmonic disturbance states: the index of
+    /// each pair's cosine state in `[x; d]` and the harmonic's order.
+    pub(crate) oscillators: Vec<(usize, u32)>,
+    /// Fundamental frequency of the design's oscillators \[Hz\], if any.
+    pub(crate) fundamental_hz: Option<f64>,
+    /// Sample time \[s\].
+    pub(crate) ts: f64,
 }
 
 impl KalmanDesign {
@@ -62,7 +69,23 @@ impl KalmanDesign {
         let a_decorrelated = model.a() - &g_measurement * model.c();
         let w_decorrelated =
             amb_core::validate::symmetrise(&(&settings.w - &g_measurement * cross.transpose()));
+        let oscillators = model
+            .disturbance_states()
+            .iter()
+            .enumerate()
+            .filter_map(|(j, st)| match st {
+                amb_core::harmonic::DisturbanceState::Harmonic {
+                    harmonic,
+                    quadrature: false,
+                    ..
+                } => Some((dims.nx + j, harmonic.order)),
+                _ => None,
+            })
+            .collect();
         Ok(Self {
+            oscillators,
+            fundamental_hz: model.harmonics().map(|h| h.fundamental_hz),
+            ts: model.ts(),
             dims,
             a: model.a().clone(),
             b: model.b().clone(),
@@ -95,6 +118,11 @@ impl KalmanDesign {
     /// The settings it was built from.
     pub fn settings(&self) -> &KalmanSettings {
         &self.settings
+    }
+    /// Fundamental frequency of the harmonic disturbance states the gains
+    /// were designed for \[Hz\] (`None` without them).
+    pub fn fundamental_hz(&self) -> Option<f64> {
+        self.fundamental_hz
     }
     /// Augmented state matrix `[A B_d; 0 I]`.
     pub fn a(&self) -> &DMatrix<f64> {

@@ -53,6 +53,14 @@ pub struct SteadyStateKalman {
     o: Vec<f64>,
     /// Predictor: `y(k-1)` in `w` is usable. Filter: `e(k-1)` in `w` is usable.
     pending_valid: bool,
+    /// `(cos, sin)` of each oscillator pair's rotation per period at the
+    /// followed frequency (the design's until [`SteadyStateKalman::follow`]).
+    rotation: Vec<(f64, f64)>,
+    /// The followed fundamental \[Hz\] (`None`: the design's).
+    followed_hz: Option<f64>,
+    /// Scratch: the rotation's correction on the oscillator states, and `C` of it.
+    delta: Vec<f64>,
+    c_delta: Vec<f64>,
 }
 
 /// The design data of a [`SteadyStateKalman`]: the design and the fused
@@ -69,6 +77,13 @@ pub struct KalmanRuntime {
     /// hand for the hot path.
     filter: bool,
     limit: f64,
+    /// `(index of the cosine state, order, cos, sin)` of each oscillator
+    /// pair at the design's frequency.
+    oscillators: Vec<(usize, u32, f64, f64)>,
+    /// `C` on the oscillator states (`ny x 2 pairs`) and `M` times it
+    /// (`n x 2 pairs`, the filter form), column-major.
+    c_osc: Vec<f64>,
+    m_c_osc: Vec<f64>,
 }
 
 impl KalmanRuntime {
@@ -113,6 +128,14 @@ impl SteadyStateKalman {
             ny: dims.ny,
         };
         let (corrected, open_loop) = fused_matrices(&design, layout);
+        let oscillators: Vec<(usize, u32, f64, f64)> = design
+            .oscillators
+            .iter()
+            .map(|&(i, order)| (i, order, design.a[(i, i)], design.a[(i + 1, i)]))
+            .collect();
+        let cols: Vec<usize> = oscillators.iter().flat_map(|o| [o.0, o.0 + 1]).collect();
+        let c_osc = DMatrix::from_fn(layout.ny, cols.len(), |r, k| design.c[(r, cols[k])]);
+        let m_c_osc = &design.gains.m_filter * &c_osc;
         Self {
             x: DVector::zeros(dims.nx),
             d: DVector::zeros(dims.nd),
@@ -120,12 +143,19 @@ impl SteadyStateKalman {
             w: vec![0.0; layout.width()],
             o: vec![0.0; layout.height()],
             pending_valid: false,
+            rotation: oscillators.iter().map(|o| (o.2, o.3)).collect(),
+            followed_hz: None,
+            delta: vec![0.0; cols.len()],
+            c_delta: vec![0.0; layout.ny],
             rt: Arc::new(KalmanRuntime {
                 corrected: Fused::from_matrix(&corrected),
                 open_loop: Fused::from_matrix(&open_loop),
                 filter: design.settings.form == EstimatorForm::Filter,
                 limit: design.settings.max_abs_measurement,
                 layout,
+                oscillators,
+                c_osc: c_osc.as_slice().to_vec(),
+                m_c_osc: m_c_osc.as_slice().to_vec(),
                 design,
             }),
         }
@@ -134,6 +164,93 @@ impl SteadyStateKalman {
     /// The design (gains, covariances, settings).
     pub fn design(&self) -> &KalmanDesign {
         &self.rt.design
+    }
+
+    /// Rotates the oscillator pairs of harmonic disturbance states by `2 pi
+    /// h f Ts` per period from now on (`f` \[Hz\]: the measured spin
+    /// frequency), instead of the design's frequency: the internal model
+    /// follows the measurement exactly while the gains stay the design's
+    /// (a scheduled design keeps them near, [`Redesign::swap_design`]
+    /// keeps the followed frequency). Allocation-free, one `sin_cos` per
+    /// pair. Returns `false`, and changes nothing, for a design without
+    /// oscillators, or an `f` that is not finite and > 0 or puts a
+    /// harmonic at or beyond Nyquist.
+    pub fn follow(&mut self, f_hz: f64) -> bool {
+        if self.rt.oscillators.is_empty() || !(f_hz.is_finite() && f_hz > 0.0) {
+            return false;
+        }
+        let ts = self.rt.design.ts;
+        let tau = core::f64::consts::TAU;
+        if self
+            .rt
+            .oscillators
+            .iter()
+            .any(|o| tau * f64::from(o.1) * f_hz * ts >= core::f64::consts::PI)
+        {
+            return false;
+        }
+        self.followed_hz = Some(f_hz);
+        self.apply_followed();
+        true
+    }
+
+    /// The frequency the oscillators follow \[Hz\]: the last accepted
+    /// [`follow`](Self::follow), else the design's.
+    pub fn followed_hz(&self) -> Option<f64> {
+        self.followed_hz.or(self.rt.design.fundamental_hz)
+    }
+
+    fn apply_followed(&mut self) {
+        let rt = &*self.rt;
+        for (r, o) in self.rotation.iter_mut().zip(&rt.oscillators) {
+            *r = match self.followed_hz {
+                Some(f) => {
+                    let (s, c) =
+                        (core::f64::consts::TAU * f64::from(o.1) * f * rt.design.ts).sin_cos();
+                    (c, s)
+                }
+                None => (o.2, o.3),
+            };
+        }
+    }
+
+    /// `o += ` the prediction's change when the oscillators turn by
+    /// `rotation` instead of the design's: `delta = (R - R_d) xi` on each
+    /// pair of `z`, through `I - M C` in the filter form when corrected.
+    fn rotate(&mut self, corrected: bool) {
+        let rt = &*self.rt;
+        let l = self.layout;
+        let mut any = false;
+        for (k, (o, &(c, s))) in rt.oscillators.iter().zip(&self.rotation).enumerate() {
+            let (dc, ds) = (c - o.2, s - o.3);
+            let (xc, xs) = (self.w[o.0], self.w[o.0 + 1]);
+            self.delta[2 * k] = dc * xc - ds * xs;
+            self.delta[2 * k + 1] = ds * xc + dc * xs;
+            any |= dc != 0.0 || ds != 0.0;
+        }
+        if !any {
+            return;
+        }
+        for (k, o) in rt.oscillators.iter().enumerate() {
+            self.o[o.0] += self.delta[2 * k];
+            self.o[o.0 + 1] += self.delta[2 * k + 1];
+        }
+        if rt.filter && corrected {
+            // x_{k+1|k+1} = (I - M C)(A z + ...) + M y; e = -C (A z + ...) + y
+            let p = self.delta.len();
+            self.c_delta.fill(0.0);
+            for j in 0..p {
+                for r in 0..l.ny {
+                    self.c_delta[r] += rt.c_osc[j * l.ny + r] * self.delta[j];
+                }
+                for r in 0..l.n {
+                    self.o[r] -= rt.m_c_osc[j * l.n + r] * self.delta[j];
+                }
+            }
+            for r in 0..l.ny {
+                self.o[l.n + r] -= self.c_delta[r];
+            }
+        }
     }
 
     /// The gain applied to the innovation in this form: `L` (predictor) or `M` (filter).
@@ -244,6 +361,9 @@ impl Estimator for SteadyStateKalman {
             self.pending_valid = false;
             return EstimatorStatus::PredictedOnly(MeasurementFault::OutOfRange);
         }
+        if self.followed_hz.is_some() {
+            self.rotate(corrected);
+        }
         // commit z and publish x_hat, d_hat
         let nx = self.x.len();
         let (o_x, o_d) = self.o[..l.n].split_at(nx);
@@ -278,6 +398,10 @@ impl Estimator for SteadyStateKalman {
         &self.d
     }
 
+    fn follow(&mut self, f_hz: f64) -> bool {
+        SteadyStateKalman::follow(self, f_hz)
+    }
+
     fn reset(&mut self, x: &DVector<f64>, d: &DVector<f64>) -> Result<(), CoreError> {
         check_estimate(x, d, self.x.len(), self.d.len())?;
         self.x.copy_from(x);
@@ -298,7 +422,9 @@ impl Redesign for SteadyStateKalman {
     }
 
     fn accepts(&self, design: &Self::Design) -> bool {
-        design.layout == self.layout && design.filter == self.rt.filter
+        design.layout == self.layout
+            && design.filter == self.rt.filter
+            && design.oscillators.len() == self.rt.oscillators.len()
     }
 
     fn swap_design(&mut self, design: &mut Self::Design) -> Result<(), CoreError> {
@@ -306,6 +432,8 @@ impl Redesign for SteadyStateKalman {
             return Err(incompatible_design("Kalman estimator design"));
         }
         core::mem::swap(&mut self.rt, design);
+        // the followed frequency stays, against the new design's rotation
+        self.apply_followed();
         Ok(())
     }
 }

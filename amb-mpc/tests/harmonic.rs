@@ -294,6 +294,8 @@ fn a_harmonic_period_does_not_allocate() {
     let before = allocations();
     let mut constrained = 0;
     for k in 0..5000 {
+        // the measured frequency drifts around the design's
+        assert!(Control::follow(&mut ctl, F_HZ + (k % 7) as f64));
         y[0] = match k % 17 {
             4 => f64::NAN,
             0..=3 => 4e-4,
@@ -310,4 +312,126 @@ fn a_harmonic_period_does_not_allocate() {
         constrained > 0,
         "the test must exercise the active-set path"
     );
+}
+
+/// The closed loop of [`run`] under `2 N sin(phi(t))` with the frequency
+/// `f(t)` \[Hz\]; with `follow` the controller is told `f(t)` every period
+/// (a measured spin speed). The true `q` over the last 0.2 s.
+fn run_following(spec: &OfMpcSpec, f: impl Fn(f64) -> f64, follow: bool) -> Vec<f64> {
+    let design = spec
+        .design(
+            &continuous(common::KI, common::KQ),
+            6e-4,
+            Formulation::OffsetFree,
+        )
+        .unwrap();
+    let truth = common::plant_with(common::KI, common::KQ, TS);
+    let mut ctl = design.controller().unwrap();
+    let (r, mut x) = (dvector![0.0], dvector![0.0, 0.0]);
+    let (mut y, mut u) = (DVector::zeros(1), DVector::zeros(1));
+    let (steps, keep) = ((1.2 / TS) as usize, (0.2 / TS) as usize);
+    let mut phase = 0.0f64;
+    let mut q = Vec::new();
+    for k in 0..steps {
+        let t = k as f64 * TS;
+        if follow {
+            assert!(Control::follow(&mut ctl, f(t)));
+        }
+        y[0] = x[0];
+        let _ = ctl.step(&r, &y, &mut u);
+        if k >= steps - keep {
+            q.push(x[0]);
+        }
+        x = truth.a() * &x + truth.b() * &u + truth.bd() * dvector![2.0 * phase.sin()];
+        phase += 2.0 * std::f64::consts::PI * f(t) * TS;
+    }
+    q
+}
+
+fn peak(q: &[f64]) -> f64 {
+    q.iter().fold(0.0, |m: f64, v| m.max(v.abs()))
+}
+
+/// A design made at 110 Hz under a 120 Hz load: without the measured
+/// frequency its oscillator turns at the wrong rate and rejects little;
+/// told 120 Hz it rejects the load as the 120 Hz design does, in both
+/// estimator forms.
+#[test]
+fn following_the_measured_frequency_restores_the_internal_model() {
+    for form in [
+        amb_estimators::EstimatorForm::Predictor,
+        amb_estimators::EstimatorForm::Filter,
+    ] {
+        let mut off = spec(Some(HarmonicSpec::single(
+            110.0,
+            1,
+            HarmonicSide::Input,
+            1.0,
+        )));
+        off.form = form;
+        let base = peak(&run_following(&spec(None), |_| F_HZ, false));
+        let stale = peak(&run_following(&off, |_| F_HZ, false));
+        let followed = peak(&run_following(&off, |_| F_HZ, true));
+        assert!(
+            stale > 0.05 * base,
+            "{form:?}: 10 Hz off rejects {stale:e} vs {base:e} m"
+        );
+        assert!(
+            followed < 1e-3 * base,
+            "{form:?}: followed {followed:e} vs {base:e} m"
+        );
+    }
+}
+
+/// A sweep of the load from 100 to 140 Hz over 1.2 s (33 Hz/s, a rotor's
+/// run-up at 2000 rpm/s), followed every period by a design at 120 Hz:
+/// the orbit stays within 2 % of the constant-only loop's (measured: 0.3 %).
+#[test]
+fn a_followed_sweep_stays_rejected() {
+    let sweep = |t: f64| 100.0 + 40.0 * t / 1.2;
+    let at_120 = spec(Some(HarmonicSpec::single(
+        F_HZ,
+        1,
+        HarmonicSide::Input,
+        1.0,
+    )));
+    let base = peak(&run_following(&spec(None), sweep, false));
+    let stale = peak(&run_following(&at_120, sweep, false));
+    let followed = peak(&run_following(&at_120, sweep, true));
+    // at the end of the sweep the load is at 140 Hz: the unfollowed design
+    // is no better than the constant-only one
+    assert!(
+        stale > 0.5 * base,
+        "unfollowed sweep {stale:e} vs {base:e} m"
+    );
+    assert!(
+        followed < 0.02 * base,
+        "followed sweep {followed:e} vs {base:e} m"
+    );
+}
+
+#[test]
+fn follow_refuses_what_it_cannot_turn_at() {
+    let design = spec(harmonic(HarmonicObjective::Centring))
+        .design(
+            &continuous(common::KI, common::KQ),
+            6e-4,
+            Formulation::OffsetFree,
+        )
+        .unwrap();
+    let mut ctl = design.controller().unwrap();
+    for f in [f64::NAN, 0.0, -5.0, 2500.0, f64::INFINITY] {
+        assert!(!Control::follow(&mut ctl, f), "{f}");
+    }
+    assert!(Control::follow(&mut ctl, 2499.0));
+    assert_eq!(ctl.estimator().followed_hz(), Some(2499.0));
+    // a design without harmonic states follows nothing
+    let plain = spec(None)
+        .design(
+            &continuous(common::KI, common::KQ),
+            6e-4,
+            Formulation::OffsetFree,
+        )
+        .unwrap();
+    assert!(!Control::follow(&mut plain.controller().unwrap(), 120.0));
 }

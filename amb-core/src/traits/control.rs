@@ -53,6 +53,16 @@ pub trait Control {
     fn schedule_index(&self) -> usize {
         0
     }
+    /// Tells a controller with harmonic disturbance states the fundamental
+    /// frequency `f_hz` \[Hz\] (a rotor's measured spin frequency) that
+    /// their oscillators follow from the next [`step`](Control::step)
+    /// ([`Estimator::follow`](crate::traits::Estimator::follow)). `false`
+    /// (the default): no harmonic states, or `f_hz` refused and the last
+    /// frequency kept. Must not allocate.
+    fn follow(&mut self, f_hz: f64) -> bool {
+        let _ = f_hz;
+        false
+    }
 }
 
 impl<C: Control + ?Sized> Control for Box<C> {
@@ -85,5 +95,8 @@ impl<C: Control + ?Sized> Control for Box<C> {
     }
     fn schedule_index(&self) -> usize {
         (**self).schedule_index()
+    }
+    fn follow(&mut self, f_hz: f64) -> bool {
+        (**self).follow(f_hz)
     }
 }

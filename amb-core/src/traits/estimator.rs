@@ -82,6 +82,16 @@ pub trait Estimator {
     /// Sets the estimate (bumpless start). Errors on wrong lengths or
     /// non-finite values.
     fn reset(&mut self, x: &DVector<f64>, d: &DVector<f64>) -> Result<()>;
+    /// Lets the oscillators of harmonic disturbance states turn at `h f_hz`
+    /// (`f_hz` \[Hz\]: a measured spin frequency) instead of the design's
+    /// frequency, from the next [`update`](Estimator::update). `false` (the
+    /// default): the estimator has no such states, or refuses `f_hz` (not
+    /// finite and > 0, or a harmonic at or beyond Nyquist) and keeps the
+    /// last one. Must not allocate.
+    fn follow(&mut self, f_hz: f64) -> bool {
+        let _ = f_hz;
+        false
+    }
 }
 
 impl<E: Estimator + ?Sized> Estimator for Box<E> {
@@ -99,5 +109,8 @@ impl<E: Estimator + ?Sized> Estimator for Box<E> {
     }
     fn reset(&mut self, x: &DVector<f64>, d: &DVector<f64>) -> Result<()> {
         (**self).reset(x, d)
+    }
+    fn follow(&mut self, f_hz: f64) -> bool {
+        (**self).follow(f_hz)
     }
 }

@@ -177,4 +177,14 @@ impl<C: Control> Control for PerAxis<C> {
         self.gather();
         Ok(())
     }
+
+    /// Forwarded to every axis; `true` when every axis follows.
+    fn follow(&mut self, f_hz: f64) -> bool {
+        let mut all = true;
+        for axis in &mut self.axes {
+            // every axis is told, also after one refused
+            all &= axis.follow(f_hz);
+        }
+        all
+    }
 }

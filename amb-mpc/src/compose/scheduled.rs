@@ -194,4 +194,10 @@ impl<C: Control + Redesign> Control for Scheduled<C> {
     fn schedule_index(&self) -> usize {
         self.active
     }
+
+    /// Forwarded to the active design; a switch keeps the followed
+    /// frequency (the estimator's [`Redesign::swap_design`]).
+    fn follow(&mut self, f_hz: f64) -> bool {
+        self.controller.follow(f_hz)
+    }
 }

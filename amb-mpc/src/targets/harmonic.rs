@@ -74,23 +74,6 @@ pub fn harmonic_targets(
     }
     let Dims { nx, nu, nd, .. } = model.dims();
     let plant = model.plant();
-    let (c_z, d_z) = match objective {
-        HarmonicObjective::Centring => {
-            if plant.dims().ny != nu {
-                return Err(MpcError::Target(
-                    "centring needs as many outputs as inputs: give the regulated output \
-                     as HarmonicObjective::Output",
-                ));
-            }
-            (plant.c().clone(), DMatrix::zeros(nu, nu))
-        }
-        HarmonicObjective::InputFree => (DMatrix::zeros(nu, nx), DMatrix::identity(nu, nu)),
-        HarmonicObjective::Output { c_z, d_z } => {
-            amb_core::validate::matrix("regulated output C_z", c_z, nu, nx)?;
-            amb_core::validate::matrix("regulated output D_z", d_z, nu, nu)?;
-            (c_z.clone(), d_z.clone())
-        }
-    };
     // the input-side oscillator columns
     let cols: Vec<usize> = model
         .disturbance_states()
@@ -114,6 +97,23 @@ pub fn harmonic_targets(
     if cols.is_empty() {
         return Ok(Some(out));
     }
+    let (c_z, d_z) = match objective {
+        HarmonicObjective::Centring => {
+            if plant.dims().ny != nu {
+                return Err(MpcError::Target(
+                    "centring needs as many outputs as inputs: give the regulated output \
+                     as HarmonicObjective::Output",
+                ));
+            }
+            (plant.c().clone(), DMatrix::zeros(nu, nu))
+        }
+        HarmonicObjective::InputFree => (DMatrix::zeros(nu, nx), DMatrix::identity(nu, nu)),
+        HarmonicObjective::Output { c_z, d_z } => {
+            amb_core::validate::matrix("regulated output C_z", c_z, nu, nx)?;
+            amb_core::validate::matrix("regulated output D_z", d_z, nu, nu)?;
+            (c_z.clone(), d_z.clone())
+        }
+    };
     let m = cols.len();
     // A_xi restricted to those columns (input-side pairs do not couple to others)
     let a_xi = DMatrix::from_fn(m, m, |i, j| model.ad()[(cols[i], cols[j])]);
