@@ -151,6 +151,14 @@ pub const CONTROLLER_HARMONICS: &[Limit] = &[lim(
     "the harmonic's order h (an integer; 1x unbalance, 2x runout)",
 )];
 
+/// `[rotor.synchronous]` ([`SynchronousSpec`](amb_rotor::SynchronousSpec)).
+pub const ROTOR_SYNCHRONOUS: &[Limit] = &[
+    lim("orders", 1.0, 16.0, "-", "orders h of the harmonic states on the bearing forces (1: unbalance)"),
+    pos("w", 0.0, 1e12, "N^2", "process-noise variance of each oscillator state (the constant state's: 1)"),
+    pos("min_speed_rpm", 0.0, 2e5, "rpm", "lowest speed the oscillators follow (they hold it below)"),
+    lim("engage_rpm", 0.0, 2e5, "rpm", "the mode's objective from this speed up; below it (the fade-in band) every mode centres the rotor at 1x"),
+];
+
 /// `[scenarios]`.
 pub const SCENARIOS: &[Limit] = &[lim(
     "fig5_external_force",
@@ -317,6 +325,7 @@ pub const SECTIONS: &[(&str, &[Limit])] = &[
     ("rotor.speed_measurement", SPEED_MEASUREMENT),
     ("rotor.flexible", FLEXIBLE),
     ("rotor.flexible_control", FLEXIBLE_CONTROL),
+    ("rotor.synchronous", ROTOR_SYNCHRONOUS),
     ("rotor.plant", ROTOR_PLANT),
     ("rotor.plant.rotor", ROTOR_GEOMETRY),
     ("rotor.plant.actuator", ELECTROMAGNET),

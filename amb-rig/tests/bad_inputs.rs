@@ -585,15 +585,29 @@ fn thirty_and_more_bad_inputs_are_typed_errors() {
 /// the maximum, NaN and both infinities.
 #[test]
 fn every_key_refuses_values_outside_its_range() {
-    let defaults = toml::Table::try_from(RigConfig::default()).unwrap();
+    // the defaults with the optional harmonic section present
+    let mut with_optional = RigConfig::default();
+    with_optional.controller.harmonic = Some(amb_mpc::HarmonicSpec::single(
+        120.0,
+        1,
+        amb_core::harmonic::HarmonicSide::Input,
+        1.0,
+    ));
+    let defaults = toml::Table::try_from(with_optional).unwrap();
     let mut checked = 0;
     for (section, limits) in amb_rig::limits::SECTIONS {
         let mut t = &defaults;
         for part in section.split('.') {
-            t = t[part].as_table().unwrap();
+            t = match &t[part] {
+                // an array of tables: its first entry carries the keys
+                toml::Value::Array(items) => items[0].as_table().unwrap(),
+                v => v.as_table().unwrap(),
+            };
         }
         for l in *limits {
-            let integer = matches!(t.get(l.name), Some(toml::Value::Integer(_)));
+            // `orders` is a list of unsigned integers
+            let integer =
+                matches!(t.get(l.name), Some(toml::Value::Integer(_))) || l.name == "orders";
             let below = if l.above_min {
                 l.min
             } else if l.min > 0.0 {
@@ -624,15 +638,45 @@ fn every_key_refuses_values_outside_its_range() {
                 let value = match (*section, l.name) {
                     ("rotor.centralised", "q") => format!("[{written}, 10.0, 0.0]"),
                     ("rotor.centralised", "w") => format!("[{written}, 4e-6, 1e-6, 1.0]"),
+                    ("rotor.synchronous", "w") => written.clone(),
                     (_, "q") => format!("[{written}, 0.1]"),
                     (_, "w") => format!("[{written}, 4e-10, 1.0]"),
-                    (_, "speed_grid_rpm") => format!("[{written}]"),
+                    (_, "speed_grid_rpm" | "orders") => format!("[{written}]"),
                     (_, "sensor_z" | "backup_z" | "q_bending" | "w_bending") => {
                         format!("[{written}, 0.0]")
                     }
-                    _ => written,
+                    _ => written.clone(),
                 };
-                let text = format!("[{section}]\n{} = {value}\n", l.name);
+                // the harmonic tables need their other fields to parse
+                let complete = |name: &str, line: String| {
+                    let mut fields = vec![
+                        ("fundamental_hz", "120.0".to_string()),
+                        ("w", "[1.0]".to_string()),
+                        ("harmonics", "[{ order = 1, side = \"input\" }]".to_string()),
+                    ];
+                    fields.retain(|(k, _)| *k != name);
+                    let rest: Vec<String> =
+                        fields.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+                    format!("[controller.harmonic]\n{}\n{line}\n", rest.join("\n"))
+                };
+                let text = match *section {
+                    "controller.harmonic" => {
+                        let v = if l.name == "w" {
+                            format!("[{written}]")
+                        } else {
+                            value.clone()
+                        };
+                        complete(l.name, format!("{} = {v}", l.name))
+                    }
+                    "controller.harmonic.harmonics" => complete(
+                        "harmonics",
+                        format!(
+                            "harmonics = [{{ {} = {written}, side = \"input\" }}]",
+                            l.name
+                        ),
+                    ),
+                    _ => format!("[{section}]\n{} = {value}\n", l.name),
+                };
                 let key = format!("{section}.{}", l.name);
                 match RigConfig::from_toml(&text) {
                     Err(ConfigError::Value { key: k, rule, .. }) => {

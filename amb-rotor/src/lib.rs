@@ -35,6 +35,7 @@ pub mod error;
 pub mod flexible;
 pub mod spec;
 pub mod speed;
+pub mod synchronous;
 
 pub use architecture::Architecture;
 pub use centralised::CentralisedSpec;
@@ -43,3 +44,4 @@ pub use error::RotorError;
 pub use flexible::{FlexDesign, FlexibleSpec};
 pub use spec::RotorControlSpec;
 pub use speed::rpm_to_rad_s;
+pub use synchronous::{SpeedFollowing, SynchronousMode, SynchronousSpec};

@@ -37,6 +37,9 @@ pub struct RotorSection {
     /// Bending modes of the flexible plant and design, and the design's
     /// weights on them (`[rotor.flexible_control]`).
     pub flexible_control: FlexibleSpec,
+    /// The unbalance compensation of `rotor-unbalance` (`[rotor.synchronous]`;
+    /// that scenario runs each active mode, the others ignore it).
+    pub synchronous: amb_rotor::SynchronousSpec,
     /// rotor-load: load step at bearing A, x direction \[N\].
     pub load_force: f64,
     /// rotor-load and rotor-levitate: spin speed \[rpm\].
@@ -57,6 +60,7 @@ impl Default for RotorSection {
             speed_measurement: SpeedMeasurement::default(),
             flexible: FlexibleShaft::default(),
             flexible_control: Default::default(),
+            synchronous: Default::default(),
             load_force: 10.0,
             speed_rpm: 0.0,
             runup_speed_rpm: 30_000.0,

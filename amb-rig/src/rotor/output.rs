@@ -15,7 +15,7 @@ use super::scenario::{FinishedRotorRun, RotorReport};
 use crate::error::RigError;
 use crate::io::{csv_err, io_err};
 use crate::output::figure::{
-    self, Figure, Line, Mark, Panel, Stroke, BLUE, GREEN, ORANGE, PURPLE, RED,
+    self, Figure, Line, Mark, Panel, Stroke, BLUE, GREEN, GREY, ORANGE, PURPLE, RED,
 };
 
 /// Column names of the rotor trace CSV (units in the names).
@@ -461,6 +461,89 @@ fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
     )
 }
 
+/// The unbalance compensation against speed: the 1x control current, the
+/// 1x bearing force and the 1x orbit (true, and at the sensors dashed) of
+/// the centralised design and each mode, per 1000 rpm bin (mean of the two
+/// bearings).
+fn plot_synchronous(path: &Path, report: &RotorReport) -> Result<(), RigError> {
+    let colours = [GREY, BLUE, ORANGE, GREEN, PURPLE];
+    let mean = |v: [f64; 2]| 0.5 * (v[0] + v[1]);
+    let series = |run: &super::scenario::RotorRunReport,
+                  pick: fn(&super::scenario::SpeedBin) -> Option<[f64; 2]>,
+                  scale: f64| {
+        run.speed_bins
+            .iter()
+            .filter_map(|b| Some((b.rpm, scale * mean(pick(b)?))))
+            .collect::<Vec<_>>()
+    };
+    let mut current = Vec::new();
+    let mut force = Vec::new();
+    let mut orbit = Vec::new();
+    for (run, &c) in report.runs.iter().zip(colours.iter().cycle()) {
+        let name = run.architecture;
+        current.push(Line::new(
+            name,
+            c,
+            series(run, |b| b.synchronous_current_a, 1e3),
+        ));
+        force.push(Line::new(
+            name,
+            c,
+            series(run, |b| b.synchronous_force_n, 1.0),
+        ));
+        orbit.push(Line::new(
+            format!("{name}, true"),
+            c,
+            series(run, |b| b.synchronous_m, 1e6),
+        ));
+        orbit.push(
+            Line::new(
+                format!("{name}, at the sensors"),
+                c,
+                series(run, |b| b.synchronous_measured_m, 1e6),
+            )
+            .stroke(Stroke::Dashed),
+        );
+    }
+    // the range of the centralised design's: centring, which cancels the
+    // unbalance force, leaves it upwards (its line is clipped)
+    let top = |lines: &[Line]| {
+        let m = lines
+            .first()
+            .map_or(0.0, |l| l.points.iter().map(|p| p.1).fold(0.0, f64::max));
+        (m > 0.0).then_some((0.0, 2.0 * m))
+    };
+    let mut a = Panel::new(
+        "(a) 1× control current (centring leaves the range: it cancels the unbalance force)",
+        "speed [rpm]",
+        "1× amplitude [mA]",
+        current,
+    );
+    a.y_range = top(&a.lines);
+    let mut b = Panel::new(
+        "(b) 1× bearing force (centring: the unbalance force, off the range)",
+        "speed [rpm]",
+        "1× amplitude [N]",
+        force,
+    );
+    b.y_range = top(&b.lines);
+    let mut c = Panel::new(
+        "(c) 1× orbit at the bearings",
+        "speed [rpm]",
+        "1× amplitude [µm]",
+        orbit,
+    );
+    c.y_range = top(&c.lines);
+    let panels = vec![a, b, c];
+    figure::write(
+        path,
+        &Figure::stacked(
+            format!("{}: unbalance compensation per 1000 rpm", report.scenario),
+            panels,
+        ),
+    )
+}
+
 /// Writes `dir/<scenario>_<architecture>.csv`, `.png`, `_orbit.png`,
 /// and `dir/<scenario>_peak.png` (run-ups); every plot also as `.svg`.
 pub fn write_rotor_scenario(
@@ -483,7 +566,9 @@ pub fn write_rotor_scenario(
             report.backup_clearance_m,
         )?;
     }
-    if report.runs.iter().any(|r| !r.speed_bins.is_empty()) {
+    if !report.modes.is_empty() {
+        plot_synchronous(&dir.join(format!("{}_peak.png", report.scenario)), report)?;
+    } else if report.runs.iter().any(|r| !r.speed_bins.is_empty()) {
         plot_runup(&dir.join(format!("{}_peak.png", report.scenario)), report)?;
     }
     Ok(())

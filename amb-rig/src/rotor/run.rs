@@ -33,6 +33,10 @@ pub struct RotorSample {
     pub f_ext: [f64; 4],
     /// Spin speed \[rad/s\].
     pub spin: f64,
+    /// Magnetic force of each bearing axis \[N\] (eq 2 at the coil currents).
+    pub force: [f64; 4],
+    /// The measurement the controller got (sensor noise, runout) \[m\].
+    pub y: [f64; 4],
     /// On the backup bearing at A, B.
     pub contact: [bool; 2],
     /// Index of the active design in the speed grid.
@@ -172,6 +176,8 @@ impl<P: RotorPlant> Observer<P> for Recorder {
             u: first4(p.u),
             f_ext: st.external_force,
             spin: st.spin,
+            force: st.magnetic_force,
+            y: first4(p.y),
             contact: st.contact,
             grid_index: p.schedule_index,
         });

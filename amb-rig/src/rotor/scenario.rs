@@ -9,6 +9,7 @@ use amb_analysis::flexible_stability::{self as flexible, FlexPoint};
 use amb_analysis::rotor_stability::{first_unstable, sweep, worst, StabilityPoint, Worst};
 use amb_analysis::synchronous;
 use amb_rotor::{Architecture, FlexDesign};
+use amb_rotor::{SynchronousMode, SynchronousSpec};
 
 use super::control::{build, control_spec};
 use super::run::{ReferenceRamp, RotorRunResult, RotorSample};
@@ -57,6 +58,17 @@ pub struct SpeedBin {
     /// unbalance response without the sensor noise
     /// ([`amb_analysis::synchronous`]); `None` over fewer than three revolutions.
     pub synchronous_m: Option<[f64; 2]>,
+    /// 1x amplitude of the control currents at bearings `[A, B]` (the RMS
+    /// of the x and y axes) \[A\] (unbalance-compensation scenarios only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub synchronous_current_a: Option<[f64; 2]>,
+    /// 1x amplitude of the bearing forces `[A, B]` \[N\] (the same).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub synchronous_force_n: Option<[f64; 2]>,
+    /// 1x amplitude of the measurements `[A, B]` \[m\] (the same): the orbit
+    /// at the sensors, with the sensor noise that falls at 1x.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub synchronous_measured_m: Option<[f64; 2]>,
 }
 
 /// The figures of one run.
@@ -121,6 +133,10 @@ pub struct RotorReport {
     pub decentralised_unstable_from_rpm: Option<f64>,
     /// Run-up: the same for the centralised loop \[rpm\].
     pub centralised_unstable_from_rpm: Option<f64>,
+    /// Unbalance compensation: each mode against the centralised design
+    /// ([`mode_figures`]; empty for the other scenarios).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub modes: Vec<ModeFigure>,
 }
 
 /// A finished run: its architecture and its trace.
@@ -167,12 +183,28 @@ fn window(
     }
 }
 
+/// A sample seen through another of its signals, for the 1x fit.
+struct Signal<'a>(&'a RotorSample, fn(&RotorSample) -> [f64; 4]);
+
+impl synchronous::RotorSample for Signal<'_> {
+    fn t(&self) -> f64 {
+        self.0.t
+    }
+    fn spin(&self) -> f64 {
+        self.0.spin
+    }
+    fn s(&self) -> [f64; 4] {
+        (self.1)(self.0)
+    }
+}
+
 fn evaluate(
     arch: &'static str,
     r: &RotorRunResult,
     duration: f64,
     windows: Vec<WindowMetrics>,
     runup: Option<(f64, f64)>,
+    signals_1x: bool,
 ) -> RotorRunReport {
     let s = &r.samples;
     let lift = r.liftoff_at.unwrap_or(f64::INFINITY);
@@ -200,6 +232,9 @@ fn evaluate(
                 peak_b_m: 0.0,
                 samples: 0,
                 synchronous_m: None,
+                synchronous_current_a: None,
+                synchronous_force_n: None,
+                synchronous_measured_m: None,
             })
             .collect();
         let bin_of = |x: &RotorSample| {
@@ -219,6 +254,15 @@ fn evaluate(
             let bin = &mut speed_bins[bin_of(&stretch[0])];
             if bin.synchronous_m.is_none() {
                 bin.synchronous_m = synchronous::amplitudes(stretch).map(synchronous::per_bearing);
+                if signals_1x {
+                    let of = |pick: fn(&RotorSample) -> [f64; 4]| {
+                        let view: Vec<Signal> = stretch.iter().map(|x| Signal(x, pick)).collect();
+                        synchronous::amplitudes(&view).map(synchronous::per_bearing)
+                    };
+                    bin.synchronous_current_a = of(|x| x.u);
+                    bin.synchronous_force_n = of(|x| x.force);
+                    bin.synchronous_measured_m = of(|x| x.y);
+                }
             }
         }
     }
@@ -312,6 +356,17 @@ pub fn run_scenario(
                 ))
             })
             .collect::<Result<_, _>>()?
+    } else if setup.synchronous {
+        let mut runs: Vec<(&'static str, Box<dyn amb_core::traits::Control>)> =
+            vec![("centralised", build(cfg, Architecture::Centralised)?)];
+        for mode in SynchronousMode::ACTIVE {
+            let sync = SynchronousSpec {
+                mode,
+                ..cfg.rotor.synchronous.clone()
+            };
+            runs.push((mode.name(), Box::new(spec.synchronous(&sync)?)));
+        }
+        runs
     } else {
         Architecture::ALL
             .iter()
@@ -359,7 +414,14 @@ pub fn run_scenario(
                 gravity,
             ));
         }
-        reports.push(evaluate(arch, &result, duration, windows, setup.runup));
+        reports.push(evaluate(
+            arch,
+            &result,
+            duration,
+            windows,
+            setup.runup,
+            setup.synchronous,
+        ));
         runs.push(FinishedRotorRun {
             architecture: arch,
             result,
@@ -376,40 +438,102 @@ pub fn run_scenario(
         }
         None => Vec::new(),
     };
-    Ok((
-        RotorReport {
-            scenario: entry.name,
-            description: entry.description,
-            backup_clearance_m: c,
-            runs: reports,
-            decentralised_unstable_from_rpm: first_unstable(
-                &stability,
-                Architecture::Decentralised,
-            ),
-            centralised_unstable_from_rpm: first_unstable(&stability, Architecture::Centralised),
-            stability_worst: worst(&stability),
-            stability,
-            flexible_stability: match setup.runup {
-                Some((_, top)) if setup.flexible => {
-                    let n = (top / 1000.0).ceil().max(0.0) as usize;
-                    flexible::analysis(
-                        &spec,
-                        &(0..=n).map(|k| 1000.0 * k as f64).collect::<Vec<_>>(),
-                    )?
-                }
-                _ => Vec::new(),
-            },
+    let mut report = RotorReport {
+        scenario: entry.name,
+        description: entry.description,
+        backup_clearance_m: c,
+        runs: reports,
+        decentralised_unstable_from_rpm: first_unstable(&stability, Architecture::Decentralised),
+        centralised_unstable_from_rpm: first_unstable(&stability, Architecture::Centralised),
+        stability_worst: worst(&stability),
+        stability,
+        flexible_stability: match setup.runup {
+            Some((_, top)) if setup.flexible => {
+                let n = (top / 1000.0).ceil().max(0.0) as usize;
+                flexible::analysis(
+                    &spec,
+                    &(0..=n).map(|k| 1000.0 * k as f64).collect::<Vec<_>>(),
+                )?
+            }
+            _ => Vec::new(),
         },
-        runs,
-    ))
+        modes: Vec::new(),
+    };
+    report.modes = mode_figures(&report);
+    Ok((report, runs))
 }
 
-/// Index of an architecture's name in [`Architecture::ALL`].
-fn arch_index(name: &str) -> usize {
-    Architecture::ALL
-        .iter()
-        .position(|a| a.name() == name)
-        .unwrap_or(0)
+/// Index of an architecture's name in [`Architecture::ALL`] (`None` for a
+/// run of another controller, e.g. an unbalance-compensation mode).
+fn arch_index(name: &str) -> Option<usize> {
+    Architecture::ALL.iter().position(|a| a.name() == name)
+}
+
+/// One unbalance-compensation mode against the centralised design, over
+/// the speed bins from `from_rpm` up: the largest ratio of the 1x of the
+/// mode's own signal to the centralised run's in the same bin.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModeFigure {
+    /// The mode's name.
+    pub mode: &'static str,
+    /// Which 1x it removes: `control current`, `bearing force` or
+    /// `orbit at the sensors`.
+    pub signal: &'static str,
+    /// The bins compared start here \[rpm\] (below: the fade-in band).
+    pub from_rpm: f64,
+    /// Largest ratio over those bins (mean of bearings A and B).
+    pub worst_ratio: f64,
+    /// Centre of that bin \[rpm\].
+    pub worst_rpm: f64,
+    /// Largest ratio of the true 1x orbit at the bearings over the same bins.
+    pub orbit_ratio: f64,
+}
+
+/// The figures of each mode of an unbalance-compensation report
+/// (`rotor-unbalance`); empty for other reports. The bins compared start
+/// at 5000 rpm for current-free and force-free, 3000 rpm for centring
+/// (issue 29's acceptance).
+pub fn mode_figures(r: &RotorReport) -> Vec<ModeFigure> {
+    let Some(base) = r.runs.iter().find(|x| x.architecture == "centralised") else {
+        return Vec::new();
+    };
+    let mean = |v: [f64; 2]| 0.5 * (v[0] + v[1]);
+    let mut out = Vec::new();
+    for run in &r.runs {
+        let (signal, from_rpm, pick): (&'static str, f64, fn(&SpeedBin) -> Option<[f64; 2]>) =
+            match run.architecture {
+                "current-free" => ("control current", 5000.0, |b| b.synchronous_current_a),
+                "force-free" => ("bearing force", 5000.0, |b| b.synchronous_force_n),
+                "centring" => ("orbit at the sensors", 3000.0, |b| b.synchronous_measured_m),
+                _ => continue,
+            };
+        let mut fig = ModeFigure {
+            mode: run.architecture,
+            signal,
+            from_rpm,
+            worst_ratio: 0.0,
+            worst_rpm: f64::NAN,
+            orbit_ratio: 0.0,
+        };
+        for (b, b0) in run.speed_bins.iter().zip(&base.speed_bins) {
+            if b.rpm < from_rpm {
+                continue;
+            }
+            // a bin the run never reached (a trip) counts as a failure
+            let ratio = match (pick(b), pick(b0)) {
+                (Some(v), Some(v0)) => mean(v) / mean(v0),
+                _ => f64::INFINITY,
+            };
+            if !(ratio <= fig.worst_ratio) {
+                (fig.worst_ratio, fig.worst_rpm) = (ratio, b.rpm);
+            }
+            if let (Some(o), Some(o0)) = (b.synchronous_m, b0.synchronous_m) {
+                fig.orbit_ratio = fig.orbit_ratio.max(mean(o) / mean(o0));
+            }
+        }
+        out.push(fig);
+    }
+    out
 }
 
 /// A plain-text summary of a rotor report.
@@ -523,7 +647,8 @@ pub fn summary(r: &RotorReport) -> String {
                 .stability
                 .iter()
                 .find(|p| p.rpm == rpm)
-                .and_then(|p| p.unbalance_response_m[arch_index(run.architecture)]);
+                .zip(arch_index(run.architecture))
+                .and_then(|(p, k)| p.unbalance_response_m[k]);
             out.push_str(&format!(
                 "    run-up: 1x (unbalance) amplitude in the {rpm:.0} rpm bin {} um (A) / {} um (B){}\n",
                 um(sync[0]),
@@ -535,6 +660,17 @@ pub fn summary(r: &RotorReport) -> String {
                 ))
             ));
         }
+    }
+    for f in &r.modes {
+        out.push_str(&format!(
+            "  {}: 1x {} at most {:.1} % of the centralised design's (worst bin {:.0} rpm, from {:.0} rpm); true 1x orbit at most {:.2} x\n",
+            f.mode,
+            f.signal,
+            100.0 * f.worst_ratio,
+            f.worst_rpm,
+            f.from_rpm,
+            f.orbit_ratio
+        ));
     }
     out
 }

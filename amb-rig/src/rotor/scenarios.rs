@@ -25,6 +25,7 @@ fn levitate(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
         runup: None,
         load_window: None,
         flexible: false,
+        synchronous: false,
     })
 }
 
@@ -37,6 +38,7 @@ fn load(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
         runup: None,
         load_window: Some(format!("{} N load at bearing A (x)", cfg.rotor.load_force)),
         flexible: false,
+        synchronous: false,
     })
 }
 
@@ -55,6 +57,7 @@ fn runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
         runup: Some((SETTLED, rc.runup_speed_rpm)),
         load_window: None,
         flexible: false,
+        synchronous: false,
     })
 }
 
@@ -65,8 +68,15 @@ fn flex_runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
     })
 }
 
+fn unbalance(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
+    Ok(RotorSetup {
+        synchronous: true,
+        ..runup(cfg)?
+    })
+}
+
 /// The registry entries of the rotor scenarios, in report order.
-pub const ENTRIES: [Entry; 4] = [
+pub const ENTRIES: [Entry; 5] = [
     Entry {
         name: "rotor-levitate",
         description: "4-DOF rotor: lift-off from rest on the backup bearings to the centre",
@@ -87,5 +97,10 @@ pub const ENTRIES: [Entry; 4] = [
         name: "rotor-flex-runup",
         description: "finite-element rotor (bending modes, sensors 20 mm outboard): run-up 0-30,000 rpm with the rigid-model and the flexible-model OF-MPC; spillover, damping and sensitivity vs speed",
         kind: Kind::Rotor(flex_runup),
+    },
+    Entry {
+        name: "rotor-unbalance",
+        description: "4-DOF rotor: run-up 0-30,000 rpm of the centralised design beside its unbalance compensation (1x harmonic states following the speed): current-free, force-free, centring; 1x currents, forces and orbit per 1000 rpm",
+        kind: Kind::Rotor(unbalance),
     },
 ];

@@ -20,6 +20,10 @@ pub struct RotorSetup {
     /// flexible-model designs ([`amb_rotor::flexible`]) instead of the rigid
     /// rotor with both architectures.
     pub flexible: bool,
+    /// Run the centralised design beside its unbalance-compensation modes
+    /// ([`amb_rotor::SynchronousMode::ACTIVE`]) instead of both
+    /// architectures, with the 1x currents and forces per speed bin.
+    pub synchronous: bool,
 }
 
 /// Lift-off reference ramp duration \[s\].

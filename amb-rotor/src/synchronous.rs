@@ -1,0 +1,264 @@
+//! Unbalance compensation on the centralised rotor design: harmonic
+//! disturbance states at `h x Omega` on each bearing force
+//! ([`amb_core::harmonic`]), scheduled on the speed grid and turning at the
+//! measured speed ([`Control::follow`](amb_core::traits::Control::follow)),
+//! with one of three objectives ([`SynchronousMode`]):
+//!
+//! | mode | the 1x part that goes to zero | regulated output |
+//! |---|---|---|
+//! | current-free | the control currents (the rotor spins about its inertia axis) | `u` |
+//! | force-free | the bearing forces `k_q s + k_i i` | `[k_q I, 0, k_i I] x` |
+//! | centring | the orbit at the sensors | `C x` |
+//!
+//! Below [`SynchronousSpec::min_speed_rpm`] the oscillators are designed
+//! for that speed and hold it (a disturbance at a few hertz is left to the
+//! constant state); below [`SynchronousSpec::engage_rpm`] (the fade-in
+//! band) every mode centres the rotor, and the mode's own objective takes
+//! over at the first grid speed at or above it.
+
+use amb_core::controller::PeriodStatus;
+use amb_core::harmonic::{Harmonic, HarmonicSide};
+use amb_core::traits::Control;
+use amb_core::Dims;
+use amb_mpc::{
+    ActiveSetOfMpc, HarmonicObjective, HarmonicSpec, MpcError, OfMpcDesign, OfMpcSpec, Scheduled,
+};
+use nalgebra::{DMatrix, DVector};
+
+use crate::compose::CoupledModel;
+use crate::spec::RotorControlSpec;
+use crate::speed::rpm_to_rad_s;
+
+/// What the unbalance compensation keeps free of the harmonic.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
+pub enum SynchronousMode {
+    /// No harmonic states: the centralised design of before.
+    #[default]
+    Off,
+    /// No 1x in the control currents.
+    CurrentFree,
+    /// No 1x in the bearing forces.
+    ForceFree,
+    /// No 1x orbit at the sensors.
+    Centring,
+}
+
+impl SynchronousMode {
+    /// Every mode with harmonic states, in report order.
+    pub const ACTIVE: [Self; 3] = [Self::CurrentFree, Self::ForceFree, Self::Centring];
+
+    /// `off`, `current-free`, `force-free` or `centring`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Off => "off",
+            Self::CurrentFree => "current-free",
+            Self::ForceFree => "force-free",
+            Self::Centring => "centring",
+        }
+    }
+}
+
+/// The unbalance compensation of the centralised design (`[rotor.synchronous]`).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
+pub struct SynchronousSpec {
+    /// The objective (`off`: no harmonic states).
+    pub mode: SynchronousMode,
+    /// Orders `h` of the harmonics on the bearing forces (default `[1]`).
+    pub orders: Vec<u32>,
+    /// Process-noise variance of each oscillator state \[N^2\] (default
+    /// 300: on the default 3 s run-up to 30,000 rpm, 30 leaves up to 10-11 %
+    /// of the baseline's 1x in some speed bin, 300 at most 6-10 %, 3000 up
+    /// to 15-24 %: slow states lag the unbalance force growing with
+    /// `Omega^2`, fast ones let the sensor noise in).
+    pub w: f64,
+    /// Lowest speed the oscillators follow \[rpm\] (default 1000): below
+    /// it they are designed for this speed and hold it.
+    pub min_speed_rpm: f64,
+    /// The mode's objective holds from this speed up \[rpm\] (default
+    /// 3000); below it (the fade-in band) every mode centres the rotor at
+    /// 1x, which keeps the loop's stiffness at low frequency: a
+    /// current-free or force-free notch near the open-loop unstable poles
+    /// of the bearings would remove the stiffness that holds the rotor.
+    pub engage_rpm: f64,
+}
+
+impl Default for SynchronousSpec {
+    fn default() -> Self {
+        Self {
+            mode: SynchronousMode::Off,
+            orders: vec![1],
+            w: 300.0,
+            min_speed_rpm: 1000.0,
+            engage_rpm: 3000.0,
+        }
+    }
+}
+
+impl SynchronousSpec {
+    /// The spin frequency the oscillators use at `omega` \[rad/s\]: `omega /
+    /// 2 pi`, at least that of [`min_speed_rpm`](Self::min_speed_rpm) \[Hz\].
+    pub fn followed_hz(&self, omega: f64) -> f64 {
+        omega.abs().max(rpm_to_rad_s(self.min_speed_rpm)) / core::f64::consts::TAU
+    }
+
+    /// The harmonic states of a design at `omega` \[rad/s\] for
+    /// `rotor`'s coupled model (`None` when the mode is off).
+    pub fn harmonic(&self, rotor: &RotorControlSpec, omega: f64) -> Option<HarmonicSpec> {
+        let engaged = omega.abs() >= rpm_to_rad_s(self.engage_rpm);
+        let objective = match self.mode {
+            SynchronousMode::Off => return None,
+            _ if !engaged => HarmonicObjective::Centring,
+            SynchronousMode::CurrentFree => HarmonicObjective::InputFree,
+            SynchronousMode::Centring => HarmonicObjective::Centring,
+            SynchronousMode::ForceFree => {
+                let (c_z, d_z) = bearing_force(rotor);
+                HarmonicObjective::Output { c_z, d_z }
+            }
+        };
+        Some(HarmonicSpec {
+            fundamental_hz: self.followed_hz(omega),
+            harmonics: self
+                .orders
+                .iter()
+                .map(|&order| Harmonic {
+                    order,
+                    side: HarmonicSide::Input,
+                })
+                .collect(),
+            w: vec![self.w; self.orders.len()],
+            objective,
+        })
+    }
+}
+
+/// The bearing forces `k_q s + k_i i` as `C_z x + D_z u` of the coupled
+/// model (`x = [s; ds/dt]` or `[s; ds/dt; i]` with the current loops).
+fn bearing_force(rotor: &RotorControlSpec) -> (DMatrix<f64>, DMatrix<f64>) {
+    let p = rotor.plant.axis_params();
+    let lags = rotor.centralised.model() == CoupledModel::WithCurrentLoops;
+    let nx = if lags { 12 } else { 8 };
+    let mut c_z = DMatrix::zeros(4, nx);
+    let mut d_z = DMatrix::zeros(4, 4);
+    for (k, a) in p.iter().enumerate() {
+        c_z[(k, k)] = a.negative_stiffness;
+        if lags {
+            c_z[(k, 8 + k)] = a.force_current_factor;
+        } else {
+            d_z[(k, k)] = a.force_current_factor;
+        }
+    }
+    (c_z, d_z)
+}
+
+impl RotorControlSpec {
+    /// The coupled design at `omega` \[rad/s\] with the harmonic states of
+    /// `synchronous` (the centralised design when its mode is off).
+    pub fn synchronous_design(
+        &self,
+        synchronous: &SynchronousSpec,
+        omega: f64,
+    ) -> Result<OfMpcDesign, MpcError> {
+        let axis = OfMpcSpec {
+            harmonic: None,
+            ..self.centralised.spec(&self.axis)
+        };
+        let mut spec = axis.replicated(4);
+        spec.harmonic = synchronous.harmonic(self, omega);
+        let lti = match self.centralised.model() {
+            CoupledModel::Rigid => self.plant.model_at(omega)?.lti,
+            CoupledModel::WithCurrentLoops => self.plant.model_with_current_loops_at(omega)?,
+        };
+        spec.design(
+            &lti,
+            self.plant.actuator.nominal_gap,
+            amb_mpc::Formulation::OffsetFree,
+        )
+    }
+
+    /// The centralised controller with the unbalance compensation of
+    /// `synchronous`: one design per grid speed (each with its oscillators
+    /// at that speed, [`SynchronousSpec::followed_hz`]); at run time the
+    /// nearest design is active and the oscillators turn at the measured
+    /// speed (the runner's `follow`).
+    pub fn synchronous(
+        &self,
+        synchronous: &SynchronousSpec,
+    ) -> Result<SpeedFollowing<Scheduled<ActiveSetOfMpc>>, MpcError> {
+        let speeds = self.speed_grid();
+        let designs = speeds
+            .iter()
+            .map(|&w| self.synchronous_design(synchronous, w)?.controller())
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(SpeedFollowing {
+            inner: Scheduled::new(speeds, designs)?,
+            spec: synchronous.clone(),
+        })
+    }
+}
+
+/// A speed-scheduled controller whose harmonic states follow the
+/// scheduling speed: [`Control::schedule`] with the measured spin speed
+/// `omega` \[rad/s\] picks the design and tells its oscillators
+/// [`SynchronousSpec::followed_hz`]`(omega)` ([`Control::follow`]).
+/// Everything else is the inner controller's.
+pub struct SpeedFollowing<C> {
+    inner: C,
+    spec: SynchronousSpec,
+}
+
+impl<C> SpeedFollowing<C> {
+    /// The inner controller.
+    pub fn inner(&self) -> &C {
+        &self.inner
+    }
+}
+
+impl<C: Control> Control for SpeedFollowing<C> {
+    fn dims(&self) -> Dims {
+        self.inner.dims()
+    }
+    fn sample_time(&self) -> Option<f64> {
+        self.inner.sample_time()
+    }
+    fn step(&mut self, r: &DVector<f64>, y: &DVector<f64>, u: &mut DVector<f64>) -> PeriodStatus {
+        self.inner.step(r, y, u)
+    }
+    fn x_hat(&self) -> &DVector<f64> {
+        self.inner.x_hat()
+    }
+    fn d_hat(&self) -> &DVector<f64> {
+        self.inner.d_hat()
+    }
+    fn reset(&mut self, x_hat: &DVector<f64>, d_hat: &DVector<f64>) -> amb_core::Result<()> {
+        self.inner.reset(x_hat, d_hat)
+    }
+    fn last_input(&self) -> &DVector<f64> {
+        self.inner.last_input()
+    }
+    fn set_last_input(&mut self, u: &DVector<f64>) -> amb_core::Result<()> {
+        self.inner.set_last_input(u)
+    }
+    fn schedule(&mut self, omega: f64) {
+        self.inner.schedule(omega);
+        if omega.is_finite() {
+            // a refused frequency (beyond Nyquist) keeps the last one
+            let _ = self.inner.follow(self.spec.followed_hz(omega));
+        }
+    }
+    fn schedule_index(&self) -> usize {
+        self.inner.schedule_index()
+    }
+    fn follow(&mut self, f_hz: f64) -> bool {
+        self.inner.follow(f_hz)
+    }
+}
