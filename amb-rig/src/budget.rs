@@ -274,16 +274,18 @@ pub fn estimate(
             let rpm = s.runup.map_or(cfg.rotor.speed_rpm, |(_, top)| {
                 top.abs().max(cfg.rotor.speed_rpm.abs())
             });
-            // two architectures
-            for _ in 0..2 {
+            // two architectures, or the centralised design and its three
+            // unbalance-compensation modes (each a grid of designs)
+            let (runs, grids) = if s.synchronous { (4, 4.0) } else { (2, 1.0) };
+            for _ in 0..runs {
                 e.extend(rotor_run(cfg, s.duration, rpm));
             }
             let grid = cfg.rotor.speed_grid_rpm.len() as f64;
             let n = decision_variables(cfg, 4);
             e.add(
-                format!("{grid} centralised designs of {n} variables"),
+                format!("{} centralised designs of {n} variables", grids * grid),
                 "rotor.speed_grid_rpm, controller.horizon",
-                grid * (unit::DESIGN + unit::DESIGN_N3 * n.powi(3)),
+                grids * grid * (unit::DESIGN + unit::DESIGN_N3 * n.powi(3)),
                 grid * unit::DESIGN_N2 * n * n,
             );
             if let Some((_, top)) = s.runup {

@@ -489,6 +489,9 @@ pub struct ModeFigure {
     pub orbit_ratio: f64,
 }
 
+/// One 1x signal of a speed bin.
+type BinSignal = fn(&SpeedBin) -> Option<[f64; 2]>;
+
 /// The figures of each mode of an unbalance-compensation report
 /// (`rotor-unbalance`); empty for other reports. The bins compared start
 /// at 5000 rpm for current-free and force-free, 3000 rpm for centring
@@ -500,13 +503,12 @@ pub fn mode_figures(r: &RotorReport) -> Vec<ModeFigure> {
     let mean = |v: [f64; 2]| 0.5 * (v[0] + v[1]);
     let mut out = Vec::new();
     for run in &r.runs {
-        let (signal, from_rpm, pick): (&'static str, f64, fn(&SpeedBin) -> Option<[f64; 2]>) =
-            match run.architecture {
-                "current-free" => ("control current", 5000.0, |b| b.synchronous_current_a),
-                "force-free" => ("bearing force", 5000.0, |b| b.synchronous_force_n),
-                "centring" => ("orbit at the sensors", 3000.0, |b| b.synchronous_measured_m),
-                _ => continue,
-            };
+        let (signal, from_rpm, pick): (&'static str, f64, BinSignal) = match run.architecture {
+            "current-free" => ("control current", 5000.0, |b| b.synchronous_current_a),
+            "force-free" => ("bearing force", 5000.0, |b| b.synchronous_force_n),
+            "centring" => ("orbit at the sensors", 3000.0, |b| b.synchronous_measured_m),
+            _ => continue,
+        };
         let mut fig = ModeFigure {
             mode: run.architecture,
             signal,
@@ -524,7 +526,8 @@ pub fn mode_figures(r: &RotorReport) -> Vec<ModeFigure> {
                 (Some(v), Some(v0)) => mean(v) / mean(v0),
                 _ => f64::INFINITY,
             };
-            if !(ratio <= fig.worst_ratio) {
+            // NaN (0 / 0) counts as the worst too
+            if ratio.is_nan() || ratio > fig.worst_ratio {
                 (fig.worst_ratio, fig.worst_rpm) = (ratio, b.rpm);
             }
             if let (Some(o), Some(o0)) = (b.synchronous_m, b0.synchronous_m) {
