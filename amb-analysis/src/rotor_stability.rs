@@ -34,7 +34,7 @@ use amb_mpc::compose::nearest_index;
 use amb_mpc::OfMpcDesign;
 use nalgebra::{Complex, DMatrix, DVector};
 
-use amb_rotor::{rpm_to_rad_s, Architecture, RotorControlSpec};
+use amb_rotor::{rpm_to_rad_s, Architecture, RotorControlSpec, SynchronousSpec};
 
 use crate::error::AnalysisError;
 
@@ -409,6 +409,45 @@ pub fn sweep(cfg: &RotorControlSpec, rpms: &[f64]) -> Result<Vec<StabilityPoint>
                 speed_error_margin_rpm: speed_error_margin(grid, &stable, rpm),
                 required_speed_error_rpm: required_speed_error(rpm),
                 unbalance_response_m,
+            })
+        })
+        .collect()
+}
+
+/// The closed loop of the unbalance-compensated centralised design at one
+/// speed: designed at that speed, its oscillators turning at it (matched).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct SynchronousPoint {
+    /// Speed \[rpm\].
+    pub rpm: f64,
+    /// Spectral radius, worst damping ratio and its frequency.
+    pub figures: LoopFigures,
+}
+
+/// The closed loops of `cfg`'s centralised design with the unbalance
+/// compensation `sync` at each of `rpms`, matched (designed and turning at
+/// that speed), with the plant model at that speed (current loops in).
+///
+/// The objective of the mode does not move these poles: the periodic
+/// targets are a feedforward of the estimate, so the closed loop's poles
+/// are the regulator's `eig(A - B K)` and the estimator's `eig(A_a - L
+/// C_a)` (separation) whatever the mode; the oscillators' process noise
+/// ([`SynchronousSpec::w_at`]) sets the damping of their poles at 1x.
+pub fn synchronous_sweep(
+    cfg: &RotorControlSpec,
+    sync: &SynchronousSpec,
+    rpms: &[f64],
+) -> Result<Vec<SynchronousPoint>, AnalysisError> {
+    let ts = cfg.ts();
+    rpms.iter()
+        .map(|&rpm| {
+            let omega = rpm_to_rad_s(rpm);
+            let k = equivalent(&cfg.synchronous_design(sync, omega)?)?;
+            let (_, p) = plant_models(cfg, omega)?;
+            Ok(SynchronousPoint {
+                rpm,
+                figures: figures(&closed_loop_poles(&p, &k)?, ts),
             })
         })
         .collect()

@@ -154,7 +154,8 @@ pub const CONTROLLER_HARMONICS: &[Limit] = &[lim(
 /// `[rotor.synchronous]` ([`SynchronousSpec`](amb_rotor::SynchronousSpec)).
 pub const ROTOR_SYNCHRONOUS: &[Limit] = &[
     lim("orders", 1.0, 16.0, "-", "orders h of the harmonic states on the bearing forces (1: unbalance)"),
-    pos("w", 0.0, 1e12, "N^2", "process-noise variance of each oscillator state (default 300: fast enough for an unbalance force growing with the speed squared, slow enough to keep the sensor noise out)"),
+    pos("w", 0.0, 1e12, "N^2", "process-noise variance of each oscillator state at w_reference_rpm, scaled by the speed to the fourth power (the unbalance force grows with its square)"),
+    pos("w_reference_rpm", 0.0, 2e5, "rpm", "the speed at which the oscillators' process noise is w"),
     pos("min_speed_rpm", 0.0, 2e5, "rpm", "lowest speed the oscillators follow (they hold it below)"),
     lim("engage_rpm", 0.0, 2e5, "rpm", "the mode's objective from this speed up; below it (the fade-in band) every mode centres the rotor at 1x"),
 ];

@@ -75,12 +75,21 @@ pub struct SynchronousSpec {
     pub mode: SynchronousMode,
     /// Orders `h` of the harmonics on the bearing forces (default `[1]`).
     pub orders: Vec<u32>,
-    /// Process-noise variance of each oscillator state \[N^2\] (default
-    /// 300: on the default 3 s run-up to 30,000 rpm, 30 leaves up to 10-11 %
-    /// of the baseline's 1x in some speed bin, 300 at most 6-10 %, 3000 up
-    /// to 15-24 %: slow states lag the unbalance force growing with
-    /// `Omega^2`, fast ones let the sensor noise in).
+    /// Process-noise variance of each oscillator state at
+    /// [`w_reference_rpm`](Self::w_reference_rpm) \[N^2\], scaled with the
+    /// speed by [`w_at`](Self::w_at) (default 100 at 5000 rpm). Scaled as
+    /// `Omega^4`, the oscillators' closed-loop poles keep one damping ratio
+    /// at every speed (given at 10,000 rpm: 30 N^2 gives about 5 %, 300 N^2
+    /// 15 %, the default's 1600 N^2 there about 20 %); a constant 300 N^2
+    /// gives 38 % at 5000 rpm but 1.6 % at 30,000. On
+    /// the 3 s run-up to 30,000 rpm the default leaves at most 6.7 %
+    /// (current-free), 10.2 % (force-free) and 7.4 % (centring) of the
+    /// baseline's 1x in a speed bin: slower states lag the unbalance force,
+    /// faster ones let the sensor noise in.
     pub w: f64,
+    /// The speed at which the oscillators' process noise is
+    /// [`w`](Self::w) \[rpm\] (default 5000; [`w_at`](Self::w_at)).
+    pub w_reference_rpm: f64,
     /// Lowest speed the oscillators follow \[rpm\] (default 1000): below
     /// it they are designed for this speed and hold it.
     pub min_speed_rpm: f64,
@@ -97,7 +106,8 @@ impl Default for SynchronousSpec {
         Self {
             mode: SynchronousMode::Off,
             orders: vec![1],
-            w: 300.0,
+            w: 100.0,
+            w_reference_rpm: 5000.0,
             min_speed_rpm: 1000.0,
             engage_rpm: 3000.0,
         }
@@ -109,6 +119,17 @@ impl SynchronousSpec {
     /// 2 pi`, at least that of [`min_speed_rpm`](Self::min_speed_rpm) \[Hz\].
     pub fn followed_hz(&self, omega: f64) -> f64 {
         omega.abs().max(rpm_to_rad_s(self.min_speed_rpm)) / core::f64::consts::TAU
+    }
+
+    /// The process noise of the oscillator states at `omega` \[rad/s\]
+    /// \[N^2\]: [`w`](Self::w) at [`w_reference_rpm`](Self::w_reference_rpm),
+    /// scaled by `(Omega / Omega_ref)^4` (from
+    /// [`min_speed_rpm`](Self::min_speed_rpm) down, the value there): the
+    /// unbalance force grows as `Omega^2`, its variance as `Omega^4`.
+    pub fn w_at(&self, omega: f64) -> f64 {
+        let ratio =
+            self.followed_hz(omega) * core::f64::consts::TAU / rpm_to_rad_s(self.w_reference_rpm);
+        self.w * ratio.powi(4)
     }
 
     /// The harmonic states of a design at `omega` \[rad/s\] for
@@ -135,22 +156,29 @@ impl SynchronousSpec {
                     side: HarmonicSide::Input,
                 })
                 .collect(),
-            w: vec![self.w; self.orders.len()],
+            w: vec![self.w_at(omega); self.orders.len()],
             objective,
         })
     }
 }
 
 /// The bearing forces `k_q s + k_i i` as `C_z x + D_z u` of the coupled
-/// model (`x = [s; ds/dt]` or `[s; ds/dt; i]` with the current loops).
+/// model (`x = [s; ds/dt]` or `[s; ds/dt; i]` with the current loops),
+/// linearised at the levitated operating point: eq (2)'s differential pair
+/// carrying the static current `i_s` (gravity's share over `k_i`) has the
+/// same `k_i` and the stiffness `k_q (1 + (i_s / i0)^2)`.
 fn bearing_force(rotor: &RotorControlSpec) -> (DMatrix<f64>, DMatrix<f64>) {
     let p = rotor.plant.axis_params();
+    let gravity = rotor.plant.gravity_shares();
     let lags = rotor.centralised.model() == CoupledModel::WithCurrentLoops;
     let nx = if lags { 12 } else { 8 };
     let mut c_z = DMatrix::zeros(4, nx);
     let mut d_z = DMatrix::zeros(4, 4);
     for (k, a) in p.iter().enumerate() {
-        c_z[(k, k)] = a.negative_stiffness;
+        // axes [x_A, x_B, y_A, y_B]: gravity acts along y
+        let load = if k >= 2 { gravity[k - 2] } else { 0.0 };
+        let i_s = load / a.force_current_factor;
+        c_z[(k, k)] = a.negative_stiffness * (1.0 + (i_s / a.bias_current).powi(2));
         if lags {
             c_z[(k, 8 + k)] = a.force_current_factor;
         } else {

@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use amb_analysis::flexible_stability::{self as flexible, FlexPoint};
 use amb_analysis::rotor_stability::{first_unstable, sweep, worst, StabilityPoint, Worst};
+use amb_analysis::rotor_stability::{synchronous_sweep, SynchronousPoint};
 use amb_analysis::synchronous;
 use amb_rotor::{Architecture, FlexDesign};
 use amb_rotor::{SynchronousMode, SynchronousSpec};
@@ -137,6 +138,11 @@ pub struct RotorReport {
     /// ([`mode_figures`]; empty for the other scenarios).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub modes: Vec<ModeFigure>,
+    /// Unbalance compensation: its closed loop at matched speed every
+    /// 1000 rpm ([`amb_analysis::rotor_stability::synchronous_sweep`]; the
+    /// same poles for every mode).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub mode_stability: Vec<SynchronousPoint>,
 }
 
 /// A finished run: its architecture and its trace.
@@ -458,6 +464,21 @@ pub fn run_scenario(
             _ => Vec::new(),
         },
         modes: Vec::new(),
+        mode_stability: match setup.runup {
+            Some((_, top)) if setup.synchronous => {
+                let n = (top / 1000.0).ceil().max(0.0) as usize;
+                let sync = SynchronousSpec {
+                    mode: SynchronousMode::CurrentFree,
+                    ..cfg.rotor.synchronous.clone()
+                };
+                synchronous_sweep(
+                    &spec,
+                    &sync,
+                    &(0..=n).map(|k| 1000.0 * k as f64).collect::<Vec<_>>(),
+                )?
+            }
+            _ => Vec::new(),
+        },
     };
     report.modes = mode_figures(&report);
     Ok((report, runs))
@@ -663,6 +684,25 @@ pub fn summary(r: &RotorReport) -> String {
                 ))
             ));
         }
+    }
+    if let Some(w) = r
+        .mode_stability
+        .iter()
+        .min_by(|a, b| a.figures.worst_damping.total_cmp(&b.figures.worst_damping))
+    {
+        let radius = r
+            .mode_stability
+            .iter()
+            .map(|p| p.figures.spectral_radius)
+            .fold(0.0, f64::max);
+        out.push_str(&format!(
+            "  unbalance compensation at matched speed 0-{:.0} rpm: worst closed-loop damping {:.3} ({:.0} Hz at {:.0} rpm), max spectral radius {:.5}\n",
+            r.mode_stability.last().map_or(0.0, |p| p.rpm),
+            w.figures.worst_damping,
+            w.figures.worst_damping_hz,
+            w.rpm,
+            radius
+        ));
     }
     for f in &r.modes {
         out.push_str(&format!(
