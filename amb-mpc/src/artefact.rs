@@ -203,7 +203,7 @@ impl DesignArtefact {
                 order: set.harmonics[0].order,
                 side: set.harmonics[0].side.name(),
                 frequency_hz: set.frequency_hz(set.harmonics[0]),
-                rule: "is not carried by the design artefact (schema 1) nor the embedded run time",
+                rule: "is not carried by the design artefact nor the embedded run time yet",
             }));
         }
         let kalman = &design.kalman;
