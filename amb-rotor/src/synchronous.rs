@@ -1,7 +1,7 @@
 //! Unbalance compensation on the centralised rotor design: harmonic
 //! disturbance states at `h x Omega` on each bearing force
 //! ([`amb_core::harmonic`]), scheduled on the speed grid and turning at the
-//! measured speed ([`Control::follow`](amb_core::traits::Control::follow)),
+//! measured speed ([`Control::follow`]),
 //! with one of three objectives ([`SynchronousMode`]):
 //!
 //! | mode | the 1x part that goes to zero | regulated output |
