@@ -1,7 +1,6 @@
-//! `rotor-unbalance` on the simulated 4-DOF rotor (issue 29's acceptance,
-//! force-free short of it by 0.2 points): over the run-up to 30,000 rpm,
-//! each unbalance-compensation mode leaves at most 10 % of the centralised
-//! design's 1x in its own signal, in every
+//! `rotor-unbalance` on the simulated 4-DOF rotor (issue 29's acceptance):
+//! over the run-up to 30,000 rpm, each unbalance-compensation mode leaves
+//! at most 10 % of the centralised design's 1x in its own signal, in every
 //! 1000 rpm bin from 5000 rpm (current-free: the control currents;
 //! force-free: the bearing forces) or from 3000 rpm (centring: the orbit
 //! at the sensors), with no touchdown and the orbit inside the backup
@@ -36,12 +35,8 @@ fn each_mode_removes_its_1x_over_the_run_up() {
     }
     assert_eq!(report.modes.len(), 3);
     for m in &report.modes {
-        // the acceptance is 10 %; force-free measures 10.2 %: the coils'
-        // back-EMF, which the design's current-loop model leaves out, moves
-        // the true bearing force (8.8 % with `[rotor.plant] back_emf = false`)
-        let bound = if m.mode == "force-free" { 0.11 } else { 0.10 };
         assert!(
-            m.worst_ratio <= bound,
+            m.worst_ratio <= 0.10,
             "{}: 1x {} {:.1} % of the baseline's at {} rpm",
             m.mode,
             m.signal,

@@ -83,7 +83,7 @@ pub struct SynchronousSpec {
     /// 15 %, the default's 1600 N^2 there about 20 %); a constant 300 N^2
     /// gives 38 % at 5000 rpm but 1.6 % at 30,000. On
     /// the 3 s run-up to 30,000 rpm the default leaves at most 6.7 %
-    /// (current-free), 10.2 % (force-free) and 7.4 % (centring) of the
+    /// (current-free), 8.8 % (force-free) and 7.4 % (centring) of the
     /// baseline's 1x in a speed bin: slower states lag the unbalance force,
     /// faster ones let the sensor noise in.
     pub w: f64,
@@ -166,7 +166,12 @@ impl SynchronousSpec {
 /// model (`x = [s; ds/dt]` or `[s; ds/dt; i]` with the current loops),
 /// linearised at the levitated operating point: eq (2)'s differential pair
 /// carrying the static current `i_s` (gravity's share over `k_i`) has the
-/// same `k_i` and the stiffness `k_q (1 + (i_s / i0)^2)`.
+/// same `k_i` and the stiffness `k_q (1 + (i_s / i0)^2)`. With the coils'
+/// back-EMF (`+-k_m v / 2`, which the current-loop model of the design
+/// leaves out) the PI loops let the true control current fall behind the
+/// model's by `k_m v / (2 K_p)`, so the force carries `-k_i k_m / (2 K_p)`
+/// on the velocity (force-free leaves 8.8 % of the baseline's 1x force with
+/// it, 10.2 % without).
 fn bearing_force(rotor: &RotorControlSpec) -> (DMatrix<f64>, DMatrix<f64>) {
     let p = rotor.plant.axis_params();
     let gravity = rotor.plant.gravity_shares();
@@ -181,6 +186,12 @@ fn bearing_force(rotor: &RotorControlSpec) -> (DMatrix<f64>, DMatrix<f64>) {
         c_z[(k, k)] = a.negative_stiffness * (1.0 + (i_s / a.bias_current).powi(2));
         if lags {
             c_z[(k, 8 + k)] = a.force_current_factor;
+            if rotor.plant.back_emf {
+                // the coils' back-EMF +-k_m v / 2 against the PI loops' gain:
+                // the true control current lags the model's by k_m v / (2 K_p)
+                c_z[(k, 4 + k)] = -a.force_current_factor * a.back_emf_factor
+                    / (2.0 * rotor.plant.current_loop.kp);
+            }
         } else {
             d_z[(k, k)] = a.force_current_factor;
         }
