@@ -22,7 +22,8 @@ use nalgebra::{dmatrix, dvector, DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
-fn model() -> AugmentedModel {
+/// Eq (7) with Table 1's mass, `k_i` and `k_q`.
+fn plant() -> ContinuousLti {
     let (m, ki, kq) = (3.41, 13.65, 11400.0);
     let ss = StateSpace::new(
         dmatrix![0.0, 1.0; kq / m, 0.0],
@@ -32,7 +33,11 @@ fn model() -> AugmentedModel {
         dmatrix![0.0],
     )
     .unwrap();
-    AugmentedModel::new(zoh(&ContinuousLti::new(ss), 200e-6).unwrap()).unwrap()
+    ContinuousLti::new(ss)
+}
+
+fn model() -> AugmentedModel {
+    AugmentedModel::new(zoh(&plant(), 200e-6).unwrap()).unwrap()
 }
 
 fn settings() -> MpcSettings {
@@ -58,8 +63,18 @@ fn period<B: MpcBackend>(
     x0: [f64; 2],
 ) {
     let m = model();
-    let mut ctl = design.controller(kalman(&m), backend).unwrap();
-    let (x0, d0) = (dvector![x0[0], x0[1]], dvector![0.0]);
+    time_period(c, name, design.controller(kalman(&m), backend).unwrap(), x0);
+}
+
+/// Benchmarks one period of `ctl` from the estimate `x0` and no
+/// disturbance (reset before each period).
+fn time_period<B: MpcBackend>(
+    c: &mut Criterion,
+    name: &str,
+    mut ctl: amb_mpc::OffsetFreeMpc<SteadyStateKalman, B>,
+    x0: [f64; 2],
+) {
+    let (x0, d0) = (dvector![x0[0], x0[1]], DVector::zeros(ctl.dims().nd));
     let (r, y) = (dvector![0.0], dvector![x0[0]]);
     let mut u = DVector::zeros(1);
     ctl.estimator_mut().reset(&x0, &d0).unwrap();
@@ -79,17 +94,6 @@ fn period<B: MpcBackend>(
 /// One period of the OF-MPC with a 1x harmonic disturbance state at 120 Hz
 /// (input side, centring) beside the constant one, from the estimate `x0`.
 fn harmonic_period(c: &mut Criterion, name: &str, x0: [f64; 2]) {
-    let (m, ki, kq) = (3.41, 13.65, 11400.0);
-    let plant = ContinuousLti::new(
-        StateSpace::new(
-            dmatrix![0.0, 1.0; kq / m, 0.0],
-            dmatrix![0.0; ki / m],
-            dmatrix![0.0; 1.0 / m],
-            dmatrix![1.0, 0.0],
-            dmatrix![0.0],
-        )
-        .unwrap(),
-    );
     let spec = amb_mpc::OfMpcSpec {
         harmonic: Some(amb_mpc::HarmonicSpec::single(
             120.0,
@@ -100,24 +104,9 @@ fn harmonic_period(c: &mut Criterion, name: &str, x0: [f64; 2]) {
         ..amb_mpc::OfMpcSpec::default()
     };
     let design = spec
-        .design(&plant, 6e-4, amb_mpc::Formulation::OffsetFree)
+        .design(&plant(), 6e-4, amb_mpc::Formulation::OffsetFree)
         .unwrap();
-    let mut ctl = design.controller().unwrap();
-    let (x0, d0) = (dvector![x0[0], x0[1]], DVector::zeros(3));
-    let (r, y) = (dvector![0.0], dvector![x0[0]]);
-    let mut u = DVector::zeros(1);
-    ctl.estimator_mut().reset(&x0, &d0).unwrap();
-    let st = ctl.step(&r, &y, &mut u);
-    println!(
-        "{name}: solve outcome {:?}, {} iterations",
-        st.solve.outcome, st.solve.iterations
-    );
-    c.bench_function(name, |b| {
-        b.iter(|| {
-            ctl.estimator_mut().reset(&x0, &d0).unwrap();
-            black_box(ctl.step(black_box(&r), black_box(&y), &mut u))
-        })
-    });
+    time_period(c, name, design.controller().unwrap(), x0);
 }
 
 /// Solve-time distribution of `solve` over seeded random states.

@@ -207,21 +207,11 @@ impl RotorControlSpec {
         synchronous: &SynchronousSpec,
         omega: f64,
     ) -> Result<OfMpcDesign, MpcError> {
-        let axis = OfMpcSpec {
-            harmonic: None,
+        let spec = OfMpcSpec {
+            harmonic: synchronous.harmonic(self, omega),
             ..self.centralised.spec(&self.axis)
         };
-        let mut spec = axis.replicated(4);
-        spec.harmonic = synchronous.harmonic(self, omega);
-        let lti = match self.centralised.model() {
-            CoupledModel::Rigid => self.plant.model_at(omega)?.lti,
-            CoupledModel::WithCurrentLoops => self.plant.model_with_current_loops_at(omega)?,
-        };
-        spec.design(
-            &lti,
-            self.plant.actuator.nominal_gap,
-            amb_mpc::Formulation::OffsetFree,
-        )
+        crate::compose::coupled_design(&self.plant, &spec, omega, self.centralised.model())
     }
 
     /// The centralised controller with the unbalance compensation of
