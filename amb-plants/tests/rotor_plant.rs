@@ -233,3 +233,52 @@ fn small_motion_follows_the_linear_model_with_current_loops() {
     assert!(peak > 5e-6, "the motion must grow: {peak:e}");
     assert!(worst < 0.02 * peak, "{worst:e} vs {peak:e}");
 }
+
+/// Sensor runout turns with the rotor: a rotor held at the centre (no
+/// gravity, no unbalance, no current) spinning at 15,000 rpm reads exactly
+/// the runout of a 5 um 1x and a 2 um 2x track at its angle `Omega t`,
+/// and the true displacement stays zero; the flexible plant's sensors read
+/// the same runout.
+#[test]
+fn sensors_read_the_runout_at_the_rotor_angle() {
+    use amb_plants::rotor::runout::runout_at;
+    use amb_plants::rotor::RunoutHarmonic;
+    let omega = 15_000.0 * std::f64::consts::TAU / 60.0;
+    let runout = vec![
+        RunoutHarmonic::track(1, [5e-6, 5e-6], [0.0, 1.0]),
+        RunoutHarmonic::track(2, [2e-6, 2e-6], [0.5, -0.5]),
+    ];
+    let mut cfg = quiet();
+    cfg.gravity = 0.0;
+    cfg.spin.command = SpinProfile::constant(omega);
+    cfg.runout = runout.clone();
+    let mut flex_cfg = amb_plants::flexible::FlexibleAmbConfig::default();
+    flex_cfg.rigid = cfg.clone();
+    let mut rigid = RotorAmb::new(cfg).unwrap();
+    let mut flex = amb_plants::flexible::FlexibleRotorAmb::new(flex_cfg).unwrap();
+    let u = DVector::zeros(4);
+    let mut y = DVector::zeros(4);
+    let mut worst = [0.0f64; 2];
+    for _ in 0..500 {
+        rigid.step(&u, 200e-6);
+        rigid.measure(&mut y);
+        let st = rigid.state();
+        let expected = runout_at(&runout, omega * st.t);
+        for k in 0..4 {
+            worst[0] = worst[0].max((y[k] - st.displacement[k] - expected[k]).abs());
+        }
+        flex.step(&u, 200e-6);
+        flex.measure(&mut y);
+        let s = flex.sensor_displacements();
+        let expected = runout_at(&runout, omega * flex.state().t);
+        for k in 0..4 {
+            worst[1] = worst[1].max((y[k] - s[k] - expected[k]).abs());
+        }
+    }
+    // 0.1 s is 157 rad of spin; rapier's rotation falls behind Omega t by
+    // 1.3e-5 of it (its quaternion step), 1.3e-3 rad, which the runout
+    // (9 um of h a) turns into 1.1e-8 m; the flexible plant integrates the
+    // angle exactly
+    assert!(worst[0] < 1.5e-8, "rigid: {:e} m", worst[0]);
+    assert!(worst[1] < 1e-12, "flexible: {:e} m", worst[1]);
+}

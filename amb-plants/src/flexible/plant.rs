@@ -351,7 +351,8 @@ impl FlexibleRotorAmb {
             && s_now.iter().all(|x| x.abs() < gap)
             && self.axes.finite());
         let ys = self.sensor_displacements();
-        self.axes.track(&ys, h);
+        let runout = crate::rotor::runout::runout_at(&self.cfg.rigid.runout, self.angle);
+        self.axes.track(&ys, &runout, h);
         self.t += h;
         self.contact[0] || self.contact[1]
     }

@@ -96,12 +96,13 @@ impl Axes {
         self.0.iter().all(|ax| ax.i.iter().all(|i| i.is_finite()))
     }
 
-    /// The sensors follow the displacements `s` \[m\] over `h` \[s\] (a
-    /// non-finite one is skipped).
-    pub(crate) fn track(&mut self, s: &[f64; 4], h: f64) {
-        for (ax, &sk) in self.0.iter_mut().zip(s) {
+    /// The sensors follow the displacements `s` plus the runout `runout`
+    /// under them \[m\] over `h` \[s\] (a non-finite displacement is
+    /// skipped).
+    pub(crate) fn track(&mut self, s: &[f64; 4], runout: &[f64; 4], h: f64) {
+        for ((ax, &sk), &rk) in self.0.iter_mut().zip(s).zip(runout) {
             if sk.is_finite() {
-                ax.sensor.track(sk, h);
+                ax.sensor.track(sk + rk, h);
             }
         }
     }

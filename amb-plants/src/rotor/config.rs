@@ -6,6 +6,7 @@ use amb_core::{validate, CoreError, Result};
 
 use super::linear::{rotor_model, RotorModel};
 use super::params::RotorParams;
+use super::runout::RunoutHarmonic;
 use crate::one_dof::{CurrentLoopParams, OneDofParams, SensorParams};
 use crate::schedule::Schedule;
 
@@ -190,6 +191,10 @@ pub struct RotorAmbConfig {
     pub unbalance_eccentricity: f64,
     /// Back-EMF in the coils.
     pub back_emf: bool,
+    /// Sensor runout, turning with the rotor (`[[rotor.plant.runout]]`;
+    /// none by default): each component adds `a cos(h theta + phi)` to a
+    /// sensor's reading ([`super::runout`]).
+    pub runout: Vec<RunoutHarmonic>,
     /// External loads at the bearings `[F_xA, F_xB, F_yA, F_yB]` \[N\].
     #[cfg_attr(feature = "serde", serde(skip))]
     pub external_force: [Schedule; 4],
@@ -215,6 +220,7 @@ impl Default for RotorAmbConfig {
             spin: SpinDrive::default(),
             unbalance_eccentricity: 0.8e-6,
             back_emf: true,
+            runout: Vec::new(),
             external_force: Default::default(),
             initial_offset: [0.0, 0.0],
         }
@@ -271,6 +277,7 @@ impl RotorAmbConfig {
                 rule: "must be smaller than the backup clearance (the centre of mass lies inside the rotor's journal)",
             });
         }
+        super::runout::validate_runout(&self.runout, b.clearance)?;
         let [x, y] = self.initial_offset;
         if !(x.is_finite() && y.is_finite() && x.hypot(y) <= b.clearance) {
             return Err(CoreError::InvalidParameter {

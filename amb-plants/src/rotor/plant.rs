@@ -305,7 +305,10 @@ impl RotorAmb {
         self.diverged = !(s_now.iter().chain(&v_now).all(|x| x.is_finite())
             && s_now.iter().all(|x| x.abs() < gap)
             && self.axes.finite());
-        self.axes.track(&s_now, h);
+        // the body turns by its spin over the periods since its last step
+        let theta = self.body.spin_angle() + self.body.spin() * (self.pending as f64 * h);
+        let runout = super::runout::runout_at(&self.cfg.runout, theta);
+        self.axes.track(&s_now, &runout, h);
         self.t += h;
         touched
     }

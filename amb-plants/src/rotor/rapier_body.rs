@@ -136,6 +136,15 @@ impl RapierRotor {
         self.world.bodies[self.body].position().rotation * Vector::Z
     }
 
+    /// The rotor's angle of rotation \[rad\] in `(-pi, pi]`: the direction of
+    /// its body `x` (the unbalance's) in the bearing plane, `atan2` of its
+    /// world `y` and `x` components (exact for an untilted rotor, the
+    /// tilt's second order off otherwise).
+    pub fn spin_angle(&self) -> f64 {
+        let bx = self.world.bodies[self.body].position().rotation * Vector::X;
+        bx.y.atan2(bx.x)
+    }
+
     /// Spin rate about the rotor's own axis \[rad/s\].
     pub fn spin(&self) -> f64 {
         self.world.bodies[self.body].angvel().dot(self.axis())
