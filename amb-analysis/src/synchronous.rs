@@ -27,8 +27,35 @@ pub const MIN_REVOLUTIONS: f64 = crate::tone::MIN_PERIODS;
 /// `samples` (in time order), or `None` when they span fewer than
 /// [`MIN_REVOLUTIONS`] or the fit is singular.
 pub fn amplitudes<S: RotorSample>(samples: &[S]) -> Option<[f64; 4]> {
+    let phi = spin_angle(samples)?;
+    let mut out = [0.0; 4];
+    for (k, amp) in out.iter_mut().enumerate() {
+        let (a, b, _) = crate::tone::fit(&phi, |i| samples[i].s()[k])?;
+        *amp = a.hypot(b);
+    }
+    out.iter().all(|a| a.is_finite()).then_some(out)
+}
+
+/// The amplitudes of the harmonics `orders` (`h x` the spin) of each axis
+/// `[x_A, x_B, y_A, y_B]` \[m\] over `samples`, fitted jointly with a
+/// constant ([`crate::tone::fit_orders`]; a 2x runout does not leak into
+/// the 1x figure), one entry per order; `None` as for [`amplitudes`].
+pub fn order_amplitudes<S: RotorSample>(samples: &[S], orders: &[u32]) -> Option<Vec<[f64; 4]>> {
+    let phi = spin_angle(samples)?;
+    let mut out = vec![[0.0; 4]; orders.len()];
+    for k in 0..4 {
+        let amps = crate::tone::fit_orders(&phi, |i| samples[i].s()[k], orders)?;
+        for (o, a) in out.iter_mut().zip(amps) {
+            o[k] = a;
+        }
+    }
+    Some(out)
+}
+
+/// The spin angle at each sample, from 0 at the first (the trapezoidal
+/// rule over the recorded speed) \[rad\].
+fn spin_angle<S: RotorSample>(samples: &[S]) -> Option<Vec<f64>> {
     let first = samples.first()?;
-    // phi by the trapezoidal rule over the recorded speed
     let mut phi = Vec::with_capacity(samples.len());
     let (mut angle, mut last) = (0.0, first);
     for x in samples {
@@ -36,12 +63,7 @@ pub fn amplitudes<S: RotorSample>(samples: &[S]) -> Option<[f64; 4]> {
         phi.push(angle);
         last = x;
     }
-    let mut out = [0.0; 4];
-    for (k, amp) in out.iter_mut().enumerate() {
-        let (a, b, _) = crate::tone::fit(&phi, |i| samples[i].s()[k])?;
-        *amp = a.hypot(b);
-    }
-    out.iter().all(|a| a.is_finite()).then_some(out)
+    Some(phi)
 }
 
 /// Per bearing `[A, B]`: the RMS of the x and y 1× amplitudes \[m\] (the

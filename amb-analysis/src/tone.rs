@@ -38,6 +38,44 @@ pub fn fit(phi: &[f64], values: impl Fn(usize) -> f64) -> Option<(f64, f64, f64)
         .then_some((c[0], c[1], c[2]))
 }
 
+/// The amplitudes of the harmonics `orders` (each `h`: `a_h cos(h phi) +
+/// b_h sin(h phi)`) of `values[k]` against `phi[k]`, fitted jointly with a
+/// constant, in the order given; `None` as for [`fit`] (the span counted
+/// in periods of the lowest order), or when `orders` is empty, holds a 0 or
+/// a repeated order.
+pub fn fit_orders(phi: &[f64], values: impl Fn(usize) -> f64, orders: &[u32]) -> Option<Vec<f64>> {
+    let (first, last) = (*phi.first()?, *phi.last()?);
+    let lowest = *orders.iter().min()?;
+    let span = (last - first) * lowest as f64;
+    let repeated = orders
+        .iter()
+        .enumerate()
+        .any(|(i, h)| orders[..i].contains(h));
+    if lowest == 0 || repeated || span.is_nan() || span.abs() < MIN_PERIODS * core::f64::consts::TAU
+    {
+        return None;
+    }
+    let n = 2 * orders.len() + 1;
+    let mut normal = nalgebra::DMatrix::<f64>::zeros(n, n);
+    let mut rhs = nalgebra::DVector::<f64>::zeros(n);
+    let mut v = nalgebra::DVector::<f64>::zeros(n);
+    for (k, &p) in phi.iter().enumerate() {
+        for (j, &h) in orders.iter().enumerate() {
+            let (sin, cos) = (h as f64 * p).sin_cos();
+            v[2 * j] = cos;
+            v[2 * j + 1] = sin;
+        }
+        v[n - 1] = 1.0;
+        normal.ger(1.0, &v, &v, 1.0);
+        rhs.axpy(values(k), &v, 1.0);
+    }
+    let c = normal.lu().solve(&rhs)?;
+    let amps: Vec<f64> = (0..orders.len())
+        .map(|j| c[2 * j].hypot(c[2 * j + 1]))
+        .collect();
+    amps.iter().all(|a| a.is_finite()).then_some(amps)
+}
+
 /// The amplitude of the `f_hz` \[Hz\] tone in `x` sampled at times `t` \[s\]
 /// (units of `x`); `None` as for [`fit`].
 pub fn amplitude(t: &[f64], x: &[f64], f_hz: f64) -> Option<f64> {
@@ -69,5 +107,27 @@ mod tests {
         assert!((a - 3e-6).abs() < 1e-8, "{a:e}");
         assert!(amplitude(&t[..10], &x[..10], 120.0).is_none());
         assert!(amplitude(&t, &x, 0.0).is_none());
+    }
+
+    /// A 1x and a 2x component with an offset: the joint fit returns both
+    /// amplitudes; a stretch of under three periods, an order 0 and a
+    /// repeated order are refused.
+    #[test]
+    fn fits_two_orders_jointly() {
+        let phi: Vec<f64> = (0..3000)
+            .map(|k| 0.013 * k as f64 + 1e-6 * (k * k) as f64)
+            .collect();
+        let x = |k: usize| 5e-6 * (phi[k] + 0.3).cos() + 2e-6 * (2.0 * phi[k] - 1.1).cos() + 4e-6;
+        let a = fit_orders(&phi, x, &[1, 2]).unwrap();
+        assert!(
+            (a[0] - 5e-6).abs() < 1e-15 && (a[1] - 2e-6).abs() < 1e-15,
+            "{a:?}"
+        );
+        let b = fit_orders(&phi, x, &[2, 1]).unwrap();
+        assert!((b[0] - 2e-6).abs() < 1e-15, "{b:?}");
+        assert!(fit_orders(&phi[..100], x, &[1, 2]).is_none());
+        assert!(fit_orders(&phi, x, &[0, 2]).is_none());
+        assert!(fit_orders(&phi, x, &[2, 2]).is_none());
+        assert!(fit_orders(&phi, x, &[]).is_none());
     }
 }

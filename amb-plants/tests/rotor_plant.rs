@@ -252,22 +252,24 @@ fn sensors_read_the_runout_at_the_rotor_angle() {
     cfg.gravity = 0.0;
     cfg.spin.command = SpinProfile::constant(omega);
     cfg.runout = runout.clone();
-    let mut flex_cfg = amb_plants::flexible::FlexibleAmbConfig::default();
-    flex_cfg.rigid = cfg.clone();
+    let flex_cfg = amb_plants::flexible::FlexibleAmbConfig {
+        rigid: cfg.clone(),
+        ..Default::default()
+    };
     let mut rigid = RotorAmb::new(cfg).unwrap();
     let mut flex = amb_plants::flexible::FlexibleRotorAmb::new(flex_cfg).unwrap();
     let u = DVector::zeros(4);
     let mut y = DVector::zeros(4);
     let mut worst = [0.0f64; 2];
     for _ in 0..500 {
-        rigid.step(&u, 200e-6);
+        assert!(!rigid.step(&u, 200e-6).diverged);
         rigid.measure(&mut y);
         let st = rigid.state();
         let expected = runout_at(&runout, omega * st.t);
         for k in 0..4 {
             worst[0] = worst[0].max((y[k] - st.displacement[k] - expected[k]).abs());
         }
-        flex.step(&u, 200e-6);
+        assert!(!flex.step(&u, 200e-6).diverged);
         flex.measure(&mut y);
         let s = flex.sensor_displacements();
         let expected = runout_at(&runout, omega * flex.state().t);

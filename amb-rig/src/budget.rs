@@ -274,9 +274,14 @@ pub fn estimate(
             let rpm = s.runup.map_or(cfg.rotor.speed_rpm, |(_, top)| {
                 top.abs().max(cfg.rotor.speed_rpm.abs())
             });
-            // two architectures, or the centralised design and its three
-            // unbalance-compensation modes (each a grid of designs)
-            let (runs, grids) = if s.synchronous { (4, 4.0) } else { (2, 1.0) };
+            // two architectures, the centralised design and its three
+            // unbalance-compensation modes (each a grid of designs), or it
+            // and its runout rejection
+            let (runs, grids) = match (s.synchronous, s.runout) {
+                (true, _) => (4, 4.0),
+                (false, true) => (2, 2.0),
+                (false, false) => (2, 1.0),
+            };
             for _ in 0..runs {
                 e.extend(rotor_run(cfg, s.duration, rpm));
             }

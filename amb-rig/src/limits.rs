@@ -158,6 +158,15 @@ pub const ROTOR_SYNCHRONOUS: &[Limit] = &[
     pos("w_reference_rpm", 0.0, 2e5, "rpm", "the speed at which the oscillators' process noise is w"),
     pos("min_speed_rpm", 0.0, 2e5, "rpm", "lowest speed the oscillators follow (they hold it below)"),
     lim("engage_rpm", 0.0, 2e5, "rpm", "the mode's objective from this speed up; below it (the fade-in band) every mode centres the rotor at 1x"),
+    lim("runout_orders", 1.0, 16.0, "-", "orders h of the runout states on every sensor with runout = \"reject\" (an order may carry a force state or a runout state, not both)"),
+    pos("w_runout", 0.0, 1e-6, "m^2", "process-noise variance of each runout state (1e-11: damping of their poles 7-20 %)"),
+];
+
+/// `[[rotor.plant.runout]]` ([`RunoutHarmonic`](amb_plants::rotor::RunoutHarmonic)).
+pub const ROTOR_RUNOUT: &[Limit] = &[
+    lim("order", 1.0, 16.0, "-", "the runout component turns at h times the spin"),
+    lim("amplitude", 0.0, 1e-3, "m", "per sensor [x_A, x_B, y_A, y_B]; their sum at a sensor must stay below the backup clearance"),
+    lim("phase", -100.0, 100.0, "rad", "per sensor at rotor angle 0 (any angle; a track's y sensor lags its x sensor by h pi / 2)"),
 ];
 
 /// `[scenarios]`.
@@ -328,6 +337,7 @@ pub const SECTIONS: &[(&str, &[Limit])] = &[
     ("rotor.flexible_control", FLEXIBLE_CONTROL),
     ("rotor.synchronous", ROTOR_SYNCHRONOUS),
     ("rotor.plant", ROTOR_PLANT),
+    ("rotor.plant.runout", ROTOR_RUNOUT),
     ("rotor.plant.rotor", ROTOR_GEOMETRY),
     ("rotor.plant.actuator", ELECTROMAGNET),
     ("rotor.plant.current_loop", CURRENT_LOOP),
@@ -409,6 +419,12 @@ fn walk(section: &str, table: &toml::Table) -> Result<(), ConfigError> {
                 for t in items.iter().filter_map(toml::Value::as_table) {
                     walk(&path, t)?;
                 }
+                continue;
+            }
+            // an empty array of tables (no `[[section]]` given)
+            toml::Value::Array(items)
+                if items.is_empty() && SECTIONS.iter().any(|(s, _)| *s == path) =>
+            {
                 continue;
             }
             toml::Value::Array(items) => items

@@ -593,6 +593,11 @@ fn every_key_refuses_values_outside_its_range() {
         amb_core::harmonic::HarmonicSide::Input,
         1.0,
     ));
+    with_optional.rotor.plant.runout = vec![amb_plants::rotor::RunoutHarmonic::track(
+        1,
+        [1e-6, 1e-6],
+        [0.0, 0.0],
+    )];
     let defaults = toml::Table::try_from(with_optional).unwrap();
     let mut checked = 0;
     for (section, limits) in amb_rig::limits::SECTIONS {
@@ -605,9 +610,9 @@ fn every_key_refuses_values_outside_its_range() {
             };
         }
         for l in *limits {
-            // `orders` is a list of unsigned integers
-            let integer =
-                matches!(t.get(l.name), Some(toml::Value::Integer(_))) || l.name == "orders";
+            // `orders` and `runout_orders` are lists of unsigned integers
+            let integer = matches!(t.get(l.name), Some(toml::Value::Integer(_)))
+                || matches!(l.name, "orders" | "runout_orders");
             let below = if l.above_min {
                 l.min
             } else if l.min > 0.0 {
@@ -641,7 +646,10 @@ fn every_key_refuses_values_outside_its_range() {
                     ("rotor.synchronous", "w") => written.clone(),
                     (_, "q") => format!("[{written}, 0.1]"),
                     (_, "w") => format!("[{written}, 4e-10, 1.0]"),
-                    (_, "speed_grid_rpm" | "orders") => format!("[{written}]"),
+                    (_, "speed_grid_rpm" | "orders" | "runout_orders") => format!("[{written}]"),
+                    ("rotor.plant.runout", "amplitude" | "phase") => {
+                        format!("[{written}, 0.0, 0.0, 0.0]")
+                    }
                     (_, "sensor_z" | "backup_z" | "q_bending" | "w_bending") => {
                         format!("[{written}, 0.0]")
                     }
@@ -675,6 +683,19 @@ fn every_key_refuses_values_outside_its_range() {
                             l.name
                         ),
                     ),
+                    "rotor.plant.runout" => {
+                        let mut fields = [
+                            ("order", "1".to_string()),
+                            ("amplitude", "[0.0, 0.0, 0.0, 0.0]".to_string()),
+                            ("phase", "[0.0, 0.0, 0.0, 0.0]".to_string()),
+                        ];
+                        for f in fields.iter_mut().filter(|(k, _)| *k == l.name) {
+                            f.1 = value.clone();
+                        }
+                        let lines: Vec<String> =
+                            fields.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+                        format!("[[rotor.plant.runout]]\n{}\n", lines.join("\n"))
+                    }
                     _ => format!("[{section}]\n{} = {value}\n", l.name),
                 };
                 let key = format!("{section}.{}", l.name);

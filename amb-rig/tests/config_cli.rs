@@ -322,13 +322,23 @@ fn every_key_has_a_documented_range() {
         amb_core::harmonic::HarmonicSide::Input,
         1.0,
     ));
+    with_optional.rotor.plant.runout = vec![amb_plants::rotor::RunoutHarmonic::track(
+        1,
+        [1e-6, 1e-6],
+        [0.0, 0.0],
+    )];
     let table = toml::Table::try_from(with_optional).unwrap();
     for (section, limits) in amb_rig::limits::SECTIONS {
-        if *section == "controller.harmonic.harmonics" {
+        let arrays = [
+            (
+                "controller.harmonic.harmonics",
+                &table["controller"]["harmonic"]["harmonics"],
+            ),
+            ("rotor.plant.runout", &table["rotor"]["plant"]["runout"]),
+        ];
+        if let Some((_, array)) = arrays.iter().find(|(s, _)| s == section) {
             // an array of tables: its entries carry the keys
-            let h = table["controller"]["harmonic"]["harmonics"]
-                .as_array()
-                .unwrap();
+            let h = array.as_array().unwrap();
             for l in *limits {
                 assert!(
                     h[0].as_table().unwrap().contains_key(l.name),

@@ -44,4 +44,4 @@ pub use error::RotorError;
 pub use flexible::{FlexDesign, FlexibleSpec};
 pub use spec::RotorControlSpec;
 pub use speed::rpm_to_rad_s;
-pub use synchronous::{SpeedFollowing, SynchronousMode, SynchronousSpec};
+pub use synchronous::{RunoutMode, SpeedFollowing, SynchronousMode, SynchronousSpec};

@@ -63,6 +63,34 @@ impl SynchronousMode {
     }
 }
 
+/// What the loop does with the sensor runout it estimates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
+pub enum RunoutMode {
+    /// No runout states: the loop treats the runout as rotor motion and
+    /// follows it.
+    #[default]
+    Off,
+    /// Output-side harmonic states on every sensor at the
+    /// [`runout_orders`](SynchronousSpec::runout_orders): the estimated
+    /// runout is taken out of the measurement before the loop acts on it.
+    Reject,
+}
+
+impl RunoutMode {
+    /// `off` or `reject`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Off => "off",
+            Self::Reject => "reject",
+        }
+    }
+}
+
 /// The unbalance compensation of the centralised design (`[rotor.synchronous]`).
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(
@@ -99,6 +127,26 @@ pub struct SynchronousSpec {
     /// current-free or force-free notch near the open-loop unstable poles
     /// of the bearings would remove the stiffness that holds the rotor.
     pub engage_rpm: f64,
+    /// Sensor-runout rejection (default off).
+    pub runout: RunoutMode,
+    /// Orders `h` of the runout states on every sensor (default `[1,
+    /// 2]`). One sensor cannot tell a 1x runout from the 1x orbit an
+    /// unbalance force causes (the PBH test at `e^{j Omega Ts}` fails), so
+    /// an order may carry a force ([`orders`](Self::orders), with a mode)
+    /// or a runout, not both: the design refuses the pair with
+    /// [`CoreError::Harmonic`](amb_core::CoreError::Harmonic). A 1x runout
+    /// state takes the whole 1x of the measurement for runout: the loop
+    /// then leaves the rotor to spin about its inertia axis, as
+    /// current-free does.
+    pub runout_orders: Vec<u32>,
+    /// Process-noise variance of each runout state \[m^2\] (default
+    /// 1e-11), the same at every speed: a runout does not grow with the
+    /// speed, and the damping ratio of its states' closed-loop poles falls
+    /// only slowly with their frequency (the 2x states, the lighter damped,
+    /// have about 7 % at 30,000 rpm and 20 % at 1000 rpm with the
+    /// default; a hundredth of it gives a tenth of those, and a narrower
+    /// notch with less sensor noise in the estimate).
+    pub w_runout: f64,
 }
 
 impl Default for SynchronousSpec {
@@ -110,6 +158,9 @@ impl Default for SynchronousSpec {
             w_reference_rpm: 5000.0,
             min_speed_rpm: 1000.0,
             engage_rpm: 3000.0,
+            runout: RunoutMode::Off,
+            runout_orders: vec![1, 2],
+            w_runout: 1e-11,
         }
     }
 }
@@ -132,12 +183,36 @@ impl SynchronousSpec {
         self.w * ratio.powi(4)
     }
 
+    /// Refuses an order that carries both a force state (a mode is on)
+    /// and a runout state (`runout = reject`), with
+    /// [`CoreError::Harmonic`](amb_core::CoreError::Harmonic) naming it.
+    pub fn check_orders(&self, omega: f64) -> Result<(), MpcError> {
+        if self.mode == SynchronousMode::Off || self.runout == RunoutMode::Off {
+            return Ok(());
+        }
+        match self.orders.iter().find(|h| self.runout_orders.contains(h)) {
+            Some(&order) => Err(amb_core::CoreError::Harmonic {
+                order,
+                side: "output",
+                frequency_hz: order as f64 * self.followed_hz(omega),
+                rule: "carries an unbalance mode's force state and a runout state: one sensor cannot \
+                       tell the orbit of a force from a runout at one frequency (PBH); take the order \
+                       out of orders or of runout_orders",
+            }
+            .into()),
+            None => Ok(()),
+        }
+    }
+
     /// The harmonic states of a design at `omega` \[rad/s\] for
-    /// `rotor`'s coupled model (`None` when the mode is off).
+    /// `rotor`'s coupled model: the mode's force states, then the runout
+    /// states (`None` when both are off).
     pub fn harmonic(&self, rotor: &RotorControlSpec, omega: f64) -> Option<HarmonicSpec> {
         let engaged = omega.abs() >= rpm_to_rad_s(self.engage_rpm);
         let objective = match self.mode {
-            SynchronousMode::Off => return None,
+            SynchronousMode::Off if self.runout == RunoutMode::Off => return None,
+            // runout states only: no force states for an objective to act on
+            SynchronousMode::Off => HarmonicObjective::Centring,
             _ if !engaged => HarmonicObjective::Centring,
             SynchronousMode::CurrentFree => HarmonicObjective::InputFree,
             SynchronousMode::Centring => HarmonicObjective::Centring,
@@ -146,17 +221,27 @@ impl SynchronousSpec {
                 HarmonicObjective::Output { c_z, d_z }
             }
         };
+        let forces: &[u32] = if self.mode == SynchronousMode::Off {
+            &[]
+        } else {
+            &self.orders
+        };
+        let runouts: &[u32] = if self.runout == RunoutMode::Off {
+            &[]
+        } else {
+            &self.runout_orders
+        };
+        let harmonic = |order, side| Harmonic { order, side };
         Some(HarmonicSpec {
             fundamental_hz: self.followed_hz(omega),
-            harmonics: self
-                .orders
+            harmonics: forces
                 .iter()
-                .map(|&order| Harmonic {
-                    order,
-                    side: HarmonicSide::Input,
-                })
+                .map(|&h| harmonic(h, HarmonicSide::Input))
+                .chain(runouts.iter().map(|&h| harmonic(h, HarmonicSide::Output)))
                 .collect(),
-            w: vec![self.w_at(omega); self.orders.len()],
+            w: std::iter::repeat_n(self.w_at(omega), forces.len())
+                .chain(std::iter::repeat_n(self.w_runout, runouts.len()))
+                .collect(),
             objective,
         })
     }
@@ -207,6 +292,7 @@ impl RotorControlSpec {
         synchronous: &SynchronousSpec,
         omega: f64,
     ) -> Result<OfMpcDesign, MpcError> {
+        synchronous.check_orders(omega)?;
         let spec = OfMpcSpec {
             harmonic: synchronous.harmonic(self, omega),
             ..self.centralised.spec(&self.axis)

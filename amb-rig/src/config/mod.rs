@@ -102,6 +102,18 @@ impl RigConfig {
                     out.push_str(&format!("# {}: {}\n", l.range(), l.why));
                 } else if key == "form" {
                     out.push_str("# \"predictor\" (eq 13, the paper) or \"filter\"\n");
+                } else if section == "rotor.synchronous" && key == "mode" {
+                    out.push_str(
+                        "# \"off\", \"current-free\", \"force-free\" or \"centring\": what the unbalance compensation keeps free of the 1x\n",
+                    );
+                } else if section == "rotor.synchronous" && key == "runout" {
+                    out.push_str(
+                        "# \"off\" or \"reject\": runout states on every sensor at runout_orders\n",
+                    );
+                } else if section == "rotor.plant" && key == "runout" {
+                    out.push_str(
+                        "# sensor runout: [[rotor.plant.runout]] tables of order, amplitude [m] and phase [rad] per sensor (none by default)\n",
+                    );
                 } else {
                     out.push_str("# true or false\n");
                 }

@@ -544,6 +544,65 @@ fn plot_synchronous(path: &Path, report: &RotorReport) -> Result<(), RigError> {
     )
 }
 
+/// The runout rejection against speed: the 1x (solid) and 2x (dashed)
+/// control current, true orbit at the bearings and orbit at the sensors of
+/// the centralised design and the rejecting one, per 1000 rpm bin (mean of
+/// the two bearings).
+fn plot_runout(path: &Path, report: &RotorReport) -> Result<(), RigError> {
+    type Pick = fn(&super::runout::OrderAmplitudes) -> [[f64; 2]; 2];
+    let colours = [GREY, BLUE];
+    let panel = |title: &str, unit: &str, pick: Pick, scale: f64| {
+        let mut lines = Vec::new();
+        for (run, &c) in report.runs.iter().zip(colours.iter().cycle()) {
+            for (h, stroke) in [(0, Stroke::Solid), (1, Stroke::Dashed)] {
+                let points = run
+                    .speed_bins
+                    .iter()
+                    .filter_map(|b| {
+                        let v = pick(b.orders.as_ref()?)[h];
+                        Some((b.rpm, scale * 0.5 * (v[0] + v[1])))
+                    })
+                    .collect();
+                lines.push(
+                    Line::new(format!("{}, {}x", run.architecture, h + 1), c, points)
+                        .stroke(stroke),
+                );
+            }
+        }
+        Panel::new(title, "speed [rpm]", unit, lines)
+    };
+    let panels = vec![
+        panel(
+            "(a) control current",
+            "amplitude [mA]",
+            |o| o.current_a,
+            1e3,
+        ),
+        panel(
+            "(b) true orbit at the bearings",
+            "amplitude [µm]",
+            |o| o.orbit_m,
+            1e6,
+        ),
+        panel(
+            "(c) orbit at the sensors (runout included)",
+            "amplitude [µm]",
+            |o| o.measured_m,
+            1e6,
+        ),
+    ];
+    figure::write(
+        path,
+        &Figure::stacked(
+            format!(
+                "{}: 1x and 2x per 1000 rpm, runout rejection",
+                report.scenario
+            ),
+            panels,
+        ),
+    )
+}
+
 /// Writes `dir/<scenario>_<architecture>.csv`, `.png`, `_orbit.png`,
 /// and `dir/<scenario>_peak.png` (run-ups); every plot also as `.svg`.
 pub fn write_rotor_scenario(
@@ -566,7 +625,13 @@ pub fn write_rotor_scenario(
             report.backup_clearance_m,
         )?;
     }
-    if !report.modes.is_empty() {
+    let runout_runup = report
+        .runs
+        .iter()
+        .any(|r| r.speed_bins.iter().any(|b| b.orders.is_some()));
+    if runout_runup {
+        plot_runout(&dir.join(format!("{}_peak.png", report.scenario)), report)?;
+    } else if !report.modes.is_empty() {
         plot_synchronous(&dir.join(format!("{}_peak.png", report.scenario)), report)?;
     } else if report.runs.iter().any(|r| !r.speed_bins.is_empty()) {
         plot_runup(&dir.join(format!("{}_peak.png", report.scenario)), report)?;

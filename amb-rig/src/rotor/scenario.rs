@@ -14,6 +14,7 @@ use amb_rotor::{SynchronousMode, SynchronousSpec};
 
 use super::control::{build, control_spec};
 use super::run::{ReferenceRamp, RotorRunResult, RotorSample};
+use super::runout::{runout_figures, OrderAmplitudes, RunStretches, RunoutFigure, REJECT};
 use super::scenarios::ENTRIES;
 use super::setup::{LIFT_RAMP, SETTLED};
 use crate::config::RigConfig;
@@ -24,6 +25,9 @@ use crate::error::RigError;
 const CENTRE_BAND: f64 = 5e-6;
 /// Width of the speed bins of the run-up \[rpm\].
 const SPEED_BIN_RPM: f64 = 1000.0;
+/// The constant-speed runout scenario's 1x and 2x are fitted over its last
+/// this many seconds \[s\].
+pub const RUNOUT_WINDOW: f64 = 0.3;
 
 /// Mean values over a time window, against what they should be.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -70,6 +74,10 @@ pub struct SpeedBin {
     /// at the sensors, with the sensor noise that falls at 1x.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub synchronous_measured_m: Option<[f64; 2]>,
+    /// The 1x and 2x parts of the currents, the orbit and the measurements
+    /// (runout scenarios only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orders: Option<OrderAmplitudes>,
 }
 
 /// The figures of one run.
@@ -95,6 +103,10 @@ pub struct RotorRunReport {
     pub windows: Vec<WindowMetrics>,
     /// Run-up: peak displacement per speed bin.
     pub speed_bins: Vec<SpeedBin>,
+    /// Constant-speed runout scenario: the 1x and 2x parts over the last
+    /// [`RUNOUT_WINDOW`] s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window_orders: Option<OrderAmplitudes>,
     /// Grid switches of the centralised controller.
     pub grid_switches: usize,
     /// Periods with a rejected measurement.
@@ -143,6 +155,10 @@ pub struct RotorReport {
     /// same poles for every mode).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub mode_stability: Vec<SynchronousPoint>,
+    /// Runout rejection against the centralised design
+    /// ([`runout_figures`]; empty for the other scenarios).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub runout: Vec<RunoutFigure>,
 }
 
 /// A finished run: its architecture and its trace.
@@ -211,6 +227,7 @@ fn evaluate(
     windows: Vec<WindowMetrics>,
     runup: Option<(f64, f64)>,
     signals_1x: bool,
+    orders: bool,
 ) -> RotorRunReport {
     let s = &r.samples;
     let lift = r.liftoff_at.unwrap_or(f64::INFINITY);
@@ -241,6 +258,7 @@ fn evaluate(
                 synchronous_current_a: None,
                 synchronous_force_n: None,
                 synchronous_measured_m: None,
+                orders: None,
             })
             .collect();
         let bin_of = |x: &RotorSample| {
@@ -269,9 +287,20 @@ fn evaluate(
                     bin.synchronous_force_n = of(|x| x.force);
                     bin.synchronous_measured_m = of(|x| x.y);
                 }
+                if orders {
+                    bin.orders = super::runout::amplitudes(stretch);
+                }
             }
         }
     }
+    let window_orders = match runup {
+        None if orders => {
+            let from = duration - RUNOUT_WINDOW;
+            let stretch: Vec<RotorSample> = s.iter().filter(|x| x.t >= from).copied().collect();
+            super::runout::amplitudes(&stretch)
+        }
+        _ => None,
+    };
     let mut times = r.solve_times_ns.clone();
     times.sort_by(f64::total_cmp);
     let grid_switches = s
@@ -292,6 +321,7 @@ fn evaluate(
         peak_after_settling_m: peak,
         windows,
         speed_bins,
+        window_orders,
         grid_switches,
         rejected_measurements: r.rejected_measurements,
         fallback_periods: r.fallback_periods,
@@ -373,6 +403,12 @@ pub fn run_scenario(
             runs.push((mode.name(), Box::new(spec.synchronous(&sync)?)));
         }
         runs
+    } else if setup.runout {
+        let reject = super::runout::reject_spec(cfg);
+        vec![
+            ("centralised", build(cfg, Architecture::Centralised)?),
+            (REJECT, Box::new(spec.synchronous(&reject)?)),
+        ]
     } else {
         Architecture::ALL
             .iter()
@@ -427,6 +463,7 @@ pub fn run_scenario(
             windows,
             setup.runup,
             setup.synchronous,
+            setup.runout,
         ));
         runs.push(FinishedRotorRun {
             architecture: arch,
@@ -464,12 +501,17 @@ pub fn run_scenario(
             _ => Vec::new(),
         },
         modes: Vec::new(),
+        runout: Vec::new(),
         mode_stability: match setup.runup {
-            Some((_, top)) if setup.synchronous => {
+            Some((_, top)) if setup.synchronous || setup.runout => {
                 let n = (top / 1000.0).ceil().max(0.0) as usize;
-                let sync = SynchronousSpec {
-                    mode: SynchronousMode::CurrentFree,
-                    ..cfg.rotor.synchronous.clone()
+                let sync = if setup.runout {
+                    super::runout::reject_spec(cfg)
+                } else {
+                    SynchronousSpec {
+                        mode: SynchronousMode::CurrentFree,
+                        ..cfg.rotor.synchronous.clone()
+                    }
                 };
                 synchronous_sweep(
                     &spec,
@@ -481,7 +523,20 @@ pub fn run_scenario(
         },
     };
     report.modes = mode_figures(&report);
+    report.runout = match (arch_run(&report, "centralised"), arch_run(&report, REJECT)) {
+        (Some(base), Some(rej)) => runout_figures(&base, &rej),
+        _ => Vec::new(),
+    };
     Ok((report, runs))
+}
+
+/// The runout figures' view of the run named `name`, if the report has it.
+fn arch_run(r: &RotorReport, name: &str) -> Option<RunStretches> {
+    let run = r.runs.iter().find(|x| x.architecture == name)?;
+    Some(RunStretches {
+        window: run.window_orders,
+        bins: run.speed_bins.iter().map(|b| (b.rpm, b.orders)).collect(),
+    })
 }
 
 /// Index of an architecture's name in [`Architecture::ALL`] (`None` for a
@@ -704,6 +759,7 @@ pub fn summary(r: &RotorReport) -> String {
             radius
         ));
     }
+    out.push_str(&super::runout::summary(&r.runout));
     for f in &r.modes {
         out.push_str(&format!(
             "  {}: 1x {} at most {:.1} % of the centralised design's (worst bin {:.0} rpm, from {:.0} rpm); true 1x orbit at most {:.2} x\n",

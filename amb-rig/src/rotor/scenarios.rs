@@ -1,5 +1,6 @@
 //! The rotor scenarios' setups: `rotor-levitate`, `rotor-load`,
-//! `rotor-runup` and `rotor-flex-runup`, each a function of the
+//! `rotor-runup`, `rotor-flex-runup`, `rotor-unbalance`, `rotor-runout`
+//! and `rotor-runout-runup`, each a function of the
 //! configuration, and their registry entries ([`ENTRIES`]); adding a rotor
 //! scenario is one setup function and one entry in this file.
 
@@ -26,6 +27,7 @@ fn levitate(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
         load_window: None,
         flexible: false,
         synchronous: false,
+        runout: false,
     })
 }
 
@@ -39,6 +41,7 @@ fn load(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
         load_window: Some(format!("{} N load at bearing A (x)", cfg.rotor.load_force)),
         flexible: false,
         synchronous: false,
+        runout: false,
     })
 }
 
@@ -58,6 +61,7 @@ fn runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
         load_window: None,
         flexible: false,
         synchronous: false,
+        runout: false,
     })
 }
 
@@ -75,8 +79,36 @@ fn unbalance(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
     })
 }
 
+/// `rotor-runout`: lift-off at [`RUNOUT_RPM`] and 0.6 s at that speed with
+/// the sensors' runout ([`super::runout::scenario_runout`]).
+fn runout(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
+    let mut plant = at_rest(cfg);
+    plant.spin.command = SpinProfile::constant(rpm_to_rad_s(RUNOUT_RPM));
+    plant.runout = super::runout::scenario_runout(cfg);
+    Ok(RotorSetup {
+        plant,
+        duration: SETTLED + 0.6,
+        runup: None,
+        load_window: None,
+        flexible: false,
+        synchronous: false,
+        runout: true,
+    })
+}
+
+/// `rotor-runout-runup`: the run-up with the sensors' runout.
+fn runout_runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
+    let mut setup = runup(cfg)?;
+    setup.plant.runout = super::runout::scenario_runout(cfg);
+    setup.runout = true;
+    Ok(setup)
+}
+
+/// The speed of `rotor-runout` \[rpm\].
+pub const RUNOUT_RPM: f64 = 15_000.0;
+
 /// The registry entries of the rotor scenarios, in report order.
-pub const ENTRIES: [Entry; 5] = [
+pub const ENTRIES: [Entry; 7] = [
     Entry {
         name: "rotor-levitate",
         description: "4-DOF rotor: lift-off from rest on the backup bearings to the centre",
@@ -102,5 +134,15 @@ pub const ENTRIES: [Entry; 5] = [
         name: "rotor-unbalance",
         description: "4-DOF rotor: run-up 0-30,000 rpm of the centralised design beside its unbalance compensation (1x harmonic states following the speed): current-free, force-free, centring; 1x currents, forces and orbit per 1000 rpm",
         kind: Kind::Rotor(unbalance),
+    },
+    Entry {
+        name: "rotor-runout",
+        description: "4-DOF rotor at 15,000 rpm with 5 um 1x and 2 um 2x sensor runout: the centralised design beside its runout rejection (output-side 1x and 2x states); 1x and 2x currents and true orbit",
+        kind: Kind::Rotor(runout),
+    },
+    Entry {
+        name: "rotor-runout-runup",
+        description: "4-DOF rotor: run-up 0-30,000 rpm with 5 um 1x and 2 um 2x sensor runout, the centralised design beside its runout rejection; 1x and 2x currents and true orbit per 1000 rpm",
+        kind: Kind::Rotor(runout_runup),
     },
 ];

@@ -24,6 +24,10 @@ pub struct RotorSetup {
     /// ([`amb_rotor::SynchronousMode::ACTIVE`]) instead of both
     /// architectures, with the 1x currents and forces per speed bin.
     pub synchronous: bool,
+    /// Run the centralised design beside its runout rejection
+    /// ([`super::runout`]), with the 1x and 2x parts per speed bin or over
+    /// the last [`super::scenario::RUNOUT_WINDOW`] s.
+    pub runout: bool,
 }
 
 /// Lift-off reference ramp duration \[s\].
