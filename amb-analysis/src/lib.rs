@@ -23,8 +23,11 @@
 //!   with the finite-element plant model against speed (spillover);
 //! * [`campbell`]: whirl frequencies against speed, critical speeds, mode
 //!   shapes and reduced models of the finite-element rotor;
-//! * [`synchronous`]: the once-per-revolution amplitude of a recorded rotor
-//!   trace.
+//! * [`synchronous`]: the once-per-revolution (and `h x`) amplitudes of a
+//!   recorded rotor trace; [`tone`]: one tone's amplitude;
+//! * [`synchronous_margin`]: the speed-error margin of a design with
+//!   harmonic disturbance states (unbalance compensation, runout
+//!   rejection), its oscillators following the measured speed.
 //!
 //! ```no_run
 //! use amb_mpc::{Formulation, OfMpcSpec};
@@ -52,6 +55,7 @@ pub mod one_dof;
 pub mod paper_tables;
 pub mod rotor_stability;
 pub mod synchronous;
+pub mod synchronous_margin;
 pub mod tone;
 
 pub use error::AnalysisError;

@@ -92,7 +92,7 @@ fn plant(cfg: &RotorControlSpec, omega: f64) -> Result<StateSpace, AnalysisError
 }
 
 /// The same plant in continuous time and discretised.
-fn plant_models(
+pub(crate) fn plant_models(
     cfg: &RotorControlSpec,
     omega: f64,
 ) -> Result<(ContinuousLti, StateSpace), AnalysisError> {
@@ -175,7 +175,7 @@ fn grid(cfg: &RotorControlSpec) -> &[f64] {
 
 /// Index of the grid speed nearest to `rpm`: the run time's rule
 /// ([`nearest_index`]) for a run-up from the lowest grid speed.
-fn nearest_grid_index(grid: &[f64], rpm: f64) -> usize {
+pub(crate) fn nearest_grid_index(grid: &[f64], rpm: f64) -> usize {
     nearest_index(grid, rpm, 0)
 }
 

@@ -73,13 +73,23 @@ fn runout_rejection_at_15000_rpm() {
 }
 
 /// On the run-up to 30,000 rpm; the rejecting design's closed loop at
-/// matched speed is damped >= 5 % from 0 to 30,000 rpm.
+/// matched speed is damped >= 5 % from 0 to 30,000 rpm, and its
+/// speed-error margin is at least the required max(5 %, 1000 rpm).
 #[test]
 fn runout_rejection_over_the_run_up() {
     let cfg = RigConfig::default();
     let (report, _) = run_scenario(&cfg, "rotor-runout-runup").unwrap();
     check_runs(&report);
     assert_eq!(report.runout[0].over, "run-up");
+    // a speed measurement off by max(5 %, 1000 rpm) keeps the loop stable
+    assert_eq!(report.mode_margins.len(), 1);
+    let m = &report.mode_margins[0];
+    assert!(
+        m.worst_ratio >= 1.0,
+        "margin {:.2} x at {} rpm",
+        m.worst_ratio,
+        m.worst_rpm
+    );
     assert_eq!(report.mode_stability.len(), 31);
     for p in &report.mode_stability {
         assert!(

@@ -44,6 +44,18 @@ fn each_mode_removes_its_1x_over_the_run_up() {
             m.worst_rpm
         );
     }
+    // a speed measurement off by max(5 %, 1000 rpm) keeps every mode's
+    // loop stable from 0 to 30,000 rpm (no fade-in band needed for it)
+    assert_eq!(report.mode_margins.len(), 3);
+    for m in &report.mode_margins {
+        assert!(
+            m.worst_ratio >= 1.0,
+            "{}: margin {:.2} x the required at {} rpm",
+            m.mode,
+            m.worst_ratio,
+            m.worst_rpm
+        );
+    }
     // the closed loop at matched speed, 0-30,000 rpm: damped >= 5 %
     assert_eq!(report.mode_stability.len(), 31);
     for p in &report.mode_stability {

@@ -7,6 +7,7 @@
 //! speed is [`amb_analysis::rotor_stability`].
 
 pub mod control;
+pub mod margins;
 pub mod output;
 pub mod run;
 pub mod runout;

@@ -13,6 +13,7 @@ use amb_rotor::{Architecture, FlexDesign};
 use amb_rotor::{SynchronousMode, SynchronousSpec};
 
 use super::control::{build, control_spec};
+use super::margins::{mode_margins, ModeMargin};
 use super::run::{ReferenceRamp, RotorRunResult, RotorSample};
 use super::runout::{runout_figures, OrderAmplitudes, RunStretches, RunoutFigure, REJECT};
 use super::scenarios::ENTRIES;
@@ -155,6 +156,10 @@ pub struct RotorReport {
     /// same poles for every mode).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub mode_stability: Vec<SynchronousPoint>,
+    /// Run-ups with harmonic designs: each one's speed-error margin
+    /// ([`super::margins`]; empty for the other scenarios).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub mode_margins: Vec<ModeMargin>,
     /// Runout rejection against the centralised design
     /// ([`runout_figures`]; empty for the other scenarios).
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -382,6 +387,23 @@ pub fn run_scenario(
     let mut reports = Vec::new();
     let mut runs = Vec::new();
     let spec = control_spec(cfg);
+    // the harmonic designs among the runs, for their speed-error margins
+    let harmonic: Vec<(&'static str, SynchronousSpec)> = if setup.synchronous {
+        SynchronousMode::ACTIVE
+            .iter()
+            .map(|&mode| {
+                let sync = SynchronousSpec {
+                    mode,
+                    ..cfg.rotor.synchronous.clone()
+                };
+                (mode.name(), sync)
+            })
+            .collect()
+    } else if setup.runout {
+        vec![(REJECT, super::runout::reject_spec(cfg))]
+    } else {
+        Vec::new()
+    };
     let runs_of: Vec<(&'static str, Box<dyn amb_core::traits::Control>)> = if setup.flexible {
         FlexDesign::ALL
             .iter()
@@ -392,23 +414,13 @@ pub fn run_scenario(
                 ))
             })
             .collect::<Result<_, _>>()?
-    } else if setup.synchronous {
+    } else if setup.synchronous || setup.runout {
         let mut runs: Vec<(&'static str, Box<dyn amb_core::traits::Control>)> =
             vec![("centralised", build(cfg, Architecture::Centralised)?)];
-        for mode in SynchronousMode::ACTIVE {
-            let sync = SynchronousSpec {
-                mode,
-                ..cfg.rotor.synchronous.clone()
-            };
-            runs.push((mode.name(), Box::new(spec.synchronous(&sync)?)));
+        for (name, sync) in &harmonic {
+            runs.push((name, Box::new(spec.synchronous(sync)?)));
         }
         runs
-    } else if setup.runout {
-        let reject = super::runout::reject_spec(cfg);
-        vec![
-            ("centralised", build(cfg, Architecture::Centralised)?),
-            (REJECT, Box::new(spec.synchronous(&reject)?)),
-        ]
     } else {
         Architecture::ALL
             .iter()
@@ -501,6 +513,10 @@ pub fn run_scenario(
             _ => Vec::new(),
         },
         modes: Vec::new(),
+        mode_margins: match setup.runup {
+            Some((_, top)) => mode_margins(&spec, &harmonic, top)?,
+            None => Vec::new(),
+        },
         runout: Vec::new(),
         mode_stability: match setup.runup {
             Some((_, top)) if setup.synchronous || setup.runout => {
@@ -757,6 +773,12 @@ pub fn summary(r: &RotorReport) -> String {
             w.figures.worst_damping_hz,
             w.rpm,
             radius
+        ));
+    }
+    for m in &r.mode_margins {
+        out.push_str(&format!(
+            "  {}: speed-error margin at least {:.2} x the required max(5 %, 1000 rpm) from 0 rpm (worst at {:.0} rpm; the search ends at 2)\n",
+            m.mode, m.worst_ratio, m.worst_rpm
         ));
     }
     out.push_str(&super::runout::summary(&r.runout));
