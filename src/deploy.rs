@@ -9,41 +9,52 @@ use amb_core::{controller::PeriodStatus, CoreError, Dims, Result};
 use amb_embedded as emb;
 use nalgebra::DVector;
 
-/// The paper's shape (`nx = 2`, `nd = nu = ny = 1`, N = 12) on the
-/// embedded run time, as a [`Control`].
+/// A 1-DOF design of the paper's shape (`nx = 2`, `nu = ny = 1`, N = 12)
+/// with `ND` disturbance states (`NA = 2 + ND`) on the embedded run time,
+/// as a [`Control`]: [`EmbeddedPaperControl`] (the paper's, `ND = 1`) or
+/// [`EmbeddedHarmonicControl`] (a constant state and one harmonic pair,
+/// `ND = 3`; [`Control::follow`] turns it at a measured frequency).
 #[derive(Debug, Clone)]
-pub struct EmbeddedPaperControl {
-    inner: emb::Controller<Box<emb::PaperDesign>, 2, 1, 3, 1, 1, 12>,
+pub struct EmbeddedOneDof<const ND: usize, const NA: usize> {
+    inner: emb::Controller<Box<emb::Design<2, ND, NA, 1, 1, 12>>, 2, ND, NA, 1, 1, 12>,
     x_hat: DVector<f64>,
     d_hat: DVector<f64>,
     u: DVector<f64>,
 }
 
-impl EmbeddedPaperControl {
+/// The paper's design on the embedded run time.
+pub type EmbeddedPaperControl = EmbeddedOneDof<1, 3>;
+
+/// The paper's rig with one harmonic pair (e.g. the `harmonic`
+/// scenario's 120 Hz force state) on the embedded run time.
+pub type EmbeddedHarmonicControl = EmbeddedOneDof<3, 5>;
+
+impl<const ND: usize, const NA: usize> EmbeddedOneDof<ND, NA> {
     /// Loads the design from the bytes of
     /// [`DesignArtefact::to_bytes`](amb_mpc::DesignArtefact::to_bytes).
     pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
-        let design =
-            emb::PaperDesign::from_bytes(bytes).map_err(|e| CoreError::InvalidParameter {
-                what: "embedded design bytes (the paper's shape: nx 2, nd 1, nu 1, ny 1, N 12)",
-                value: f64::NAN,
+        let design = emb::Design::<2, ND, NA, 1, 1, 12>::from_bytes(bytes).map_err(|e| {
+            CoreError::InvalidParameter {
+                what: "embedded design bytes (a 1-DOF shape: nx 2, nu 1, ny 1, N 12; nd as built)",
+                value: ND as f64,
                 rule: match e {
                     emb::LoadError::Magic => "do not start with AMBD",
                     emb::LoadError::Version(_) => "have another layout version",
                     emb::LoadError::Sizes => "are of another shape",
                     emb::LoadError::Length => "have the wrong length",
                 },
-            })?;
+            }
+        })?;
         let inner =
             emb::Controller::new(Box::new(design)).map_err(|_| CoreError::InvalidParameter {
                 what: "embedded design",
                 value: f64::NAN,
-                rule: "has non-finite numbers or crossed bounds",
+                rule: "has non-finite numbers, crossed bounds or malformed harmonic pairs",
             })?;
         Ok(Self {
             inner,
             x_hat: DVector::zeros(2),
-            d_hat: DVector::zeros(1),
+            d_hat: DVector::zeros(ND),
             u: DVector::zeros(1),
         })
     }
@@ -99,7 +110,7 @@ fn one(v: &DVector<f64>, what: &'static str) -> Result<f64> {
     }
 }
 
-impl Control for EmbeddedPaperControl {
+impl<const ND: usize, const NA: usize> Control for EmbeddedOneDof<ND, NA> {
     fn sample_time(&self) -> Option<f64> {
         Some(self.inner.design().ts)
     }
@@ -109,7 +120,7 @@ impl Control for EmbeddedPaperControl {
             nx: 2,
             nu: 1,
             ny: 1,
-            nd: 1,
+            nd: ND,
         }
     }
 
@@ -117,7 +128,7 @@ impl Control for EmbeddedPaperControl {
     fn step(&mut self, r: &DVector<f64>, y: &DVector<f64>, u: &mut DVector<f64>) -> PeriodStatus {
         assert!(
             r.len() == 1 && y.len() == 1 && u.len() == 1,
-            "EmbeddedPaperControl::step: r, y and u have length 1"
+            "EmbeddedOneDof::step: r, y and u have length 1"
         );
         let (out, status) = self.inner.step(&[r[0]], &[y[0]]);
         u[0] = out[0];
@@ -141,8 +152,16 @@ impl Control for EmbeddedPaperControl {
                 rule: "must be 2 finite values",
             });
         }
-        let d = one(d_hat, "d_hat")?;
-        self.inner.reset(&[x_hat[0], x_hat[1]], &[d]);
+        let mut d = [0.0; ND];
+        if d_hat.len() != ND || !d_hat.iter().all(|v| v.is_finite()) {
+            return Err(CoreError::InvalidParameter {
+                what: "d_hat (its length is the design's nd)",
+                value: d_hat.len() as f64,
+                rule: "must be nd finite values",
+            });
+        }
+        d.copy_from_slice(d_hat.as_slice());
+        self.inner.reset(&[x_hat[0], x_hat[1]], &d);
         self.publish();
         Ok(())
     }
@@ -156,5 +175,9 @@ impl Control for EmbeddedPaperControl {
         self.inner.set_last_input(&[v]);
         self.publish();
         Ok(())
+    }
+
+    fn follow(&mut self, f_hz: f64) -> bool {
+        self.inner.follow(f_hz)
     }
 }

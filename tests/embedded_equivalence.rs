@@ -2,14 +2,18 @@
 //! from: the paper's design (N = 12) with |u| <= 5 A and <= 1 A, both
 //! estimator forms, over 10,000 seeded states each (estimate, disturbance,
 //! last input, measurement, reference; a share of them non-finite or out
-//! of range). The input must agree to 1e-12 A, the statuses exactly.
+//! of range). The input must agree to 1e-12 A, the statuses exactly; and
+//! the same for designs with harmonic disturbance states (a 120 Hz force,
+//! a 120 Hz runout), their oscillators told frequencies within +-10 % of
+//! the design's.
 
 use std::collections::BTreeMap;
 
 use amb::embedded::{
-    EstimatorStatus as EmbEst, PaperController, PaperDesign, QpOutcome, TargetStatus as EmbTarget,
+    Controller, Design, EstimatorStatus as EmbEst, QpOutcome, TargetStatus as EmbTarget,
 };
-use amb::mpc::{DesignArtefact, Formulation, OfMpcSpec};
+use amb::mpc::{DesignArtefact, Formulation, HarmonicSpec, OfMpcSpec};
+use amb_core::harmonic::HarmonicSide;
 use amb_core::traits::{Control, EstimatorStatus, MeasurementFault, SolveOutcome, TargetStatus};
 use amb_estimators::EstimatorForm;
 use amb_plants::one_dof::OneDofParams;
@@ -17,10 +21,15 @@ use nalgebra::DVector;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
-fn design(u_max: f64, form: EstimatorForm) -> (amb::mpc::OfMpcDesign, DesignArtefact) {
+fn design(
+    u_max: f64,
+    form: EstimatorForm,
+    harmonic: Option<HarmonicSpec>,
+) -> (amb::mpc::OfMpcDesign, DesignArtefact) {
     let spec = OfMpcSpec {
         u_max,
         form,
+        harmonic,
         ..OfMpcSpec::default()
     };
     let params = OneDofParams::default();
@@ -71,17 +80,33 @@ fn same_outcome(a: SolveOutcome, b: QpOutcome) -> bool {
 /// Returns the largest |u_std - u_embedded| \[A\] and the count of periods
 /// with an active bound.
 fn compare(u_max: f64, form: EstimatorForm, seed: u64) -> (f64, usize) {
-    let (design, artefact) = design(u_max, form);
+    compare_shape::<1, 3>(design(u_max, form, None), seed)
+}
+
+/// [`compare`] for a design of the paper's rig with `ND` disturbance
+/// states (`NA = 2 + ND`); a design with harmonic states is told a
+/// frequency within +-10 % of its own every 7th state, both controllers
+/// alike.
+fn compare_shape<const ND: usize, const NA: usize>(
+    (design, artefact): (amb::mpc::OfMpcDesign, DesignArtefact),
+    seed: u64,
+) -> (f64, usize) {
+    let u_max = artefact.u_max[0];
     let mut std_ctl = design.controller().unwrap();
     let bytes = artefact.to_bytes();
-    let emb_design = Box::new(PaperDesign::from_bytes(&bytes).unwrap());
-    let mut emb = PaperController::new(&emb_design).unwrap();
+    let emb_design = Box::new(Design::<2, ND, NA, 1, 1, 12>::from_bytes(&bytes).unwrap());
+    let mut emb = Controller::<_, 2, ND, NA, 1, 1, 12>::new(&*emb_design).unwrap();
+    let f0 = artefact.harmonic.as_ref().map(|h| h.fundamental_hz);
     let mut rng = StdRng::seed_from_u64(seed);
     let (mut worst, mut constrained) = (0.0f64, 0usize);
     let mut u = DVector::zeros(1);
     for k in 0..10_000 {
         let x = [rng.random_range(-6e-4..6e-4), rng.random_range(-0.1..0.1)];
-        let d = [rng.random_range(-40.0..40.0)];
+        let d: [f64; ND] = core::array::from_fn(|_| rng.random_range(-40.0..40.0));
+        if let (Some(f0), 0) = (f0, k % 7) {
+            let f = f0 * rng.random_range(0.9..1.1);
+            assert!(std_ctl.follow(f) && emb.follow(f), "{k}: follow {f} Hz");
+        }
         let u_prev = rng.random_range(-u_max..u_max);
         let mut y = x[0] + rng.random_range(-2e-6..2e-6);
         let mut r = if k % 3 == 0 {
@@ -138,6 +163,12 @@ fn compare(u_max: f64, form: EstimatorForm, seed: u64) -> (f64, usize) {
                     "{k}: x_hat {a} vs {b}"
                 );
             }
+            for (a, b) in std_ctl.d_hat().iter().zip(emb.d_hat()) {
+                assert!(
+                    (a - b).abs() <= 1e-12 * (1.0 + a.abs()),
+                    "{k}: d_hat {a} vs {b}"
+                );
+            }
             constrained += usize::from(matches!(se.solve.outcome, QpOutcome::Optimal));
         }
     }
@@ -166,4 +197,34 @@ fn the_embedded_runtime_gives_the_std_input_at_1_a() {
 fn the_embedded_runtime_gives_the_std_input_in_filter_form() {
     let (worst, _) = compare(5.0, EstimatorForm::Filter, 3);
     eprintln!("|u| <= 5 A, filter: largest difference {worst:e} A");
+}
+
+/// A 1x force state at 120 Hz (ND = 3): the periodic targets, the stage
+/// bound shifts and the oscillators' follow agree with the std controller.
+#[test]
+fn the_embedded_runtime_follows_a_harmonic_design() {
+    for (u_max, form, seed, min_constrained) in [
+        (5.0, EstimatorForm::Predictor, 4, 1000),
+        (1.0, EstimatorForm::Predictor, 5, 5000),
+        (5.0, EstimatorForm::Filter, 6, 1000),
+        (1.0, EstimatorForm::Filter, 7, 5000),
+    ] {
+        let h = HarmonicSpec::single(120.0, 1, HarmonicSide::Input, 1.0);
+        let (worst, constrained) = compare_shape::<3, 5>(design(u_max, form, Some(h)), seed);
+        eprintln!(
+            "120 Hz force, |u| <= {u_max} A, {form:?}: largest difference {worst:e} A, {constrained} constrained periods"
+        );
+        assert!(constrained > min_constrained, "{constrained}");
+    }
+}
+
+/// A 120 Hz runout state (output side): the filter form's follow moves its
+/// innovation too.
+#[test]
+fn the_embedded_runtime_follows_a_runout_design() {
+    for (form, seed) in [(EstimatorForm::Predictor, 8), (EstimatorForm::Filter, 9)] {
+        let h = HarmonicSpec::single(120.0, 1, HarmonicSide::Output, 1e-12);
+        let (worst, _) = compare_shape::<3, 5>(design(5.0, form, Some(h)), seed);
+        eprintln!("120 Hz runout, {form:?}: largest difference {worst:e} A");
+    }
 }

@@ -3,21 +3,25 @@
 //!
 //! Layout (little-endian): the magic `AMBD`, then `u32`s `version`, `nx`,
 //! `nd`, `nu`, `ny`, `nz`, `flags` (bit 0 filter form, 1 bounded target,
-//! 2 least-squares target, 3 disturbance in the prediction, 4 fallback),
+//! 2 least-squares target, 3 disturbance in the prediction, 4 fallback,
+//! 5 harmonic states),
 //! `max_iterations`, `saturation max_iterations`; then `f64`s `ts`,
 //! `max_abs_measurement`, the corrected and the open-loop estimator blocks
 //! (`zz zu zy ze ez eu ey ee` each), `t_xr t_xd t_ur t_ud u_min u_max a b
 //! bd hinv_f hinv_f_c h_inv h lq_gain`, and with a bounded target its
-//! `h_inv h g_t_qs g_d s_u s_d`. Every matrix is row-major (`hinv_f` and
+//! `h_inv h g_t_qs g_d s_u s_d`, and with harmonic states their
+//! `fundamental_hz`, `order` (`nd` numbers, each an integer), `rotation`
+//! (`nd x 2`), `t_xh t_uh bound_shift c_d m_c_d` ([`Harmonics`]). Version 1
+//! (before harmonic states) is read too. Every matrix is row-major (`hinv_f` and
 //! `hinv_f_c` are read into the columns the design holds). `amb-mpc`'s
 //! `DesignArtefact::to_bytes` writes it.
 
-use crate::design::{Design, Fused, Saturation};
+use crate::design::{Design, Fused, Harmonics, Saturation};
 
 /// The first four bytes.
 pub const MAGIC: [u8; 4] = *b"AMBD";
 /// The layout version this crate reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Why bytes are not a design of this shape.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -149,6 +153,7 @@ impl<
         max_iterations: 0,
         lq_gain: [[0.0; NX]; NU],
         has_fallback: false,
+        harmonics: None,
     };
 
     /// Reads a design from `bytes` into `self` (which must be large enough
@@ -164,7 +169,7 @@ impl<
             return Err(LoadError::Magic);
         }
         let version = r.u32();
-        if version != FORMAT_VERSION {
+        if version != FORMAT_VERSION && version != 1 {
             return Err(LoadError::Version(version));
         }
         let sizes = [r.u32(), r.u32(), r.u32(), r.u32(), r.u32()];
@@ -178,6 +183,10 @@ impl<
         self.least_squares = flags & 4 != 0;
         self.disturbance_in_prediction = flags & 8 != 0;
         self.has_fallback = flags & 16 != 0;
+        let harmonic = flags & 32 != 0;
+        if harmonic && version < 2 {
+            return Err(LoadError::Version(version));
+        }
         self.max_iterations = r.u32();
         let sat_iterations = r.u32();
         self.ts = r.f64();
@@ -215,6 +224,36 @@ impl<
             r.mat(&mut s.s_u);
             r.mat(&mut s.s_d);
             Some(s)
+        } else {
+            None
+        };
+        self.harmonics = if harmonic {
+            let mut h = Harmonics {
+                fundamental_hz: r.f64(),
+                order: [0; ND],
+                rotation: [[0.0; 2]; ND],
+                t_xh: [[0.0; ND]; NX],
+                t_uh: [[0.0; ND]; NU],
+                bound_shift: [[0.0; ND]; NZ],
+                c_d: [[0.0; ND]; NY],
+                m_c_d: [[0.0; ND]; NA],
+            };
+            for o in h.order.iter_mut() {
+                let v = r.f64();
+                // an order is a small integer; anything else fails the check
+                *o = if (0.0..=16.0).contains(&v) && (v as u32) as f64 == v {
+                    v as u32
+                } else {
+                    u32::MAX
+                };
+            }
+            r.mat(&mut h.rotation);
+            r.mat(&mut h.t_xh);
+            r.mat(&mut h.t_uh);
+            r.mat(&mut h.bound_shift);
+            r.mat(&mut h.c_d);
+            r.mat(&mut h.m_c_d);
+            Some(h)
         } else {
             None
         };

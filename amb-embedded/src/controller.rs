@@ -29,6 +29,10 @@ pub struct Controller<
     wy: [f64; NY],
     we: [f64; NY],
     pending_valid: bool,
+    // harmonic states: the rotation [cos, sin] each pair turns by per
+    // period, and the frequency followed (None: the design's)
+    rotation: [[f64; 2]; ND],
+    followed_hz: Option<f64>,
     // targets
     x_t: [f64; NX],
     u_t: [f64; NU],
@@ -60,6 +64,7 @@ impl<
         // a design that passed its checks has a positive definite H (else
         // the solves fail and the fallback law runs)
         let _ = qp.prepare(&design.h, &design.h_inv);
+        let rotation = design.harmonics.map_or([[0.0; 2]; ND], |h| h.rotation);
         Ok(Self {
             d: design,
             za: [0.0; NA],
@@ -67,6 +72,8 @@ impl<
             wy: [0.0; NY],
             we: [0.0; NY],
             pending_valid: false,
+            rotation,
+            followed_hz: None,
             x_t: [0.0; NX],
             u_t: [0.0; NU],
             sat_qp: BoxQp::new(),
@@ -179,6 +186,47 @@ impl<
         true
     }
 
+    /// Turns the oscillator pairs of the harmonic disturbance states by
+    /// `2 pi h f Ts` per period from now on (`f_hz` \[Hz\]: the measured
+    /// spin frequency), instead of the design's angle; the gains stay the
+    /// design's (as `amb_estimators::SteadyStateKalman::follow`). One
+    /// `sin`/`cos` per pair (libm), no allocation. Returns `false`, and
+    /// changes nothing, for a design without harmonic states or an `f_hz`
+    /// that is not finite and > 0 or puts a harmonic at or beyond Nyquist.
+    pub fn follow(&mut self, f_hz: f64) -> bool {
+        let Some(h) = &self.d.harmonics else {
+            return false;
+        };
+        if !(f_hz.is_finite() && f_hz > 0.0) {
+            return false;
+        }
+        let ts = self.d.ts;
+        let tau = core::f64::consts::TAU;
+        let beyond = h
+            .order
+            .iter()
+            .any(|&o| o > 0 && tau * f64::from(o) * f_hz * ts >= core::f64::consts::PI);
+        if beyond {
+            return false;
+        }
+        for (r, &o) in self.rotation.iter_mut().zip(&h.order) {
+            if o > 0 {
+                let (s, c) = libm::sincos(tau * f64::from(o) * f_hz * ts);
+                *r = [c, s];
+            }
+        }
+        self.followed_hz = Some(f_hz);
+        true
+    }
+
+    /// The frequency the oscillators follow \[Hz\]: the last accepted
+    /// [`follow`](Self::follow), else the design's (`None` without
+    /// harmonic states).
+    pub fn followed_hz(&self) -> Option<f64> {
+        self.followed_hz
+            .or(self.d.harmonics.map(|h| h.fundamental_hz))
+    }
+
     /// Sets the input the estimator is told was applied last. Returns
     /// `false` and changes nothing if a value is not finite.
     pub fn set_last_input(&mut self, u: &[f64; NU]) -> bool {
@@ -235,6 +283,9 @@ impl<
             self.pending_valid = false;
             return EstimatorStatus::OutOfRange;
         }
+        if self.followed_hz.is_some() {
+            self.rotate(d.filter && corrected, &mut z_next, &mut e_next);
+        }
         self.za = z_next;
         if use_y {
             if d.filter {
@@ -248,6 +299,49 @@ impl<
             (Some(f), _) => f,
             (None, false) => EstimatorStatus::InputRejected,
             (None, true) => EstimatorStatus::Corrected,
+        }
+    }
+
+    /// The change of the prediction when the oscillators turn by
+    /// `rotation` instead of the design's angle: `delta = (R - R_d) xi` on
+    /// each pair of the last estimate, through `I - M C` and into the
+    /// innovation in a corrected filter period.
+    fn rotate(&self, filter_corrected: bool, z_next: &mut [f64; NA], e_next: &mut [f64; NY]) {
+        let Some(h) = &self.d.harmonics else {
+            return;
+        };
+        let mut delta = [0.0; ND];
+        let mut any = false;
+        let xi = self.za.iter().skip(NX);
+        for (j, ((&o, (r, r0)), &xc)) in h
+            .order
+            .iter()
+            .zip(self.rotation.iter().zip(&h.rotation))
+            .zip(xi)
+            .enumerate()
+        {
+            if o == 0 {
+                continue;
+            }
+            let xs = self.za.get(NX + j + 1).copied().unwrap_or(0.0);
+            let (dc, ds) = (r[0] - r0[0], r[1] - r0[1]);
+            if let Some(v) = delta.get_mut(j) {
+                *v = dc * xc - ds * xs;
+            }
+            if let Some(v) = delta.get_mut(j + 1) {
+                *v = ds * xc + dc * xs;
+            }
+            any |= dc != 0.0 || ds != 0.0;
+        }
+        if !any {
+            return;
+        }
+        for (z, &dj) in z_next.iter_mut().skip(NX).zip(&delta) {
+            *z += dj;
+        }
+        if filter_corrected {
+            mul_sub(&h.m_c_d, &delta, z_next);
+            mul_sub(&h.c_d, &delta, e_next);
         }
     }
 
@@ -305,6 +399,18 @@ impl<
                 }
             }
         }
+        if let Some(h) = &d.harmonics {
+            // the periodic targets, after eq (17) and its bounds
+            let (mut xh, mut uh) = ([0.0; NX], [0.0; NU]);
+            mul(&h.t_xh, &dh, &mut xh);
+            mul(&h.t_uh, &dh, &mut uh);
+            for (t, v) in self.x_t.iter_mut().zip(xh) {
+                *t += v;
+            }
+            for (t, v) in self.u_t.iter_mut().zip(uh) {
+                *t += v;
+            }
+        }
         status
     }
 
@@ -357,6 +463,16 @@ impl<
             {
                 *l = lo - ut;
                 *h = hi - ut;
+            }
+        }
+        if let Some(h) = &d.harmonics {
+            // the stages' bounds move with the periodic input targets:
+            // -(S d_hat) + (u_min - u_T)
+            let mut shift = [0.0; NZ];
+            mul(&h.bound_shift, &dh, &mut shift);
+            for ((l, u), s) in lb.iter_mut().zip(ub.iter_mut()).zip(shift) {
+                *l += -s;
+                *u += -s;
             }
         }
         (self.z_u, self.lb, self.ub) = (z_u, lb, ub);

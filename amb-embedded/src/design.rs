@@ -45,6 +45,48 @@ pub struct Saturation<const NX: usize, const ND: usize, const NU: usize, const N
     pub max_iterations: u32,
 }
 
+/// The harmonic disturbance states of a design (`amb_core::harmonic`):
+/// oscillator pairs among the disturbance states, their periodic targets
+/// and stage bound shifts, and what [`Controller::follow`] needs to turn
+/// them at a measured frequency. Disturbance state `j` is augmented state
+/// `NX + j`.
+///
+/// [`Controller::follow`]: crate::Controller::follow
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Harmonics<
+    const NX: usize,
+    const ND: usize,
+    const NA: usize,
+    const NU: usize,
+    const NY: usize,
+    const NZ: usize,
+> {
+    /// The design's fundamental frequency `f` \[Hz\].
+    pub fundamental_hz: f64,
+    /// Per disturbance state: the order `h` (1..=16) of the oscillator pair
+    /// that starts there (its cosine; the sine is the next state), 0
+    /// elsewhere.
+    pub order: [u32; ND],
+    /// Per pair start: the design's rotation `[cos, sin]` of `2 pi h f Ts`
+    /// (the entries of `A_d`; zero elsewhere).
+    pub rotation: [[f64; 2]; ND],
+    /// `x_T += T_xh d_hat`: the periodic state targets `Pi` (zero on the
+    /// constant states).
+    pub t_xh: [[f64; ND]; NX],
+    /// `u_T += T_uh d_hat`: the periodic input targets `Gamma`.
+    pub t_uh: [[f64; ND]; NU],
+    /// The bounds of decision variable `i` move by `-(S d_hat)_i`: `S =
+    /// Gamma (A_xi^j - I)` of its stage `j` (`NZ x ND`).
+    pub bound_shift: [[f64; ND]; NZ],
+    /// `C_a`'s columns of the disturbance states (`NY x ND`): the filter
+    /// form's innovation moves by `-C_d delta` when the oscillators turn by
+    /// other than the design's angle.
+    pub c_d: [[f64; ND]; NY],
+    /// `M C_d` (`NA x ND`), `M` the filter gain: the filter form's update
+    /// moves by `-M C_d delta` likewise.
+    pub m_c_d: [[f64; ND]; NA],
+}
+
 /// Everything one period needs, made at design time (`amb-mpc`) and
 /// exported by `amb-rig export`. Units as in the design: SI (`m`, `m/s`,
 /// `N`, `A`, `s`).
@@ -109,6 +151,8 @@ pub struct Design<
     pub lq_gain: [[f64; NX]; NU],
     /// Use the fallback law when the QP fails.
     pub has_fallback: bool,
+    /// Harmonic disturbance states, if the design has any.
+    pub harmonics: Option<Harmonics<NX, ND, NA, NU, NY, NZ>>,
 }
 
 /// Why a design cannot run.
@@ -119,6 +163,10 @@ pub enum DesignError {
     /// A number is not finite (`max_abs_measurement` may be infinite), or
     /// `ts <= 0`, or `u_min > u_max`.
     Values,
+    /// A harmonic pair whose order is outside 1..=16, or that starts at
+    /// the last disturbance state (no room for its sine), or overlaps
+    /// another pair.
+    Harmonics,
     /// A predictor-form estimator (eq 13) with a nonzero innovation block
     /// (`ze`, `ez`, `eu`, `ey` or `ee`): that form carries no innovation,
     /// and its period skips those blocks.
@@ -163,6 +211,15 @@ impl<
         self.h_inv.iter().for_each(|r| all(r));
         self.h.iter().for_each(|r| all(r));
         self.lq_gain.iter().for_each(|r| all(r));
+        if let Some(h) = &self.harmonics {
+            all(&[h.fundamental_hz]);
+            h.rotation.iter().for_each(|r| all(r));
+            h.t_xh.iter().for_each(|r| all(r));
+            h.t_uh.iter().for_each(|r| all(r));
+            h.bound_shift.iter().for_each(|r| all(r));
+            h.c_d.iter().for_each(|r| all(r));
+            h.m_c_d.iter().for_each(|r| all(r));
+        }
         if let Some(s) = &self.saturation {
             s.h_inv.iter().for_each(|r| all(r));
             s.h.iter().for_each(|r| all(r));
@@ -179,6 +236,20 @@ impl<
                 && f.ey.iter().all(|r| zero(r))
                 && f.ee.iter().all(|r| zero(r))
         };
+        if let Some(h) = &self.harmonics {
+            // pairs: order 1..=16 at j, nothing at j + 1 (its sine)
+            let mut sine_next = false;
+            for (j, &o) in h.order.iter().enumerate() {
+                let bad = (o > 16) || (o > 0 && (sine_next || j + 1 >= ND));
+                if bad {
+                    return Err(DesignError::Harmonics);
+                }
+                sine_next = o > 0;
+            }
+            if h.fundamental_hz.is_nan() || h.fundamental_hz <= 0.0 {
+                return Err(DesignError::Values);
+            }
+        }
         let predictor_ok = innovation_free(&self.corrected) && innovation_free(&self.open_loop);
         if !self.filter && !predictor_ok {
             return Err(DesignError::PredictorInnovation);

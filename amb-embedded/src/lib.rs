@@ -35,9 +35,12 @@
 //! model `NX (NX + NU + ND)`, the QP's maps and Hessian with its inverse
 //! `2 NZ NX + 2 NZ^2`, the LQ gain
 //! `NU NX`, the bounds `2 NU`, the bounded-target data
-//! `NU (2 NU + NY) + NY ND + NX (NU + ND)`, and `Ts` and the measurement
+//! `NU (2 NU + NY) + NY ND + NX (NU + ND)`, the harmonic states' block
+//! `1 + 2 ND + (NX + NU + NZ + NY + NA) ND` (held by every design, as an
+//! `Option`; and `ND` orders as `u32`), and `Ts` and the measurement
 //! limit; a few flags and counts beside. Run-time state: the estimator
-//! `NA + NU + 2 NY`, targets `NX + NU`, the QP vectors `4 NZ` and the input
+//! `NA + NU + 2 NY`, the oscillators' rotation `2 ND` and the followed
+//! frequency, targets `NX + NU`, the QP vectors `4 NZ` and the input
 //! `NU`, and the active-set scratch of `n = NZ` variables (and of `n = NU`
 //! for the bounded target): `3 n^2 + 10 n`, of which `2 n^2 + 4 n` are the
 //! factors [`BoxQp::prepare`] makes at start-up (a saturation at the start
@@ -47,12 +50,23 @@
 //!
 //! | design | design data | controller state |
 //! |---|---|---|
-//! | the paper's rig, N = 12 ([`PaperDesign`]) | 3,320 bytes | 5,240 bytes |
-//! | the rotor's centralised design, N = 12 (`Design<8, 4, 12, 4, 4, 48>`) | 52,328 bytes | 62,576 bytes |
+//! | the paper's rig, N = 12 ([`PaperDesign`]) | 3,512 bytes | 5,272 bytes |
+//! | the rotor's centralised design, N = 12 (`Design<8, 4, 12, 4, 4, 48>`) | 54,856 bytes | 62,656 bytes |
+//!
+//! # Harmonic disturbance states
+//!
+//! A design with oscillator pairs among its disturbance states (a rotor's
+//! unbalance or sensor runout: `amb_core::harmonic`) carries them in
+//! [`Design::harmonics`]: their periodic targets, the stages' bound shifts
+//! and what [`Controller::follow`] needs to turn them at a measured
+//! frequency each period (one `sin`/`cos` per pair from `libm`, the
+//! design's gains kept), exactly as the std controller does. The paper's
+//! rig with a 1x force state is `Design<2, 3, 5, 1, 1, 12>`.
 //!
 //! # Building for a microcontroller
 //!
-//! The crate has no dependencies and uses only `core`. Where the target is
+//! The crate uses only `core` and one dependency, `libm` (pure Rust,
+//! `no_std`), for the sine and cosine of [`Controller::follow`]. Where the target is
 //! installed (`rustup target add thumbv7em-none-eabihf`):
 //!
 //! ```text
@@ -88,7 +102,7 @@ mod status;
 
 pub use bytes::{LoadError, FORMAT_VERSION, MAGIC};
 pub use controller::Controller;
-pub use design::{Design, DesignError, Fused, Inline, Saturation};
+pub use design::{Design, DesignError, Fused, Harmonics, Inline, Saturation};
 pub use qp::{BoundState, BoxQp, QpOutcome, QpStatus};
 pub use status::{EstimatorStatus, Status, TargetStatus};
 

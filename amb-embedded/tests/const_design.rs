@@ -131,12 +131,19 @@ fn counted(nx: usize, nd: usize, nu: usize, ny: usize, nz: usize) -> (usize, usi
         + nu * (2 * nu + ny)
         + ny * nd
         + nx * (nu + nd)
-        + 2;
+        + 2
+        // the harmonic states' block (held, as an Option, by every design)
+        + 1
+        + 2 * nd
+        + (nx + nu + nz + ny + na) * nd;
     // each active-set scratch of n variables: the block n^2, its prefix
     // factors 2 n^2 + 4 n, and six vectors
     let scratch = |n: usize| 3 * n * n + 10 * n;
-    let state = (na + nu + 2 * ny) + (nx + nu) + 4 * nz + nu + scratch(nz) + scratch(nu);
-    (8 * design, 8 * state + 16 * (nz + nu))
+    // with the oscillators' rotation and the followed frequency
+    let state =
+        (na + nu + 2 * ny) + (nx + nu) + 4 * nz + nu + scratch(nz) + scratch(nu) + 2 * nd + 2;
+    // the orders are u32
+    (8 * design + 4 * nd, 8 * state + 16 * (nz + nu))
 }
 
 #[test]
@@ -154,8 +161,9 @@ fn footprint_of_the_paper_and_rotor_designs() {
     let counts = [counted(2, 1, 1, 1, 12), counted(8, 4, 4, 4, 48)];
     for ((d, s), (cd, cs)) in measured.into_iter().zip(counts) {
         eprintln!("design {d} B (counted {cd}), controller {s} B (counted {cs} + flags)");
-        // the counted numbers plus flags, counts, the design reference and padding
-        assert!(d >= cd && d <= cd + 32, "design {d} vs {cd}");
+        // the counted numbers plus flags, counts, two Option tags, the
+        // design reference and padding
+        assert!(d >= cd && d <= cd + 48, "design {d} vs {cd}");
         assert!(s >= cs && s <= cs + 128, "state {s} vs {cs}");
     }
 }

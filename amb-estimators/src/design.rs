@@ -124,6 +124,12 @@ impl KalmanDesign {
     pub fn fundamental_hz(&self) -> Option<f64> {
         self.fundamental_hz
     }
+    /// The oscillator pairs of the harmonic disturbance states: the
+    /// augmented index of each pair's cosine state (its sine is the next)
+    /// and the harmonic's order (empty without them).
+    pub fn oscillators(&self) -> &[(usize, u32)] {
+        &self.oscillators
+    }
     /// Augmented state matrix `[A B_d; 0 I]`.
     pub fn a(&self) -> &DMatrix<f64> {
         &self.a

@@ -17,6 +17,10 @@
 //! | `qp.h_inv`, `qp.hessian` | `nz x nz` | the condensed Hessian `H` of eq (15-16) and its inverse |
 //! | `qp.hinv_f`, `qp.hinv_f_c` | `nz x nx` | `H^-1 F`, `H^-1 F_c` |
 //! | `model.a`, `model.b`, `model.bd` | `nx x nx`, `nx x nu`, `nx x nd` | the prediction model (eq 9) |
+//! | `harmonic.order`, `harmonic.rotation` | `nd`, `nd x 2` | harmonic states: the order of the pair starting at each disturbance state (0 elsewhere), the design's `[cos, sin]` there |
+//! | `harmonic.t_h` | `(nx + nu) x nd` | the periodic targets `[Pi; Gamma]` |
+//! | `harmonic.bound_shift` | `nz x nd` | the stages' bound shifts `Gamma (A_xi^j - I)` |
+//! | `harmonic.c_d`, `harmonic.m_c_d` | `ny x nd`, `n_aug x nd` | `C_a`'s disturbance columns and `M` times them (the filter form's follow) |
 
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -27,8 +31,9 @@ use crate::error::{MpcError, Result};
 use crate::spec::{OfMpcDesign, OfMpcSpec};
 use crate::targets::TargetKind;
 
-/// Version of the artefact's layout (JSON keys and the byte layout).
-pub const ARTEFACT_SCHEMA_VERSION: u32 = 1;
+/// Version of the artefact's layout (JSON keys and the byte layout); 2
+/// added the harmonic states.
+pub const ARTEFACT_SCHEMA_VERSION: u32 = 2;
 
 /// The model's sizes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -126,6 +131,29 @@ pub struct ModelArtefact {
     pub bd: Vec<f64>,
 }
 
+/// The harmonic disturbance states (`amb_core::harmonic`) and what the
+/// run time needs to follow a measured frequency with them.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct HarmonicArtefact {
+    /// The design's fundamental frequency \[Hz\].
+    pub fundamental_hz: f64,
+    /// Per disturbance state: the order of the oscillator pair whose
+    /// cosine it is, 0 elsewhere (`nd`).
+    pub order: Vec<u32>,
+    /// Per disturbance state: the design's `[cos, sin]` of `2 pi h f Ts`
+    /// at a pair's cosine, zero elsewhere (`nd x 2`).
+    pub rotation: Vec<f64>,
+    /// The periodic targets `[Pi; Gamma]` (`(nx + nu) x nd`).
+    pub t_h: Vec<f64>,
+    /// The stages' bound shifts `Gamma (A_xi^j - I)` (`nz x nd`).
+    pub bound_shift: Vec<f64>,
+    /// `C_a`'s disturbance columns (`ny x nd`).
+    pub c_d: Vec<f64>,
+    /// `M C_d`, `M` the filter gain (`n_aug x nd`).
+    pub m_c_d: Vec<f64>,
+}
+
 /// Where a design came from.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -167,8 +195,53 @@ pub struct DesignArtefact {
     pub qp: QpArtefact,
     /// The prediction model.
     pub model: ModelArtefact,
+    /// The harmonic disturbance states, if the design has any.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub harmonic: Option<HarmonicArtefact>,
     /// Provenance.
     pub provenance: Provenance,
+}
+
+/// The harmonic part of `design`'s artefact (`None` without harmonic
+/// states).
+fn harmonic_artefact(design: &OfMpcDesign) -> Option<HarmonicArtefact> {
+    let kd = design.kalman.design();
+    let fundamental_hz = kd.fundamental_hz()?;
+    let dims = kd.dims();
+    let (nx, nu, nd) = (dims.nx, dims.nu, dims.nd);
+    let n_aug = nx + nd;
+    let mut order = vec![0u32; nd];
+    let mut rotation = vec![0.0; 2 * nd];
+    for &(i, h) in kd.oscillators() {
+        let j = i - nx;
+        order[j] = h;
+        rotation[2 * j] = kd.a()[(i, i)];
+        rotation[2 * j + 1] = kd.a()[(i + 1, i)];
+    }
+    let problem = design.mpc.problem();
+    let nz = problem.horizon() * nu;
+    let t_h = design
+        .mpc
+        .target_calculator()
+        .harmonic_map()
+        .cloned()
+        .unwrap_or_else(|| DMatrix::zeros(nx + nu, nd));
+    let shift = problem
+        .bound_shift()
+        .cloned()
+        .unwrap_or_else(|| DMatrix::zeros(nz, nd));
+    let c_d = kd.c().columns(nx, nd).into_owned();
+    let m_c_d = kd.filter_gain() * &c_d;
+    debug_assert_eq!(m_c_d.nrows(), n_aug);
+    Some(HarmonicArtefact {
+        fundamental_hz,
+        order,
+        rotation,
+        t_h: flat(&t_h),
+        bound_shift: flat(&shift),
+        c_d: flat(&c_d),
+        m_c_d: flat(&m_c_d),
+    })
 }
 
 /// The row-major `cols x rows` transpose of a row-major `rows x cols` matrix.
@@ -198,14 +271,6 @@ impl DesignArtefact {
         spec: Option<OfMpcSpec>,
         plant: BTreeMap<String, f64>,
     ) -> Result<Self> {
-        if let Some(set) = design.model.harmonics() {
-            return Err(MpcError::Core(amb_core::CoreError::Harmonic {
-                order: set.harmonics[0].order,
-                side: set.harmonics[0].side.name(),
-                frequency_hz: set.frequency_hz(set.harmonics[0]),
-                rule: "is not carried by the design artefact nor the embedded run time yet",
-            }));
-        }
         let kalman = &design.kalman;
         let kd = kalman.design();
         let dims = kd.dims();
@@ -239,6 +304,7 @@ impl DesignArtefact {
                 max_iterations: it,
             });
         let limit = kd.settings().max_abs_measurement;
+        let harmonic = harmonic_artefact(design);
         Ok(Self {
             schema_version: ARTEFACT_SCHEMA_VERSION,
             ts_s: ts,
@@ -280,6 +346,7 @@ impl DesignArtefact {
                 b: flat(problem.model_b()),
                 bd: flat(problem.model_bd()),
             },
+            harmonic,
             provenance: Provenance {
                 crate_version: env!("CARGO_PKG_VERSION").into(),
                 spec,
@@ -348,6 +415,9 @@ impl DesignArtefact {
         if self.fallback {
             f |= 16;
         }
+        if self.harmonic.is_some() {
+            f |= 32;
+        }
         f
     }
 
@@ -399,6 +469,22 @@ impl DesignArtefact {
                 ("sat.g_d", sat.g_d.clone()),
                 ("sat.s_u", sat.s_u.clone()),
                 ("sat.s_d", sat.s_d.clone()),
+            ]);
+        }
+        if let Some(h) = &self.harmonic {
+            let (xh, uh) = h.t_h.split_at(self.dims.nx * self.dims.nd);
+            s.extend([
+                ("harmonic.fundamental_hz", vec![h.fundamental_hz]),
+                (
+                    "harmonic.order",
+                    h.order.iter().map(|&o| f64::from(o)).collect(),
+                ),
+                ("harmonic.rotation", h.rotation.clone()),
+                ("harmonic.t_xh", xh.to_vec()),
+                ("harmonic.t_uh", uh.to_vec()),
+                ("harmonic.bound_shift", h.bound_shift.clone()),
+                ("harmonic.c_d", h.c_d.clone()),
+                ("harmonic.m_c_d", h.m_c_d.clone()),
             ]);
         }
         s
@@ -517,6 +603,24 @@ impl DesignArtefact {
                 sat.max_iterations
             ),
         };
+        let harmonics = match &self.harmonic {
+            None => "None".to_string(),
+            Some(h) => {
+                let (xh, uh) = h.t_h.split_at(d.nx * d.nd);
+                let orders: Vec<String> = h.order.iter().map(|o| o.to_string()).collect();
+                format!(
+                    "Some(amb_embedded::Harmonics {{\n        fundamental_hz: {},\n        order: [{}],\n        rotation: {},\n        t_xh: {},\n        t_uh: {},\n        bound_shift: {},\n        c_d: {},\n        m_c_d: {},\n    }})",
+                    num(h.fundamental_hz),
+                    orders.join(", "),
+                    mat(&h.rotation, d.nd, 2),
+                    mat(xh, d.nx, d.nd),
+                    mat(uh, d.nu, d.nd),
+                    mat(&h.bound_shift, nz, d.nd),
+                    mat(&h.c_d, d.ny, d.nd),
+                    mat(&h.m_c_d, na, d.nd),
+                )
+            }
+        };
         let mut s = String::new();
         let _ = writeln!(
             s,
@@ -574,6 +678,7 @@ impl DesignArtefact {
             ("max_iterations", self.qp.max_iterations.to_string()),
             ("lq_gain", mat(&self.lq_gain, d.nu, d.nx)),
             ("has_fallback", self.fallback.to_string()),
+            ("harmonics", harmonics),
         ];
         for (name, value) in lines {
             let _ = writeln!(s, "    {name}: {value},");

@@ -118,7 +118,8 @@ pub fn build(
 /// for the embedded one the design exported as bytes
 /// ([`artefact`]) and loaded by `amb-embedded`, which runs
 /// the active set (`backend` must be [`BackendKind::Fast`]) and is compiled
-/// for the paper's shape with N = 12.
+/// for the paper's shape with N = 12, with its constant disturbance state
+/// alone or with one harmonic pair.
 pub fn build_control(
     cfg: &RigConfig,
     kind: ControllerKind,
@@ -139,10 +140,19 @@ pub fn build_control(
                     cfg.controller.horizon
                 )));
             }
-            let bytes = artefact(cfg, kind)?.to_bytes();
-            Ok(Box::new(amb::deploy::EmbeddedPaperControl::from_bytes(
-                &bytes,
-            )?))
+            let a = artefact(cfg, kind)?;
+            let bytes = a.to_bytes();
+            match a.dims.nd {
+                1 => Ok(Box::new(amb::deploy::EmbeddedPaperControl::from_bytes(
+                    &bytes,
+                )?)),
+                3 => Ok(Box::new(amb::deploy::EmbeddedHarmonicControl::from_bytes(
+                    &bytes,
+                )?)),
+                nd => Err(RigError::Unsupported(format!(
+                    "--runtime embedded is built for the paper's rig with one constant disturbance state, or with one harmonic pair besides (nd 1 or 3); this design has nd {nd}"
+                ))),
+            }
         }
     }
 }

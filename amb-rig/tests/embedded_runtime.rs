@@ -104,7 +104,7 @@ fn export_json_validates_and_reads_back() {
     let validator = jsonschema::validator_for(&schema).unwrap();
     let errors: Vec<String> = validator.iter_errors(&v).map(|e| e.to_string()).collect();
     assert!(errors.is_empty(), "{errors:?}");
-    assert_eq!(v["schema_version"], 1);
+    assert_eq!(v["schema_version"], 2);
     assert_eq!(v["ts_s"], 0.0002);
     assert_eq!(v["horizon"], 12);
     // Table 2-3's design at 5 kHz; independent figures in the issue

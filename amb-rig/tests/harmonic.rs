@@ -8,7 +8,7 @@ use amb_rig::controller::{BackendKind, ControllerKind, Runtime};
 use amb_rig::entry::Kind;
 use amb_rig::harmonic::{tone_amplitude, LOAD_HZ, LOAD_N};
 use amb_rig::registry;
-use amb_rig::simulate::{simulate, simulate_on};
+use amb_rig::simulate::simulate;
 
 fn scenario(cfg: &RigConfig) -> amb_rig::scenario::Scenario {
     match registry::find("harmonic").unwrap().kind {
@@ -51,19 +51,33 @@ fn the_harmonic_state_removes_the_periodic_orbit() {
     );
 }
 
+/// The exported harmonic design on the `no_std` run time
+/// (`amb::deploy::EmbeddedHarmonicControl`) gives the std controller's
+/// input in every period of the scenario to 1e-12 A, both runs.
 #[test]
-fn the_embedded_run_time_refuses_a_harmonic_design_by_name() {
+fn the_embedded_run_time_runs_the_harmonic_design() {
     let cfg = RigConfig::default();
-    let e = simulate_on(
-        &cfg,
-        &scenario(&cfg),
-        ControllerKind::OfMpc,
-        BackendKind::Fast,
-        Runtime::Embedded,
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(e.contains("harmonic 1x") && e.contains("embedded"), "{e}");
+    let run = |runtime| {
+        let entry = registry::find("harmonic").unwrap();
+        match entry
+            .run_on(&cfg, ControllerKind::OfMpc, BackendKind::Fast, runtime)
+            .unwrap()
+        {
+            registry::Outcome::Paper { runs, .. } => runs
+                .iter()
+                .flat_map(|r| r.result.samples.iter().map(|s| s.u))
+                .collect::<Vec<f64>>(),
+            _ => unreachable!(),
+        }
+    };
+    let (a, b) = (run(Runtime::Std), run(Runtime::Embedded));
+    assert_eq!(a.len(), b.len());
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1e-12, "largest |u_std - u_embedded| {worst:e} A");
 }
 
 /// `[controller.harmonic]` in a configuration file designs with the
