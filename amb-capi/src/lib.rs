@@ -1,6 +1,8 @@
 //! The C ABI of the `amb-embedded` run time for the paper's shape
-//! (`nx = 2`, `nd = nu = ny = 1`, N = 12): a `no_std` static library with
-//! no heap, declared in `include/amb.h`.
+//! (`nx = 2`, `nd = nu = ny = 1`, N = 12), and for that rig with one
+//! harmonic pair besides its constant disturbance state (`nd = 3`, the
+//! `amb_harmonic_*` functions, with the measured frequency as an input):
+//! a `no_std` static library with no heap, declared in `include/amb.h`.
 //!
 //! The C program owns the storage (`amb_paper_t`, [`AMB_PAPER_BYTES`]
 //! bytes, 8-byte aligned); [`amb_paper_init`] reads a design from the bytes
@@ -17,24 +19,35 @@
 
 use core::mem::{align_of, size_of};
 
-use amb_embedded::{Controller, EstimatorStatus, Inline, PaperDesign, QpOutcome, TargetStatus};
+use amb_embedded::{Controller, Design, EstimatorStatus, Inline, QpOutcome, TargetStatus};
 
-type Paper = Controller<Inline<PaperDesign>, 2, 1, 3, 1, 1, 12>;
+/// The paper's rig on the run time with `ND` disturbance states.
+type OneDof<const ND: usize, const NA: usize> =
+    Controller<Inline<Design<2, ND, NA, 1, 1, 12>>, 2, ND, NA, 1, 1, 12>;
 
-/// What the storage holds: a tag (initialised or not) and the controller.
+/// What the storage holds: a tag (initialised or not, and which shape) and
+/// the controller.
 #[repr(C)]
-struct Storage {
+struct Storage<const ND: usize, const NA: usize> {
     tag: u64,
-    ctl: Paper,
+    ctl: OneDof<ND, NA>,
 }
 
-const TAG: u64 = 0x616d_622d_7061_7072; // "amb-papr"
+const PAPER_TAG: u64 = 0x616d_622d_7061_7072; // "amb-papr"
+const HARMONIC_TAG: u64 = 0x616d_622d_6861_726d; // "amb-harm"
 
 /// Bytes of `amb_paper_t` (`AMB_PAPER_BYTES` in the header).
 pub const AMB_PAPER_BYTES: usize = 10240;
 
-const _: () = assert!(size_of::<Storage>() <= AMB_PAPER_BYTES);
-const _: () = assert!(align_of::<Storage>() <= 8);
+/// Bytes of `amb_harmonic_t` (`AMB_HARMONIC_BYTES` in the header): the
+/// paper's rig with a constant disturbance state and one harmonic pair
+/// (`nd` = 3).
+pub const AMB_HARMONIC_BYTES: usize = 16384;
+
+const _: () = assert!(size_of::<Storage<1, 3>>() <= AMB_PAPER_BYTES);
+const _: () = assert!(align_of::<Storage<1, 3>>() <= 8);
+const _: () = assert!(size_of::<Storage<3, 5>>() <= AMB_HARMONIC_BYTES);
+const _: () = assert!(align_of::<Storage<3, 5>>() <= 8);
 
 /// The status of one period, as C integers (see `amb.h`).
 #[repr(C)]
@@ -54,69 +67,59 @@ pub struct AmbStatus {
     pub held_previous_input: i32,
 }
 
-/// Size of the storage the library needs, for a run-time check against
-/// `AMB_PAPER_BYTES`.
-#[no_mangle]
-pub extern "C" fn amb_paper_size() -> usize {
-    size_of::<Storage>()
-}
-
-/// Reads the design (`len` bytes at `design`) into `storage` and starts the
-/// controller at rest. Returns 0, or -1 for a null pointer, -2 for bytes
-/// that are not a design of this shape, -3 for a design with non-finite
-/// numbers.
+/// Reads the design into the storage and starts it at rest (see
+/// [`amb_paper_init`] for the codes).
 ///
 /// # Safety
-/// `storage` points to `AMB_PAPER_BYTES` writable bytes aligned to 8;
-/// `design` to `len` readable bytes.
-#[no_mangle]
-pub unsafe extern "C" fn amb_paper_init(storage: *mut u8, design: *const u8, len: usize) -> i32 {
+/// As [`amb_paper_init`], with the storage's size for `ND`.
+unsafe fn init<const ND: usize, const NA: usize>(
+    storage: *mut u8,
+    design: *const u8,
+    len: usize,
+    tag: u64,
+) -> i32 {
     if storage.is_null() || design.is_null() {
         return -1;
     }
     // SAFETY: the caller gives `len` readable bytes at `design`.
     let bytes = unsafe { core::slice::from_raw_parts(design, len) };
-    let Ok(d) = PaperDesign::from_bytes(bytes) else {
+    let Ok(d) = Design::<2, ND, NA, 1, 1, 12>::from_bytes(bytes) else {
         return -2;
     };
     let Ok(ctl) = Controller::new(Inline(d)) else {
         return -3;
     };
-    // SAFETY: the caller gives AMB_PAPER_BYTES writable, 8-aligned bytes,
-    // and Storage fits (checked at compile time above).
-    unsafe { core::ptr::write(storage.cast::<Storage>(), Storage { tag: TAG, ctl }) };
+    // SAFETY: the caller gives enough writable, 8-aligned bytes, and
+    // Storage fits (checked at compile time above).
+    unsafe { core::ptr::write(storage.cast::<Storage<ND, NA>>(), Storage { tag, ctl }) };
     0
 }
 
-fn storage<'a>(p: *mut u8) -> Option<&'a mut Storage> {
+fn storage<'a, const ND: usize, const NA: usize>(
+    p: *mut u8,
+    tag: u64,
+) -> Option<&'a mut Storage<ND, NA>> {
     if p.is_null() {
         return None;
     }
-    // SAFETY: the pointer came from the C caller as an amb_paper_t; the tag
-    // tells an initialised one from a zeroed one.
-    let s = unsafe { &mut *p.cast::<Storage>() };
-    (s.tag == TAG).then_some(s)
+    // SAFETY: the pointer came from the C caller as the storage of this
+    // shape; the tag tells an initialised one from a zeroed one (or one of
+    // the other shape, whose tag differs).
+    let s = unsafe { &mut *p.cast::<Storage<ND, NA>>() };
+    (s.tag == tag).then_some(s)
 }
 
-/// One period: reference `r` and measurement `y` \[m\] in, the control
-/// current \[A\] written to `*u`, the status to `*status` (may be null).
-/// Returns 0, or -1 if the storage is not initialised or `u` is null.
+/// One period (see [`amb_paper_step`]).
 ///
 /// # Safety
-/// `storage` is an `amb_paper_t` given to [`amb_paper_init`] (or zeroed);
-/// `u` points to a writable double; `status` is null or points to a
-/// writable `amb_status_t`.
-#[no_mangle]
-pub unsafe extern "C" fn amb_paper_step(
-    storage_ptr: *mut u8,
+/// As [`amb_paper_step`].
+unsafe fn step<const ND: usize, const NA: usize>(
+    s: &mut Storage<ND, NA>,
     r: f64,
     y: f64,
     u: *mut f64,
     status: *mut AmbStatus,
 ) -> i32 {
-    let Some(s) = storage(storage_ptr) else {
-        return -1;
-    };
     if u.is_null() {
         return -1;
     }
@@ -153,6 +156,67 @@ pub unsafe extern "C" fn amb_paper_step(
     0
 }
 
+/// The estimate `[q, v, d_0, .., d_{ND-1}]` into `out` (see
+/// [`amb_paper_estimate`]).
+///
+/// # Safety
+/// `out` points to `2 + ND` writable doubles.
+unsafe fn estimate<const ND: usize, const NA: usize>(s: &Storage<ND, NA>, out: *mut f64) -> i32 {
+    if out.is_null() {
+        return -1;
+    }
+    let (x, d) = (s.ctl.x_hat(), s.ctl.d_hat());
+    for (k, v) in x.iter().chain(d.iter()).enumerate() {
+        // SAFETY: the caller gives 2 + ND writable doubles at `out`.
+        unsafe { *out.add(k) = *v };
+    }
+    0
+}
+
+/// Size of the storage the library needs, for a run-time check against
+/// `AMB_PAPER_BYTES`.
+#[no_mangle]
+pub extern "C" fn amb_paper_size() -> usize {
+    size_of::<Storage<1, 3>>()
+}
+
+/// Reads the design (`len` bytes at `design`) into `storage` and starts the
+/// controller at rest. Returns 0, or -1 for a null pointer, -2 for bytes
+/// that are not a design of this shape, -3 for a design with non-finite
+/// numbers.
+///
+/// # Safety
+/// `storage` points to `AMB_PAPER_BYTES` writable bytes aligned to 8;
+/// `design` to `len` readable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn amb_paper_init(storage: *mut u8, design: *const u8, len: usize) -> i32 {
+    // SAFETY: the caller's guarantees, passed on.
+    unsafe { init::<1, 3>(storage, design, len, PAPER_TAG) }
+}
+
+/// One period: reference `r` and measurement `y` \[m\] in, the control
+/// current \[A\] written to `*u`, the status to `*status` (may be null).
+/// Returns 0, or -1 if the storage is not initialised or `u` is null.
+///
+/// # Safety
+/// `storage` is an `amb_paper_t` given to [`amb_paper_init`] (or zeroed);
+/// `u` points to a writable double; `status` is null or points to a
+/// writable `amb_status_t`.
+#[no_mangle]
+pub unsafe extern "C" fn amb_paper_step(
+    storage_ptr: *mut u8,
+    r: f64,
+    y: f64,
+    u: *mut f64,
+    status: *mut AmbStatus,
+) -> i32 {
+    let Some(s) = storage::<1, 3>(storage_ptr, PAPER_TAG) else {
+        return -1;
+    };
+    // SAFETY: the caller's guarantees, passed on.
+    unsafe { step(s, r, y, u, status) }
+}
+
 /// Restarts the estimator at position `q` \[m\], velocity `v` \[m/s\] and
 /// disturbance force `d` \[N\]. Returns 0, -1 if not initialised, -2 for a
 /// non-finite value.
@@ -161,7 +225,7 @@ pub unsafe extern "C" fn amb_paper_step(
 /// As [`amb_paper_step`].
 #[no_mangle]
 pub unsafe extern "C" fn amb_paper_reset(storage_ptr: *mut u8, q: f64, v: f64, d: f64) -> i32 {
-    let Some(s) = storage(storage_ptr) else {
+    let Some(s) = storage::<1, 3>(storage_ptr, PAPER_TAG) else {
         return -1;
     };
     if s.ctl.reset(&[q, v], &[d]) {
@@ -178,20 +242,117 @@ pub unsafe extern "C" fn amb_paper_reset(storage_ptr: *mut u8, q: f64, v: f64, d
 /// As [`amb_paper_step`]; `out` points to 3 writable doubles.
 #[no_mangle]
 pub unsafe extern "C" fn amb_paper_estimate(storage_ptr: *mut u8, out: *mut f64) -> i32 {
-    let Some(s) = storage(storage_ptr) else {
+    let Some(s) = storage::<1, 3>(storage_ptr, PAPER_TAG) else {
         return -1;
     };
-    if out.is_null() {
+    // SAFETY: the caller gives 3 writable doubles.
+    unsafe { estimate(s, out) }
+}
+
+/// Size of the storage of the harmonic shape, for a run-time check
+/// against `AMB_HARMONIC_BYTES`.
+#[no_mangle]
+pub extern "C" fn amb_harmonic_size() -> usize {
+    size_of::<Storage<3, 5>>()
+}
+
+/// [`amb_paper_init`] for a design of the paper's rig with a constant
+/// disturbance state and one harmonic pair (`nd` = 3: `amb-rig export` of
+/// a configuration with one `[controller.harmonic]` harmonic).
+///
+/// # Safety
+/// `storage` points to `AMB_HARMONIC_BYTES` writable bytes aligned to 8;
+/// `design` to `len` readable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn amb_harmonic_init(
+    storage: *mut u8,
+    design: *const u8,
+    len: usize,
+) -> i32 {
+    // SAFETY: the caller's guarantees, passed on.
+    unsafe { init::<3, 5>(storage, design, len, HARMONIC_TAG) }
+}
+
+/// [`amb_paper_step`] for the harmonic shape.
+///
+/// # Safety
+/// As [`amb_paper_step`], with an `amb_harmonic_t`.
+#[no_mangle]
+pub unsafe extern "C" fn amb_harmonic_step(
+    storage_ptr: *mut u8,
+    r: f64,
+    y: f64,
+    u: *mut f64,
+    status: *mut AmbStatus,
+) -> i32 {
+    let Some(s) = storage::<3, 5>(storage_ptr, HARMONIC_TAG) else {
+        return -1;
+    };
+    // SAFETY: the caller's guarantees, passed on.
+    unsafe { step(s, r, y, u, status) }
+}
+
+/// Turns the harmonic states at the measured frequency `f_hz` \[Hz\] (the
+/// spin frequency) from the next period on (`Controller::follow`).
+/// Returns 0, -1 if not initialised, -2 for an `f_hz` that is not finite
+/// and > 0 or puts the harmonic at or beyond Nyquist (the last frequency
+/// is kept).
+///
+/// # Safety
+/// As [`amb_harmonic_step`].
+#[no_mangle]
+pub unsafe extern "C" fn amb_harmonic_follow(storage_ptr: *mut u8, f_hz: f64) -> i32 {
+    let Some(s) = storage::<3, 5>(storage_ptr, HARMONIC_TAG) else {
+        return -1;
+    };
+    if s.ctl.follow(f_hz) {
+        0
+    } else {
+        -2
+    }
+}
+
+/// Restarts the estimator at position `q` \[m\], velocity `v` \[m/s\] and
+/// disturbance states `d[0..3]` (the constant force \[N\], the harmonic
+/// pair's cosine and sine \[N\]). Returns 0, -1 if not initialised or `d`
+/// is null, -2 for a non-finite value.
+///
+/// # Safety
+/// As [`amb_harmonic_step`]; `d` points to 3 readable doubles.
+#[no_mangle]
+pub unsafe extern "C" fn amb_harmonic_reset(
+    storage_ptr: *mut u8,
+    q: f64,
+    v: f64,
+    d: *const f64,
+) -> i32 {
+    let Some(s) = storage::<3, 5>(storage_ptr, HARMONIC_TAG) else {
+        return -1;
+    };
+    if d.is_null() {
         return -1;
     }
-    let (x, d) = (s.ctl.x_hat(), s.ctl.d_hat());
-    // SAFETY: the caller gives 3 writable doubles at `out`.
-    unsafe {
-        *out = x[0];
-        *out.add(1) = x[1];
-        *out.add(2) = d[0];
+    // SAFETY: the caller gives 3 readable doubles at `d`.
+    let d = unsafe { [*d, *d.add(1), *d.add(2)] };
+    if s.ctl.reset(&[q, v], &d) {
+        0
+    } else {
+        -2
     }
-    0
+}
+
+/// The estimate after the last period: position \[m\], velocity \[m/s\]
+/// and the three disturbance states into `out[0..5]`. Returns 0 or -1.
+///
+/// # Safety
+/// As [`amb_harmonic_step`]; `out` points to 5 writable doubles.
+#[no_mangle]
+pub unsafe extern "C" fn amb_harmonic_estimate(storage_ptr: *mut u8, out: *mut f64) -> i32 {
+    let Some(s) = storage::<3, 5>(storage_ptr, HARMONIC_TAG) else {
+        return -1;
+    };
+    // SAFETY: the caller gives 5 writable doubles.
+    unsafe { estimate(s, out) }
 }
 
 /// The host's precompiled `core` is built for unwinding and refers to the

@@ -1,7 +1,8 @@
 //! One full control period (estimator update + target + MPC solve) on the
 //! paper's 1-DOF configuration (5 kHz, N = 12, Table 3), per backend, for an
 //! unconstrained and a constrained state, and the same two periods on the
-//! `no_std` run time (`period/embedded/*`); then the distribution of the
+//! `no_std` run time (`period/embedded/*`; with a 1x harmonic state
+//! `period/active_set_harmonic/*` and `period/embedded_harmonic/*`); then the distribution of the
 //! solve time alone over 10,000 seeded random states (median, p99, max).
 //!
 //! Last: one whole period (estimator, targets, QP) over 10,000 seeded
@@ -283,6 +284,49 @@ fn embedded_periods(c: &mut Criterion) {
     }
 }
 
+/// The harmonic design of [`harmonic_period`] on the `no_std` run time
+/// (`Design<2, 3, 5, 1, 1, 12>`), its oscillators following 121 Hz (one
+/// `follow` a period, as a speed-following firmware calls it).
+fn embedded_harmonic_periods(c: &mut Criterion) {
+    use amb_mpc::{DesignArtefact, OfMpcSpec};
+    type Harmonic = amb_embedded::Design<2, 3, 5, 1, 1, 12>;
+    let spec = OfMpcSpec {
+        harmonic: Some(amb_mpc::HarmonicSpec::single(
+            120.0,
+            1,
+            amb_core::harmonic::HarmonicSide::Input,
+            1.0,
+        )),
+        ..OfMpcSpec::default()
+    };
+    let d = spec
+        .design(&plant(), 6e-4, amb_mpc::Formulation::OffsetFree)
+        .unwrap();
+    let bytes = DesignArtefact::new(&d, spec.ts, Some(spec.clone()), Default::default())
+        .unwrap()
+        .to_bytes();
+    let design = Box::new(Harmonic::from_bytes(&bytes).unwrap());
+    let mut emb = amb_embedded::Controller::<_, 2, 3, 5, 1, 1, 12>::new(&*design).unwrap();
+    for (label, x0) in [
+        ("unconstrained", [50e-6, 0.0]),
+        ("constrained", [0.5e-3, 0.1]),
+    ] {
+        emb.reset(&x0, &[0.0; 3]);
+        let (_, st) = emb.step(&[0.0], &[x0[0]]);
+        println!(
+            "period/embedded_harmonic/{label}: solve outcome {:?}, {} iterations",
+            st.solve.outcome, st.solve.iterations
+        );
+        c.bench_function(&format!("period/embedded_harmonic/{label}"), |b| {
+            b.iter(|| {
+                emb.reset(&x0, &[0.0; 3]);
+                emb.follow(black_box(121.0));
+                black_box(emb.step(black_box(&[0.0]), black_box(&[x0[0]])))
+            })
+        });
+    }
+}
+
 fn main() {
     if std::env::args().any(|a| a == "--periods-only") {
         periods_side_by_side();
@@ -328,6 +372,7 @@ fn main() {
         );
     }
     embedded_periods(&mut c);
+    embedded_harmonic_periods(&mut c);
     c.final_summary();
 
     println!("\nSolve time over 10,000 random states (|q| < 0.6 mm, |v| < 0.1 m/s, |d| < 20 N):\n");

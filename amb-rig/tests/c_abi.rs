@@ -1,7 +1,8 @@
 //! The C ABI (`amb-capi`): the static library is built with neither std
 //! nor alloc, a C program compiled by the system C compiler links it and
 //! runs 10,000 periods of the paper's design, and its inputs match the std
-//! controller's to 1e-12 A. The kept header `amb-capi/include/amb.h`
+//! controller's to 1e-12 A; likewise a harmonic design told a wandering
+//! frequency every period. The kept header `amb-capi/include/amb.h`
 //! declares every exported function and the storage size the library has.
 
 use std::path::{Path, PathBuf};
@@ -52,7 +53,7 @@ fn the_header_declares_the_rust_functions() {
             assert!(header.contains(&format!(" {name}(")), "amb.h lacks {name}");
         }
     }
-    assert_eq!(names.len(), 5, "{names:?}");
+    assert_eq!(names.len(), 11, "{names:?}");
     let bytes = |text: &str, pat: &str| -> usize {
         let rest = text.split(pat).nth(1).unwrap();
         let digits: String = rest
@@ -62,10 +63,106 @@ fn the_header_declares_the_rust_functions() {
             .collect();
         digits.parse().unwrap()
     };
-    assert_eq!(
-        bytes(&header, "#define AMB_PAPER_BYTES"),
-        bytes(&src, "pub const AMB_PAPER_BYTES: usize =")
+    for name in ["AMB_PAPER_BYTES", "AMB_HARMONIC_BYTES"] {
+        assert_eq!(
+            bytes(&header, &format!("#define {name}")),
+            bytes(&src, &format!("pub const {name}: usize =")),
+            "{name}"
+        );
+    }
+}
+
+/// Compiles `example` against the library and the kept header.
+fn compile(lib: &Path, example: &str, exe: &Path) {
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let out = Command::new(cc)
+        .args(["-O2", "-std=c11", "-Wall", "-Werror", "-o"])
+        .arg(exe)
+        .arg(capi().join("examples").join(example))
+        .arg("-I")
+        .arg(capi().join("include"))
+        .arg(lib)
+        .arg("-lm")
+        .output()
+        .expect("run the C compiler");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
+}
+
+/// The harmonic shape from C: a design with a 1x force state at 120 Hz,
+/// 10,000 periods of a 120 Hz swing whose measured frequency wanders
+/// 118-122 Hz, told to the controller every period (`amb_harmonic_follow`
+/// before `amb_harmonic_step`); the std controller, told the same, gives
+/// the same inputs to 1e-12 A.
+#[test]
+fn a_c_program_follows_a_harmonic_design_like_the_std_controller() {
+    let lib = build_library();
+    let dir = std::env::temp_dir().join(format!("amb-capi-h-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = RigConfig::from_toml(
+        "[controller.harmonic]\nfundamental_hz = 120.0\nharmonics = [{ order = 1, side = \"input\" }]\nw = [1.0]\n",
+    )
+    .unwrap();
+    let artefact = amb_rig::export::artefact(&cfg, ControllerKind::OfMpc).unwrap();
+    assert_eq!(artefact.dims.nd, 3);
+    std::fs::write(dir.join("design.bin"), artefact.to_bytes()).unwrap();
+    let ryf: Vec<[f64; 3]> = (0..10_000)
+        .map(|k| {
+            let t = k as f64 * 200e-6;
+            let f = 120.0 + 2.0 * (t * 3.0).sin();
+            let y = 3e-5 * (std::f64::consts::TAU * 120.0 * t).sin() + 3e-4 * (t * 5.0).cos();
+            let r = if (k / 2500) % 2 == 1 { 5e-5 } else { 0.0 };
+            [r, y, f]
+        })
+        .collect();
+    let bytes: Vec<u8> = ryf
+        .iter()
+        .flat_map(|v| v.iter().flat_map(|x| x.to_le_bytes()))
+        .collect();
+    std::fs::write(dir.join("ryf.bin"), bytes).unwrap();
+    let exe = dir.join("replay_harmonic");
+    compile(&lib, "replay_harmonic.c", &exe);
+    let run = Command::new(&exe)
+        .arg(dir.join("design.bin"))
+        .arg(dir.join("ryf.bin"))
+        .arg(dir.join("u.bin"))
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    eprint!("C program: {}", String::from_utf8_lossy(&run.stdout));
+    let u_c: Vec<f64> = std::fs::read(dir.join("u.bin"))
+        .unwrap()
+        .chunks_exact(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    assert_eq!(u_c.len(), ryf.len());
+    let mut std_ctl = controller::build(&cfg, ControllerKind::OfMpc, BackendKind::Fast).unwrap();
+    let mut u = DVector::zeros(1);
+    let (mut worst, mut bound) = (0.0f64, 0);
+    for (&[r, y, f], &uc) in ryf.iter().zip(&u_c) {
+        assert!(amb_core::traits::Control::follow(&mut std_ctl, f));
+        let st = std_ctl.step(
+            &DVector::from_element(1, r),
+            &DVector::from_element(1, y),
+            &mut u,
+        );
+        worst = worst.max((u[0] - uc).abs());
+        bound += usize::from(st.solve.outcome == amb_core::traits::SolveOutcome::Optimal);
+    }
+    eprintln!(
+        "harmonic: largest |u_std - u_C| = {worst:e} A over {} periods, {bound} with an active bound",
+        ryf.len()
+    );
+    assert!(worst <= 1e-12, "{worst}");
+    assert!(bound > 100, "{bound}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -101,22 +198,7 @@ fn a_c_program_runs_the_design_like_the_std_controller() {
         .collect();
     std::fs::write(dir.join("ry.bin"), bytes).unwrap();
     let exe = dir.join("replay");
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let out = Command::new(cc)
-        .args(["-O2", "-std=c11", "-Wall", "-Werror", "-o"])
-        .arg(&exe)
-        .arg(capi().join("examples/replay.c"))
-        .arg("-I")
-        .arg(capi().join("include"))
-        .arg(&lib)
-        .arg("-lm")
-        .output()
-        .expect("run the C compiler");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    compile(&lib, "replay.c", &exe);
     let run = Command::new(&exe)
         .arg(dir.join("design.bin"))
         .arg(dir.join("ry.bin"))
