@@ -264,11 +264,7 @@ pub extern "C" fn amb_harmonic_size() -> usize {
 /// `storage` points to `AMB_HARMONIC_BYTES` writable bytes aligned to 8;
 /// `design` to `len` readable bytes.
 #[no_mangle]
-pub unsafe extern "C" fn amb_harmonic_init(
-    storage: *mut u8,
-    design: *const u8,
-    len: usize,
-) -> i32 {
+pub unsafe extern "C" fn amb_harmonic_init(storage: *mut u8, design: *const u8, len: usize) -> i32 {
     // SAFETY: the caller's guarantees, passed on.
     unsafe { init::<3, 5>(storage, design, len, HARMONIC_TAG) }
 }
