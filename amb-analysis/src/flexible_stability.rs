@@ -14,12 +14,12 @@ use amb_core::discretise::zoh;
 use amb_core::model::StateSpace;
 use nalgebra::{Complex, DMatrix};
 
-use amb_rotor::{rpm_to_rad_s, FlexDesign, RotorControlSpec};
+use amb_rotor::{rpm_to_rad_s, FlexDesign, RotorControlSpec, SynchronousSpec};
 
 use crate::error::AnalysisError;
 use crate::rotor_stability::{
     closed_loop_poles, decentralised_compensator, equivalent, figures, pole_damping, Compensator,
-    LoopFigures,
+    LoopFigures, SynchronousPoint,
 };
 
 /// One design's closed loop with the flexible plant model at one speed.
@@ -166,6 +166,34 @@ pub fn analysis(cfg: &RotorControlSpec, rpms: &[f64]) -> Result<Vec<FlexPoint>, 
                 decentralised: one(&dec)?,
                 rigid_model: one(&comps[0][g])?,
                 flexible_model: one(&comps[1][g])?,
+            })
+        })
+        .collect()
+}
+
+/// The closed loops of the flexible design `which` with the harmonic
+/// states of `sync` (unbalance compensation: current-free or centring; or
+/// runout rejection) at each of `rpms`, matched (designed and turning at
+/// that speed), with the finite-element plant model of every plant bending
+/// mode: its worst damping over every pole below Nyquist.
+pub fn synchronous_sweep(
+    cfg: &RotorControlSpec,
+    which: FlexDesign,
+    sync: &SynchronousSpec,
+    rpms: &[f64],
+) -> Result<Vec<SynchronousPoint>, AnalysisError> {
+    let ts = cfg.ts();
+    let plant_modal = cfg.modal(cfg.flexible.plant_bending_modes)?;
+    rpms.iter()
+        .map(|&rpm| {
+            let w = rpm_to_rad_s(rpm);
+            let k = equivalent(&cfg.flexible_synchronous_design(which, sync, w)?)?;
+            let p = zoh(&cfg.lagged(&plant_modal, w)?, ts)?
+                .state_space()
+                .clone();
+            Ok(SynchronousPoint {
+                rpm,
+                figures: figures(&closed_loop_poles(&p, &k)?, ts),
             })
         })
         .collect()

@@ -128,3 +128,54 @@ fn flexible_runup_holds_with_the_flexible_model_only() {
     }
     assert_eq!(report.flexible_stability.len(), 31);
 }
+
+/// The flexible-model design with current-free 1x states (the library's
+/// `flexible_synchronous_design`): away from 15,000 rpm its closed loop
+/// with the finite-element plant at matched speed is stable and no less
+/// damped than without the states (the bending poles beyond the model set
+/// the worst damping, about 1 %); near 15,000 rpm the bearing forces'
+/// 1x transfer to the outboard sensors all but vanishes and the design is
+/// refused by the PBH test, naming the harmonic; force-free is refused.
+#[test]
+fn flexible_design_with_harmonic_states() {
+    use amb_analysis::flexible_stability::synchronous_sweep;
+    use amb_rotor::{SynchronousMode, SynchronousSpec};
+    let spec = control_spec(&RigConfig::default());
+    let free = SynchronousSpec {
+        mode: SynchronousMode::CurrentFree,
+        ..Default::default()
+    };
+    let off = SynchronousSpec::default();
+    let rpms = [5000.0, 10_000.0, 20_000.0, 30_000.0];
+    let with = synchronous_sweep(&spec, FlexDesign::FlexibleModel, &free, &rpms).unwrap();
+    let without = synchronous_sweep(&spec, FlexDesign::FlexibleModel, &off, &rpms).unwrap();
+    for (a, b) in with.iter().zip(&without) {
+        assert!(a.figures.spectral_radius < 1.0, "{} rpm", a.rpm);
+        assert!(
+            a.figures.worst_damping >= b.figures.worst_damping - 1e-3,
+            "{} rpm: {} vs {}",
+            a.rpm,
+            a.figures.worst_damping,
+            b.figures.worst_damping
+        );
+    }
+    let e = spec
+        .flexible_synchronous_design(FlexDesign::FlexibleModel, &free, rpm_to_rad_s(15_000.0))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("harmonic 1x") && e.contains("not detectable"),
+        "{e}"
+    );
+    let force_free = SynchronousSpec {
+        mode: SynchronousMode::ForceFree,
+        ..Default::default()
+    };
+    let e = spec
+        .flexible_synchronous_design(FlexDesign::FlexibleModel, &force_free, 0.0)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("force-free"), "{e}");
+}

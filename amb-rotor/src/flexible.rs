@@ -12,13 +12,14 @@
 //!   damps them.
 
 use amb_core::model::ContinuousLti;
-use amb_mpc::{ActiveSetOfMpc, Formulation, OfMpcDesign, OfMpcSpec, Scheduled};
+use amb_mpc::{ActiveSetOfMpc, Formulation, MpcError, OfMpcDesign, OfMpcSpec, Scheduled};
 use amb_plants::flexible::reduction::ModalRotor;
 use amb_plants::flexible::{FeRotor, FlexibleAmbConfig};
 use amb_plants::rotor::RotorAmbConfig;
 
 use crate::error::RotorError;
 use crate::spec::RotorControlSpec;
+use crate::synchronous::{SpeedFollowing, SynchronousMode, SynchronousSpec};
 
 /// How many bending modes the flexible plant and the flexible design keep,
 /// and the design's weights on them.
@@ -167,19 +168,81 @@ impl RotorControlSpec {
 
     /// The designs of `which`, one per grid speed.
     pub fn flexible_designs(&self, which: FlexDesign) -> Result<Vec<OfMpcDesign>, RotorError> {
-        let bending = which.bending_modes(&self.flexible);
-        let m = self.modal(bending)?;
-        let spec = self.flexible_spec(bending);
+        self.flexible_synchronous_designs(which, &SynchronousSpec::default())
+    }
+
+    /// The designs of `which` with the harmonic states of `synchronous`
+    /// (as [`RotorControlSpec::synchronous`] adds them to the rigid
+    /// rotor's), one per grid speed; its mode off: [`flexible_designs`](Self::flexible_designs).
+    /// Force-free is refused: its regulated force needs the displacements
+    /// at the actuators, which the flexible model's outputs (at the
+    /// sensors) are not.
+    pub fn flexible_synchronous_designs(
+        &self,
+        which: FlexDesign,
+        synchronous: &SynchronousSpec,
+    ) -> Result<Vec<OfMpcDesign>, RotorError> {
+        let m = self.modal(which.bending_modes(&self.flexible))?;
         self.speed_grid()
             .iter()
-            .map(|&w| {
-                Ok(spec.design(
-                    &self.lagged(&m, w)?,
-                    self.plant.actuator.nominal_gap,
-                    Formulation::OffsetFree,
-                )?)
-            })
+            .map(|&w| self.flexible_synchronous_design_on(&m, which, synchronous, w))
             .collect()
+    }
+
+    /// One design of [`flexible_synchronous_designs`](Self::flexible_synchronous_designs)
+    /// at `omega` \[rad/s\] (designed, and its oscillators, at that speed).
+    pub fn flexible_synchronous_design(
+        &self,
+        which: FlexDesign,
+        synchronous: &SynchronousSpec,
+        omega: f64,
+    ) -> Result<OfMpcDesign, RotorError> {
+        let m = self.modal(which.bending_modes(&self.flexible))?;
+        self.flexible_synchronous_design_on(&m, which, synchronous, omega)
+    }
+
+    fn flexible_synchronous_design_on(
+        &self,
+        m: &ModalRotor,
+        which: FlexDesign,
+        synchronous: &SynchronousSpec,
+        omega: f64,
+    ) -> Result<OfMpcDesign, RotorError> {
+        if synchronous.mode == SynchronousMode::ForceFree {
+            return Err(MpcError::Unsupported(
+                "force-free on the finite-element rotor's designs (its regulated bearing force needs the actuator-plane displacements; use current-free or centring)",
+            )
+            .into());
+        }
+        synchronous.check_orders(omega)?;
+        let spec = OfMpcSpec {
+            harmonic: synchronous.harmonic(self, omega),
+            ..self.flexible_spec(which.bending_modes(&self.flexible))
+        };
+        Ok(spec.design(
+            &self.lagged(m, omega)?,
+            self.plant.actuator.nominal_gap,
+            Formulation::OffsetFree,
+        )?)
+    }
+
+    /// The scheduled controller of `which` with the unbalance compensation
+    /// (or runout rejection) of `synchronous`, its oscillators following
+    /// the measured speed.
+    pub fn flexible_synchronous(
+        &self,
+        which: FlexDesign,
+        synchronous: &SynchronousSpec,
+    ) -> Result<SpeedFollowing<Scheduled<ActiveSetOfMpc>>, RotorError> {
+        let ctl = self
+            .flexible_synchronous_designs(which, synchronous)?
+            .iter()
+            .map(OfMpcDesign::controller)
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(SpeedFollowing::new(
+            Scheduled::new(self.speed_grid(), ctl)?,
+            synchronous.clone(),
+        ))
     }
 
     /// The scheduled controller of `which` (one design per grid speed).

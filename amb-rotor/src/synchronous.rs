@@ -332,6 +332,11 @@ pub struct SpeedFollowing<C> {
 }
 
 impl<C> SpeedFollowing<C> {
+    /// `inner`, its harmonic states following the speed by `spec`.
+    pub fn new(inner: C, spec: SynchronousSpec) -> Self {
+        Self { inner, spec }
+    }
+
     /// The inner controller.
     pub fn inner(&self) -> &C {
         &self.inner
