@@ -174,8 +174,10 @@ pub fn analysis(cfg: &RotorControlSpec, rpms: &[f64]) -> Result<Vec<FlexPoint>, 
 /// The closed loops of the flexible design `which` with the harmonic
 /// states of `sync` (unbalance compensation: current-free or centring; or
 /// runout rejection) at each of `rpms`, matched (designed and turning at
-/// that speed), with the finite-element plant model of every plant bending
-/// mode: its worst damping over every pole below Nyquist.
+/// that speed), with the finite-element plant model of the bending modes
+/// below Nyquist (as [`FlexLoop::in_band`]: a mode beyond it aliases, and
+/// keeps its structural damping whatever the controller does): the worst
+/// damping of those poles.
 pub fn synchronous_sweep(
     cfg: &RotorControlSpec,
     which: FlexDesign,
@@ -183,7 +185,7 @@ pub fn synchronous_sweep(
     rpms: &[f64],
 ) -> Result<Vec<SynchronousPoint>, AnalysisError> {
     let ts = cfg.ts();
-    let plant_modal = cfg.modal(cfg.flexible.plant_bending_modes)?;
+    let plant_modal = cfg.modal(in_band_modes(cfg)?)?;
     rpms.iter()
         .map(|&rpm| {
             let w = rpm_to_rad_s(rpm);

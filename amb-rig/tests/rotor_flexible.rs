@@ -131,9 +131,9 @@ fn flexible_runup_holds_with_the_flexible_model_only() {
 
 /// The flexible-model design with current-free 1x states (the library's
 /// `flexible_synchronous_design`): away from 15,000 rpm its closed loop
-/// with the finite-element plant at matched speed is stable and no less
-/// damped than without the states (the bending poles beyond the model set
-/// the worst damping, about 1 %); near 15,000 rpm the bearing forces'
+/// with the finite-element plant (the bending modes below Nyquist) at
+/// matched speed is stable and no less damped than without the states
+/// (2.7-4.5 %, the first bending mode); near 15,000 rpm the bearing forces'
 /// 1x transfer to the outboard sensors all but vanishes and the design is
 /// refused by the PBH test, naming the harmonic; force-free is refused.
 #[test]
