@@ -37,8 +37,10 @@ pub struct RotorSection {
     /// Bending modes of the flexible plant and design, and the design's
     /// weights on them (`[rotor.flexible_control]`).
     pub flexible_control: FlexibleSpec,
-    /// The unbalance compensation of `rotor-unbalance` (`[rotor.synchronous]`;
-    /// that scenario runs each active mode, the others ignore it).
+    /// The unbalance compensation and runout rejection
+    /// (`[rotor.synchronous]`): `rotor-unbalance` runs each active mode,
+    /// `rotor-runout` and `rotor-runout-runup` run it with `runout =
+    /// "reject"`; the other scenarios ignore it.
     pub synchronous: amb_rotor::SynchronousSpec,
     /// rotor-load: load step at bearing A, x direction \[N\].
     pub load_force: f64,
