@@ -72,12 +72,20 @@ fn the_header_declares_the_rust_functions() {
     }
 }
 
-/// Compiles `example` against the library and the kept header.
-fn compile(lib: &Path, example: &str, exe: &Path) {
+/// Compiles `example` against the library and the kept header, runs it
+/// on `dir/design.bin` and `rows` (written as little-endian doubles, a row
+/// per period) and returns the inputs it wrote, one per period.
+fn replay<const K: usize>(lib: &Path, dir: &Path, example: &str, rows: &[[f64; K]]) -> Vec<f64> {
+    let bytes: Vec<u8> = rows
+        .iter()
+        .flat_map(|v| v.iter().flat_map(|x| x.to_le_bytes()))
+        .collect();
+    std::fs::write(dir.join("input.bin"), bytes).unwrap();
+    let exe = dir.join(example.trim_end_matches(".c"));
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let out = Command::new(cc)
         .args(["-O2", "-std=c11", "-Wall", "-Werror", "-o"])
-        .arg(exe)
+        .arg(&exe)
         .arg(capi().join("examples").join(example))
         .arg("-I")
         .arg(capi().join("include"))
@@ -90,6 +98,25 @@ fn compile(lib: &Path, example: &str, exe: &Path) {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    let run = Command::new(&exe)
+        .arg(dir.join("design.bin"))
+        .arg(dir.join("input.bin"))
+        .arg(dir.join("u.bin"))
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    eprint!("C program: {}", String::from_utf8_lossy(&run.stdout));
+    let u_c: Vec<f64> = std::fs::read(dir.join("u.bin"))
+        .unwrap()
+        .chunks_exact(8)
+        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    assert_eq!(u_c.len(), rows.len());
+    u_c
 }
 
 /// The harmonic shape from C: a design with a 1x force state at 120 Hz,
@@ -118,31 +145,7 @@ fn a_c_program_follows_a_harmonic_design_like_the_std_controller() {
             [r, y, f]
         })
         .collect();
-    let bytes: Vec<u8> = ryf
-        .iter()
-        .flat_map(|v| v.iter().flat_map(|x| x.to_le_bytes()))
-        .collect();
-    std::fs::write(dir.join("ryf.bin"), bytes).unwrap();
-    let exe = dir.join("replay_harmonic");
-    compile(&lib, "replay_harmonic.c", &exe);
-    let run = Command::new(&exe)
-        .arg(dir.join("design.bin"))
-        .arg(dir.join("ryf.bin"))
-        .arg(dir.join("u.bin"))
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    eprint!("C program: {}", String::from_utf8_lossy(&run.stdout));
-    let u_c: Vec<f64> = std::fs::read(dir.join("u.bin"))
-        .unwrap()
-        .chunks_exact(8)
-        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
-        .collect();
-    assert_eq!(u_c.len(), ryf.len());
+    let u_c = replay(&lib, &dir, "replay_harmonic.c", &ryf);
     let mut std_ctl = controller::build(&cfg, ControllerKind::OfMpc, BackendKind::Fast).unwrap();
     let mut u = DVector::zeros(1);
     let (mut worst, mut bound) = (0.0f64, 0);
@@ -175,7 +178,7 @@ fn a_c_program_runs_the_design_like_the_std_controller() {
     std::fs::write(dir.join("design.bin"), artefact.to_bytes()).unwrap();
     // 10,000 periods: a slow 0.45 mm swing (the bounds bind near its
     // peaks), noise, reference steps, a NaN and an out-of-range reading
-    let mut ry: Vec<(f64, f64)> = Vec::new();
+    let mut ry: Vec<[f64; 2]> = Vec::new();
     let mut seed = 0x2545_f491_4f6c_dd1du64;
     for k in 0..10_000 {
         seed ^= seed << 13;
@@ -190,37 +193,13 @@ fn a_c_program_runs_the_design_like_the_std_controller() {
             y = 2e-3;
         }
         let r = if (k / 1000) % 2 == 1 { 1e-4 } else { 0.0 };
-        ry.push((r, y));
+        ry.push([r, y]);
     }
-    let bytes: Vec<u8> = ry
-        .iter()
-        .flat_map(|(r, y)| r.to_le_bytes().into_iter().chain(y.to_le_bytes()))
-        .collect();
-    std::fs::write(dir.join("ry.bin"), bytes).unwrap();
-    let exe = dir.join("replay");
-    compile(&lib, "replay.c", &exe);
-    let run = Command::new(&exe)
-        .arg(dir.join("design.bin"))
-        .arg(dir.join("ry.bin"))
-        .arg(dir.join("u.bin"))
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    eprint!("C program: {}", String::from_utf8_lossy(&run.stdout));
-    let u_c: Vec<f64> = std::fs::read(dir.join("u.bin"))
-        .unwrap()
-        .chunks_exact(8)
-        .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
-        .collect();
-    assert_eq!(u_c.len(), ry.len());
+    let u_c = replay(&lib, &dir, "replay.c", &ry);
     let mut std_ctl = controller::build(&cfg, ControllerKind::OfMpc, BackendKind::Fast).unwrap();
     let mut u = DVector::zeros(1);
     let (mut worst, mut bound) = (0.0f64, 0);
-    for (&(r, y), &uc) in ry.iter().zip(&u_c) {
+    for (&[r, y], &uc) in ry.iter().zip(&u_c) {
         let st = std_ctl.step(
             &DVector::from_element(1, r),
             &DVector::from_element(1, y),

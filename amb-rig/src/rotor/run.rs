@@ -55,6 +55,23 @@ impl amb_analysis::synchronous::RotorSample for RotorSample {
     }
 }
 
+/// A sample seen through another of its signals (the currents, the
+/// forces, the measurements) for the harmonic fits of
+/// [`amb_analysis::synchronous`].
+pub(crate) struct SignalView<'a>(pub &'a RotorSample, pub fn(&RotorSample) -> [f64; 4]);
+
+impl amb_analysis::synchronous::RotorSample for SignalView<'_> {
+    fn t(&self) -> f64 {
+        self.0.t
+    }
+    fn spin(&self) -> f64 {
+        self.0.spin
+    }
+    fn s(&self) -> [f64; 4] {
+        (self.1)(self.0)
+    }
+}
+
 /// A reference that moves from `from` to zero, linearly, by `ramp_end`
 /// \[s\] (a lift-off trajectory), then stays at zero.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -8,7 +8,7 @@ use amb_plants::rotor::RunoutHarmonic;
 use amb_rotor::{RunoutMode, SynchronousSpec};
 use serde::Serialize;
 
-use super::run::RotorSample;
+use super::run::{RotorSample, SignalView};
 use crate::config::RigConfig;
 
 /// The orders the runout figures fit (1x and 2x).
@@ -65,27 +65,12 @@ pub struct OrderAmplitudes {
     pub measured_m: [[f64; 2]; 2],
 }
 
-/// A sample seen through another of its signals.
-struct View<'a>(&'a RotorSample, fn(&RotorSample) -> [f64; 4]);
-
-impl amb_analysis::synchronous::RotorSample for View<'_> {
-    fn t(&self) -> f64 {
-        self.0.t
-    }
-    fn spin(&self) -> f64 {
-        self.0.spin
-    }
-    fn s(&self) -> [f64; 4] {
-        (self.1)(self.0)
-    }
-}
-
 /// The 1x and 2x amplitudes over `stretch`, fitted jointly with a
 /// constant ([`order_amplitudes`]); `None` over fewer than three
 /// revolutions.
 pub fn amplitudes(stretch: &[RotorSample]) -> Option<OrderAmplitudes> {
     let of = |pick: fn(&RotorSample) -> [f64; 4]| -> Option<[[f64; 2]; 2]> {
-        let view: Vec<View> = stretch.iter().map(|x| View(x, pick)).collect();
+        let view: Vec<SignalView> = stretch.iter().map(|x| SignalView(x, pick)).collect();
         let a = order_amplitudes(&view, &ORDERS)?;
         Some([per_bearing(a[0]), per_bearing(a[1])])
     };

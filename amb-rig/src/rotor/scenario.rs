@@ -14,7 +14,7 @@ use amb_rotor::{SynchronousMode, SynchronousSpec};
 
 use super::control::{build, control_spec};
 use super::margins::{mode_margins, ModeMargin};
-use super::run::{ReferenceRamp, RotorRunResult, RotorSample};
+use super::run::{ReferenceRamp, RotorRunResult, RotorSample, SignalView};
 use super::runout::{runout_figures, OrderAmplitudes, RunStretches, RunoutFigure, REJECT};
 use super::scenarios::ENTRIES;
 use super::setup::{LIFT_RAMP, SETTLED};
@@ -210,21 +210,6 @@ fn window(
     }
 }
 
-/// A sample seen through another of its signals, for the 1x fit.
-struct Signal<'a>(&'a RotorSample, fn(&RotorSample) -> [f64; 4]);
-
-impl synchronous::RotorSample for Signal<'_> {
-    fn t(&self) -> f64 {
-        self.0.t
-    }
-    fn spin(&self) -> f64 {
-        self.0.spin
-    }
-    fn s(&self) -> [f64; 4] {
-        (self.1)(self.0)
-    }
-}
-
 fn evaluate(
     arch: &'static str,
     r: &RotorRunResult,
@@ -285,7 +270,8 @@ fn evaluate(
                 bin.synchronous_m = synchronous::amplitudes(stretch).map(synchronous::per_bearing);
                 if signals_1x {
                     let of = |pick: fn(&RotorSample) -> [f64; 4]| {
-                        let view: Vec<Signal> = stretch.iter().map(|x| Signal(x, pick)).collect();
+                        let view: Vec<SignalView> =
+                            stretch.iter().map(|x| SignalView(x, pick)).collect();
                         synchronous::amplitudes(&view).map(synchronous::per_bearing)
                     };
                     bin.synchronous_current_a = of(|x| x.u);
