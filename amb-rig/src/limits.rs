@@ -261,6 +261,20 @@ pub const FLEXIBLE_CONTROL: &[Limit] = &[
         "N^2",
         "the flexible designs' process-noise variance of the disturbance forces",
     ),
+    lim(
+        "synchronous_bypass_rpm",
+        0.0,
+        2e5,
+        "rpm",
+        "speed band [low, high] in which the flexible design's unbalance compensation is off (the outboard sensors' 1x transmission zero)",
+    ),
+    pos(
+        "synchronous_w_max",
+        0.0,
+        1e12,
+        "N^2",
+        "upper bound on the flexible design's oscillator process noise (uncapped it saturates the H-bridges at speed)",
+    ),
 ];
 
 /// `[rotor.plant]` ([`RotorAmbConfig`](amb_plants::rotor::RotorAmbConfig)).

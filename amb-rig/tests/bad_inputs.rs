@@ -650,7 +650,14 @@ fn every_key_refuses_values_outside_its_range() {
                     ("rotor.plant.runout", "amplitude" | "phase") => {
                         format!("[{written}, 0.0, 0.0, 0.0]")
                     }
-                    (_, "sensor_z" | "backup_z" | "q_bending" | "w_bending") => {
+                    (
+                        _,
+                        "sensor_z"
+                        | "backup_z"
+                        | "q_bending"
+                        | "w_bending"
+                        | "synchronous_bypass_rpm",
+                    ) => {
                         format!("[{written}, 0.0]")
                     }
                     _ => written.clone(),
@@ -769,5 +776,19 @@ fn the_reported_bad_inputs_behave_as_documented() {
             !err.contains("panicked") && err.contains("budget"),
             "{args:?}: {err}"
         );
+    }
+}
+
+/// The flexible design's bypass band must run from low to high: a
+/// reversed band is refused by its key after the ranges.
+#[test]
+fn a_reversed_bypass_band_is_refused_by_name() {
+    let text = "[rotor.flexible_control]\nsynchronous_bypass_rpm = [16500.0, 13500.0]\n";
+    match RigConfig::from_toml(text) {
+        Err(ConfigError::Value { key, rule, .. }) => {
+            assert_eq!(key, "rotor.flexible_control.synchronous_bypass_rpm");
+            assert!(rule.contains("low < high"), "{rule}");
+        }
+        other => panic!("{other:?}"),
     }
 }

@@ -179,3 +179,109 @@ fn flexible_design_with_harmonic_states() {
         .to_string();
     assert!(e.contains("force-free"), "{e}");
 }
+
+/// `rotor-flex-unbalance`: the flexible-model design with current-free 1x
+/// states on the finite-element rotor's run-up to 30,000 rpm, bypassed
+/// over 13,500-16,500 rpm (the outboard sensors' 1x transmission zero,
+/// `FlexibleSpec::synchronous_bypass_rpm`) and its oscillators' noise
+/// bounded (`synchronous_w_max`):
+/// * both runs reach the top speed without touching the backup bearings;
+/// * at every grid speed the matched linear loop with the plant's in-band
+///   bending modes is stable and every pole damped by at least 2 %
+///   (issue 29; the bypassed designs' 16.7 Hz oscillators are the worst);
+/// * the 1x control current at most 10 % of the baseline's in every bin
+///   from 6000 rpm outside the band (the issue's -20 dB; the 5000-6000 rpm
+///   bin has 10.0 %, where the baseline's own 1x current is 25 mA), and
+///   within 5 % of it in the bins inside the band, where the compensation
+///   is off.
+#[test]
+fn flexible_runup_with_current_free_compensation() {
+    let (report, _) = run_scenario(&RigConfig::default(), "rotor-flex-unbalance").unwrap();
+    let (base, free) = (&report.runs[0], &report.runs[1]);
+    assert_eq!(
+        (base.architecture, free.architecture),
+        ("flexible-model", "current-free")
+    );
+    for run in [base, free] {
+        assert!(
+            run.touchdown_s.is_none() && run.diverged_s.is_none(),
+            "{run:?}"
+        );
+        let top = run.speed_bins.iter().rev().find(|b| b.samples > 0).unwrap();
+        assert!(top.rpm > 29_000.0);
+        assert!(
+            run.peak_after_settling_m.iter().all(|&p| p < 30e-6),
+            "{run:?}"
+        );
+    }
+    assert_eq!(report.mode_stability.len(), 31);
+    for p in &report.mode_stability {
+        assert!(p.figures.spectral_radius < 1.0, "{p:?}");
+        assert!(p.figures.worst_damping >= 0.02, "{p:?}");
+    }
+    let mean = |v: [f64; 2]| 0.5 * (v[0] + v[1]);
+    let mut compared = 0;
+    for (b, b0) in free.speed_bins.iter().zip(&base.speed_bins) {
+        let (Some(i), Some(i0)) = (b.synchronous_current_a, b0.synchronous_current_a) else {
+            continue;
+        };
+        let ratio = mean(i) / mean(i0);
+        if b.rpm > 14_000.0 && b.rpm < 16_000.0 {
+            assert!((ratio - 1.0).abs() < 0.05, "{} rpm: {ratio}", b.rpm);
+        } else if b.rpm > 6000.0 && !(13_000.0..17_000.0).contains(&b.rpm) {
+            assert!(ratio <= 0.10, "{} rpm: {ratio}", b.rpm);
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 20);
+}
+
+/// The current-free flexible controller's periods allocate nothing across
+/// a ramp through its bypass band (whose edges reset the harmonic states
+/// from buffers made at construction), and its harmonic states are zero
+/// on entering the band.
+#[test]
+fn flexible_current_free_crosses_its_bypass_band_without_allocating() {
+    use amb_rotor::{SynchronousMode, SynchronousSpec};
+    let cfg = RigConfig::default();
+    let spec = control_spec(&cfg);
+    let sync = spec.flexible_synchronous_spec(&SynchronousSpec {
+        mode: SynchronousMode::CurrentFree,
+        ..Default::default()
+    });
+    let mut c = spec
+        .flexible_synchronous(FlexDesign::FlexibleModel, &sync)
+        .unwrap();
+    let dims = c.dims();
+    c.reset(&DVector::zeros(dims.nx), &DVector::zeros(dims.nd))
+        .unwrap();
+    let (r, mut u) = (DVector::zeros(4), DVector::zeros(4));
+    let mut y = DVector::zeros(4);
+    c.schedule(rpm_to_rad_s(10_000.0));
+    let _ = c.step(&r, &y, &mut u);
+    let before = allocations();
+    let first_harmonic = dims.nd - sync.harmonic_states(4);
+    let mut entered = false;
+    for k in 0..2000 {
+        let rpm = 10_000.0 + 5.0 * k as f64;
+        // a 1x reading, so the harmonic states have something to estimate
+        let phase = k as f64 * rpm_to_rad_s(rpm) * cfg.controller.ts;
+        y.fill(1e-6 * phase.cos());
+        let harmonic = |c: &dyn Control| {
+            c.d_hat()
+                .rows(first_harmonic, dims.nd - first_harmonic)
+                .amax()
+        };
+        let held = harmonic(&c);
+        c.schedule(rpm_to_rad_s(rpm));
+        if !entered && c.schedule_index() == 14 {
+            entered = true;
+            assert!(held > 0.0, "the states had an estimate before the band");
+            assert_eq!(harmonic(&c), 0.0);
+        }
+        let _ = c.step(&r, &y, &mut u);
+    }
+    assert_eq!(allocations() - before, 0);
+    assert!(entered);
+    assert!(u.iter().all(|v| v.is_finite()));
+}

@@ -49,6 +49,20 @@ pub struct FlexibleSpec {
     /// 100; the centralised rigid design's 1 leaves a slow pole, 87 ms,
     /// between the static bending and the load estimate).
     pub w_disturbance: f64,
+    /// Speed band \[rpm\] in which the flexible design's unbalance
+    /// compensation is bypassed ([`SynchronousSpec::bypass_rpm`], default
+    /// `[13500, 16500]`): the outboard sensors' transmission zero for the
+    /// bearing forces at 1x near 15,000 rpm, where the 1x states are not
+    /// detectable (14,900-15,100 rpm) or their estimator poles damped
+    /// less than 2 % (13,750-16,250 rpm at the default noise); the edges
+    /// are midpoints of the default grid.
+    pub synchronous_bypass_rpm: [f64; 2],
+    /// Upper bound on the oscillators' process noise of the flexible
+    /// design \[N^2\] ([`SynchronousSpec::w_max`], default 3000, reached at
+    /// 11,700 rpm): uncapped, the noise the 1x states let into the
+    /// currents above 25,000 rpm saturates the 24 V H-bridges, and the
+    /// rotor drifts at 10-100 Hz into the backup bearings.
+    pub synchronous_w_max: f64,
 }
 
 impl Default for FlexibleSpec {
@@ -59,6 +73,8 @@ impl Default for FlexibleSpec {
             q_bending: [0.0, 5e3],
             w_bending: [1e-12, 1e-3],
             w_disturbance: 100.0,
+            synchronous_bypass_rpm: [13_500.0, 16_500.0],
+            synchronous_w_max: 3000.0,
         }
     }
 }
@@ -166,6 +182,17 @@ impl RotorControlSpec {
         }
     }
 
+    /// `base` with the flexible design's bypass band and process-noise
+    /// bound ([`FlexibleSpec::synchronous_bypass_rpm`],
+    /// [`FlexibleSpec::synchronous_w_max`]) in place of its own.
+    pub fn flexible_synchronous_spec(&self, base: &SynchronousSpec) -> SynchronousSpec {
+        SynchronousSpec {
+            bypass_rpm: vec![self.flexible.synchronous_bypass_rpm],
+            w_max: Some(self.flexible.synchronous_w_max),
+            ..base.clone()
+        }
+    }
+
     /// The designs of `which`, one per grid speed.
     pub fn flexible_designs(&self, which: FlexDesign) -> Result<Vec<OfMpcDesign>, RotorError> {
         self.flexible_synchronous_designs(which, &SynchronousSpec::default())
@@ -215,6 +242,7 @@ impl RotorControlSpec {
             .into());
         }
         synchronous.check_orders(omega)?;
+        synchronous.check_bypass()?;
         let spec = OfMpcSpec {
             harmonic: synchronous.harmonic(self, omega),
             ..self.flexible_spec(which.bending_modes(&self.flexible))
@@ -242,6 +270,7 @@ impl RotorControlSpec {
         Ok(SpeedFollowing::new(
             Scheduled::new(self.speed_grid(), ctl)?,
             synchronous.clone(),
+            self.speed_grid(),
         ))
     }
 

@@ -147,6 +147,30 @@ pub struct SynchronousSpec {
     /// default; a hundredth of it gives a tenth of those, and a narrower
     /// notch with less sensor noise in the estimate).
     pub w_runout: f64,
+    /// Speed bands `[low, high]` \[rpm\] in which the mode's objective is
+    /// off (default none): a design whose grid speed lies in a band is
+    /// made as below [`engage_rpm`](Self::engage_rpm), its oscillators at
+    /// [`min_speed_rpm`](Self::min_speed_rpm) and centring, and they stay
+    /// there while it is active ([`oscillator_hz`](Self::oscillator_hz)).
+    /// A band covers speeds where the bearing forces' 1x transfer to the
+    /// sensors (nearly) vanishes, a transmission zero of the
+    /// finite-element rotor with outboard sensors: there the 1x states are
+    /// not detectable (the PBH test fails) or their estimator poles are
+    /// too lightly damped to run on, and the sensors barely see the
+    /// unbalance the states would compensate. Put the edges at the
+    /// midpoints between grid speeds, where the schedule switches. Not a
+    /// configuration key of its own: the flexible design's band is
+    /// [`FlexibleSpec::synchronous_bypass_rpm`](crate::FlexibleSpec::synchronous_bypass_rpm).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub bypass_rpm: Vec<[f64; 2]>,
+    /// Upper bound on [`w_at`](Self::w_at) \[N^2\] (default none): above
+    /// the speed where `w (Omega / Omega_ref)^4` reaches it the process
+    /// noise stays there, and the oscillators' damping falls with the
+    /// speed instead of holding. A bound keeps the sensor noise the
+    /// estimate lets into the currents from growing with the speed as
+    /// well (on the finite-element rotor the default's currents at
+    /// 30,000 rpm saturate the coils' 24 V H-bridges).
+    pub w_max: Option<f64>,
 }
 
 impl Default for SynchronousSpec {
@@ -161,6 +185,8 @@ impl Default for SynchronousSpec {
             runout: RunoutMode::Off,
             runout_orders: vec![1, 2],
             w_runout: 1e-11,
+            bypass_rpm: Vec::new(),
+            w_max: None,
         }
     }
 }
@@ -172,6 +198,62 @@ impl SynchronousSpec {
         omega.abs().max(rpm_to_rad_s(self.min_speed_rpm)) / core::f64::consts::TAU
     }
 
+    /// Whether `omega` \[rad/s\] lies strictly inside a
+    /// [`bypass_rpm`](Self::bypass_rpm) band.
+    pub fn bypassed(&self, omega: f64) -> bool {
+        let rpm = omega.abs() * 60.0 / core::f64::consts::TAU;
+        self.bypass_rpm
+            .iter()
+            .any(|&[low, high]| rpm > low && rpm < high)
+    }
+
+    /// The frequency of the oscillators of the design made at
+    /// `design_omega` \[rad/s\] when the measured speed is `omega`
+    /// \[rad/s\]: [`followed_hz`](Self::followed_hz)`(omega)`, or that of
+    /// [`min_speed_rpm`](Self::min_speed_rpm) for a design in a bypass band
+    /// \[Hz\].
+    pub fn oscillator_hz(&self, design_omega: f64, omega: f64) -> f64 {
+        if self.bypassed(design_omega) {
+            self.followed_hz(0.0)
+        } else {
+            self.followed_hz(omega)
+        }
+    }
+
+    /// How many harmonic states a design of this spec has with `channels`
+    /// force channels and as many sensors: a pair per channel and order.
+    pub fn harmonic_states(&self, channels: usize) -> usize {
+        let forces = if self.mode == SynchronousMode::Off {
+            0
+        } else {
+            self.orders.len()
+        };
+        let runouts = if self.runout == RunoutMode::Off {
+            0
+        } else {
+            self.runout_orders.len()
+        };
+        2 * channels * (forces + runouts)
+    }
+
+    /// The bypass bands' checks: finite, `0 <= low < high`; the error
+    /// names the band.
+    pub fn check_bypass(&self) -> Result<(), MpcError> {
+        match self
+            .bypass_rpm
+            .iter()
+            .find(|b| !(b[0].is_finite() && b[1].is_finite() && b[0] >= 0.0 && b[0] < b[1]))
+        {
+            Some(b) => Err(amb_core::CoreError::InvalidParameter {
+                what: "synchronous bypass band low edge [rpm]",
+                value: b[0],
+                rule: "a bypass band [low, high] must be finite with 0 <= low < high",
+            }
+            .into()),
+            None => Ok(()),
+        }
+    }
+
     /// The process noise of the oscillator states at `omega` \[rad/s\]
     /// \[N^2\]: [`w`](Self::w) at [`w_reference_rpm`](Self::w_reference_rpm),
     /// scaled by `(Omega / Omega_ref)^4` (from
@@ -180,7 +262,8 @@ impl SynchronousSpec {
     pub fn w_at(&self, omega: f64) -> f64 {
         let ratio =
             self.followed_hz(omega) * core::f64::consts::TAU / rpm_to_rad_s(self.w_reference_rpm);
-        self.w * ratio.powi(4)
+        let w = self.w * ratio.powi(4);
+        self.w_max.map_or(w, |m| w.min(m))
     }
 
     /// Refuses an order that carries both a force state (a mode is on)
@@ -208,7 +291,7 @@ impl SynchronousSpec {
     /// `rotor`'s coupled model: the mode's force states, then the runout
     /// states (`None` when both are off).
     pub fn harmonic(&self, rotor: &RotorControlSpec, omega: f64) -> Option<HarmonicSpec> {
-        let engaged = omega.abs() >= rpm_to_rad_s(self.engage_rpm);
+        let engaged = omega.abs() >= rpm_to_rad_s(self.engage_rpm) && !self.bypassed(omega);
         let objective = match self.mode {
             SynchronousMode::Off if self.runout == RunoutMode::Off => return None,
             // runout states only: no force states for an objective to act on
@@ -232,14 +315,16 @@ impl SynchronousSpec {
             &self.runout_orders
         };
         let harmonic = |order, side| Harmonic { order, side };
+        // a bypassed design is a low-speed one: its noise too
+        let w_force = self.w_at(if self.bypassed(omega) { 0.0 } else { omega });
         Some(HarmonicSpec {
-            fundamental_hz: self.followed_hz(omega),
+            fundamental_hz: self.oscillator_hz(omega, omega),
             harmonics: forces
                 .iter()
                 .map(|&h| harmonic(h, HarmonicSide::Input))
                 .chain(runouts.iter().map(|&h| harmonic(h, HarmonicSide::Output)))
                 .collect(),
-            w: std::iter::repeat_n(self.w_at(omega), forces.len())
+            w: std::iter::repeat_n(w_force, forces.len())
                 .chain(std::iter::repeat_n(self.w_runout, runouts.len()))
                 .collect(),
             objective,
@@ -293,6 +378,7 @@ impl RotorControlSpec {
         omega: f64,
     ) -> Result<OfMpcDesign, MpcError> {
         synchronous.check_orders(omega)?;
+        synchronous.check_bypass()?;
         let spec = OfMpcSpec {
             harmonic: synchronous.harmonic(self, omega),
             ..self.centralised.spec(&self.axis)
@@ -314,29 +400,61 @@ impl RotorControlSpec {
             .iter()
             .map(|&w| self.synchronous_design(synchronous, w)?.controller())
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(SpeedFollowing {
-            inner: Scheduled::new(speeds, designs)?,
-            spec: synchronous.clone(),
-        })
+        Ok(SpeedFollowing::new(
+            Scheduled::new(speeds.clone(), designs)?,
+            synchronous.clone(),
+            speeds,
+        ))
     }
 }
 
 /// A speed-scheduled controller whose harmonic states follow the
 /// scheduling speed: [`Control::schedule`] with the measured spin speed
 /// `omega` \[rad/s\] picks the design and tells its oscillators
-/// [`SynchronousSpec::followed_hz`]`(omega)` ([`Control::follow`]).
-/// Everything else is the inner controller's.
+/// [`SynchronousSpec::oscillator_hz`]`(design speed, omega)`
+/// ([`Control::follow`]). On a switch into or out of a design in a
+/// [`bypass_rpm`](SynchronousSpec::bypass_rpm) band the harmonic states
+/// are set to zero (the estimate of a 1x force is no estimate of the
+/// low-frequency one the bypassed design's oscillators stand for), from
+/// buffers made here: no allocation. Everything else is the inner
+/// controller's.
 pub struct SpeedFollowing<C> {
     inner: C,
     spec: SynchronousSpec,
+    /// The design speed of each of the inner controller's schedule
+    /// indices \[rad/s\].
+    grid: Vec<f64>,
+    /// Index of the first harmonic state in `d_hat`.
+    first_harmonic: usize,
+    /// Whether the active design is a bypassed one.
+    bypassed: bool,
+    x: DVector<f64>,
+    d: DVector<f64>,
+}
+
+impl<C: Control> SpeedFollowing<C> {
+    /// `inner`, its harmonic states following the speed by `spec`;
+    /// `grid` \[rad/s\] is the speed each of its designs was made at
+    /// (by [`Control::schedule_index`]; an index beyond it is taken as
+    /// made at the measured speed). The harmonic states are the last of
+    /// `d_hat`, a pair per output and order ([`SynchronousSpec::harmonic`]
+    /// on the rotor: one force channel per sensor axis).
+    pub fn new(inner: C, spec: SynchronousSpec, grid: Vec<f64>) -> Self {
+        let dims = inner.dims();
+        let first_harmonic = dims.nd.saturating_sub(spec.harmonic_states(dims.ny));
+        Self {
+            inner,
+            spec,
+            grid,
+            first_harmonic,
+            bypassed: false,
+            x: DVector::zeros(dims.nx),
+            d: DVector::zeros(dims.nd),
+        }
+    }
 }
 
 impl<C> SpeedFollowing<C> {
-    /// `inner`, its harmonic states following the speed by `spec`.
-    pub fn new(inner: C, spec: SynchronousSpec) -> Self {
-        Self { inner, spec }
-    }
-
     /// The inner controller.
     pub fn inner(&self) -> &C {
         &self.inner
@@ -371,8 +489,24 @@ impl<C: Control> Control for SpeedFollowing<C> {
     fn schedule(&mut self, omega: f64) {
         self.inner.schedule(omega);
         if omega.is_finite() {
+            let design = self
+                .grid
+                .get(self.inner.schedule_index())
+                .copied()
+                .unwrap_or(omega);
+            let bypassed = self.spec.bypassed(design);
+            if bypassed != self.bypassed {
+                self.bypassed = bypassed;
+                self.x.copy_from(self.inner.x_hat());
+                self.d.copy_from(self.inner.d_hat());
+                self.d
+                    .rows_mut(self.first_harmonic, self.d.len() - self.first_harmonic)
+                    .fill(0.0);
+                // same lengths as the inner controller's: cannot fail
+                let _ = self.inner.reset(&self.x, &self.d);
+            }
             // a refused frequency (beyond Nyquist) keeps the last one
-            let _ = self.inner.follow(self.spec.followed_hz(omega));
+            let _ = self.inner.follow(self.spec.oscillator_hz(design, omega));
         }
     }
     fn schedule_index(&self) -> usize {

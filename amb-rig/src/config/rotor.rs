@@ -187,6 +187,21 @@ fn validate_flexible(f: &FlexibleSpec) -> Result<(), ConfigError> {
             "must be finite and > 0 N^2",
         ));
     }
+    let [low, high] = f.synchronous_bypass_rpm;
+    if !(low.is_finite() && high.is_finite() && low >= 0.0 && low < high) {
+        return Err(bad(
+            "rotor.flexible_control.synchronous_bypass_rpm",
+            format!("{:?}", f.synchronous_bypass_rpm),
+            "must be [low, high] rpm, finite, with 0 <= low < high",
+        ));
+    }
+    if !(f.synchronous_w_max.is_finite() && f.synchronous_w_max > 0.0) {
+        return Err(bad(
+            "rotor.flexible_control.synchronous_w_max",
+            f.synchronous_w_max.to_string(),
+            "must be finite and > 0 N^2",
+        ));
+    }
     Ok(())
 }
 

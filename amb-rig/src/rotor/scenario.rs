@@ -373,8 +373,16 @@ pub fn run_scenario(
     let mut reports = Vec::new();
     let mut runs = Vec::new();
     let spec = control_spec(cfg);
+    // the flexible design's current-free compensation (rotor-flex-unbalance)
+    let flex_sync = spec.flexible_synchronous_spec(&SynchronousSpec {
+        mode: SynchronousMode::CurrentFree,
+        ..cfg.rotor.synchronous.clone()
+    });
     // the harmonic designs among the runs, for their speed-error margins
-    let harmonic: Vec<(&'static str, SynchronousSpec)> = if setup.synchronous {
+    // (the rigid designs': the flexible design has none)
+    let harmonic: Vec<(&'static str, SynchronousSpec)> = if setup.flexible {
+        Vec::new()
+    } else if setup.synchronous {
         SynchronousMode::ACTIVE
             .iter()
             .map(|&mode| {
@@ -390,7 +398,18 @@ pub fn run_scenario(
     } else {
         Vec::new()
     };
-    let runs_of: Vec<(&'static str, Box<dyn amb_core::traits::Control>)> = if setup.flexible {
+    let runs_of: Vec<(&'static str, Box<dyn amb_core::traits::Control>)> = if setup.flexible
+        && setup.synchronous
+    {
+        let d = FlexDesign::FlexibleModel;
+        vec![
+            (d.name(), Box::new(spec.flexible_controller(d)?)),
+            (
+                SynchronousMode::CurrentFree.name(),
+                Box::new(spec.flexible_synchronous(d, &flex_sync)?),
+            ),
+        ]
+    } else if setup.flexible {
         FlexDesign::ALL
             .iter()
             .map(|&d| -> Result<_, RigError> {
@@ -489,7 +508,7 @@ pub fn run_scenario(
         stability_worst: worst(&stability),
         stability,
         flexible_stability: match setup.runup {
-            Some((_, top)) if setup.flexible => {
+            Some((_, top)) if setup.flexible && !setup.synchronous => {
                 let n = (top / 1000.0).ceil().max(0.0) as usize;
                 flexible::analysis(
                     &spec,
@@ -507,24 +526,35 @@ pub fn run_scenario(
         mode_stability: match setup.runup {
             Some((_, top)) if setup.synchronous || setup.runout => {
                 let n = (top / 1000.0).ceil().max(0.0) as usize;
-                let sync = if setup.runout {
-                    super::runout::reject_spec(cfg)
+                let rpms: Vec<f64> = (0..=n).map(|k| 1000.0 * k as f64).collect();
+                if setup.flexible {
+                    flexible::synchronous_sweep(
+                        &spec,
+                        FlexDesign::FlexibleModel,
+                        &flex_sync,
+                        &rpms,
+                    )?
                 } else {
-                    SynchronousSpec {
-                        mode: SynchronousMode::CurrentFree,
-                        ..cfg.rotor.synchronous.clone()
-                    }
-                };
-                synchronous_sweep(
-                    &spec,
-                    &sync,
-                    &(0..=n).map(|k| 1000.0 * k as f64).collect::<Vec<_>>(),
-                )?
+                    let sync = if setup.runout {
+                        super::runout::reject_spec(cfg)
+                    } else {
+                        SynchronousSpec {
+                            mode: SynchronousMode::CurrentFree,
+                            ..cfg.rotor.synchronous.clone()
+                        }
+                    };
+                    synchronous_sweep(&spec, &sync, &rpms)?
+                }
             }
             _ => Vec::new(),
         },
     };
-    report.modes = mode_figures(&report);
+    let bypass = if setup.flexible {
+        flex_sync.bypass_rpm.clone()
+    } else {
+        Vec::new()
+    };
+    report.modes = mode_figures(&report, &bypass);
     report.runout = match (arch_run(&report, "centralised"), arch_run(&report, REJECT)) {
         (Some(base), Some(rej)) => runout_figures(&base, &rej),
         _ => Vec::new(),
@@ -571,11 +601,18 @@ pub struct ModeFigure {
 type BinSignal = fn(&SpeedBin) -> Option<[f64; 2]>;
 
 /// The figures of each mode of an unbalance-compensation report
-/// (`rotor-unbalance`); empty for other reports. The bins compared start
-/// at 5000 rpm for current-free and force-free, 3000 rpm for centring
-/// (issue 29's acceptance).
-pub fn mode_figures(r: &RotorReport) -> Vec<ModeFigure> {
-    let Some(base) = r.runs.iter().find(|x| x.architecture == "centralised") else {
+/// (`rotor-unbalance`, `rotor-flex-unbalance`) against its baseline (the
+/// centralised design, or the flexible-model one); empty for other
+/// reports. The bins compared start at 5000 rpm for current-free and
+/// force-free, 3000 rpm for centring (issue 29's acceptance), and leave
+/// out every bin that reaches into a `bypass` band \[rpm\], where the
+/// compensation is off by design.
+pub fn mode_figures(r: &RotorReport, bypass: &[[f64; 2]]) -> Vec<ModeFigure> {
+    let Some(base) = r
+        .runs
+        .iter()
+        .find(|x| x.architecture == "centralised" || x.architecture == "flexible-model")
+    else {
         return Vec::new();
     };
     let mean = |v: [f64; 2]| 0.5 * (v[0] + v[1]);
@@ -596,7 +633,10 @@ pub fn mode_figures(r: &RotorReport) -> Vec<ModeFigure> {
             orbit_ratio: 0.0,
         };
         for (b, b0) in run.speed_bins.iter().zip(&base.speed_bins) {
-            if b.rpm < from_rpm {
+            let bypassed = bypass.iter().any(|&[low, high]| {
+                b.rpm + 0.5 * SPEED_BIN_RPM > low && b.rpm - 0.5 * SPEED_BIN_RPM < high
+            });
+            if b.rpm < from_rpm || bypassed {
                 continue;
             }
             // a bin the run never reached (a trip) counts as a failure
@@ -768,9 +808,11 @@ pub fn summary(r: &RotorReport) -> String {
         ));
     }
     out.push_str(&super::runout::summary(&r.runout));
+    // the baseline runs first: the centralised design or the flexible-model one
+    let baseline = r.runs.first().map_or("baseline", |x| x.architecture);
     for f in &r.modes {
         out.push_str(&format!(
-            "  {}: 1x {} at most {:.1} % of the centralised design's (worst bin {:.0} rpm, from {:.0} rpm); true 1x orbit at most {:.2} x\n",
+            "  {}: 1x {} at most {:.1} % of the {baseline} design's (worst bin {:.0} rpm, from {:.0} rpm, bins in a bypass band left out); true 1x orbit at most {:.2} x\n",
             f.mode,
             f.signal,
             100.0 * f.worst_ratio,

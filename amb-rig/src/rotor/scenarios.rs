@@ -1,6 +1,6 @@
 //! The rotor scenarios' setups: `rotor-levitate`, `rotor-load`,
-//! `rotor-runup`, `rotor-flex-runup`, `rotor-unbalance`, `rotor-runout`
-//! and `rotor-runout-runup`, each a function of the
+//! `rotor-runup`, `rotor-flex-runup`, `rotor-unbalance`,
+//! `rotor-flex-unbalance`, `rotor-runout` and `rotor-runout-runup`, each a function of the
 //! configuration, and their registry entries ([`ENTRIES`]); adding a rotor
 //! scenario is one setup function and one entry in this file.
 
@@ -72,6 +72,16 @@ fn flex_runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
     })
 }
 
+/// `rotor-flex-unbalance`: the run-up on the finite-element rotor with
+/// the flexible-model design beside its current-free compensation.
+fn flex_unbalance(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
+    Ok(RotorSetup {
+        flexible: true,
+        synchronous: true,
+        ..runup(cfg)?
+    })
+}
+
 fn unbalance(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
     Ok(RotorSetup {
         synchronous: true,
@@ -108,7 +118,7 @@ fn runout_runup(cfg: &RigConfig) -> Result<RotorSetup, RigError> {
 pub const RUNOUT_RPM: f64 = 15_000.0;
 
 /// The registry entries of the rotor scenarios, in report order.
-pub const ENTRIES: [Entry; 7] = [
+pub const ENTRIES: [Entry; 8] = [
     Entry {
         name: "rotor-levitate",
         description: "4-DOF rotor: lift-off from rest on the backup bearings to the centre",
@@ -134,6 +144,11 @@ pub const ENTRIES: [Entry; 7] = [
         name: "rotor-unbalance",
         description: "4-DOF rotor: run-up 0-30,000 rpm of the centralised design beside its unbalance compensation (1x harmonic states following the speed): current-free, force-free, centring; 1x currents, forces and orbit per 1000 rpm",
         kind: Kind::Rotor(unbalance),
+    },
+    Entry {
+        name: "rotor-flex-unbalance",
+        description: "finite-element rotor: run-up 0-30,000 rpm of the flexible-model OF-MPC beside its current-free unbalance compensation (bypassed 13,500-16,500 rpm, the outboard sensors' 1x transmission zero); 1x currents and orbit per 1000 rpm, damping of every in-band pole",
+        kind: Kind::Rotor(flex_unbalance),
     },
     Entry {
         name: "rotor-runout",

@@ -22,7 +22,9 @@ pub struct RotorSetup {
     pub flexible: bool,
     /// Run the centralised design beside its unbalance-compensation modes
     /// ([`amb_rotor::SynchronousMode::ACTIVE`]) instead of both
-    /// architectures, with the 1x currents and forces per speed bin.
+    /// architectures, with the 1x currents and forces per speed bin (with
+    /// `flexible`: the flexible-model design beside its current-free
+    /// compensation).
     pub synchronous: bool,
     /// Run the centralised design beside its runout rejection
     /// ([`super::runout`]), with the 1x and 2x parts per speed bin or over
