@@ -25,7 +25,9 @@
 //! * [`rotor`]: the 4-DOF rigid rotor on two radial AMBs with the same
 //!   OF-MPC per axis (decentralised) or coupled on a speed grid
 //!   (centralised), and the finite-element rotor: scenarios
-//!   `rotor-levitate`, `rotor-load`, `rotor-runup`, `rotor-flex-runup`.
+//!   `rotor-levitate`, `rotor-load`, `rotor-runup`, `rotor-flex-runup`,
+//!   `rotor-unbalance`, `rotor-flex-unbalance`, `rotor-runout`,
+//!   `rotor-runout-runup`.
 //!
 //! The analyses, identification and the Monte Carlo engine are library
 //! code ([`amb_analysis`], [`amb_ident`], [`amb_study`]); the commands

@@ -2,8 +2,8 @@
 //! configuration, the controllers built from a config (the compositions
 //! themselves are library code: [`amb_rotor`]), one rotor run, its
 //! scenarios (`rotor-levitate`, `rotor-load`, `rotor-runup`,
-//! `rotor-flex-runup`, `rotor-unbalance`, `rotor-runout`,
-//! `rotor-runout-runup`), metrics and plots; the linear stability against
+//! `rotor-flex-runup`, `rotor-unbalance`, `rotor-flex-unbalance`,
+//! `rotor-runout`, `rotor-runout-runup`), metrics and plots; the linear stability against
 //! speed is [`amb_analysis::rotor_stability`].
 
 pub mod control;

@@ -463,7 +463,7 @@ fn plot_runup(path: &Path, report: &RotorReport) -> Result<(), RigError> {
 
 /// The unbalance compensation against speed: the 1x control current, the
 /// 1x bearing force and the 1x orbit (true, and at the sensors dashed) of
-/// the centralised design and each mode, per 1000 rpm bin (mean of the two
+/// the baseline design and each mode, per 1000 rpm bin (mean of the two
 /// bearings).
 fn plot_synchronous(path: &Path, report: &RotorReport) -> Result<(), RigError> {
     let colours = [GREY, BLUE, ORANGE, GREEN, PURPLE];
@@ -513,15 +513,24 @@ fn plot_synchronous(path: &Path, report: &RotorReport) -> Result<(), RigError> {
             .map_or(0.0, |l| l.points.iter().map(|p| p.1).fold(0.0, f64::max));
         (m > 0.0).then_some((0.0, 2.0 * m))
     };
+    let centring = report.runs.iter().any(|r| r.architecture == "centring");
     let mut a = Panel::new(
-        "(a) 1× control current (centring leaves the range: it cancels the unbalance force)",
+        if centring {
+            "(a) 1× control current (centring leaves the range: it cancels the unbalance force)"
+        } else {
+            "(a) 1× control current"
+        },
         "speed [rpm]",
         "1× amplitude [mA]",
         current,
     );
     a.y_range = top(&a.lines);
     let mut b = Panel::new(
-        "(b) 1× bearing force (centring: the unbalance force, off the range)",
+        if centring {
+            "(b) 1× bearing force (centring: the unbalance force, off the range)"
+        } else {
+            "(b) 1× bearing force"
+        },
         "speed [rpm]",
         "1× amplitude [N]",
         force,
