@@ -45,6 +45,7 @@
 //! | [`linalg`] | allocation-free Cholesky kernels for run-time code | |
 //! | [`alloc_count`] | a counting global allocator for no-allocation tests | |
 //! | [`controller`] | one control period composed from the three controller plug-ins | Sec. 4.1 |
+//! | [`nonlinear`] | nonlinear prediction models and their RK4 discretisation with exact sensitivities | eq 2, Sec. 6 |
 //!
 //! ## One control period
 //!
@@ -82,6 +83,7 @@ pub mod frequency;
 pub mod harmonic;
 pub mod linalg;
 pub mod model;
+pub mod nonlinear;
 pub mod riccati;
 pub mod structure;
 pub mod traits;

@@ -7,6 +7,7 @@ mod linear;
 mod mechanics;
 mod nonlinear;
 mod params;
+mod prediction;
 mod sensor;
 
 pub use actuator::ElectromagnetPair;
@@ -16,4 +17,5 @@ pub use linear::LinearOneDof;
 pub use mechanics::{apply_stops, rk4};
 pub use nonlinear::{OneDofAmb, OneDofState};
 pub use params::OneDofParams;
+pub use prediction::{OneDofPrediction, MIN_GAP_FRACTION};
 pub use sensor::{DisplacementSensor, SensorParams};
