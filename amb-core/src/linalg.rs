@@ -111,6 +111,49 @@ pub fn mat_vec(out: &mut DVector<f64>, m: &DMatrix<f64>, x: &DVector<f64>) {
     mat_vec_acc(out, 1.0, m, x);
 }
 
+/// Solves the square system `m x = b` in place by Gaussian elimination
+/// with partial pivoting: `m` is overwritten by its factors, `b` becomes
+/// `x`. Returns `false` (both partly overwritten) when a pivot is zero or
+/// not finite, relative to the largest entry of `m`, below `1e-14`.
+pub fn lu_solve_in_place(m: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
+    let n = m.nrows();
+    debug_assert!(m.ncols() == n && b.len() == n);
+    let scale = m.amax();
+    if !(scale.is_finite() && scale > 0.0) {
+        return false;
+    }
+    for k in 0..n {
+        let (mut p, mut best) = (k, m[(k, k)].abs());
+        for i in (k + 1)..n {
+            if m[(i, k)].abs() > best {
+                (p, best) = (i, m[(i, k)].abs());
+            }
+        }
+        if !(best.is_finite() && best > 1e-14 * scale) {
+            return false;
+        }
+        if p != k {
+            m.swap_rows(p, k);
+            b.swap_rows(p, k);
+        }
+        for i in (k + 1)..n {
+            let f = m[(i, k)] / m[(k, k)];
+            for j in (k + 1)..n {
+                m[(i, j)] -= f * m[(k, j)];
+            }
+            b[i] -= f * b[k];
+        }
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for j in (i + 1)..n {
+            s -= m[(i, j)] * b[j];
+        }
+        b[i] = s / m[(i, i)];
+    }
+    b.iter().all(|v| v.is_finite())
+}
+
 /// `true` when every entry is finite.
 pub fn all_finite(v: &DVector<f64>) -> bool {
     v.iter().all(|x| x.is_finite())
@@ -120,6 +163,19 @@ pub fn all_finite(v: &DVector<f64>) -> bool {
 mod tests {
     use super::*;
     use nalgebra::dmatrix;
+
+    #[test]
+    fn lu_solve_matches_nalgebra() {
+        let a = dmatrix![0.0, 2.0, 1.0; 3.0, -1.0, 0.5; 1.0, 1.0, 4.0];
+        let b = nalgebra::dvector![1.0, -2.0, 0.5];
+        let x = a.clone().lu().solve(&b).unwrap();
+        let (mut m, mut y) = (a.clone(), b.clone());
+        assert!(lu_solve_in_place(&mut m, &mut y));
+        assert!((y - x).norm() < 1e-14);
+        let mut singular = dmatrix![1.0, 2.0; 2.0, 4.0];
+        let mut r = nalgebra::dvector![1.0, 1.0];
+        assert!(!lu_solve_in_place(&mut singular, &mut r));
+    }
 
     #[test]
     fn factor_and_solve_match_nalgebra() {

@@ -64,6 +64,7 @@ pub mod builder;
 pub mod compose;
 pub mod design;
 pub mod error;
+pub mod nonlinear;
 pub mod problem;
 pub mod qp;
 pub mod settings;

@@ -56,7 +56,7 @@ enum Bound {
 
 /// The design data of a [`BoxQp`]: `H`, its inverse and the iteration cap,
 /// shared between solvers of the same problem.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct BoxQpFactors {
     n: usize,
     h: DMatrix<f64>,
@@ -86,6 +86,8 @@ pub struct BoxQp {
     state: Vec<Bound>,
     rhs: Vec<f64>,
     cand: Vec<f64>,
+    /// Scratch of [`refactor`](Self::refactor).
+    scratch: DMatrix<f64>,
 }
 
 impl BoxQp {
@@ -114,6 +116,7 @@ impl BoxQp {
             state: vec![Bound::Free; n],
             rhs: vec![0.0; n],
             cand: vec![0.0; n],
+            scratch: DMatrix::zeros(n, n),
         })
     }
 
@@ -157,6 +160,50 @@ impl BoxQp {
         }
         core::mem::swap(&mut self.f, f);
         true
+    }
+
+    /// Replaces `H` by `h` (same size, symmetric positive definite) and
+    /// factorises it in the buffers made by [`new`](Self::new): no
+    /// allocation, `O(n^3)`. For a QP whose Hessian changes every period
+    /// (a real-time iteration's, linearised along the trajectory). Returns
+    /// `false`, and leaves the solver unusable until a successful call,
+    /// when `h` has the wrong size or is not positive definite. Factors
+    /// shared with another solver (a clone of this one, or
+    /// [`factors`](Self::factors) held elsewhere) are copied first, once:
+    /// that call allocates, the later ones do not.
+    pub fn refactor(&mut self, h: &DMatrix<f64>) -> bool {
+        let n = self.n;
+        if h.shape() != (n, n) {
+            return false;
+        }
+        let f = Arc::make_mut(&mut self.f);
+        f.h.copy_from(h);
+        f.h_flat.copy_from_slice(h.as_slice());
+        // H^-1 from the Cholesky factor
+        self.scratch.copy_from(h);
+        let ok = amb_core::linalg::cholesky_in_place(&mut self.scratch).is_ok();
+        if ok {
+            f.h_inv.fill_with_identity();
+            amb_core::linalg::cholesky_solve_columns_in_place(&self.scratch, &mut f.h_inv);
+        }
+        // the factor of H in reverse index order, its upper triangle zero
+        for j in 0..n {
+            for i in 0..n {
+                self.scratch[(i, j)] = h[(n - 1 - i, n - 1 - j)];
+            }
+        }
+        let ok = ok && amb_core::linalg::cholesky_in_place(&mut self.scratch).is_ok();
+        for j in 0..n {
+            for i in 0..j {
+                self.scratch[(i, j)] = 0.0;
+            }
+        }
+        f.rev_chol.copy_from_slice(self.scratch.as_slice());
+        if !ok {
+            // a failed factorisation must not be solved with
+            f.h_inv.fill(f64::NAN);
+        }
+        ok
     }
 
     /// Solves for `z` (written in place). Allocation-free.

@@ -72,6 +72,16 @@ impl OneDofPrediction {
         })
     }
 
+    /// A coil's current `max(z, 0)` and its derivative in `z` (1 at the
+    /// kink: the side with the coil on) \[A\], \[-\].
+    fn coil(z: f64) -> (f64, f64) {
+        if z >= 0.0 {
+            (z, 1.0)
+        } else {
+            (0.0, 0.0)
+        }
+    }
+
     /// The bias current `i0` \[A\].
     pub fn bias_current(&self) -> f64 {
         self.bias
@@ -102,18 +112,11 @@ impl OneDofPrediction {
         } else {
             (min, 0.0)
         };
-        // coil currents, switched off below zero (one-sided derivative
-        // with both coils on at the kink)
-        let (i1, di1) = if self.bias + i >= 0.0 {
-            (self.bias + i, 1.0)
-        } else {
-            (0.0, 0.0)
-        };
-        let (i2, di2) = if self.bias - i >= 0.0 {
-            (self.bias - i, -1.0)
-        } else {
-            (0.0, 0.0)
-        };
+        // coil currents, switched off below zero (hard: the one-sided
+        // derivative with both coils on at the kink)
+        let (i1, di1) = Self::coil(self.bias + i);
+        let (i2, s2) = Self::coil(self.bias - i);
+        let di2 = -s2;
         let (t1, t2) = (i1 * i1 / (g1 * g1), i2 * i2 / (g2 * g2));
         let f = self.gain * (t1 - t2);
         let df_di = self.gain * (2.0 * i1 * di1 / (g1 * g1) - 2.0 * i2 * di2 / (g2 * g2));

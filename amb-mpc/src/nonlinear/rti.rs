@@ -1,0 +1,362 @@
+//! The real-time iteration: one Gauss-Newton SQP step a period on the
+//! shifted previous solution (Diehl's RTI, as acados runs it), condensed
+//! into a box QP over the input sequence.
+
+use amb_core::linalg::{cholesky_in_place, cholesky_solve_columns_in_place};
+use amb_core::nonlinear::{DiscreteModel, Jacobians};
+use amb_core::traits::{SolveOutcome, SolveStatus};
+use nalgebra::{DMatrix, DVector};
+
+use super::spec::NonlinearMpcSpec;
+use crate::qp::{BoxQp, BoxQpOutcome};
+
+/// The RTI of [`NonlinearMpcSpec`]'s problem. A period
+/// ([`iterate`](Self::iterate)):
+///
+/// 1. `P` takes [`NonlinearMpcSpec::riccati_iterations`] steps of the
+///    Riccati recursion (eq 18) at the target's linearisation;
+/// 2. simulate `x_{k+1} = F(x_k, u_k, d)` from `x_0 = x_hat` along the
+///    current input guess `u_bar`, with the Jacobians `A_k`, `B_k`;
+/// 3. condense: `x_{k+1} = x_bar_{k+1} + sum_{j<=k} G_{k+1,j} du_j` with
+///    `G_{k+1,k} = B_k`, `G_{k+1,j} = A_k G_{k,j}`;
+/// 4. the Gauss-Newton QP in `du`: `H = G' Q_bar G + R_bar`,
+///    `g = G' Q_bar (x_bar - x_T) + R_bar (u_bar - u_T)` (`Q_bar` is `Q`
+///    on `x_1 .. x_{N-1}` and `P` on `x_N`), bounds
+///    `u_min - u_bar <= du <= u_max - u_bar`, solved by the exact active
+///    set of [`BoxQp`] with the spec's iteration cap;
+/// 5. the full step `u_bar += du`.
+///
+/// [`shift`](Self::shift) moves the solution one period on for the next
+/// one. The work is the same every period apart from the capped
+/// active-set iterations; every buffer is made in [`new`](Self::new).
+#[derive(Debug, Clone)]
+pub struct Rti<M> {
+    model: M,
+    spec: NonlinearMpcSpec,
+    u_bar: DVector<f64>,
+    du: DVector<f64>,
+    uk: DVector<f64>,
+    xs: Vec<DVector<f64>>,
+    jac: Vec<Jacobians>,
+    g: DMatrix<f64>,
+    g_block: DMatrix<f64>,
+    qbar_g: DMatrix<f64>,
+    h: DMatrix<f64>,
+    grad: DVector<f64>,
+    xdev: DVector<f64>,
+    dev: DVector<f64>,
+    lb: DVector<f64>,
+    ub: DVector<f64>,
+    qp: BoxQp,
+    // terminal cost and its Riccati step
+    p: DMatrix<f64>,
+    p_next: DMatrix<f64>,
+    t_jac: Jacobians,
+    t_next: DVector<f64>,
+    pa: DMatrix<f64>,
+    pb: DMatrix<f64>,
+    s: DMatrix<f64>,
+    kr: DMatrix<f64>,
+    k: DMatrix<f64>,
+    cost: f64,
+}
+
+impl<M: DiscreteModel> Rti<M> {
+    /// The iteration of `spec` (validated by the caller) on `model`, its
+    /// terminal weight starting at `p0` (`nx x nx`, e.g. eq (18)'s at the
+    /// design point) and its input guess `u0` over the horizon. `None`
+    /// when the QP cannot be set up (a non-positive-definite `R`).
+    pub fn new(
+        model: M,
+        spec: NonlinearMpcSpec,
+        p0: &DMatrix<f64>,
+        u0: &DVector<f64>,
+    ) -> Option<Self> {
+        let dims = model.dims();
+        let (nx, nu, n) = (dims.nx, dims.nu, spec.horizon);
+        let nz = n * nu;
+        let mut u_bar = DVector::zeros(nz);
+        let mut h0 = DMatrix::zeros(nz, nz);
+        for k in 0..n {
+            u_bar.rows_mut(k * nu, nu).copy_from(u0);
+            h0.view_mut((k * nu, k * nu), (nu, nu)).copy_from(&spec.r);
+        }
+        let qp = BoxQp::new(h0, spec.max_iterations)?;
+        Some(Self {
+            u_bar,
+            du: DVector::zeros(nz),
+            uk: DVector::zeros(nu),
+            xs: (0..=n).map(|_| DVector::zeros(nx)).collect(),
+            jac: (0..n).map(|_| Jacobians::zeros(dims)).collect(),
+            g: DMatrix::zeros(n * nx, nz),
+            g_block: DMatrix::zeros(nx, nu),
+            qbar_g: DMatrix::zeros(n * nx, nz),
+            h: DMatrix::zeros(nz, nz),
+            grad: DVector::zeros(nz),
+            xdev: DVector::zeros(n * nx),
+            dev: DVector::zeros(nx),
+            lb: DVector::zeros(nz),
+            ub: DVector::zeros(nz),
+            qp,
+            p: p0.clone(),
+            p_next: p0.clone(),
+            t_jac: Jacobians::zeros(dims),
+            t_next: DVector::zeros(nx),
+            pa: DMatrix::zeros(nx, nx),
+            pb: DMatrix::zeros(nx, nu),
+            s: DMatrix::zeros(nu, nu),
+            kr: DMatrix::zeros(nu, nx),
+            k: DMatrix::zeros(nu, nx),
+            cost: f64::NAN,
+            model,
+            spec,
+        })
+    }
+
+    /// The input sequence `u_bar` (`N nu`) \[A\]: after
+    /// [`iterate`](Self::iterate), its solution; `u_0` is applied.
+    pub fn inputs(&self) -> &DVector<f64> {
+        &self.u_bar
+    }
+
+    /// Sets the input guess (`N nu`), bounded to the spec's box.
+    pub fn set_inputs(&mut self, u: &DVector<f64>) {
+        self.u_bar.copy_from(u);
+        self.clamp_inputs();
+    }
+
+    /// The terminal weight `P` in use.
+    pub fn terminal_weight(&self) -> &DMatrix<f64> {
+        &self.p
+    }
+
+    /// Sets the terminal weight (`nx x nx`).
+    pub fn set_terminal_weight(&mut self, p: &DMatrix<f64>) {
+        self.p.copy_from(p);
+    }
+
+    /// The spec.
+    pub fn spec(&self) -> &NonlinearMpcSpec {
+        &self.spec
+    }
+
+    /// The nonlinear cost of the trajectory the last
+    /// [`iterate`](Self::iterate) linearised at (before its step).
+    pub fn cost_before_step(&self) -> f64 {
+        self.cost
+    }
+
+    fn clamp_inputs(&mut self) {
+        let nu = self.spec.u_min.len();
+        for (i, v) in self.u_bar.iter_mut().enumerate() {
+            *v = v.clamp(self.spec.u_min[i % nu], self.spec.u_max[i % nu]);
+        }
+    }
+
+    /// Moves the solution one period on: `u_bar = [u_1, ..., u_{N-1},
+    /// u_{N-1}]`.
+    pub fn shift(&mut self) {
+        let nu = self.spec.u_min.len();
+        let nz = self.u_bar.len();
+        for i in 0..nz - nu {
+            self.u_bar[i] = self.u_bar[i + nu];
+        }
+    }
+
+    /// `(x - x_T)' W (x - x_T)` \[-\], `dev` as scratch.
+    fn quadratic(
+        dev: &mut DVector<f64>,
+        x: &DVector<f64>,
+        x_t: &DVector<f64>,
+        w: &DMatrix<f64>,
+    ) -> f64 {
+        dev.copy_from(x);
+        *dev -= x_t;
+        let n = dev.len();
+        let mut c = 0.0;
+        for j in 0..n {
+            for i in 0..n {
+                c += dev[i] * w[(i, j)] * dev[j];
+            }
+        }
+        c
+    }
+
+    /// Rolls the model out from `x0` along `u_bar` (the Jacobians stored
+    /// when asked) and returns the nonlinear cost of the problem (NaN for
+    /// a non-finite trajectory).
+    pub fn rollout(
+        &mut self,
+        x0: &DVector<f64>,
+        d: &DVector<f64>,
+        x_t: &DVector<f64>,
+        u_t: &DVector<f64>,
+        with_jacobians: bool,
+    ) -> f64 {
+        let nu = self.uk.len();
+        let n = self.spec.horizon;
+        self.xs[0].copy_from(x0);
+        let mut cost = 0.0;
+        for k in 0..n {
+            self.uk.copy_from(&self.u_bar.rows(k * nu, nu));
+            let (head, tail) = self.xs.split_at_mut(k + 1);
+            let jac = if with_jacobians {
+                Some(&mut self.jac[k])
+            } else {
+                None
+            };
+            self.model.step(&head[k], &self.uk, d, &mut tail[0], jac);
+            cost += Self::quadratic(&mut self.dev, &head[k], x_t, &self.spec.q);
+            // (u_k - u_T)' R (u_k - u_T)
+            for j in 0..nu {
+                for i in 0..nu {
+                    cost += (self.uk[i] - u_t[i]) * self.spec.r[(i, j)] * (self.uk[j] - u_t[j]);
+                }
+            }
+        }
+        cost += Self::quadratic(&mut self.dev, &self.xs[n], x_t, &self.p);
+        if cost.is_finite() {
+            cost
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// The nonlinear cost of the input sequence `u_bar` from `x0`.
+    pub fn cost(
+        &mut self,
+        x0: &DVector<f64>,
+        d: &DVector<f64>,
+        x_t: &DVector<f64>,
+        u_t: &DVector<f64>,
+    ) -> f64 {
+        self.rollout(x0, d, x_t, u_t, false)
+    }
+
+    /// Riccati steps of the terminal weight at `(x_T, u_T, d)`; `P` is kept
+    /// when a step fails.
+    fn terminal_update(&mut self, d: &DVector<f64>, x_t: &DVector<f64>, u_t: &DVector<f64>) {
+        self.model
+            .step(x_t, u_t, d, &mut self.t_next, Some(&mut self.t_jac));
+        let (a, b) = (&self.t_jac.a, &self.t_jac.b);
+        for _ in 0..self.spec.riccati_iterations {
+            // P+ = Q + A'PA - (B'PA)' (R + B'PB)^-1 (B'PA)
+            self.pa.gemm(1.0, &self.p, a, 0.0);
+            self.pb.gemm(1.0, &self.p, b, 0.0);
+            self.s.copy_from(&self.spec.r);
+            self.s.gemm_tr(1.0, b, &self.pb, 1.0);
+            self.kr.gemm_tr(1.0, &self.pb, a, 0.0);
+            if cholesky_in_place(&mut self.s).is_err() {
+                return;
+            }
+            self.k.copy_from(&self.kr);
+            cholesky_solve_columns_in_place(&self.s, &mut self.k);
+            self.p_next.copy_from(&self.spec.q);
+            self.p_next.gemm_tr(1.0, a, &self.pa, 1.0);
+            self.p_next.gemm_tr(-1.0, &self.kr, &self.k, 1.0);
+            if !self.p_next.iter().all(|v| v.is_finite()) {
+                return;
+            }
+            let n = self.p.nrows();
+            for j in 0..n {
+                for i in 0..n {
+                    self.p[(i, j)] = 0.5 * (self.p_next[(i, j)] + self.p_next[(j, i)]);
+                }
+            }
+        }
+    }
+
+    /// One real-time iteration at the estimate `x0`, disturbance `d` and
+    /// target `(x_T, u_T)`; [`inputs`](Self::inputs) then holds the new
+    /// sequence. [`SolveOutcome::Failed`] (the guess unchanged) on a
+    /// non-finite trajectory or QP.
+    pub fn iterate(
+        &mut self,
+        x0: &DVector<f64>,
+        d: &DVector<f64>,
+        x_t: &DVector<f64>,
+        u_t: &DVector<f64>,
+    ) -> SolveStatus {
+        let failed = SolveStatus {
+            outcome: SolveOutcome::Failed,
+            iterations: 0,
+        };
+        let (nx, nu, n) = (x0.len(), self.uk.len(), self.spec.horizon);
+        if x0
+            .iter()
+            .chain(d.iter())
+            .chain(x_t.iter())
+            .chain(u_t.iter())
+            .any(|v| !v.is_finite())
+        {
+            return failed;
+        }
+        self.terminal_update(d, x_t, u_t);
+        self.cost = self.rollout(x0, d, x_t, u_t, true);
+        if self.cost.is_nan() {
+            return failed;
+        }
+        // G: block (k, j) = d x_{k+1} / d u_j
+        for k in 0..n {
+            self.g
+                .view_mut((k * nx, k * nu), (nx, nu))
+                .copy_from(&self.jac[k].b);
+            for j in 0..k {
+                self.g_block.gemm(
+                    1.0,
+                    &self.jac[k].a,
+                    &self.g.view(((k - 1) * nx, j * nu), (nx, nu)),
+                    0.0,
+                );
+                self.g
+                    .view_mut((k * nx, j * nu), (nx, nu))
+                    .copy_from(&self.g_block);
+            }
+        }
+        // Q_bar G and the stacked deviations x_bar_{k+1} - x_T
+        let nz = n * nu;
+        for k in 0..n {
+            let w = if k + 1 == n { &self.p } else { &self.spec.q };
+            self.qbar_g.view_mut((k * nx, 0), (nx, nz)).gemm(
+                1.0,
+                w,
+                &self.g.view((k * nx, 0), (nx, nz)),
+                0.0,
+            );
+            for i in 0..nx {
+                self.xdev[k * nx + i] = self.xs[k + 1][i] - x_t[i];
+            }
+        }
+        self.h.gemm_tr(1.0, &self.g, &self.qbar_g, 0.0);
+        self.grad.gemv_tr(1.0, &self.qbar_g, &self.xdev, 0.0);
+        for k in 0..n {
+            for j in 0..nu {
+                for i in 0..nu {
+                    let r = self.spec.r[(i, j)];
+                    self.h[(k * nu + i, k * nu + j)] += r;
+                    self.grad[k * nu + i] += r * (self.u_bar[k * nu + j] - u_t[j]);
+                }
+            }
+        }
+        for i in 0..nz {
+            self.lb[i] = self.spec.u_min[i % nu] - self.u_bar[i];
+            self.ub[i] = self.spec.u_max[i % nu] - self.u_bar[i];
+        }
+        if !self.qp.refactor(&self.h) {
+            return failed;
+        }
+        let st = self.qp.solve(&self.grad, &self.lb, &self.ub, &mut self.du);
+        let outcome = match st.outcome {
+            BoxQpOutcome::Unconstrained => SolveOutcome::Unconstrained,
+            BoxQpOutcome::Optimal => SolveOutcome::Optimal,
+            BoxQpOutcome::IterationLimit => SolveOutcome::IterationLimit,
+            BoxQpOutcome::Failed => return failed,
+        };
+        self.u_bar += &self.du;
+        self.clamp_inputs();
+        SolveStatus {
+            outcome,
+            iterations: st.iterations,
+        }
+    }
+}
