@@ -42,7 +42,7 @@ fn paper_spec() -> NonlinearMpcSpec {
         u_min: DVector::from_element(1, -s.u_max),
         u_max: DVector::from_element(1, s.u_max),
         max_iterations: 50,
-        target_iterations: 6,
+        target_iterations: 2,
         riccati_iterations: 2,
     }
 }

@@ -84,37 +84,67 @@ impl<M: ContinuousModel> Rk4<M> {
     }
 }
 
-/// `out = f_x * ds + (f_u, f_d)` for one stage's sensitivity.
+/// `out += a * b` for column-major `a` (`n x n`) and `b`, `out` (`n x
+/// cols`): the small products of a stage, in plain loops (several times
+/// faster than a general `gemm` at these sizes).
+#[inline]
+fn mul_acc(out: &mut [f64], a: &[f64], b: &[f64], n: usize) {
+    let cols = b.len() / n.max(1);
+    for c in 0..cols {
+        for k in 0..n {
+            let bkc = b[c * n + k];
+            if bkc != 0.0 {
+                let col = &a[k * n..(k + 1) * n];
+                for (o, &aik) in out[c * n..(c + 1) * n].iter_mut().zip(col) {
+                    *o += aik * bkc;
+                }
+            }
+        }
+    }
+}
+
+/// `out = f_x * ds + (0, f_u, f_d)` for one stage's sensitivity.
 fn chain(out: &mut Jacobians, j: &Jacobians, ds: &Jacobians) {
-    out.a.gemm(1.0, &j.a, &ds.a, 0.0);
-    out.b.copy_from(&j.b);
-    out.b.gemm(1.0, &j.a, &ds.b, 1.0);
-    out.bd.copy_from(&j.bd);
-    out.bd.gemm(1.0, &j.a, &ds.bd, 1.0);
+    let n = j.a.nrows();
+    out.a.as_mut_slice().fill(0.0);
+    mul_acc(out.a.as_mut_slice(), j.a.as_slice(), ds.a.as_slice(), n);
+    out.b.as_mut_slice().copy_from_slice(j.b.as_slice());
+    mul_acc(out.b.as_mut_slice(), j.a.as_slice(), ds.b.as_slice(), n);
+    out.bd.as_mut_slice().copy_from_slice(j.bd.as_slice());
+    mul_acc(out.bd.as_mut_slice(), j.a.as_slice(), ds.bd.as_slice(), n);
 }
 
 /// `out = base + alpha * k` entrywise over the three blocks.
 fn axpy(out: &mut Jacobians, base: &Jacobians, alpha: f64, k: &Jacobians) {
-    out.a.copy_from(&base.a);
-    out.a.zip_apply(&k.a, |o, v| *o += alpha * v);
-    out.b.copy_from(&base.b);
-    out.b.zip_apply(&k.b, |o, v| *o += alpha * v);
-    out.bd.copy_from(&base.bd);
-    out.bd.zip_apply(&k.bd, |o, v| *o += alpha * v);
+    for (o, (x, y)) in [
+        (&mut out.a, (&base.a, &k.a)),
+        (&mut out.b, (&base.b, &k.b)),
+        (&mut out.bd, (&base.bd, &k.bd)),
+    ] {
+        for (o, (&x, &y)) in o
+            .as_mut_slice()
+            .iter_mut()
+            .zip(x.as_slice().iter().zip(y.as_slice()))
+        {
+            *o = x + alpha * y;
+        }
+    }
 }
 
 /// `out = src` over the three blocks (no allocation, unlike `clone_from`).
 fn copy(out: &mut Jacobians, src: &Jacobians) {
-    out.a.copy_from(&src.a);
-    out.b.copy_from(&src.b);
-    out.bd.copy_from(&src.bd);
+    out.a.as_mut_slice().copy_from_slice(src.a.as_slice());
+    out.b.as_mut_slice().copy_from_slice(src.b.as_slice());
+    out.bd.as_mut_slice().copy_from_slice(src.bd.as_slice());
 }
 
 /// `out += alpha * k` over the three blocks.
 fn accumulate(out: &mut Jacobians, alpha: f64, k: &Jacobians) {
-    out.a.zip_apply(&k.a, |o, v| *o += alpha * v);
-    out.b.zip_apply(&k.b, |o, v| *o += alpha * v);
-    out.bd.zip_apply(&k.bd, |o, v| *o += alpha * v);
+    for (o, y) in [(&mut out.a, &k.a), (&mut out.b, &k.b), (&mut out.bd, &k.bd)] {
+        for (o, &y) in o.as_mut_slice().iter_mut().zip(y.as_slice()) {
+            *o += alpha * y;
+        }
+    }
 }
 
 impl<M: ContinuousModel> DiscreteModel for Rk4<M> {
@@ -134,9 +164,11 @@ impl<M: ContinuousModel> DiscreteModel for Rk4<M> {
         x_next: &mut DVector<f64>,
         jac: Option<&mut Jacobians>,
     ) {
+        // plain loops over slices throughout: at these sizes nalgebra's
+        // per-call overhead is most of the cost
         let h = self.ts / self.substeps as f64;
         let with_jac = jac.is_some();
-        self.x.copy_from(x);
+        self.x.as_mut_slice().copy_from_slice(x.as_slice());
         if with_jac {
             // d x / d(x0, u, d) at the start: (I, 0, 0)
             self.dx.a.fill_with_identity();
@@ -144,32 +176,41 @@ impl<M: ContinuousModel> DiscreteModel for Rk4<M> {
             self.dx.bd.fill(0.0);
         }
         let (us, ds_) = (u.as_slice(), d.as_slice());
+        const C: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+        const W: [f64; 4] = [1.0, 2.0, 2.0, 1.0];
         for _ in 0..self.substeps {
-            // stage i at X_i = x + c_i h k_{i-1}; c = (0, 1/2, 1/2, 1)
+            // stage i at X_i = x + c_i h k_{i-1}
             for i in 0..4 {
-                let c = [0.0, 0.5, 0.5, 1.0][i];
-                self.stage.copy_from(&self.x);
-                if i > 0 {
-                    let (prev, _) = self.k.split_at_mut(i);
-                    self.stage.axpy(c * h, &prev[i - 1], 1.0);
+                let (prev, rest) = self.k.split_at_mut(i);
+                let stage = self.stage.as_mut_slice();
+                let xs = self.x.as_slice();
+                if i == 0 {
+                    stage.copy_from_slice(xs);
+                } else {
+                    let kp = prev[i - 1].as_slice();
+                    for ((s, &xv), &kv) in stage.iter_mut().zip(xs).zip(kp) {
+                        *s = xv + C[i] * h * kv;
+                    }
                 }
                 let j = if with_jac { Some(&mut self.j) } else { None };
-                self.model
-                    .rhs(self.stage.as_slice(), us, ds_, self.k[i].as_mut_slice(), j);
+                self.model.rhs(stage, us, ds_, rest[0].as_mut_slice(), j);
                 if with_jac {
                     // dX_i = dx + c h dk_{i-1}
                     if i == 0 {
                         copy(&mut self.ds, &self.dx);
                     } else {
                         let (prev, _) = self.dk.split_at_mut(i);
-                        axpy(&mut self.ds, &self.dx, c * h, &prev[i - 1]);
+                        axpy(&mut self.ds, &self.dx, C[i] * h, &prev[i - 1]);
                     }
                     chain(&mut self.dk[i], &self.j, &self.ds);
                 }
             }
             // x += h/6 (k1 + 2 k2 + 2 k3 + k4)
-            for (i, w) in [1.0, 2.0, 2.0, 1.0].into_iter().enumerate() {
-                self.x.axpy(h * w / 6.0, &self.k[i], 1.0);
+            let xs = self.x.as_mut_slice();
+            for (i, w) in W.into_iter().enumerate() {
+                for (xv, &kv) in xs.iter_mut().zip(self.k[i].as_slice()) {
+                    *xv += h * w / 6.0 * kv;
+                }
             }
             if with_jac {
                 axpy(&mut self.tmp, &self.dx, h / 6.0, &self.dk[0]);
@@ -179,7 +220,7 @@ impl<M: ContinuousModel> DiscreteModel for Rk4<M> {
                 std::mem::swap(&mut self.dx, &mut self.tmp);
             }
         }
-        x_next.copy_from(&self.x);
+        x_next.as_mut_slice().copy_from_slice(self.x.as_slice());
         if let Some(out) = jac {
             copy(out, &self.dx);
         }

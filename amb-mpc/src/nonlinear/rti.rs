@@ -39,7 +39,7 @@ pub struct Rti<M> {
     xs: Vec<DVector<f64>>,
     jac: Vec<Jacobians>,
     g: DMatrix<f64>,
-    g_block: DMatrix<f64>,
+    g_block: DVector<f64>,
     qbar_g: DMatrix<f64>,
     h: DMatrix<f64>,
     grad: DVector<f64>,
@@ -89,7 +89,7 @@ impl<M: DiscreteModel> Rti<M> {
             xs: (0..=n).map(|_| DVector::zeros(nx)).collect(),
             jac: (0..n).map(|_| Jacobians::zeros(dims)).collect(),
             g: DMatrix::zeros(n * nx, nz),
-            g_block: DMatrix::zeros(nx, nu),
+            g_block: DVector::zeros(nx),
             qbar_g: DMatrix::zeros(n * nx, nz),
             h: DMatrix::zeros(nz, nz),
             grad: DVector::zeros(nz),
@@ -296,21 +296,31 @@ impl<M: DiscreteModel> Rti<M> {
         if self.cost.is_nan() {
             return failed;
         }
-        // G: block (k, j) = d x_{k+1} / d u_j
+        // G: block (k, j) = d x_{k+1} / d u_j, in plain loops over the
+        // column-major storage (rows N nx): block (k, k) = B_k, block
+        // (k, j) = A_k block (k - 1, j)
+        let rows = n * nx;
+        let g = self.g.as_mut_slice();
         for k in 0..n {
-            self.g
-                .view_mut((k * nx, k * nu), (nx, nu))
-                .copy_from(&self.jac[k].b);
-            for j in 0..k {
-                self.g_block.gemm(
-                    1.0,
-                    &self.jac[k].a,
-                    &self.g.view(((k - 1) * nx, j * nu), (nx, nu)),
-                    0.0,
-                );
-                self.g
-                    .view_mut((k * nx, j * nu), (nx, nu))
-                    .copy_from(&self.g_block);
+            let b = self.jac[k].b.as_slice();
+            for c in 0..nu {
+                for i in 0..nx {
+                    g[(k * nu + c) * rows + k * nx + i] = b[c * nx + i];
+                }
+            }
+            let a = self.jac[k].a.as_slice();
+            for col in 0..k * nu {
+                let base = col * rows;
+                for i in 0..nx {
+                    let mut v = 0.0;
+                    for l in 0..nx {
+                        v += a[l * nx + i] * g[base + (k - 1) * nx + l];
+                    }
+                    self.g_block[i] = v;
+                }
+                for i in 0..nx {
+                    g[base + k * nx + i] = self.g_block[i];
+                }
             }
         }
         // Q_bar G and the stacked deviations x_bar_{k+1} - x_T

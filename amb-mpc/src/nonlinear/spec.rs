@@ -32,12 +32,13 @@ pub struct NonlinearMpcSpec {
     pub u_max: DVector<f64>,
     /// Active-set iteration cap of the period's QP.
     pub max_iterations: u32,
-    /// Newton steps of the target calculation a period (from the last
-    /// period's target; default 6).
+    /// Newton steps of the target calculation a period, from the last
+    /// period's target (2 suffice on the rig: Newton converges
+    /// quadratically from a target that moves little in a period).
     pub target_iterations: usize,
     /// Riccati recursion steps of the terminal cost a period at the
-    /// target's linearisation (from the last period's `P`; default 2): the
-    /// cost converges to eq (18)'s while the target stays.
+    /// target's linearisation, from the last period's `P` (2 on the rig):
+    /// the cost converges to eq (18)'s while the target stays.
     pub riccati_iterations: usize,
 }
 

@@ -68,7 +68,39 @@ pub struct BoxQpFactors {
     /// trailing run `n-k..n` (the first inputs of the horizon at their
     /// bounds), `H_FF` is its leading `k x k` block, already factorised.
     rev_chol: Vec<f64>,
+    /// The lower Cholesky factor of `H` (column-major), set by
+    /// [`BoxQp::refactor`], which leaves `h_inv` out of date (NaN) and
+    /// `solve` uses the factor instead.
+    h_chol: Option<Vec<f64>>,
     max_iterations: u32,
+}
+
+/// Overwrites the lower triangle of the column-major symmetric `a` (`n x
+/// n`) with its Cholesky factor and zeroes the strict upper triangle;
+/// `false` on a pivot that is not positive and finite.
+fn cholesky_lower(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[k * n + j] * a[k * n + j];
+        }
+        if !(d.is_finite() && d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in (j + 1)..n {
+            let mut s = a[j * n + i];
+            for k in 0..j {
+                s -= a[k * n + i] * a[k * n + j];
+            }
+            a[j * n + i] = s / d;
+        }
+        for i in 0..j {
+            a[j * n + i] = 0.0;
+        }
+    }
+    true
 }
 
 /// Solver for `min 1/2 z'Hz + q'z` s.t. `lb <= z <= ub` with a fixed
@@ -86,8 +118,6 @@ pub struct BoxQp {
     state: Vec<Bound>,
     rhs: Vec<f64>,
     cand: Vec<f64>,
-    /// Scratch of [`refactor`](Self::refactor).
-    scratch: DMatrix<f64>,
 }
 
 impl BoxQp {
@@ -108,6 +138,7 @@ impl BoxQp {
                 h_flat,
                 h_inv,
                 rev_chol,
+                h_chol: None,
                 max_iterations,
             }),
             n,
@@ -116,7 +147,6 @@ impl BoxQp {
             state: vec![Bound::Free; n],
             rhs: vec![0.0; n],
             cand: vec![0.0; n],
-            scratch: DMatrix::zeros(n, n),
         })
     }
 
@@ -130,7 +160,8 @@ impl BoxQp {
         self.f.max_iterations
     }
 
-    /// `H^-1`.
+    /// `H^-1` (NaN after [`refactor`](Self::refactor), which does not form
+    /// it).
     pub fn hessian_inverse(&self) -> &DMatrix<f64> {
         &self.f.h_inv
     }
@@ -179,30 +210,18 @@ impl BoxQp {
         let f = Arc::make_mut(&mut self.f);
         f.h.copy_from(h);
         f.h_flat.copy_from_slice(h.as_slice());
-        // H^-1 from the Cholesky factor
-        self.scratch.copy_from(h);
-        let ok = amb_core::linalg::cholesky_in_place(&mut self.scratch).is_ok();
-        if ok {
-            f.h_inv.fill_with_identity();
-            amb_core::linalg::cholesky_solve_columns_in_place(&self.scratch, &mut f.h_inv);
-        }
-        // the factor of H in reverse index order, its upper triangle zero
+        // the factor of H, and of H in reverse index order (upper zero)
+        let chol = f.h_chol.get_or_insert_with(|| vec![0.0; n * n]);
+        chol.copy_from_slice(h.as_slice());
+        let mut ok = cholesky_lower(chol, n);
         for j in 0..n {
             for i in 0..n {
-                self.scratch[(i, j)] = h[(n - 1 - i, n - 1 - j)];
+                f.rev_chol[j * n + i] = f.h_flat[(n - 1 - j) * n + (n - 1 - i)];
             }
         }
-        let ok = ok && amb_core::linalg::cholesky_in_place(&mut self.scratch).is_ok();
-        for j in 0..n {
-            for i in 0..j {
-                self.scratch[(i, j)] = 0.0;
-            }
-        }
-        f.rev_chol.copy_from_slice(self.scratch.as_slice());
-        if !ok {
-            // a failed factorisation must not be solved with
-            f.h_inv.fill(f64::NAN);
-        }
+        ok &= cholesky_lower(&mut f.rev_chol, n);
+        // H^-1 is not formed: `solve` uses the factor
+        f.h_inv.fill(f64::NAN);
         ok
     }
 
@@ -226,7 +245,27 @@ impl BoxQp {
             };
         }
         // unconstrained minimiser z = -H^-1 q
-        z.gemv(-1.0, &self.f.h_inv, q, 0.0);
+        match &self.f.h_chol {
+            None => z.gemv(-1.0, &self.f.h_inv, q, 0.0),
+            Some(l) => {
+                // z = -H^-1 q by the two triangular solves with L
+                let n = self.n;
+                for i in 0..n {
+                    let mut s = -q[i];
+                    for k in 0..i {
+                        s -= l[k * n + i] * z[k];
+                    }
+                    z[i] = s / l[i * n + i];
+                }
+                for i in (0..n).rev() {
+                    let mut s = z[i];
+                    for k in (i + 1)..n {
+                        s -= l[i * n + k] * z[k];
+                    }
+                    z[i] = s / l[i * n + i];
+                }
+            }
+        }
         self.solve_from_unconstrained(q, lb, ub, z)
     }
 
@@ -486,6 +525,44 @@ mod tests {
             "{z}"
         );
         assert!(kkt_residual(&h, &q, &lb, &ub, &z, 1e-12) < 1e-14);
+    }
+
+    /// A solver refactored to `H2` gives what a solver made for `H2`
+    /// gives, over bounds that leave none, the leading or scattered
+    /// variables active; a clone's refactor leaves the original alone; a
+    /// matrix that is not positive definite is refused.
+    #[test]
+    fn refactor_matches_a_fresh_solver() {
+        let n = 8;
+        let spd = |s: f64| {
+            DMatrix::from_fn(n, n, |i, j| {
+                let base = 1.0 / (1.0 + s * (i as f64 - j as f64).abs());
+                if i == j {
+                    base + 2.0 + s
+                } else {
+                    base
+                }
+            })
+        };
+        let (h1, h2) = (spd(0.5), spd(2.0));
+        let mut qp = BoxQp::new(h1.clone(), 100).unwrap();
+        let mut fresh = BoxQp::new(h2.clone(), 100).unwrap();
+        let other = qp.clone();
+        assert!(qp.refactor(&h2));
+        assert_eq!(other.hessian(), &h1, "the clone keeps its factors");
+        let q = DVector::from_fn(n, |i, _| (i as f64 * 1.3).sin() * 5.0);
+        for (lo, hi) in [(-100.0, 100.0), (-0.5, 0.5), (0.0, 0.2)] {
+            let (lb, ub) = (DVector::from_element(n, lo), DVector::from_element(n, hi));
+            let (mut z1, mut z2) = (DVector::zeros(n), DVector::zeros(n));
+            let s1 = qp.solve(&q, &lb, &ub, &mut z1);
+            let s2 = fresh.solve(&q, &lb, &ub, &mut z2);
+            assert_eq!(s1.outcome, s2.outcome);
+            assert!((&z1 - &z2).amax() < 1e-12, "{lo} {hi}: {z1} vs {z2}");
+        }
+        let mut bad = h2.clone();
+        bad[(0, 0)] = -1.0;
+        assert!(!qp.refactor(&bad));
+        assert!(!qp.refactor(&DMatrix::identity(3, 3)));
     }
 
     #[test]
