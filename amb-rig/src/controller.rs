@@ -5,7 +5,10 @@ use amb_core::traits::{Control, MpcBackend};
 use amb_estimators::SteadyStateKalman;
 use std::collections::BTreeMap;
 
+use amb_core::nonlinear::Rk4;
+use amb_mpc::nonlinear::NonlinearOfMpc;
 use amb_mpc::{DesignArtefact, Formulation, OfMpcDesign, OfMpcSpec, OffsetFreeMpc};
+use amb_plants::one_dof::OneDofPrediction;
 
 use crate::config::RigConfig;
 use crate::error::RigError;
@@ -17,20 +20,28 @@ pub enum ControllerKind {
     OfMpc,
     /// The paper's plain MPC of Fig. 5b (targets at the origin, no disturbance).
     Mpc,
+    /// The nonlinear OF-MPC (Section 6's outlook): eq (2) in the prediction,
+    /// the extended Kalman filter, one real-time iteration a period, the
+    /// OF-MPC beside it as the fallback ([`nonlinear`]).
+    Nonlinear,
 }
 
 impl ControllerKind {
-    /// The library's formulation.
+    /// The library's formulation of the linear design (for the nonlinear
+    /// controller: that of its fallback, the OF-MPC).
     pub fn formulation(self) -> Formulation {
         match self {
-            Self::OfMpc => Formulation::OffsetFree,
+            Self::OfMpc | Self::Nonlinear => Formulation::OffsetFree,
             Self::Mpc => Formulation::Plain,
         }
     }
 
     /// The name used on the command line and in JSON.
     pub fn name(self) -> &'static str {
-        self.formulation().name()
+        match self {
+            Self::Nonlinear => "nonlinear",
+            _ => self.formulation().name(),
+        }
     }
 }
 
@@ -99,13 +110,41 @@ pub fn rotor_spec(cfg: &RigConfig) -> OfMpcSpec {
     }
 }
 
-/// Designs the controller; a failed solve falls back to the saturated LQ
-/// law (and the period status says so).
+/// The nonlinear OF-MPC of the 1-DOF rig: eq (2) of the rig's parameters
+/// at the design bias (one RK4 step a period, the coil switch-off as the
+/// plant has it) with the `[controller]` weights, noise and bound
+/// ([`NonlinearOfMpc::from_spec`]), and the configuration's OF-MPC as its
+/// fallback.
+pub fn nonlinear(cfg: &RigConfig) -> Result<NonlinearOfMpc<Rk4<OneDofPrediction>>, RigError> {
+    let p = cfg.params();
+    let model = Rk4::new(
+        OneDofPrediction::new(&p, p.bias_current, None)?,
+        cfg.controller.ts,
+        1,
+    )?;
+    let fallback = build(cfg, ControllerKind::OfMpc, BackendKind::Fast)?;
+    Ok(NonlinearOfMpc::from_spec(
+        model,
+        &cfg.controller,
+        cfg.plant.params.nominal_gap,
+        Box::new(fallback),
+    )?)
+}
+
+/// Designs the linear controller (the OF-MPC or the plain MPC; the
+/// nonlinear one is [`nonlinear`]); a failed solve falls back to the
+/// saturated LQ law (and the period status says so).
 pub fn build(
     cfg: &RigConfig,
     kind: ControllerKind,
     backend: BackendKind,
 ) -> Result<RigController, RigError> {
+    if kind == ControllerKind::Nonlinear {
+        return Err(RigError::Unsupported(
+            "the nonlinear OF-MPC is not a linear design: build it with controller::nonlinear"
+                .into(),
+        ));
+    }
     let d = design(cfg, kind)?;
     let backend: Box<dyn MpcBackend + Send> = match backend {
         BackendKind::Fast => Box::new(d.mpc.active_set_backend()?),
@@ -126,6 +165,14 @@ pub fn build_control(
     backend: BackendKind,
     runtime: Runtime,
 ) -> Result<Box<dyn Control>, RigError> {
+    if kind == ControllerKind::Nonlinear {
+        if backend != BackendKind::Fast || runtime != Runtime::Std {
+            return Err(RigError::Unsupported(
+                "--controller nonlinear runs its own active set on the std run time: drop --backend / --runtime".into(),
+            ));
+        }
+        return Ok(Box::new(nonlinear(cfg)?));
+    }
     match runtime {
         Runtime::Std => Ok(Box::new(build(cfg, kind, backend)?)),
         Runtime::Embedded => {

@@ -66,6 +66,7 @@ pub mod ident;
 pub mod io;
 pub mod limits;
 pub mod metrics;
+pub mod nonlinear;
 pub mod output;
 pub mod paper;
 pub mod registry;

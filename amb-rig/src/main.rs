@@ -64,6 +64,9 @@ enum Controller {
     OfMpc,
     /// Plain MPC (targets at the origin).
     Mpc,
+    /// Nonlinear OF-MPC: eq (2) in the prediction, extended Kalman filter,
+    /// one real-time iteration a period (std run time, active set).
+    Nonlinear,
 }
 
 #[derive(Subcommand)]
@@ -473,6 +476,7 @@ fn main() -> ExitCode {
                 controller: controller.map(|c| match c {
                     Controller::OfMpc => ControllerKind::OfMpc,
                     Controller::Mpc => ControllerKind::Mpc,
+                    Controller::Nonlinear => ControllerKind::Nonlinear,
                 }),
             };
             amb_rig::cli::run(&cfg, &name, options, json, out.as_deref()).map(|v| {

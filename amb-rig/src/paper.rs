@@ -209,17 +209,23 @@ fn bias_schedule_claims(_cfg: &RigConfig, r: &ScenarioReport) -> String {
     s
 }
 
-fn fig7(_cfg: &RigConfig) -> Result<Scenario, RigError> {
+/// Fig 7's load staircase: 2 N steps to 20 N, 0.5 s a level after 0.25 s
+/// at 0 N; each level's label is `F = f N`, after `prefix: ` when given.
+pub(crate) fn load_staircase(label: &str, prefix: Option<&str>) -> Result<RunSpec, RigError> {
     let loads: Vec<f64> = (1..=10).map(|k| 2.0 * k as f64).collect();
     let steps: Vec<(f64, f64)> = loads
         .iter()
         .enumerate()
         .map(|(k, &f)| (0.25 + 0.5 * k as f64, f))
         .collect();
-    let mut run = base("load staircase", 0.25 + 0.5 * loads.len() as f64);
+    let name = |f: f64| match prefix {
+        Some(p) => format!("{p}: F = {f} N"),
+        None => format!("F = {f} N"),
+    };
+    let mut run = base(label, 0.25 + 0.5 * loads.len() as f64);
     run.external_force = Schedule::steps(0.0, steps)?;
     run.levels.push(LevelSpec {
-        label: "F = 0 N".into(),
+        label: name(0.0),
         start: 0.0,
         end: 0.25,
         d_applied: None,
@@ -228,7 +234,7 @@ fn fig7(_cfg: &RigConfig) -> Result<Scenario, RigError> {
     });
     for (k, &f) in loads.iter().enumerate() {
         run.levels.push(LevelSpec {
-            label: format!("F = {f} N"),
+            label: name(f),
             start: 0.25 + 0.5 * k as f64,
             end: 0.75 + 0.5 * k as f64,
             d_applied: Some(f),
@@ -236,6 +242,11 @@ fn fig7(_cfg: &RigConfig) -> Result<Scenario, RigError> {
             tone: None,
         });
     }
+    Ok(run)
+}
+
+fn fig7(_cfg: &RigConfig) -> Result<Scenario, RigError> {
+    let run = load_staircase("load staircase", None)?;
     scenario("fig7", vec![run], PlotLayout::LoadStaircase)
 }
 

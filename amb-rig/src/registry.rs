@@ -65,9 +65,10 @@ const DESIGN_ENTRIES: [Entry; 2] = [
 ];
 
 /// Every scenario, in report order.
-pub static ALL: [&[Entry]; 5] = [
+pub static ALL: [&[Entry]; 6] = [
     &crate::paper::ENTRIES,
     &crate::harmonic::ENTRIES,
+    &crate::nonlinear::ENTRIES,
     &DESIGN_ENTRIES,
     &crate::rotor::scenarios::ENTRIES,
     &crate::ident::ENTRIES,

@@ -96,6 +96,12 @@ pub fn simulate_on(
             None => cfg,
         };
         let mut ctl: Box<dyn amb_core::traits::Control> = if spec.bias_scheduled {
+            if k == ControllerKind::Nonlinear {
+                return Err(RigError::Unsupported(format!(
+                    "run '{}' is a bank of linear designs over the bias: it cannot run the nonlinear controller",
+                    spec.label
+                )));
+            }
             if backend != BackendKind::Fast || runtime != Runtime::Std {
                 return Err(RigError::Unsupported(format!(
                     "run '{}' is bias-scheduled: it runs the std active set (drop --backend / --runtime)",

@@ -8,12 +8,13 @@ use amb_core::riccati::solve_dare;
 use amb_core::traits::{Control, Estimator, EstimatorStatus, SolveOutcome};
 use amb_core::{CoreError, Dims};
 use amb_estimators::{ExtendedKalman, KalmanSettings, OperatingPoint};
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 use super::rti::Rti;
 use super::spec::NonlinearMpcSpec;
 use super::target::NonlinearTarget;
 use crate::error::{MpcError, Result};
+use crate::spec::OfMpcSpec;
 
 /// The nonlinear offset-free MPC (the paper's Section 6 outlook). A period
 /// ([`Control::step`]):
@@ -85,6 +86,40 @@ impl<M: DiscreteModel + Clone> NonlinearOfMpc<M> {
             u_last: DVector::zeros(dims.nu),
             u_lin: DVector::zeros(dims.nu),
         })
+    }
+
+    /// The controller of `model` with the weights, bound, horizon and
+    /// noise of the linear design's `spec` ([`NonlinearMpcSpec::from_spec`];
+    /// the estimator's `W = diag(spec.w)`, `V = spec.v I`, `spec.form`, and
+    /// readings beyond `max_abs_measurement` rejected, as
+    /// [`OfMpcSpec::design`] does), beside the linear OF-MPC `fallback`.
+    pub fn from_spec(
+        model: M,
+        spec: &OfMpcSpec,
+        max_abs_measurement: f64,
+        fallback: Box<dyn Control>,
+    ) -> Result<Self> {
+        let dims = model.dims();
+        if spec.w.len() != dims.n_aug() {
+            return Err(CoreError::InvalidParameter {
+                what: "number of process-noise variances w for the nonlinear model",
+                value: spec.w.len() as f64,
+                rule: "must equal the nonlinear model's nx + nd",
+            }
+            .into());
+        }
+        let mut estimator = KalmanSettings::new(
+            DMatrix::from_diagonal(&DVector::from_column_slice(&spec.w)),
+            DMatrix::identity(dims.ny, dims.ny) * spec.v,
+        )
+        .with_form(spec.form);
+        estimator.max_abs_measurement = max_abs_measurement;
+        Self::new(
+            model,
+            estimator,
+            NonlinearMpcSpec::from_spec(spec, dims)?,
+            fallback,
+        )
     }
 
     /// The real-time iteration (its inputs, terminal weight, spec).

@@ -4,6 +4,7 @@ use amb_core::{validate, CoreError, Dims};
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::Result;
+use crate::spec::OfMpcSpec;
 
 /// The nonlinear OF-MPC problem of one period (the paper's eq (15)-(16)
 /// with eq (2) in the prediction):
@@ -43,6 +44,33 @@ pub struct NonlinearMpcSpec {
 }
 
 impl NonlinearMpcSpec {
+    /// The problem of the linear design's `spec` (its horizon, diagonal
+    /// `Q` from `spec.q`, `R = r I`, `|u| <= u_max`) for a model of `dims`,
+    /// with an active-set cap of 50 and 2 Newton and 2 Riccati steps a
+    /// period. Errors when `spec.q` does not have `nx` entries.
+    pub fn from_spec(spec: &OfMpcSpec, dims: Dims) -> Result<Self> {
+        if spec.q.len() != dims.nx {
+            return Err(CoreError::InvalidParameter {
+                what: "number of state weights q for the nonlinear model",
+                value: spec.q.len() as f64,
+                rule: "must equal the nonlinear model's nx",
+            }
+            .into());
+        }
+        let out = Self {
+            horizon: spec.horizon,
+            q: DMatrix::from_diagonal(&DVector::from_column_slice(&spec.q)),
+            r: DMatrix::identity(dims.nu, dims.nu) * spec.r,
+            u_min: DVector::from_element(dims.nu, -spec.u_max),
+            u_max: DVector::from_element(dims.nu, spec.u_max),
+            max_iterations: 50,
+            target_iterations: 2,
+            riccati_iterations: 2,
+        };
+        out.validate(dims)?;
+        Ok(out)
+    }
+
     /// Checks every field against `dims`; the error names the field and
     /// the rule.
     pub fn validate(&self, dims: Dims) -> Result<()> {

@@ -1,0 +1,95 @@
+//! `fig7-nl`: Fig 7's load staircase run by the paper's OF-MPC and by the
+//! nonlinear OF-MPC (issue 30's acceptance):
+//! * with the sensor noise on, the nonlinear controller's load estimate is
+//!   the load to within 1 % at every level, the one-coil-off levels
+//!   included, where the linear one's falls to 82.5 % at 20 N (Fig 7's
+//!   shortfall, measured by the project's reproduction: 90.7 % at 14 N);
+//! * noise-free, its offset at every level is below 0.1 um;
+//! * `--controller nonlinear` refuses the other run time and backend.
+
+use amb_rig::config::RigConfig;
+use amb_rig::controller::{build_control, BackendKind, ControllerKind, Runtime};
+use amb_rig::entry::Kind;
+use amb_rig::nonlinear::{levels, ENTRIES, RUNS};
+use amb_rig::simulate::simulate;
+
+fn scenario(cfg: &RigConfig, noise: bool) -> amb_rig::scenario::Scenario {
+    let Kind::Paper(p) = &ENTRIES[0].kind else {
+        panic!("fig7-nl is a 1-DOF scenario")
+    };
+    let mut s = (p.build)(cfg).unwrap();
+    for run in &mut s.runs {
+        run.noise = noise;
+    }
+    s
+}
+
+#[test]
+fn the_nonlinear_controller_estimates_every_load_of_fig7() {
+    let cfg = RigConfig::default();
+    let (report, _) = simulate(
+        &cfg,
+        &scenario(&cfg, true),
+        ControllerKind::OfMpc,
+        BackendKind::Fast,
+    )
+    .unwrap();
+    assert!(report.touchdowns.is_empty(), "{:?}", report.touchdowns);
+    let (lin, nl) = (levels(&report, RUNS[0].0), levels(&report, RUNS[1].0));
+    assert_eq!((lin.len(), nl.len()), (10, 10));
+    for ((f, rl, _), (_, rn, _)) in lin.iter().zip(&nl) {
+        let (rl, rn) = (rl.unwrap(), rn.unwrap());
+        eprintln!(
+            "F = {f} N: nonlinear {:.2} %, linear {:.2} %",
+            100.0 * rn,
+            100.0 * rl
+        );
+        assert!((0.99..=1.01).contains(&rn), "F = {f}: {rn}");
+    }
+    // the linear design's shortfall with a coil off (Fig 7)
+    let at = |f: f64| lin.iter().find(|l| l.0 == f).unwrap().1.unwrap();
+    assert!(
+        at(14.0) < 0.95 && at(20.0) < 0.90,
+        "{} {}",
+        at(14.0),
+        at(20.0)
+    );
+}
+
+#[test]
+fn noise_free_the_nonlinear_controller_has_no_offset() {
+    let cfg = RigConfig::default();
+    let (report, _) = simulate(
+        &cfg,
+        &scenario(&cfg, false),
+        ControllerKind::OfMpc,
+        BackendKind::Fast,
+    )
+    .unwrap();
+    for (f, _, offset) in levels(&report, RUNS[1].0) {
+        let o = offset.unwrap();
+        assert!(o.abs() < 0.1e-6, "F = {f}: {o}");
+    }
+}
+
+#[test]
+fn nonlinear_refuses_the_embedded_runtime_and_clarabel() {
+    let cfg = RigConfig::default();
+    for (backend, runtime) in [
+        (BackendKind::Clarabel, Runtime::Std),
+        (BackendKind::Fast, Runtime::Embedded),
+    ] {
+        let e = build_control(&cfg, ControllerKind::Nonlinear, backend, runtime)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("nonlinear"), "{e}");
+    }
+    assert!(build_control(
+        &cfg,
+        ControllerKind::Nonlinear,
+        BackendKind::Fast,
+        Runtime::Std
+    )
+    .is_ok());
+}
