@@ -61,6 +61,7 @@ fn run(label: &str, design: OfMpcSpec) -> Result<RunSpec, RigError> {
         }],
         bias_scheduled: false,
         design: Some(design),
+        params: None,
     })
 }
 

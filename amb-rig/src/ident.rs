@@ -71,6 +71,7 @@ pub fn scenario(cfg: &RigConfig) -> Result<Scenario, RigError> {
             .collect(),
         bias_scheduled: false,
         design: None,
+        params: None,
     };
     Ok(Scenario {
         name: "ident",

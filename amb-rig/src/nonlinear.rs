@@ -1,8 +1,11 @@
 //! The nonlinear OF-MPC on the 1-DOF rig (the paper's Section 6 outlook,
 //! [`amb_mpc::nonlinear`]): `fig7-nl`, Fig 7's load staircase run by the
-//! paper's OF-MPC and by the nonlinear one side by side.
+//! paper's OF-MPC and by the nonlinear one side by side, and `low-bias`,
+//! the same staircase on the rig biased at 0.15 A and 0.10 A.
 
 use std::fmt::Write;
+
+use amb_plants::one_dof::OneDofParams;
 
 use crate::config::RigConfig;
 use crate::controller::ControllerKind;
@@ -34,6 +37,84 @@ fn fig7_nl(_cfg: &RigConfig) -> Result<Scenario, RigError> {
         plot: PlotLayout::LoadStaircase,
         overlay: None,
     })
+}
+
+/// Plant biases of `low-bias` \[A\] (the paper's rig: 0.5 A).
+pub const LOW_BIASES: [f64; 2] = [0.15, 0.10];
+
+/// `p` at bias `i0` \[A\] with the factors eq (2) gives there (`k_i ~ i0`,
+/// `k_q ~ i0^2`, [`OneDofParams::linearised_factors`]): both designs and
+/// the plant of a `low-bias` run.
+pub fn at_bias(p: &OneDofParams, i0: f64) -> OneDofParams {
+    let (ki, kq) = p.linearised_factors(i0);
+    OneDofParams {
+        bias_current: i0,
+        force_current_factor: ki,
+        negative_stiffness: kq,
+        ..*p
+    }
+}
+
+/// The label of the `low-bias` run of `controller` at `bias` \[A\].
+pub fn low_bias_label(controller: &str, bias: f64) -> String {
+    format!("{controller} {bias} A")
+}
+
+fn low_bias(cfg: &RigConfig) -> Result<Scenario, RigError> {
+    let mut runs = Vec::new();
+    for &bias in &LOW_BIASES {
+        for &(name, kind) in &RUNS {
+            let label = low_bias_label(name, bias);
+            let mut run = load_staircase(&label, Some(&label))?;
+            run.controller = Some(kind);
+            run.params = Some(at_bias(&cfg.params(), bias));
+            runs.push(run);
+        }
+    }
+    Ok(Scenario {
+        name: "low-bias",
+        description: ENTRIES[1].description,
+        runs,
+        plot: PlotLayout::LoadStaircase,
+        overlay: None,
+    })
+}
+
+fn low_bias_claims(cfg: &RigConfig, r: &ScenarioReport) -> String {
+    let p = cfg.params();
+    let loss = |i0: f64| i0 * i0 * p.coil_resistance;
+    let mut s = String::new();
+    for &bias in &LOW_BIASES {
+        for &(name, _) in &RUNS {
+            let label = low_bias_label(name, bias);
+            let lv = levels(r, &label);
+            let held = lv.iter().filter(|l| l.1.is_some()).count();
+            let worst = lv.iter().filter_map(|l| l.1).fold(f64::INFINITY, f64::min);
+            let offset = lv
+                .iter()
+                .filter_map(|l| l.2)
+                .fold(0.0_f64, |a, o| a.max(o.abs()));
+            let touchdown = r
+                .touchdowns
+                .iter()
+                .find(|t| t.0 == label)
+                .map_or("none".to_string(), |t| format!("at {:.3} s", t.1));
+            let _ = writeln!(
+                s,
+                "| low-bias: {label}: levels held, smallest d_hat / F, largest offset, touchdown | (not in the paper) | {held} of 10, {:.1} %, {:.3} um, {touchdown} |",
+                100.0 * worst,
+                offset * 1e6
+            );
+        }
+        let _ = writeln!(
+            s,
+            "| low-bias: bias copper loss per coil i0^2 R at {bias} A against the paper's 0.5 A | (not in the paper) | {:.1} mW against {:.1} mW ({:.0} %) |",
+            1e3 * loss(bias),
+            1e3 * loss(0.5),
+            100.0 * loss(bias) / loss(0.5)
+        );
+    }
+    s
 }
 
 /// `(load [N], d_hat / F, steady offset [m])` of each loaded level of run
@@ -74,12 +155,23 @@ fn claims(_cfg: &RigConfig, r: &ScenarioReport) -> String {
 }
 
 /// The nonlinear controller's scenarios of the 1-DOF rig.
-pub const ENTRIES: [Entry; 1] = [Entry {
-    name: "fig7-nl",
-    description: "Fig 7's load staircase (2-20 N) run by the paper's OF-MPC and by the nonlinear OF-MPC (eq 2 in the prediction, extended Kalman filter, one real-time iteration a period): load estimate and offset at every level",
-    kind: Kind::Paper(PaperEntry {
-        build: fig7_nl,
-        claims,
-        notes: None,
-    }),
-}];
+pub const ENTRIES: [Entry; 2] = [
+    Entry {
+        name: "fig7-nl",
+        description: "Fig 7's load staircase (2-20 N) run by the paper's OF-MPC and by the nonlinear OF-MPC (eq 2 in the prediction, extended Kalman filter, one real-time iteration a period): load estimate and offset at every level",
+        kind: Kind::Paper(PaperEntry {
+            build: fig7_nl,
+            claims,
+            notes: None,
+        }),
+    },
+    Entry {
+        name: "low-bias",
+        description: "Fig 7's load staircase on the rig biased at 0.15 A and 0.10 A (copper loss 9 % and 4 % of the paper's 0.5 A), each design at the plant's bias: the OF-MPC and the nonlinear OF-MPC",
+        kind: Kind::Paper(PaperEntry {
+            build: low_bias,
+            claims: low_bias_claims,
+            notes: None,
+        }),
+    },
+];

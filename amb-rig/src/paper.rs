@@ -29,6 +29,7 @@ fn base(label: &str, duration: f64) -> RunSpec {
         levels: Vec::new(),
         bias_scheduled: false,
         design: None,
+        params: None,
     }
 }
 

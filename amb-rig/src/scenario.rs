@@ -36,6 +36,10 @@ pub struct RunSpec {
     /// The controller design of this run instead of the configuration's
     /// `[controller]` (e.g. with or without harmonic disturbance states).
     pub design: Option<OfMpcSpec>,
+    /// The rig's parameters for this run, plant and designs alike,
+    /// instead of the configuration's `[plant.params]` (e.g. another bias
+    /// with the factors eq (2) gives there).
+    pub params: Option<amb_plants::one_dof::OneDofParams>,
 }
 
 /// Which panels the plot of one run shows.

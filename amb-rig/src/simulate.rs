@@ -85,15 +85,18 @@ pub fn simulate_on(
     for spec in &scenario.runs {
         let k = spec.controller.unwrap_or(kind);
         let own;
-        let cfg = match &spec.design {
-            Some(design) => {
-                own = RigConfig {
-                    controller: design.clone(),
-                    ..cfg.clone()
-                };
-                &own
+        let cfg = if spec.design.is_some() || spec.params.is_some() {
+            let mut c = cfg.clone();
+            if let Some(design) = &spec.design {
+                c.controller = design.clone();
             }
-            None => cfg,
+            if let Some(params) = spec.params {
+                c.plant.params = params;
+            }
+            own = c;
+            &own
+        } else {
+            cfg
         };
         let mut ctl: Box<dyn amb_core::traits::Control> = if spec.bias_scheduled {
             if k == ControllerKind::Nonlinear {

@@ -93,3 +93,40 @@ fn nonlinear_refuses_the_embedded_runtime_and_clarabel() {
     )
     .is_ok());
 }
+
+/// `low-bias`: at 0.15 A and 0.10 A bias (each design at the plant's bias,
+/// with the factors eq (2) gives there), the nonlinear OF-MPC holds every
+/// Fig 7 load with its estimate within 1 % of the load and no touchdown;
+/// the linear OF-MPC's outcome is printed beside (it holds the loads, its
+/// estimate falls to a third of the load and below).
+#[test]
+fn low_bias_loads_are_held_and_estimated() {
+    use amb_rig::nonlinear::{low_bias_label, LOW_BIASES};
+    let cfg = RigConfig::default();
+    let Kind::Paper(p) = &ENTRIES[1].kind else {
+        panic!("low-bias is a 1-DOF scenario")
+    };
+    assert_eq!(ENTRIES[1].name, "low-bias");
+    let s = (p.build)(&cfg).unwrap();
+    let (report, _) = simulate(&cfg, &s, ControllerKind::OfMpc, BackendKind::Fast).unwrap();
+    for bias in LOW_BIASES {
+        let nl = levels(&report, &low_bias_label("nonlinear", bias));
+        let lin = levels(&report, &low_bias_label("of-mpc", bias));
+        assert_eq!(nl.len(), 10);
+        for ((f, rn, _), (_, rl, ol)) in nl.iter().zip(&lin) {
+            eprintln!(
+                "{bias} A, F = {f} N: nonlinear {:.2} %, linear {:?} % (offset {:?} um)",
+                100.0 * rn.unwrap(),
+                rl.map(|v| (1000.0 * v).round() / 10.0),
+                ol.map(|v| (v * 1e9).round() / 1e3)
+            );
+            assert!((0.99..=1.01).contains(&rn.unwrap()), "{bias} A, F = {f}");
+        }
+        let label = low_bias_label("nonlinear", bias);
+        assert!(
+            report.touchdowns.iter().all(|t| t.0 != label),
+            "{:?}",
+            report.touchdowns
+        );
+    }
+}
