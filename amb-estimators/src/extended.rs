@@ -3,7 +3,7 @@
 //! the Kalman filter with a nonlinear observer").
 
 use amb_core::augment::AugmentedModel;
-use amb_core::linalg::{all_finite, cholesky_in_place, cholesky_solve_columns_in_place};
+use amb_core::linalg::all_finite;
 use amb_core::nonlinear::{DiscreteModel, Jacobians};
 use amb_core::traits::{Estimator, EstimatorStatus, MeasurementFault};
 use amb_core::{CoreError, Dims};
@@ -12,6 +12,7 @@ use nalgebra::{DMatrix, DVector, DVectorView};
 use crate::design::KalmanDesign;
 use crate::error::Result;
 use crate::estimate::AugmentedEstimate;
+use crate::joseph::JosephUpdate;
 use crate::measurement::{check_lengths, classify, status};
 use crate::settings::{EstimatorForm, KalmanSettings};
 
@@ -77,20 +78,12 @@ pub struct ExtendedKalman<M> {
     p: DMatrix<f64>,
     p_initial: DMatrix<f64>,
     p_backup: DMatrix<f64>,
-    gain: DMatrix<f64>,
-    gain_t: DMatrix<f64>,
+    joseph: JosephUpdate,
     h: DMatrix<f64>,
     h_t: DMatrix<f64>,
     phi: DMatrix<f64>,
     phi_t: DMatrix<f64>,
     jac: Jacobians,
-    s: DMatrix<f64>,
-    pct: DMatrix<f64>,
-    ikc: DMatrix<f64>,
-    tmp: DMatrix<f64>,
-    tmp2: DMatrix<f64>,
-    tmp_ny: DMatrix<f64>,
-    innovation: DVector<f64>,
     x: DVector<f64>,
     d: DVector<f64>,
     x_next: DVector<f64>,
@@ -143,20 +136,12 @@ impl<M: DiscreteModel> ExtendedKalman<M> {
             p: p_initial.clone(),
             p_backup: p_initial.clone(),
             p_initial,
-            gain: linear.gains.m_filter.clone(),
-            gain_t: DMatrix::zeros(ny, n),
+            joseph: JosephUpdate::new(linear.gains.m_filter.clone()),
             h_t: h.transpose(),
             h,
             phi_t: phi.transpose(),
             phi,
             jac: Jacobians::zeros(dims),
-            s: DMatrix::zeros(ny, ny),
-            pct: DMatrix::zeros(n, ny),
-            ikc: DMatrix::zeros(n, n),
-            tmp: DMatrix::zeros(n, n),
-            tmp2: DMatrix::zeros(n, n),
-            tmp_ny: DMatrix::zeros(n, ny),
-            innovation: DVector::zeros(ny),
             x: DVector::zeros(dims.nx),
             d: DVector::zeros(dims.nd),
             x_next: DVector::zeros(dims.nx),
@@ -188,7 +173,7 @@ impl<M: DiscreteModel> ExtendedKalman<M> {
 
     /// Filter gain `M_k = P H' S^-1` of the last measurement update.
     pub fn filter_gain(&self) -> &DMatrix<f64> {
-        &self.gain
+        &self.joseph.gain
     }
 
     /// The augmented estimate `[x_hat; d_hat]`.
@@ -197,28 +182,14 @@ impl<M: DiscreteModel> ExtendedKalman<M> {
     }
 
     fn measurement_update(&mut self, y: &DVector<f64>) -> bool {
-        self.pct.gemm(1.0, &self.p, &self.h_t, 0.0);
-        self.s.gemm(1.0, &self.h, &self.pct, 0.0);
-        self.s += &self.linear.settings.v;
-        if cholesky_in_place(&mut self.s).is_err() {
-            return false;
-        }
-        self.gain_t.tr_copy_from(&self.pct);
-        cholesky_solve_columns_in_place(&self.s, &mut self.gain_t);
-        self.gain.tr_copy_from(&self.gain_t);
-        self.innovation.copy_from(y);
-        self.innovation.gemv(-1.0, &self.h, &self.est.z, 1.0);
-        self.est.z.gemv(1.0, &self.gain, &self.innovation, 1.0);
-        self.ikc.fill_with_identity();
-        self.ikc.gemm(-1.0, &self.gain, &self.h, 1.0);
-        self.tmp.gemm(1.0, &self.ikc, &self.p, 0.0);
-        self.tmp2.tr_copy_from(&self.ikc);
-        self.p.gemm(1.0, &self.tmp, &self.tmp2, 0.0);
-        self.tmp_ny
-            .gemm(1.0, &self.gain, &self.linear.settings.v, 0.0);
-        self.p.gemm(1.0, &self.tmp_ny, &self.gain_t, 1.0);
-        symmetrise_in_place(&mut self.p);
-        true
+        self.joseph.apply(
+            &mut self.p,
+            &mut self.est.z,
+            &self.h,
+            &self.h_t,
+            &self.linear.settings.v,
+            y,
+        )
     }
 
     fn time_update(&mut self, u: &DVector<f64>, u_ok: bool) {
@@ -232,22 +203,8 @@ impl<M: DiscreteModel> ExtendedKalman<M> {
         self.phi.view_mut((0, 0), (nx, nx)).copy_from(&self.jac.a);
         self.phi.view_mut((0, nx), (nx, nd)).copy_from(&self.jac.bd);
         self.phi_t.tr_copy_from(&self.phi);
-        self.tmp.gemm(1.0, &self.phi, &self.p, 0.0);
-        self.tmp2.gemm(1.0, &self.tmp, &self.phi_t, 0.0);
-        self.p.copy_from(&self.tmp2);
-        self.p += &self.linear.settings.w;
-        symmetrise_in_place(&mut self.p);
-    }
-}
-
-fn symmetrise_in_place(p: &mut DMatrix<f64>) {
-    let n = p.nrows();
-    for j in 0..n {
-        for i in (j + 1)..n {
-            let m = 0.5 * (p[(i, j)] + p[(j, i)]);
-            p[(i, j)] = m;
-            p[(j, i)] = m;
-        }
+        self.joseph
+            .propagate(&mut self.p, &self.phi, &self.phi_t, &self.linear.settings.w);
     }
 }
 

@@ -54,6 +54,7 @@ mod design;
 mod error;
 mod estimate;
 mod extended;
+mod joseph;
 mod kernel;
 mod measurement;
 mod settings;

@@ -1,7 +1,7 @@
 //! The time-varying Kalman filter (covariance propagated every period).
 
 use amb_core::augment::AugmentedModel;
-use amb_core::linalg::{all_finite, cholesky_in_place, cholesky_solve_columns_in_place};
+use amb_core::linalg::all_finite;
 use amb_core::traits::{Estimator, EstimatorStatus, MeasurementFault};
 use amb_core::{CoreError, Dims};
 use nalgebra::{DMatrix, DVector, DVectorView};
@@ -9,6 +9,7 @@ use nalgebra::{DMatrix, DVector, DVectorView};
 use crate::design::KalmanDesign;
 use crate::error::Result;
 use crate::estimate::AugmentedEstimate;
+use crate::joseph::JosephUpdate;
 use crate::measurement::{check_lengths, classify, status};
 use crate::settings::{EstimatorForm, KalmanSettings};
 
@@ -38,21 +39,12 @@ pub struct TimeVaryingKalman {
     p: DMatrix<f64>,
     p_initial: DMatrix<f64>,
     p_backup: DMatrix<f64>,
-    /// Current filter gain `M_k`.
-    gain: DMatrix<f64>,
+    /// The measurement update's buffers and the current filter gain `M_k`.
+    joseph: JosephUpdate,
     // Transposes kept so that products need no temporaries.
     c_t: DMatrix<f64>,
     a_t: DMatrix<f64>,
     a_dec_t: DMatrix<f64>,
-    // Scratch.
-    s: DMatrix<f64>,
-    pct: DMatrix<f64>,
-    gain_t: DMatrix<f64>,
-    ikc: DMatrix<f64>,
-    tmp: DMatrix<f64>,
-    tmp2: DMatrix<f64>,
-    tmp_ny: DMatrix<f64>,
-    innovation: DVector<f64>,
     zbuf: DVector<f64>,
     /// The last measurement (used by the predictor form and by the
     /// correlated-noise term).
@@ -84,18 +76,10 @@ impl TimeVaryingKalman {
             p: p_initial.clone(),
             p_backup: p_initial.clone(),
             p_initial,
-            gain: design.gains.m_filter.clone(),
+            joseph: JosephUpdate::new(design.gains.m_filter.clone()),
             c_t: design.c.transpose(),
             a_t: design.a.transpose(),
             a_dec_t: design.a_decorrelated.transpose(),
-            s: DMatrix::zeros(ny, ny),
-            pct: DMatrix::zeros(n, ny),
-            gain_t: DMatrix::zeros(ny, n),
-            ikc: DMatrix::zeros(n, n),
-            tmp: DMatrix::zeros(n, n),
-            tmp2: DMatrix::zeros(n, n),
-            tmp_ny: DMatrix::zeros(n, ny),
-            innovation: DVector::zeros(ny),
             zbuf: DVector::zeros(n),
             pending_y: DVector::zeros(ny),
             pending_valid: false,
@@ -114,12 +98,12 @@ impl TimeVaryingKalman {
     }
     /// Filter gain `M_k = P C' S^-1` of the last measurement update.
     pub fn filter_gain(&self) -> &DMatrix<f64> {
-        &self.gain
+        &self.joseph.gain
     }
     /// Predictor gain `L_k = A~ M_k + N V^-1` of the last measurement update
     /// (design time: allocates).
     pub fn predictor_gain(&self) -> DMatrix<f64> {
-        &self.design.a_decorrelated * &self.gain + &self.design.g_measurement
+        &self.design.a_decorrelated * &self.joseph.gain + &self.design.g_measurement
     }
     /// The full augmented estimate `[x_hat; d_hat]`.
     pub fn augmented_state(&self) -> DVectorView<'_, f64> {
@@ -130,31 +114,14 @@ impl TimeVaryingKalman {
     /// covariance untouched) if `C P C' + V` is not positive definite.
     fn measurement_update(&mut self, y: &DVector<f64>) -> bool {
         let d = &self.design;
-        // S = C P C' + V
-        self.pct.gemm(1.0, &self.p, &self.c_t, 0.0);
-        self.s.gemm(1.0, &d.c, &self.pct, 0.0);
-        self.s += &d.settings.v;
-        if cholesky_in_place(&mut self.s).is_err() {
-            return false;
-        }
-        // M' = S^-1 (C P) = S^-1 (P C')'
-        self.gain_t.tr_copy_from(&self.pct);
-        cholesky_solve_columns_in_place(&self.s, &mut self.gain_t);
-        self.gain.tr_copy_from(&self.gain_t);
-        // z += M (y - C z)
-        self.innovation.copy_from(y);
-        self.innovation.gemv(-1.0, &d.c, &self.est.z, 1.0);
-        self.est.z.gemv(1.0, &self.gain, &self.innovation, 1.0);
-        // Joseph: P = (I - M C) P (I - M C)' + M V M'
-        self.ikc.fill_with_identity();
-        self.ikc.gemm(-1.0, &self.gain, &d.c, 1.0);
-        self.tmp.gemm(1.0, &self.ikc, &self.p, 0.0);
-        self.tmp2.tr_copy_from(&self.ikc);
-        self.p.gemm(1.0, &self.tmp, &self.tmp2, 0.0);
-        self.tmp_ny.gemm(1.0, &self.gain, &d.settings.v, 0.0);
-        self.p.gemm(1.0, &self.tmp_ny, &self.gain_t, 1.0);
-        symmetrise_in_place(&mut self.p);
-        true
+        self.joseph.apply(
+            &mut self.p,
+            &mut self.est.z,
+            &d.c,
+            &self.c_t,
+            &d.settings.v,
+            y,
+        )
     }
 
     /// Time update with input `u`; `y` is the measurement just used (for the
@@ -175,22 +142,7 @@ impl TimeVaryingKalman {
             self.zbuf.gemv(1.0, &d.g_measurement, &self.pending_y, 1.0);
         }
         self.est.z.copy_from(&self.zbuf);
-        self.tmp.gemm(1.0, a, &self.p, 0.0);
-        self.tmp2.gemm(1.0, &self.tmp, a_t, 0.0);
-        self.p.copy_from(&self.tmp2);
-        self.p += w;
-        symmetrise_in_place(&mut self.p);
-    }
-}
-
-fn symmetrise_in_place(p: &mut DMatrix<f64>) {
-    let n = p.nrows();
-    for j in 0..n {
-        for i in (j + 1)..n {
-            let m = 0.5 * (p[(i, j)] + p[(j, i)]);
-            p[(i, j)] = m;
-            p[(j, i)] = m;
-        }
+        self.joseph.propagate(&mut self.p, a, a_t, w);
     }
 }
 

@@ -13,14 +13,15 @@ use std::time::Instant;
 
 use amb_core::nonlinear::Rk4;
 use amb_core::traits::{Control, Plant};
-use amb_estimators::KalmanSettings;
-use amb_mpc::nonlinear::{NonlinearMpcSpec, NonlinearOfMpc};
+use amb_mpc::nonlinear::NonlinearOfMpc;
 use amb_mpc::{Formulation, OfMpcSpec};
 use amb_plants::one_dof::{OneDofAmb, OneDofConfig, OneDofParams, OneDofPrediction};
 use amb_plants::Schedule;
 use criterion::Criterion;
 use nalgebra::{DMatrix, DVector};
 
+/// The paper's design (N = 12, |u| <= 5 A, Table 2) as the nonlinear
+/// OF-MPC beside its OF-MPC.
 fn controller() -> NonlinearOfMpc<Rk4<OneDofPrediction>> {
     let p = OneDofParams::default();
     let s = OfMpcSpec::default();
@@ -30,20 +31,6 @@ fn controller() -> NonlinearOfMpc<Rk4<OneDofPrediction>> {
         1,
     )
     .unwrap();
-    let spec = NonlinearMpcSpec {
-        horizon: s.horizon,
-        q: DMatrix::from_diagonal(&DVector::from_vec(s.q.clone())),
-        r: DMatrix::from_element(1, 1, s.r),
-        u_min: DVector::from_element(1, -s.u_max),
-        u_max: DVector::from_element(1, s.u_max),
-        max_iterations: 50,
-        target_iterations: 2,
-        riccati_iterations: 2,
-    };
-    let est = KalmanSettings::new(
-        DMatrix::from_diagonal(&DVector::from_vec(s.w.clone())),
-        DMatrix::from_element(1, 1, s.v),
-    );
     let linear = s
         .design(
             &p.linear_model().unwrap(),
@@ -53,7 +40,7 @@ fn controller() -> NonlinearOfMpc<Rk4<OneDofPrediction>> {
         .unwrap()
         .controller()
         .unwrap();
-    NonlinearOfMpc::new(model, est, spec, Box::new(linear)).unwrap()
+    NonlinearOfMpc::from_spec(model, &s, p.nominal_gap, Box::new(linear)).unwrap()
 }
 
 fn bench_parts(c: &mut Criterion) {

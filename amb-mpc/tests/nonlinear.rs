@@ -13,12 +13,11 @@
 use amb_core::alloc_count::{allocations, CountingAllocator};
 use amb_core::nonlinear::{DiscreteModel, Rk4};
 use amb_core::traits::{Control, Plant};
-use amb_estimators::KalmanSettings;
 use amb_mpc::nonlinear::{NonlinearMpcSpec, NonlinearOfMpc, NonlinearTarget, Rti};
 use amb_mpc::{Formulation, OfMpcSpec};
 use amb_plants::one_dof::{OneDofAmb, OneDofConfig, OneDofParams, OneDofPrediction};
 use amb_plants::Schedule;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 #[global_allocator]
 static ALLOC: CountingAllocator = CountingAllocator;
@@ -34,25 +33,13 @@ fn model(p: &OneDofParams) -> Rk4<OneDofPrediction> {
 
 /// The paper's weights and bounds (Table 2, N = 12, |u| <= 5 A).
 fn paper_spec() -> NonlinearMpcSpec {
-    let s = OfMpcSpec::default();
-    NonlinearMpcSpec {
-        horizon: s.horizon,
-        q: DMatrix::from_diagonal(&DVector::from_vec(s.q.clone())),
-        r: DMatrix::from_element(1, 1, s.r),
-        u_min: DVector::from_element(1, -s.u_max),
-        u_max: DVector::from_element(1, s.u_max),
-        max_iterations: 50,
-        target_iterations: 2,
-        riccati_iterations: 2,
-    }
+    let p = OneDofParams::default();
+    NonlinearMpcSpec::from_spec(&OfMpcSpec::default(), model(&p).dims()).unwrap()
 }
 
-fn paper_estimator() -> KalmanSettings {
-    let s = OfMpcSpec::default();
-    KalmanSettings::new(
-        DMatrix::from_diagonal(&DVector::from_vec(s.w.clone())),
-        DMatrix::from_element(1, 1, s.v),
-    )
+/// The nonlinear OF-MPC of the paper's design beside its OF-MPC.
+fn nonlinear(p: &OneDofParams) -> NonlinearOfMpc<Rk4<OneDofPrediction>> {
+    NonlinearOfMpc::from_spec(model(p), &OfMpcSpec::default(), p.nominal_gap, linear(p)).unwrap()
 }
 
 fn linear(p: &OneDofParams) -> Box<dyn Control> {
@@ -90,7 +77,7 @@ fn closed_loop_states(p: &OneDofParams) -> Vec<(DVector<f64>, DVector<f64>, DVec
     ];
     let ts = OfMpcSpec::default().ts;
     let mut plant = OneDofAmb::new(cfg).unwrap();
-    let mut nl = NonlinearOfMpc::new(model(p), paper_estimator(), paper_spec(), linear(p)).unwrap();
+    let mut nl = nonlinear(p);
     nl.reset(&DVector::zeros(2), &DVector::zeros(1)).unwrap();
     let (mut r, mut y, mut u) = (DVector::zeros(1), DVector::zeros(1), DVector::zeros(1));
     let mut out = Vec::new();
@@ -244,8 +231,7 @@ fn staircase(controller: &mut dyn Control) -> (Vec<(f64, f64, f64)>, usize) {
 #[test]
 fn fig7_loads_with_a_coil_off_are_estimated_without_offset() {
     let p = OneDofParams::default();
-    let mut nl =
-        NonlinearOfMpc::new(model(&p), paper_estimator(), paper_spec(), linear(&p)).unwrap();
+    let mut nl = nonlinear(&p);
     let mut lin = linear(&p);
     let (nl_levels, fallbacks) = staircase(&mut nl);
     assert_eq!(fallbacks, 0, "the real-time iteration ran every period");
@@ -275,8 +261,7 @@ fn fig7_loads_with_a_coil_off_are_estimated_without_offset() {
 #[test]
 fn a_period_allocates_nothing_and_survives_nan() {
     let p = OneDofParams::default();
-    let mut nl =
-        NonlinearOfMpc::new(model(&p), paper_estimator(), paper_spec(), linear(&p)).unwrap();
+    let mut nl = nonlinear(&p);
     nl.reset(&DVector::zeros(2), &DVector::zeros(1)).unwrap();
     let (r, mut u) = (DVector::from_element(1, 50e-6), DVector::zeros(1));
     let mut y = DVector::from_element(1, 20e-6);
