@@ -5,7 +5,7 @@
 use amb_core::controller::PeriodStatus;
 use amb_core::nonlinear::DiscreteModel;
 use amb_core::riccati::solve_dare;
-use amb_core::traits::{Control, Estimator, EstimatorStatus, SolveOutcome};
+use amb_core::traits::{Control, Estimator, SolveOutcome};
 use amb_core::{CoreError, Dims};
 use amb_estimators::{ExtendedKalman, KalmanSettings, OperatingPoint};
 use nalgebra::{DMatrix, DVector};
@@ -154,7 +154,8 @@ impl<M: DiscreteModel + Clone> Control for NonlinearOfMpc<M> {
 
     fn step(&mut self, r: &DVector<f64>, y: &DVector<f64>, u: &mut DVector<f64>) -> PeriodStatus {
         let estimator = self.estimator.update(&self.u_last, y);
-        let linear = self.fallback.step(r, y, &mut self.u_lin);
+        // the fallback's own status is not reported: it sees the same y
+        let _ = self.fallback.step(r, y, &mut self.u_lin);
         let target = self.target.solve(
             r,
             self.estimator.d_hat(),
@@ -187,10 +188,7 @@ impl<M: DiscreteModel + Clone> Control for NonlinearOfMpc<M> {
         self.u_last.copy_from(u);
         let _ = self.fallback.set_last_input(u);
         PeriodStatus {
-            estimator: match estimator {
-                EstimatorStatus::Corrected => linear.estimator,
-                other => other,
-            },
+            estimator,
             target,
             solve,
             fallback_used: !usable,

@@ -19,9 +19,11 @@ use nalgebra::{DMatrix, DVector};
 /// For the rig: `x_T = [r, 0]` and `u_T` the control current whose eq (2)
 /// force holds the load `-d_hat` at `q = r` (with one coil off beyond the
 /// bias). [`TargetStatus::Exact`] when the residual is below `1e-9` of the
-/// scale of the equations, [`TargetStatus::Saturated`] when `u_T` was
-/// bounded, [`TargetStatus::Rejected`] (the last target kept) when a step
-/// fails or leaves non-finite values. No allocation.
+/// scale of the equations, [`TargetStatus::LeastSquares`] when the steps
+/// leave a larger one (not yet converged: the next call goes on from
+/// here), [`TargetStatus::Saturated`] when `u_T` was bounded,
+/// [`TargetStatus::Rejected`] (the last target kept) when a step fails or
+/// leaves non-finite values, or `nu != ny`. No allocation.
 #[derive(Debug, Clone)]
 pub struct NonlinearTarget<M> {
     model: M,
@@ -129,7 +131,7 @@ impl<M: DiscreteModel> NonlinearTarget<M> {
         }
         self.x_try.copy_from(&self.x);
         self.u_try.copy_from(&self.u);
-        let mut scale: f64 = r.amax().max(1e-6);
+        let scale_r: f64 = r.amax().max(1e-6);
         for _ in 0..self.iterations {
             self.assemble(r, d);
             if !lu_solve_in_place(&mut self.m, &mut self.rhs) {
@@ -143,7 +145,7 @@ impl<M: DiscreteModel> NonlinearTarget<M> {
             }
         }
         let residual = self.assemble(r, d);
-        scale = scale.max(self.x_try.amax());
+        let scale = scale_r.max(self.x_try.amax());
         if !(residual.is_finite()
             && self
                 .x_try
