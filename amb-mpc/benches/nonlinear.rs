@@ -4,7 +4,9 @@
 //! (5 kHz, N = 12, |u| <= 5 A): at the centre and with Fig 7's 20 N load
 //! (a coil off); then the whole period over 10,000 states along a
 //! closed-loop run of Fig 7's staircase (per state the best of 5): median,
-//! p99 and max, and the active-set iterations.
+//! p99 and max, and the active-set iterations; first the parts: an RK4
+//! step with and without sensitivities, the iteration, the target, the EKF,
+//! `BoxQp::refactor` and the rollout.
 //!
 //! Run: `cargo bench -p amb-mpc --bench nonlinear`
 
@@ -96,16 +98,10 @@ fn bench_parts(c: &mut Criterion) {
     c.bench_function("nonlinear/part/qp_refactor", |b| {
         b.iter(|| qp.refactor(black_box(&h0)))
     });
-    let mut rl = rollout_probe(ctl.rti().clone());
+    let mut rl = ctl.rti().clone();
     c.bench_function("nonlinear/part/rollout_with_jacobians", |b| {
         b.iter(|| rl.rollout(black_box(&x), &d, &xt, &ut, true))
     });
-}
-
-fn rollout_probe<M: amb_core::nonlinear::DiscreteModel>(
-    r: amb_mpc::nonlinear::Rti<M>,
-) -> amb_mpc::nonlinear::Rti<M> {
-    r
 }
 
 fn bench_periods(c: &mut Criterion) {
