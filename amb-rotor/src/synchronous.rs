@@ -169,7 +169,10 @@ pub struct SynchronousSpec {
     /// speed instead of holding. A bound keeps the sensor noise the
     /// estimate lets into the currents from growing with the speed as
     /// well (on the finite-element rotor the default's currents at
-    /// 30,000 rpm saturate the coils' 24 V H-bridges).
+    /// 30,000 rpm saturate the coils' 24 V H-bridges). Not a configuration
+    /// key of its own: the flexible design's bound is
+    /// [`FlexibleSpec::synchronous_w_max`](crate::FlexibleSpec::synchronous_w_max).
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub w_max: Option<f64>,
 }
 
