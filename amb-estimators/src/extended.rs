@@ -12,8 +12,8 @@ use nalgebra::{DMatrix, DVector, DVectorView};
 use crate::design::KalmanDesign;
 use crate::error::Result;
 use crate::estimate::AugmentedEstimate;
-use crate::joseph::JosephUpdate;
-use crate::measurement::{check_lengths, classify, status};
+use crate::joseph::{finish_period, JosephUpdate};
+use crate::measurement::{check_lengths, classify};
 use crate::settings::{EstimatorForm, KalmanSettings};
 
 /// The point a nonlinear design is linearised at: `x` (`nx`), `u` (`nu`)
@@ -242,16 +242,14 @@ impl<M: DiscreteModel> Estimator for ExtendedKalman<M> {
                 }
             }
         }
-        if !self.p.iter().all(|v| v.is_finite()) {
-            self.p.copy_from(&self.p_backup);
-            self.est.z.fill(f64::NAN); // publish() restores z too
-        }
-        if !self.est.publish() {
-            self.p.copy_from(&self.p_backup);
-            self.pending_valid = false;
-            return EstimatorStatus::PredictedOnly(MeasurementFault::OutOfRange);
-        }
-        status(fault, u_ok)
+        finish_period(
+            &mut self.est,
+            &mut self.p,
+            &self.p_backup,
+            &mut self.pending_valid,
+            fault,
+            u_ok,
+        )
     }
 
     fn x_hat(&self) -> &DVector<f64> {

@@ -1,8 +1,13 @@
 //! The Kalman measurement update in Joseph form on caller-owned buffers,
-//! shared by the time-varying and the extended filters.
+//! and the end of a period with its roll-back, shared by the time-varying
+//! and the extended filters.
 
 use amb_core::linalg::{cholesky_in_place, cholesky_solve_columns_in_place};
+use amb_core::traits::{EstimatorStatus, MeasurementFault};
 use nalgebra::{DMatrix, DVector};
+
+use crate::estimate::AugmentedEstimate;
+use crate::measurement::status;
 
 /// The buffers of one measurement update of an `n`-state filter with `ny`
 /// outputs, and its last gain `M = P H' S^-1`.
@@ -87,6 +92,31 @@ impl JosephUpdate {
         *p += w;
         symmetrise_in_place(p);
     }
+}
+
+/// Ends a period of a covariance filter: a non-finite covariance, or a
+/// non-finite estimate (an overflow), restores both to the backups taken at
+/// the period's start (`est.save()`, `p_backup`), forgets the pending
+/// measurement and reports [`MeasurementFault::OutOfRange`]; else the
+/// status of `fault` and `u_ok`.
+pub(crate) fn finish_period(
+    est: &mut AugmentedEstimate,
+    p: &mut DMatrix<f64>,
+    p_backup: &DMatrix<f64>,
+    pending_valid: &mut bool,
+    fault: Option<MeasurementFault>,
+    u_ok: bool,
+) -> EstimatorStatus {
+    if !p.iter().all(|v| v.is_finite()) {
+        p.copy_from(p_backup);
+        est.z.fill(f64::NAN); // publish() restores z too
+    }
+    if !est.publish() {
+        p.copy_from(p_backup);
+        *pending_valid = false;
+        return EstimatorStatus::PredictedOnly(MeasurementFault::OutOfRange);
+    }
+    status(fault, u_ok)
 }
 
 /// Makes `p` exactly symmetric (the mean of it and its transpose).

@@ -9,8 +9,8 @@ use nalgebra::{DMatrix, DVector, DVectorView};
 use crate::design::KalmanDesign;
 use crate::error::Result;
 use crate::estimate::AugmentedEstimate;
-use crate::joseph::JosephUpdate;
-use crate::measurement::{check_lengths, classify, status};
+use crate::joseph::{finish_period, JosephUpdate};
+use crate::measurement::{check_lengths, classify};
 use crate::settings::{EstimatorForm, KalmanSettings};
 
 /// Time-varying Kalman filter of the augmented model (eq 10).
@@ -186,17 +186,14 @@ impl Estimator for TimeVaryingKalman {
                 }
             }
         }
-        let covariance_ok = self.p.iter().all(|v| v.is_finite());
-        if !covariance_ok {
-            self.p.copy_from(&self.p_backup);
-            self.est.z.fill(f64::NAN); // forces publish() to restore z too
-        }
-        if !self.est.publish() {
-            self.p.copy_from(&self.p_backup);
-            self.pending_valid = false;
-            return EstimatorStatus::PredictedOnly(MeasurementFault::OutOfRange);
-        }
-        status(fault, u_ok)
+        finish_period(
+            &mut self.est,
+            &mut self.p,
+            &self.p_backup,
+            &mut self.pending_valid,
+            fault,
+            u_ok,
+        )
     }
 
     fn x_hat(&self) -> &DVector<f64> {
