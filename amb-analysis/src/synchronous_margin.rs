@@ -5,7 +5,7 @@
 //!
 //! At run time ([`amb_rotor::SpeedFollowing`]) a measured speed `Omega_m`
 //! picks the grid design nearest to it and turns that design's
-//! oscillators at [`SynchronousSpec::oscillator_hz`]`(grid speed, Omega_m)`, its gains
+//! oscillators at [`SynchronousSpec::oscillator_hz`]`(Omega_m)`, its gains
 //! kept (`SteadyStateKalman::follow` of amb-estimators). The linear loop
 //! of that controller is its equivalent compensator
 //! ([`EquivalentCompensator`]) on the design's augmented model with the
@@ -108,7 +108,8 @@ pub fn synchronous_margins(
                 designs[g] = Some(cfg.synchronous_design(sync, rpm_to_rad_s(grid[g]))?);
             }
             let design = designs[g].as_ref().expect("just made");
-            let f_hz = sync.oscillator_hz(rpm_to_rad_s(grid[g]), rpm_to_rad_s(measured));
+            let f_hz =
+                sync.oscillator_hz(sync.bypassed(rpm_to_rad_s(grid[g])), rpm_to_rad_s(measured));
             let k = following_compensator(design, f_hz)?;
             let radius = closed_loop_poles(&plant, &k)?
                 .iter()

@@ -267,10 +267,11 @@ impl RotorControlSpec {
             .iter()
             .map(OfMpcDesign::controller)
             .collect::<Result<Vec<_>, _>>()?;
+        let grid = self.speed_grid();
         Ok(SpeedFollowing::new(
-            Scheduled::new(self.speed_grid(), ctl)?,
+            Scheduled::new(grid.clone(), ctl)?,
             synchronous.clone(),
-            self.speed_grid(),
+            &grid,
         ))
     }
 

@@ -210,13 +210,13 @@ impl SynchronousSpec {
             .any(|&[low, high]| rpm > low && rpm < high)
     }
 
-    /// The frequency of the oscillators of the design made at
-    /// `design_omega` \[rad/s\] when the measured speed is `omega`
-    /// \[rad/s\]: [`followed_hz`](Self::followed_hz)`(omega)`, or that of
-    /// [`min_speed_rpm`](Self::min_speed_rpm) for a design in a bypass band
-    /// \[Hz\].
-    pub fn oscillator_hz(&self, design_omega: f64, omega: f64) -> f64 {
-        if self.bypassed(design_omega) {
+    /// The frequency of a design's oscillators when the measured speed is
+    /// `omega` \[rad/s\]: [`followed_hz`](Self::followed_hz)`(omega)`, or
+    /// that of [`min_speed_rpm`](Self::min_speed_rpm) for a design made in
+    /// a bypass band (`design_bypassed`: [`bypassed`](Self::bypassed) of
+    /// its grid speed) \[Hz\].
+    pub fn oscillator_hz(&self, design_bypassed: bool, omega: f64) -> f64 {
+        if design_bypassed {
             self.followed_hz(0.0)
         } else {
             self.followed_hz(omega)
@@ -321,7 +321,7 @@ impl SynchronousSpec {
         // a bypassed design is a low-speed one: its noise too
         let w_force = self.w_at(if self.bypassed(omega) { 0.0 } else { omega });
         Some(HarmonicSpec {
-            fundamental_hz: self.oscillator_hz(omega, omega),
+            fundamental_hz: self.oscillator_hz(self.bypassed(omega), omega),
             harmonics: forces
                 .iter()
                 .map(|&h| harmonic(h, HarmonicSide::Input))
@@ -406,7 +406,7 @@ impl RotorControlSpec {
         Ok(SpeedFollowing::new(
             Scheduled::new(speeds.clone(), designs)?,
             synchronous.clone(),
-            speeds,
+            &speeds,
         ))
     }
 }
@@ -414,7 +414,7 @@ impl RotorControlSpec {
 /// A speed-scheduled controller whose harmonic states follow the
 /// scheduling speed: [`Control::schedule`] with the measured spin speed
 /// `omega` \[rad/s\] picks the design and tells its oscillators
-/// [`SynchronousSpec::oscillator_hz`]`(design speed, omega)`
+/// [`SynchronousSpec::oscillator_hz`]`(design bypassed, omega)`
 /// ([`Control::follow`]). On a switch into or out of a design in a
 /// [`bypass_rpm`](SynchronousSpec::bypass_rpm) band the harmonic states
 /// are set to zero (the estimate of a 1x force is no estimate of the
@@ -424,9 +424,9 @@ impl RotorControlSpec {
 pub struct SpeedFollowing<C> {
     inner: C,
     spec: SynchronousSpec,
-    /// The design speed of each of the inner controller's schedule
-    /// indices \[rad/s\].
-    grid: Vec<f64>,
+    /// Whether the design of each of the inner controller's schedule
+    /// indices was made in a bypass band (from its grid speed, once).
+    bypassed_designs: Vec<bool>,
     /// Index of the first harmonic state in `d_hat`.
     first_harmonic: usize,
     /// Whether the active design is a bypassed one.
@@ -442,13 +442,14 @@ impl<C: Control> SpeedFollowing<C> {
     /// made at the measured speed). The harmonic states are the last of
     /// `d_hat`, a pair per output and order ([`SynchronousSpec::harmonic`]
     /// on the rotor: one force channel per sensor axis).
-    pub fn new(inner: C, spec: SynchronousSpec, grid: Vec<f64>) -> Self {
+    pub fn new(inner: C, spec: SynchronousSpec, grid: &[f64]) -> Self {
         let dims = inner.dims();
         let first_harmonic = dims.nd.saturating_sub(spec.harmonic_states(dims.ny));
+        let bypassed_designs = grid.iter().map(|&w| spec.bypassed(w)).collect();
         Self {
             inner,
             spec,
-            grid,
+            bypassed_designs,
             first_harmonic,
             bypassed: false,
             x: DVector::zeros(dims.nx),
@@ -492,12 +493,11 @@ impl<C: Control> Control for SpeedFollowing<C> {
     fn schedule(&mut self, omega: f64) {
         self.inner.schedule(omega);
         if omega.is_finite() {
-            let design = self
-                .grid
+            let bypassed = self
+                .bypassed_designs
                 .get(self.inner.schedule_index())
                 .copied()
-                .unwrap_or(omega);
-            let bypassed = self.spec.bypassed(design);
+                .unwrap_or_else(|| self.spec.bypassed(omega));
             if bypassed != self.bypassed {
                 self.bypassed = bypassed;
                 self.x.copy_from(self.inner.x_hat());
@@ -509,7 +509,7 @@ impl<C: Control> Control for SpeedFollowing<C> {
                 let _ = self.inner.reset(&self.x, &self.d);
             }
             // a refused frequency (beyond Nyquist) keeps the last one
-            let _ = self.inner.follow(self.spec.oscillator_hz(design, omega));
+            let _ = self.inner.follow(self.spec.oscillator_hz(bypassed, omega));
         }
     }
     fn schedule_index(&self) -> usize {

@@ -76,26 +76,25 @@ impl<M: DiscreteModel> NonlinearTarget<M> {
     }
 
     /// The residual norm `|[F(x,u,d) - x; C x + C_d d - r]|_inf` at the
-    /// current `(x_try, u_try)`, with the Newton system assembled.
-    fn assemble(&mut self, r: &DVector<f64>, d: &DVector<f64>) -> f64 {
+    /// current `(x_try, u_try)`, its negative in `rhs`; with `newton` the
+    /// Newton matrix too (else the model step skips its sensitivities).
+    fn assemble(&mut self, r: &DVector<f64>, d: &DVector<f64>, newton: bool) -> f64 {
         let dims = self.model.dims();
         let (nx, nu) = (dims.nx, dims.nu);
-        self.model.step(
-            &self.x_try,
-            &self.u_try,
-            d,
-            &mut self.next,
-            Some(&mut self.jac),
-        );
-        self.m.fill(0.0);
-        self.m.view_mut((0, 0), (nx, nx)).copy_from(&self.jac.a);
-        for i in 0..nx {
-            self.m[(i, i)] -= 1.0;
+        let jac = if newton { Some(&mut self.jac) } else { None };
+        self.model
+            .step(&self.x_try, &self.u_try, d, &mut self.next, jac);
+        if newton {
+            self.m.fill(0.0);
+            self.m.view_mut((0, 0), (nx, nx)).copy_from(&self.jac.a);
+            for i in 0..nx {
+                self.m[(i, i)] -= 1.0;
+            }
+            self.m.view_mut((0, nx), (nx, nu)).copy_from(&self.jac.b);
+            self.m
+                .view_mut((nx, 0), (dims.ny, nx))
+                .copy_from(self.model.c());
         }
-        self.m.view_mut((0, nx), (nx, nu)).copy_from(&self.jac.b);
-        self.m
-            .view_mut((nx, 0), (dims.ny, nx))
-            .copy_from(self.model.c());
         let mut worst: f64 = 0.0;
         for i in 0..nx {
             self.rhs[i] = -(self.next[i] - self.x_try[i]);
@@ -133,7 +132,7 @@ impl<M: DiscreteModel> NonlinearTarget<M> {
         self.u_try.copy_from(&self.u);
         let scale_r: f64 = r.amax().max(1e-6);
         for _ in 0..self.iterations {
-            self.assemble(r, d);
+            self.assemble(r, d, true);
             if !lu_solve_in_place(&mut self.m, &mut self.rhs) {
                 return TargetStatus::Rejected;
             }
@@ -144,7 +143,7 @@ impl<M: DiscreteModel> NonlinearTarget<M> {
                 self.u_try[i] += self.rhs[nx + i];
             }
         }
-        let residual = self.assemble(r, d);
+        let residual = self.assemble(r, d, false);
         let scale = scale_r.max(self.x_try.amax());
         if !(residual.is_finite()
             && self
