@@ -111,6 +111,60 @@ pub fn mat_vec(out: &mut DVector<f64>, m: &DMatrix<f64>, x: &DVector<f64>) {
     mat_vec_acc(out, 1.0, m, x);
 }
 
+/// `out = a b` over column-major slices: `a` is `rows x inner`
+/// (`rows = a.len() / inner`), `b` is `inner x cols` (`cols = b.len() /
+/// inner`), `out` is `rows x cols`. The products of a control period at
+/// sizes 1 to 24 in plain loops (no allocation, several times faster
+/// than a general `gemm` there).
+///
+/// # Panics
+/// On inconsistent lengths (a programming error).
+#[inline]
+#[track_caller]
+pub fn mul_nn(out: &mut [f64], a: &[f64], b: &[f64], inner: usize) {
+    let rows = a.len() / inner.max(1);
+    let cols = b.len() / inner.max(1);
+    assert!(
+        a.len() == rows * inner && b.len() == inner * cols && out.len() == rows * cols,
+        "mul_nn: shape mismatch"
+    );
+    out.fill(0.0);
+    for c in 0..cols {
+        let o = &mut out[c * rows..(c + 1) * rows];
+        for k in 0..inner {
+            let bkc = b[c * inner + k];
+            let col = &a[k * rows..(k + 1) * rows];
+            for (oi, &aik) in o.iter_mut().zip(col) {
+                *oi += aik * bkc;
+            }
+        }
+    }
+}
+
+/// `out += alpha a' b` over column-major slices: `a` is `inner x rows`,
+/// `b` is `inner x cols`, `out` is `rows x cols` (see [`mul_nn`]).
+///
+/// # Panics
+/// On inconsistent lengths (a programming error).
+#[inline]
+#[track_caller]
+pub fn mul_tn_acc(out: &mut [f64], alpha: f64, a: &[f64], b: &[f64], inner: usize) {
+    let rows = a.len() / inner.max(1);
+    let cols = b.len() / inner.max(1);
+    assert!(
+        a.len() == rows * inner && b.len() == inner * cols && out.len() == rows * cols,
+        "mul_tn_acc: shape mismatch"
+    );
+    for c in 0..cols {
+        let bc = &b[c * inner..(c + 1) * inner];
+        for r in 0..rows {
+            let ar = &a[r * inner..(r + 1) * inner];
+            let dot: f64 = ar.iter().zip(bc).map(|(x, y)| x * y).sum();
+            out[c * rows + r] += alpha * dot;
+        }
+    }
+}
+
 /// Solves the square system `m x = b` in place by Gaussian elimination
 /// with partial pivoting: `m` is overwritten by its factors, `b` becomes
 /// `x`. Returns `false` (both partly overwritten) when a pivot is zero or

@@ -39,9 +39,7 @@ fn jacobians_match_finite_differences() {
         let dims = m.dims();
         for (x0, u0) in points() {
             let x = &x0[..dims.nx];
-            let mut jac = Jacobians::zeros(dims);
-            let mut f0 = vec![0.0; dims.nx];
-            m.rhs(x, &[u0], &[1.5], &mut f0, Some(&mut jac));
+            let (_, jac) = m.jacobians(x, &[u0], &[1.5]);
             let eval = |x: &[f64], u: f64, d: f64| {
                 let mut f = vec![0.0; dims.nx];
                 m.rhs(x, &[u], &[d], &mut f, None);
@@ -86,13 +84,11 @@ fn linearisation_at_the_centre_is_eq3() {
     let p = OneDofParams::default();
     for bias in [0.5, 0.15, 0.10] {
         let m = OneDofPrediction::new(&p, bias, None).unwrap();
-        let mut jac = Jacobians::zeros(m.dims());
-        let mut f = [0.0; 2];
-        m.rhs(&[0.0, 0.0], &[0.0], &[0.0], &mut f, Some(&mut jac));
+        let (f, jac) = m.jacobians(&[0.0, 0.0], &[0.0], &[0.0]);
         let (ki, kq) = p.linearised_factors(bias);
         assert!((jac.b[(1, 0)] * p.mass - ki).abs() < 1e-9 * ki);
         assert!((jac.a[(1, 0)] * p.mass - kq).abs() < 1e-9 * kq);
-        assert_eq!(f, [0.0, 0.0]);
+        assert_eq!(f.as_slice(), [0.0, 0.0]);
         if bias == 0.5 {
             assert!((ki - 13.69).abs() < 0.005 && (kq - 11_410.0).abs() < 5.0);
         }

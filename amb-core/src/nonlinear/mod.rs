@@ -17,8 +17,10 @@
 //! linearisation at an operating point ([`DiscreteModel::linearise`]) is
 //! design-time code.
 
+mod rhs_jacobian;
 mod rk4;
 
+pub use rhs_jacobian::RhsJacobian;
 pub use rk4::Rk4;
 
 use nalgebra::{DMatrix, DVector};
@@ -48,25 +50,71 @@ impl Jacobians {
             bd: DMatrix::zeros(dims.nx, dims.nd),
         }
     }
+
+    /// The Jacobians stored side by side, `[df/dx | df/du | df/dd]`
+    /// column-major (`nx x (nx + nu + nd)`, [`RhsJacobian`]'s layout).
+    /// Allocates.
+    fn from_columns(data: &[f64], dims: Dims) -> Self {
+        let mut j = Self::zeros(dims);
+        j.copy_from_columns(data);
+        j
+    }
+
+    /// Overwrites the three blocks from `[df/dx | df/du | df/dd]`
+    /// column-major (no allocation).
+    pub(crate) fn copy_from_columns(&mut self, data: &[f64]) {
+        let (na, nb) = (self.a.len(), self.b.len());
+        self.a.as_mut_slice().copy_from_slice(&data[..na]);
+        self.b.as_mut_slice().copy_from_slice(&data[na..na + nb]);
+        self.bd.as_mut_slice().copy_from_slice(&data[na + nb..]);
+    }
 }
 
 /// A continuous-time nonlinear model `dx/dt = f(x, u, d)`, `y = C x + C_d d`.
 ///
 /// Implementing one is enough for a new plant to get the extended Kalman
 /// filter and the nonlinear controller: write `f` and its Jacobians (check
-/// them against finite differences in a test), give the output matrices,
-/// and discretise with [`Rk4`].
+/// them against finite differences in a test, e.g. with
+/// [`jacobians`](Self::jacobians)), give the output matrices, and
+/// discretise with [`Rk4`].
 pub trait ContinuousModel {
     /// Dimensions of `x`, `u`, `d` and `y`.
     fn dims(&self) -> Dims;
-    /// Writes `f(x, u, d)` into `dx` and, when `jac` is given, its
-    /// Jacobians into it (every entry written). `x`, `u`, `d`, `dx` have the
-    /// lengths of [`dims`](Self::dims). Must not allocate.
-    fn rhs(&self, x: &[f64], u: &[f64], d: &[f64], dx: &mut [f64], jac: Option<&mut Jacobians>);
+    /// Writes `f(x, u, d)` into `dx` and, when `jac` is given, the non-zero
+    /// entries of its Jacobians into it (they arrive zeroed; see
+    /// [`RhsJacobian`]). `x`, `u`, `d`, `dx` have the lengths of
+    /// [`dims`](Self::dims). Runs several times a period: must not
+    /// allocate; mark it `#[inline]` so [`Rk4`] can specialise it for the
+    /// model's size.
+    fn rhs(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        d: &[f64],
+        dx: &mut [f64],
+        jac: Option<&mut RhsJacobian<'_>>,
+    );
     /// The output matrix `C` (`ny x nx`).
     fn c(&self) -> &DMatrix<f64>;
     /// The output matrix `C_d` (`ny x nd`; zero for an input disturbance).
     fn cd(&self) -> &DMatrix<f64>;
+
+    /// `f(x, u, d)` and its Jacobians as matrices (design time and tests:
+    /// allocates). `x`, `u`, `d` have the lengths of
+    /// [`dims`](Self::dims).
+    fn jacobians(&self, x: &[f64], u: &[f64], d: &[f64]) -> (DVector<f64>, Jacobians) {
+        let dims = self.dims();
+        let mut data = vec![0.0; dims.nx * (dims.nx + dims.nu + dims.nd)];
+        let mut f = DVector::zeros(dims.nx);
+        self.rhs(
+            x,
+            u,
+            d,
+            f.as_mut_slice(),
+            Some(&mut RhsJacobian::new(&mut data, dims)),
+        );
+        (f, Jacobians::from_columns(&data, dims))
+    }
 }
 
 /// A discrete-time nonlinear model `x(k+1) = F(x(k), u(k), d(k))`,

@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{ContinuousModel, DiscreteModel, Jacobians};
+use super::{ContinuousModel, DiscreteModel, Jacobians, RhsJacobian};
 use crate::{validate, Dims, Result};
 
 /// A [`ContinuousModel`] discretised over `ts` by `substeps` steps of the
@@ -21,25 +21,37 @@ use crate::{validate, Dims, Result};
 /// the function it evaluates.
 ///
 /// Scratch buffers are made in [`new`](Self::new): [`step`](DiscreteModel::step)
-/// allocates nothing.
+/// allocates nothing. The scheme runs in plain loops over those buffers,
+/// specialised at compile time for models of 1 to 6 states with one input
+/// and one disturbance (the sizes' loops unrolled); other sizes run the
+/// same loops with their lengths read at run time.
 #[derive(Debug, Clone)]
 pub struct Rk4<M> {
     model: M,
     ts: f64,
     substeps: usize,
     dims: Dims,
-    // stage values and the point they are evaluated at
-    k: [DVector<f64>; 4],
-    stage: DVector<f64>,
-    x: DVector<f64>,
-    // the model's Jacobians at the current stage
-    j: Jacobians,
-    // stage sensitivities dk_i/d(x, u, d)
-    dk: [Jacobians; 4],
-    // sensitivity of the stage point, and of the state so far
-    ds: Jacobians,
-    dx: Jacobians,
-    tmp: Jacobians,
+    scratch: Scratch,
+}
+
+/// The buffers of one step. The sensitivities are `nx x m`, `m = nx + nu
+/// + nd`, column-major, the columns `d/dx0 | d/du | d/dd` side by side.
+#[derive(Debug, Clone)]
+struct Scratch {
+    /// The state so far (`nx`).
+    x: Vec<f64>,
+    /// The stage point `X_i` (`nx`).
+    stage: Vec<f64>,
+    /// The four stage values `k_i` (`4 nx`).
+    k: Vec<f64>,
+    /// The model's Jacobian at the stage point (`nx m`).
+    fj: Vec<f64>,
+    /// The stage sensitivities `dk_i` (`4 nx m`).
+    dk: Vec<f64>,
+    /// The stage point's sensitivity `dX_i` (`nx m`).
+    ds: Vec<f64>,
+    /// The state's sensitivity so far (`nx m`).
+    dx: Vec<f64>,
 }
 
 impl<M: ContinuousModel> Rk4<M> {
@@ -55,21 +67,21 @@ impl<M: ContinuousModel> Rk4<M> {
             });
         }
         let dims = model.dims();
-        let z = || DVector::zeros(dims.nx);
-        let jz = || Jacobians::zeros(dims);
+        let (n, nm) = (dims.nx, dims.nx * (dims.nx + dims.nu + dims.nd));
         Ok(Self {
             model,
             ts,
             substeps,
             dims,
-            k: [z(), z(), z(), z()],
-            stage: z(),
-            x: z(),
-            j: jz(),
-            dk: [jz(), jz(), jz(), jz()],
-            ds: jz(),
-            dx: jz(),
-            tmp: jz(),
+            scratch: Scratch {
+                x: vec![0.0; n],
+                stage: vec![0.0; n],
+                k: vec![0.0; 4 * n],
+                fj: vec![0.0; nm],
+                dk: vec![0.0; 4 * nm],
+                ds: vec![0.0; nm],
+                dx: vec![0.0; nm],
+            },
         })
     }
 
@@ -84,65 +96,101 @@ impl<M: ContinuousModel> Rk4<M> {
     }
 }
 
-/// `out += a * b` for column-major `a` (`n x n`) and `b`, `out` (`n x
-/// cols`): the small products of a stage, in plain loops (several times
-/// faster than a general `gemm` at these sizes).
-#[inline]
-fn mul_acc(out: &mut [f64], a: &[f64], b: &[f64], n: usize) {
-    let cols = b.len() / n.max(1);
-    for c in 0..cols {
-        for k in 0..n {
-            let bkc = b[c * n + k];
-            if bkc != 0.0 {
-                let col = &a[k * n..(k + 1) * n];
-                for (o, &aik) in out[c * n..(c + 1) * n].iter_mut().zip(col) {
-                    *o += aik * bkc;
+/// Stage nodes `c_i` and weights `b_i 6` of the classical scheme.
+const C: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+const W: [f64; 4] = [1.0, 2.0, 2.0, 1.0];
+
+/// `substeps` RK4 steps of `h` from `s.x` (and, `with_jac`, from the
+/// sensitivity `s.dx = [I | 0 | 0]`), `u` and `d` held. Inlined into
+/// each size's arm of [`Rk4::step`], so `n`, `nu`, `nd` are constants
+/// there and the loops unroll.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn integrate<M: ContinuousModel>(
+    model: &M,
+    (n, nu, nd): (usize, usize, usize),
+    h: f64,
+    substeps: usize,
+    u: &[f64],
+    d: &[f64],
+    s: &mut Scratch,
+    with_jac: bool,
+) {
+    let dims = Dims {
+        nx: n,
+        nu,
+        ny: 0,
+        nd,
+    };
+    let m = n + nu + nd;
+    let nm = n * m;
+    let x = &mut s.x[..n];
+    let stage = &mut s.stage[..n];
+    let k = &mut s.k[..4 * n];
+    let fj = &mut s.fj[..nm];
+    let dk = &mut s.dk[..4 * nm];
+    let ds = &mut s.ds[..nm];
+    let dx = &mut s.dx[..nm];
+    if with_jac {
+        dx.fill(0.0);
+        for i in 0..n {
+            dx[i * n + i] = 1.0;
+        }
+    }
+    for _ in 0..substeps {
+        for i in 0..4 {
+            // the stage point X_i = x + c_i h k_{i-1}
+            let (k_prev, k_rest) = k.split_at_mut(i * n);
+            if i == 0 {
+                stage.copy_from_slice(x);
+            } else {
+                let kp = &k_prev[(i - 1) * n..];
+                for r in 0..n {
+                    stage[r] = x[r] + C[i] * h * kp[r];
+                }
+            }
+            let ki = &mut k_rest[..n];
+            if !with_jac {
+                model.rhs(stage, u, d, ki, None);
+                continue;
+            }
+            fj.fill(0.0);
+            model.rhs(stage, u, d, ki, Some(&mut RhsJacobian::new(fj, dims)));
+            // dX_i = dx + c_i h dk_{i-1}
+            let (dk_prev, dk_rest) = dk.split_at_mut(i * nm);
+            if i == 0 {
+                ds.copy_from_slice(dx);
+            } else {
+                let dkp = &dk_prev[(i - 1) * nm..];
+                for e in 0..nm {
+                    ds[e] = dx[e] + C[i] * h * dkp[e];
+                }
+            }
+            // dk_i = f_x(X_i) dX_i + [0 | f_u | f_d]
+            let dki = &mut dk_rest[..nm];
+            for col in 0..m {
+                for r in 0..n {
+                    let mut v = if col >= n { fj[col * n + r] } else { 0.0 };
+                    for l in 0..n {
+                        v += fj[l * n + r] * ds[col * n + l];
+                    }
+                    dki[col * n + r] = v;
                 }
             }
         }
-    }
-}
-
-/// `out = f_x * ds + (0, f_u, f_d)` for one stage's sensitivity.
-fn chain(out: &mut Jacobians, j: &Jacobians, ds: &Jacobians) {
-    let n = j.a.nrows();
-    out.a.as_mut_slice().fill(0.0);
-    mul_acc(out.a.as_mut_slice(), j.a.as_slice(), ds.a.as_slice(), n);
-    out.b.as_mut_slice().copy_from_slice(j.b.as_slice());
-    mul_acc(out.b.as_mut_slice(), j.a.as_slice(), ds.b.as_slice(), n);
-    out.bd.as_mut_slice().copy_from_slice(j.bd.as_slice());
-    mul_acc(out.bd.as_mut_slice(), j.a.as_slice(), ds.bd.as_slice(), n);
-}
-
-/// `out = base + alpha * k` entrywise over the three blocks.
-fn axpy(out: &mut Jacobians, base: &Jacobians, alpha: f64, k: &Jacobians) {
-    for (o, (x, y)) in [
-        (&mut out.a, (&base.a, &k.a)),
-        (&mut out.b, (&base.b, &k.b)),
-        (&mut out.bd, (&base.bd, &k.bd)),
-    ] {
-        for (o, (&x, &y)) in o
-            .as_mut_slice()
-            .iter_mut()
-            .zip(x.as_slice().iter().zip(y.as_slice()))
-        {
-            *o = x + alpha * y;
+        // x += h/6 (k1 + 2 k2 + 2 k3 + k4), and its sensitivity alike
+        for r in 0..n {
+            x[r] += h / 6.0
+                * (W[0] * k[r] + W[1] * k[n + r] + W[2] * k[2 * n + r] + W[3] * k[3 * n + r]);
         }
-    }
-}
-
-/// `out = src` over the three blocks (no allocation, unlike `clone_from`).
-fn copy(out: &mut Jacobians, src: &Jacobians) {
-    out.a.as_mut_slice().copy_from_slice(src.a.as_slice());
-    out.b.as_mut_slice().copy_from_slice(src.b.as_slice());
-    out.bd.as_mut_slice().copy_from_slice(src.bd.as_slice());
-}
-
-/// `out += alpha * k` over the three blocks.
-fn accumulate(out: &mut Jacobians, alpha: f64, k: &Jacobians) {
-    for (o, y) in [(&mut out.a, &k.a), (&mut out.b, &k.b), (&mut out.bd, &k.bd)] {
-        for (o, &y) in o.as_mut_slice().iter_mut().zip(y.as_slice()) {
-            *o += alpha * y;
+        if with_jac {
+            for e in 0..nm {
+                dx[e] += h / 6.0
+                    * (W[0] * dk[e]
+                        + W[1] * dk[nm + e]
+                        + W[2] * dk[2 * nm + e]
+                        + W[3] * dk[3 * nm + e]);
+            }
         }
     }
 }
@@ -164,65 +212,25 @@ impl<M: ContinuousModel> DiscreteModel for Rk4<M> {
         x_next: &mut DVector<f64>,
         jac: Option<&mut Jacobians>,
     ) {
-        // plain loops over slices throughout: at these sizes nalgebra's
-        // per-call overhead is most of the cost
         let h = self.ts / self.substeps as f64;
         let with_jac = jac.is_some();
-        self.x.as_mut_slice().copy_from_slice(x.as_slice());
-        if with_jac {
-            // d x / d(x0, u, d) at the start: (I, 0, 0)
-            self.dx.a.fill_with_identity();
-            self.dx.b.fill(0.0);
-            self.dx.bd.fill(0.0);
+        let s = &mut self.scratch;
+        s.x.copy_from_slice(x.as_slice());
+        let (m, steps) = (&self.model, self.substeps);
+        let (u, d) = (u.as_slice(), d.as_slice());
+        let Dims { nx, nu, nd, .. } = self.dims;
+        match (nx, nu, nd) {
+            (1, 1, 1) => integrate(m, (1, 1, 1), h, steps, u, d, s, with_jac),
+            (2, 1, 1) => integrate(m, (2, 1, 1), h, steps, u, d, s, with_jac),
+            (3, 1, 1) => integrate(m, (3, 1, 1), h, steps, u, d, s, with_jac),
+            (4, 1, 1) => integrate(m, (4, 1, 1), h, steps, u, d, s, with_jac),
+            (5, 1, 1) => integrate(m, (5, 1, 1), h, steps, u, d, s, with_jac),
+            (6, 1, 1) => integrate(m, (6, 1, 1), h, steps, u, d, s, with_jac),
+            sizes => integrate(m, sizes, h, steps, u, d, s, with_jac),
         }
-        let (us, ds_) = (u.as_slice(), d.as_slice());
-        const C: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
-        const W: [f64; 4] = [1.0, 2.0, 2.0, 1.0];
-        for _ in 0..self.substeps {
-            // stage i at X_i = x + c_i h k_{i-1}
-            for i in 0..4 {
-                let (prev, rest) = self.k.split_at_mut(i);
-                let stage = self.stage.as_mut_slice();
-                let xs = self.x.as_slice();
-                if i == 0 {
-                    stage.copy_from_slice(xs);
-                } else {
-                    let kp = prev[i - 1].as_slice();
-                    for ((s, &xv), &kv) in stage.iter_mut().zip(xs).zip(kp) {
-                        *s = xv + C[i] * h * kv;
-                    }
-                }
-                let j = if with_jac { Some(&mut self.j) } else { None };
-                self.model.rhs(stage, us, ds_, rest[0].as_mut_slice(), j);
-                if with_jac {
-                    // dX_i = dx + c h dk_{i-1}
-                    if i == 0 {
-                        copy(&mut self.ds, &self.dx);
-                    } else {
-                        let (prev, _) = self.dk.split_at_mut(i);
-                        axpy(&mut self.ds, &self.dx, C[i] * h, &prev[i - 1]);
-                    }
-                    chain(&mut self.dk[i], &self.j, &self.ds);
-                }
-            }
-            // x += h/6 (k1 + 2 k2 + 2 k3 + k4)
-            let xs = self.x.as_mut_slice();
-            for (i, w) in W.into_iter().enumerate() {
-                for (xv, &kv) in xs.iter_mut().zip(self.k[i].as_slice()) {
-                    *xv += h * w / 6.0 * kv;
-                }
-            }
-            if with_jac {
-                axpy(&mut self.tmp, &self.dx, h / 6.0, &self.dk[0]);
-                for (i, w) in [2.0, 2.0, 1.0].into_iter().enumerate() {
-                    accumulate(&mut self.tmp, h * w / 6.0, &self.dk[i + 1]);
-                }
-                std::mem::swap(&mut self.dx, &mut self.tmp);
-            }
-        }
-        x_next.as_mut_slice().copy_from_slice(self.x.as_slice());
+        x_next.as_mut_slice().copy_from_slice(&s.x);
         if let Some(out) = jac {
-            copy(out, &self.dx);
+            out.copy_from_columns(&s.dx);
         }
     }
 

@@ -6,6 +6,7 @@
 //! iteration a period ([`Rti`]), composed in [`NonlinearOfMpc`] with the
 //! linear OF-MPC as its fallback.
 
+mod condense;
 mod controller;
 mod rti;
 mod spec;

@@ -2,11 +2,12 @@
 //! shifted previous solution (Diehl's RTI, as acados runs it), condensed
 //! into a box QP over the input sequence.
 
-use amb_core::linalg::{cholesky_in_place, cholesky_solve_columns_in_place};
+use amb_core::linalg::{cholesky_in_place, cholesky_solve_columns_in_place, mul_nn, mul_tn_acc};
 use amb_core::nonlinear::{DiscreteModel, Jacobians};
 use amb_core::traits::{SolveOutcome, SolveStatus};
 use nalgebra::{DMatrix, DVector};
 
+use super::condense::{Condenser, Stages};
 use super::spec::NonlinearMpcSpec;
 use crate::qp::{BoxQp, BoxQpOutcome};
 
@@ -23,7 +24,11 @@ use crate::qp::{BoxQp, BoxQpOutcome};
 ///    `g = G' Q_bar (x_bar - x_T) + R_bar (u_bar - u_T)` (`Q_bar` is `Q`
 ///    on `x_1 .. x_{N-1}` and `P` on `x_N`), bounds
 ///    `u_min - u_bar <= du <= u_max - u_bar`, solved by the exact active
-///    set of [`BoxQp`] with the spec's iteration cap;
+///    set of [`BoxQp`] with the spec's iteration cap. `G` is never formed:
+///    column `j` of `H` comes from `G_{.,j}` forward and its adjoint
+///    `l_m = Q_bar_m G_{m,j} + A_m' l_{m+1}` backward
+///    (`H_ij = B_i' l_{i+1}`), and `g` from one adjoint sweep of the
+///    deviations, `O(N^2 nx^2 nu)` work in all;
 /// 5. the full step `u_bar += du`.
 ///
 /// [`shift`](Self::shift) moves the solution one period on for the next
@@ -38,12 +43,9 @@ pub struct Rti<M> {
     uk: DVector<f64>,
     xs: Vec<DVector<f64>>,
     jac: Vec<Jacobians>,
-    g: DMatrix<f64>,
-    g_block: DVector<f64>,
-    qbar_g: DMatrix<f64>,
+    condenser: Condenser,
     h: DMatrix<f64>,
     grad: DVector<f64>,
-    xdev: DVector<f64>,
     dev: DVector<f64>,
     lb: DVector<f64>,
     ub: DVector<f64>,
@@ -88,12 +90,9 @@ impl<M: DiscreteModel> Rti<M> {
             uk: DVector::zeros(nu),
             xs: (0..=n).map(|_| DVector::zeros(nx)).collect(),
             jac: (0..n).map(|_| Jacobians::zeros(dims)).collect(),
-            g: DMatrix::zeros(n * nx, nz),
-            g_block: DVector::zeros(nx),
-            qbar_g: DMatrix::zeros(n * nx, nz),
+            condenser: Condenser::new(nx, n),
             h: DMatrix::zeros(nz, nz),
             grad: DVector::zeros(nz),
-            xdev: DVector::zeros(n * nx),
             dev: DVector::zeros(nx),
             lb: DVector::zeros(nz),
             ub: DVector::zeros(nz),
@@ -170,14 +169,19 @@ impl<M: DiscreteModel> Rti<M> {
         x_t: &DVector<f64>,
         w: &DMatrix<f64>,
     ) -> f64 {
-        dev.copy_from(x);
-        *dev -= x_t;
         let n = dev.len();
+        let (dv, w) = (dev.as_mut_slice(), w.as_slice());
+        for ((d, &xv), &tv) in dv.iter_mut().zip(x.as_slice()).zip(x_t.as_slice()) {
+            *d = xv - tv;
+        }
         let mut c = 0.0;
         for j in 0..n {
-            for i in 0..n {
-                c += dev[i] * w[(i, j)] * dev[j];
-            }
+            let col: f64 = w[j * n..(j + 1) * n]
+                .iter()
+                .zip(&*dv)
+                .map(|(a, b)| a * b)
+                .sum();
+            c += col * dv[j];
         }
         c
     }
@@ -238,29 +242,62 @@ impl<M: DiscreteModel> Rti<M> {
     fn terminal_update(&mut self, d: &DVector<f64>, x_t: &DVector<f64>, u_t: &DVector<f64>) {
         self.model
             .step(x_t, u_t, d, &mut self.t_next, Some(&mut self.t_jac));
-        let (a, b) = (&self.t_jac.a, &self.t_jac.b);
+        let (a, b) = (self.t_jac.a.as_slice(), self.t_jac.b.as_slice());
+        let nx = self.p.nrows();
         for _ in 0..self.spec.riccati_iterations {
             // P+ = Q + A'PA - (B'PA)' (R + B'PB)^-1 (B'PA)
-            self.pa.gemm(1.0, &self.p, a, 0.0);
-            self.pb.gemm(1.0, &self.p, b, 0.0);
+            mul_nn(self.pa.as_mut_slice(), self.p.as_slice(), a, nx);
+            mul_nn(self.pb.as_mut_slice(), self.p.as_slice(), b, nx);
             self.s.copy_from(&self.spec.r);
-            self.s.gemm_tr(1.0, b, &self.pb, 1.0);
-            self.kr.gemm_tr(1.0, &self.pb, a, 0.0);
+            mul_tn_acc(self.s.as_mut_slice(), 1.0, b, self.pb.as_slice(), nx);
+            self.kr.fill(0.0);
+            mul_tn_acc(self.kr.as_mut_slice(), 1.0, self.pb.as_slice(), a, nx);
             if cholesky_in_place(&mut self.s).is_err() {
                 return;
             }
             self.k.copy_from(&self.kr);
             cholesky_solve_columns_in_place(&self.s, &mut self.k);
             self.p_next.copy_from(&self.spec.q);
-            self.p_next.gemm_tr(1.0, a, &self.pa, 1.0);
-            self.p_next.gemm_tr(-1.0, &self.kr, &self.k, 1.0);
+            mul_tn_acc(self.p_next.as_mut_slice(), 1.0, a, self.pa.as_slice(), nx);
+            let nu = self.k.nrows();
+            mul_tn_acc(
+                self.p_next.as_mut_slice(),
+                -1.0,
+                self.kr.as_slice(),
+                self.k.as_slice(),
+                nu,
+            );
             if !self.p_next.iter().all(|v| v.is_finite()) {
                 return;
             }
-            let n = self.p.nrows();
-            for j in 0..n {
-                for i in 0..n {
+            for j in 0..nx {
+                for i in 0..nx {
                     self.p[(i, j)] = 0.5 * (self.p_next[(i, j)] + self.p_next[(j, i)]);
+                }
+            }
+        }
+    }
+
+    /// The condensed Hessian `H = G' Q_bar G + R_bar` and gradient
+    /// `g = G' Q_bar (x_bar - x_T) + R_bar (u_bar - u_T)` from the stored
+    /// Jacobians and trajectory ([`Condenser`]).
+    fn condense(&mut self, x_t: &DVector<f64>, u_t: &DVector<f64>) {
+        let (nu, n) = (self.uk.len(), self.spec.horizon);
+        let stages = Stages {
+            jac: &self.jac,
+            xs: &self.xs,
+            q: self.spec.q.as_slice(),
+            p: self.p.as_slice(),
+            x_t: x_t.as_slice(),
+        };
+        self.condenser
+            .run(&stages, nu, self.h.as_mut_slice(), self.grad.as_mut_slice());
+        for k in 0..n {
+            for j in 0..nu {
+                for i in 0..nu {
+                    let r = self.spec.r[(i, j)];
+                    self.h[(k * nu + i, k * nu + j)] += r;
+                    self.grad[k * nu + i] += r * (self.u_bar[k * nu + j] - u_t[j]);
                 }
             }
         }
@@ -281,7 +318,7 @@ impl<M: DiscreteModel> Rti<M> {
             outcome: SolveOutcome::Failed,
             iterations: 0,
         };
-        let (nx, nu, n) = (x0.len(), self.uk.len(), self.spec.horizon);
+        let (nu, n) = (self.uk.len(), self.spec.horizon);
         if x0
             .iter()
             .chain(d.iter())
@@ -296,58 +333,8 @@ impl<M: DiscreteModel> Rti<M> {
         if self.cost.is_nan() {
             return failed;
         }
-        // G: block (k, j) = d x_{k+1} / d u_j, in plain loops over the
-        // column-major storage (rows N nx): block (k, k) = B_k, block
-        // (k, j) = A_k block (k - 1, j)
-        let rows = n * nx;
-        let g = self.g.as_mut_slice();
-        for k in 0..n {
-            let b = self.jac[k].b.as_slice();
-            for c in 0..nu {
-                for i in 0..nx {
-                    g[(k * nu + c) * rows + k * nx + i] = b[c * nx + i];
-                }
-            }
-            let a = self.jac[k].a.as_slice();
-            for col in 0..k * nu {
-                let base = col * rows;
-                for i in 0..nx {
-                    let mut v = 0.0;
-                    for l in 0..nx {
-                        v += a[l * nx + i] * g[base + (k - 1) * nx + l];
-                    }
-                    self.g_block[i] = v;
-                }
-                for i in 0..nx {
-                    g[base + k * nx + i] = self.g_block[i];
-                }
-            }
-        }
-        // Q_bar G and the stacked deviations x_bar_{k+1} - x_T
+        self.condense(x_t, u_t);
         let nz = n * nu;
-        for k in 0..n {
-            let w = if k + 1 == n { &self.p } else { &self.spec.q };
-            self.qbar_g.view_mut((k * nx, 0), (nx, nz)).gemm(
-                1.0,
-                w,
-                &self.g.view((k * nx, 0), (nx, nz)),
-                0.0,
-            );
-            for i in 0..nx {
-                self.xdev[k * nx + i] = self.xs[k + 1][i] - x_t[i];
-            }
-        }
-        self.h.gemm_tr(1.0, &self.g, &self.qbar_g, 0.0);
-        self.grad.gemv_tr(1.0, &self.qbar_g, &self.xdev, 0.0);
-        for k in 0..n {
-            for j in 0..nu {
-                for i in 0..nu {
-                    let r = self.spec.r[(i, j)];
-                    self.h[(k * nu + i, k * nu + j)] += r;
-                    self.grad[k * nu + i] += r * (self.u_bar[k * nu + j] - u_t[j]);
-                }
-            }
-        }
         for i in 0..nz {
             self.lb[i] = self.spec.u_min[i % nu] - self.u_bar[i];
             self.ub[i] = self.spec.u_max[i % nu] - self.u_bar[i];

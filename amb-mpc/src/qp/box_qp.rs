@@ -68,6 +68,10 @@ pub struct BoxQpFactors {
     /// trailing run `n-k..n` (the first inputs of the horizon at their
     /// bounds), `H_FF` is its leading `k x k` block, already factorised.
     rev_chol: Vec<f64>,
+    /// `rev_chol` is out of date ([`BoxQp::refactor`] leaves it so): the
+    /// trailing subproblem forms it at its first use, so a period whose QP
+    /// never frees a trailing run factorises `H` once.
+    rev_stale: bool,
     /// The lower Cholesky factor of `H` (column-major), set by
     /// [`BoxQp::refactor`], which leaves `h_inv` out of date (NaN) and
     /// `solve` uses the factor instead.
@@ -79,25 +83,31 @@ pub struct BoxQpFactors {
 /// n`) with its Cholesky factor and zeroes the strict upper triangle;
 /// `false` on a pivot that is not positive and finite.
 fn cholesky_lower(a: &mut [f64], n: usize) -> bool {
+    // right-looking, column by column: every inner loop runs down a
+    // contiguous column
     for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[k * n + j] * a[k * n + j];
-        }
+        let d = a[j * n + j];
         if !(d.is_finite() && d > 0.0) {
             return false;
         }
         let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in (j + 1)..n {
-            let mut s = a[j * n + i];
-            for k in 0..j {
-                s -= a[k * n + i] * a[k * n + j];
-            }
-            a[j * n + i] = s / d;
+        let inv = 1.0 / d;
+        let (left, right) = a.split_at_mut((j + 1) * n);
+        let col = &mut left[j * n..];
+        col[j] = d;
+        for v in &mut col[j + 1..] {
+            *v *= inv;
         }
-        for i in 0..j {
-            a[j * n + i] = 0.0;
+        for v in &mut col[..j] {
+            *v = 0.0;
+        }
+        // trailing update: column c -= L_cj L_{c.., j}
+        for c in (j + 1)..n {
+            let lcj = col[c];
+            let target = &mut right[(c - j - 1) * n..(c - j) * n];
+            for (t, &l) in target[c..].iter_mut().zip(&col[c..]) {
+                *t -= l * lcj;
+            }
         }
     }
     true
@@ -138,6 +148,7 @@ impl BoxQp {
                 h_flat,
                 h_inv,
                 rev_chol,
+                rev_stale: false,
                 h_chol: None,
                 max_iterations,
             }),
@@ -213,14 +224,10 @@ impl BoxQp {
         // the factor of H, and of H in reverse index order (upper zero)
         let chol = f.h_chol.get_or_insert_with(|| vec![0.0; n * n]);
         chol.copy_from_slice(h.as_slice());
-        let mut ok = cholesky_lower(chol, n);
-        for j in 0..n {
-            for i in 0..n {
-                f.rev_chol[j * n + i] = f.h_flat[(n - 1 - j) * n + (n - 1 - i)];
-            }
-        }
-        ok &= cholesky_lower(&mut f.rev_chol, n);
-        // H^-1 is not formed: `solve` uses the factor
+        let ok = cholesky_lower(chol, n);
+        // the reverse-order factor when first needed; H^-1 is not formed:
+        // `solve` uses the factor
+        f.rev_stale = true;
         f.h_inv.fill(f64::NAN);
         ok
     }
@@ -393,6 +400,20 @@ impl BoxQp {
     /// `n-k..n`, with the leading block of the reverse-order factor.
     fn trailing_subproblem(&mut self, q: &DVector<f64>, zs: &[f64]) -> bool {
         let (n, k) = (self.n, self.free.len());
+        if self.f.rev_stale {
+            // unique after `refactor` (no allocation) unless the solver
+            // was cloned in between
+            let f = Arc::make_mut(&mut self.f);
+            for j in 0..n {
+                for i in 0..n {
+                    f.rev_chol[j * n + i] = f.h_flat[(n - 1 - j) * n + (n - 1 - i)];
+                }
+            }
+            if !cholesky_lower(&mut f.rev_chol, n) {
+                return false;
+            }
+            f.rev_stale = false;
+        }
         let l = &self.f.rev_chol;
         // rhs in reverse order: position r is variable n - 1 - r
         for r in 0..k {

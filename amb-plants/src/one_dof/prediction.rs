@@ -2,7 +2,7 @@
 //! instead of its linearisation eq (3), for the extended Kalman filter and
 //! the nonlinear OF-MPC (the paper's Section 6).
 
-use amb_core::nonlinear::{ContinuousModel, Jacobians};
+use amb_core::nonlinear::{ContinuousModel, RhsJacobian};
 use amb_core::{validate, Dims, Result};
 use nalgebra::DMatrix;
 
@@ -99,6 +99,7 @@ impl OneDofPrediction {
 
     /// eq (2): the force \[N\] at control current `i` \[A\] and displacement
     /// `q` \[m\], with its derivatives `df/di` \[N/A\] and `df/dq` \[N/m\].
+    #[inline]
     pub fn force(&self, i: f64, q: f64) -> (f64, f64, f64) {
         let min = MIN_GAP_FRACTION * self.gap;
         // gaps of the +q and the -q magnet; held at `min` (derivative in q 0)
@@ -117,11 +118,14 @@ impl OneDofPrediction {
         let (i1, di1) = Self::coil(self.bias + i);
         let (i2, s2) = Self::coil(self.bias - i);
         let di2 = -s2;
-        let (t1, t2) = (i1 * i1 / (g1 * g1), i2 * i2 / (g2 * g2));
+        // two divisions, the rest products: this runs 4 times an RK4 step
+        let (r1, r2) = (1.0 / g1, 1.0 / g2);
+        let (a1, a2) = (i1 * r1, i2 * r2);
+        let (t1, t2) = (a1 * a1, a2 * a2);
         let f = self.gain * (t1 - t2);
-        let df_di = self.gain * (2.0 * i1 * di1 / (g1 * g1) - 2.0 * i2 * di2 / (g2 * g2));
+        let df_di = 2.0 * self.gain * (a1 * di1 * r1 - a2 * di2 * r2);
         // d(i^2 / g^2)/dq = -2 i^2 / g^3 dg/dq
-        let df_dq = self.gain * (-2.0 * t1 / g1 * dg1 + 2.0 * t2 / g2 * dg2);
+        let df_dq = 2.0 * self.gain * (t2 * r2 * dg2 - t1 * r1 * dg1);
         (f, df_di, df_dq)
     }
 }
@@ -136,30 +140,35 @@ impl ContinuousModel for OneDofPrediction {
         }
     }
 
-    fn rhs(&self, x: &[f64], u: &[f64], d: &[f64], dx: &mut [f64], jac: Option<&mut Jacobians>) {
+    #[inline(always)]
+    fn rhs(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        d: &[f64],
+        dx: &mut [f64],
+        jac: Option<&mut RhsJacobian<'_>>,
+    ) {
         let (q, v) = (x[0], x[1]);
         let i = if self.lag.is_some() { x[2] } else { u[0] };
         let (f, df_di, df_dq) = self.force(i, q);
-        let m = self.mass;
+        let inv_m = 1.0 / self.mass;
         dx[0] = v;
-        dx[1] = (f + d[0]) / m;
+        dx[1] = (f + d[0]) * inv_m;
         if let Some(tau) = self.lag {
             dx[2] = (u[0] - x[2]) / tau;
         }
         if let Some(j) = jac {
-            j.a.fill(0.0);
-            j.b.fill(0.0);
-            j.bd.fill(0.0);
-            j.a[(0, 1)] = 1.0;
-            j.a[(1, 0)] = df_dq / m;
-            j.bd[(1, 0)] = 1.0 / m;
+            j.set_x(0, 1, 1.0);
+            j.set_x(1, 0, df_dq * inv_m);
+            j.set_d(1, 0, inv_m);
             match self.lag {
                 Some(tau) => {
-                    j.a[(1, 2)] = df_di / m;
-                    j.a[(2, 2)] = -1.0 / tau;
-                    j.b[(2, 0)] = 1.0 / tau;
+                    j.set_x(1, 2, df_di * inv_m);
+                    j.set_x(2, 2, -1.0 / tau);
+                    j.set_u(2, 0, 1.0 / tau);
                 }
-                None => j.b[(1, 0)] = df_di / m,
+                None => j.set_u(1, 0, df_di * inv_m),
             }
         }
     }
