@@ -79,5 +79,7 @@ pub use design::{MpcDesign, OffsetFreeMpc};
 pub use error::{MpcError, Result};
 pub use problem::CondensedMpc;
 pub use settings::{MpcSettings, SoftStateBounds, TargetMode};
-pub use spec::{ActiveSetOfMpc, Formulation, HarmonicSpec, OfMpcDesign, OfMpcSpec, PAPER_TS};
+pub use spec::{
+    ActiveSetOfMpc, ControllerKind, Formulation, HarmonicSpec, OfMpcDesign, OfMpcSpec, PAPER_TS,
+};
 pub use targets::{HarmonicObjective, TargetCalculator};

@@ -52,6 +52,54 @@ impl Formulation {
     }
 }
 
+/// Which controller a configuration builds from its [`OfMpcSpec`]
+/// (`[controller] kind`): the names `of-mpc` (the default), `mpc` and
+/// `nonlinear`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
+pub enum ControllerKind {
+    /// The offset-free MPC (targets from eq 17, `d_hat` in the prediction).
+    #[default]
+    OfMpc,
+    /// The paper's plain MPC of Fig. 5b (targets at the origin, no
+    /// disturbance in the prediction).
+    Mpc,
+    /// The nonlinear OF-MPC (Section 6's outlook): eq (2) in the
+    /// prediction, the extended Kalman filter, one real-time iteration a
+    /// period, the OF-MPC of the same spec beside it as the fallback
+    /// ([`crate::nonlinear::NonlinearOfMpc::from_spec`]).
+    Nonlinear,
+}
+
+impl ControllerKind {
+    /// The linear pipeline's formulation (for the nonlinear controller:
+    /// that of its fallback, the OF-MPC).
+    pub fn formulation(self) -> Formulation {
+        match self {
+            Self::OfMpc | Self::Nonlinear => Formulation::OffsetFree,
+            Self::Mpc => Formulation::Plain,
+        }
+    }
+
+    /// The name used on command lines, in configurations and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Nonlinear => "nonlinear",
+            _ => self.formulation().name(),
+        }
+    }
+
+    /// `true` for the default, the OF-MPC (a spec's `kind` is written out
+    /// only when it is another).
+    pub fn is_default(&self) -> bool {
+        *self == Self::OfMpc
+    }
+}
+
 /// The design choices of one offset-free MPC, with diagonal weights and
 /// noise covariances. Defaults: the paper's Tables 2-3 and Section 4.1 for
 /// the 1-DOF rig (`x = [q [m], v [m/s]]`, `u = i_c [A]`, `d` \[N\]).
@@ -86,6 +134,16 @@ pub struct OfMpcSpec {
     /// paper's constant model only).
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub harmonic: Option<HarmonicSpec>,
+    /// Which controller is built from this spec where a configuration
+    /// chooses (`[controller] kind`; default the OF-MPC, not written out).
+    /// [`design`](Self::design) runs the linear pipeline whatever it says
+    /// (for `Nonlinear` that is the fallback's design): the caller passes
+    /// the formulation, e.g. `kind.formulation()`.
+    #[cfg_attr(
+        feature = "serde",
+        serde(skip_serializing_if = "ControllerKind::is_default")
+    )]
+    pub kind: ControllerKind,
 }
 
 /// Harmonic disturbance states of a design ([`amb_core::harmonic`]): the
@@ -167,6 +225,7 @@ impl Default for OfMpcSpec {
             v: 4e-10,
             form: EstimatorForm::Predictor,
             harmonic: None,
+            kind: ControllerKind::OfMpc,
         }
     }
 }

@@ -42,7 +42,7 @@ fn nonlinear(p: &OneDofParams) -> NonlinearOfMpc<Rk4<OneDofPrediction>> {
     NonlinearOfMpc::from_spec(model(p), &OfMpcSpec::default(), p.nominal_gap, linear(p)).unwrap()
 }
 
-fn linear(p: &OneDofParams) -> Box<dyn Control> {
+fn linear(p: &OneDofParams) -> Box<dyn Control + Send> {
     let design = OfMpcSpec::default()
         .design(
             &p.linear_model().unwrap(),

@@ -55,14 +55,15 @@ impl LoopConfig {
         Ok(Self { plant, controller })
     }
 
-    /// The OF-MPC design of the loop (the pipeline every amb-rig command
+    /// The linear design of the loop (the pipeline every amb-rig command
     /// runs: the nominal model of eq (7), readings beyond the air gap
-    /// rejected).
+    /// rejected) in the formulation of `[controller] kind` (for the
+    /// nonlinear controller: its fallback's OF-MPC).
     pub fn design(&self) -> PyResult<amb::mpc::OfMpcDesign> {
         let p = &self.plant.params;
         let model = p.linear_model().map_err(|e| bad("plant", e))?;
         self.controller
-            .design(&model, p.nominal_gap, amb::mpc::Formulation::OffsetFree)
+            .design(&model, p.nominal_gap, self.controller.kind.formulation())
             .map_err(|e| bad("controller", e))
     }
 }

@@ -1,13 +1,16 @@
 //! `amb.Controller`: the OF-MPC controller of the library's design pipeline
-//! (Kalman predictor, eq 17 targets, the constrained MPC) stepped from
-//! Python, one period per call, with the GIL released and no Rust heap
-//! allocation.
+//! (Kalman predictor, eq 17 targets, the constrained MPC), the plain MPC
+//! or the nonlinear OF-MPC, stepped from Python, one period per call, with
+//! the GIL released and no Rust heap allocation.
 
 use std::sync::{Mutex, PoisonError};
 
+use amb::core::nonlinear::Rk4;
 use amb::estimators::SteadyStateKalman;
-use amb::mpc::OffsetFreeMpc;
+use amb::mpc::nonlinear::NonlinearOfMpc;
+use amb::mpc::{ControllerKind, OffsetFreeMpc};
 use amb::nalgebra::DVector;
+use amb::plants::one_dof::OneDofPrediction;
 use amb_core::traits::{
     Control, EstimatorStatus, MeasurementFault, MpcBackend, SolveOutcome, TargetStatus,
 };
@@ -20,21 +23,27 @@ use pyo3::types::{PyDict, PyString};
 use crate::config::LoopConfig;
 use crate::error::value_err;
 
-/// The controller: Kalman predictor, eq (17) targets, a boxed backend
-/// (`Send`: a step releases the GIL).
+/// The linear controller: Kalman predictor, eq (17) targets, a boxed
+/// backend (`Send`: a step releases the GIL).
 type LoopController = OffsetFreeMpc<SteadyStateKalman, Box<dyn MpcBackend + Send>>;
 
-/// The 1-DOF OF-MPC controller of a configuration.
+/// The 1-DOF controller of a configuration.
 ///
-/// `Controller(config=None, backend="fast")`: `config` is TOML text (the
-/// defaults where it is silent), `backend` `"fast"` (the exact active set)
-/// or `"clarabel"` (interior point, the reference).
+/// `Controller(config=None, backend="fast", kind=None)`: `config` is TOML
+/// text (the defaults where it is silent), `backend` `"fast"` (the exact
+/// active set) or `"clarabel"` (interior point, the reference), `kind`
+/// `"of-mpc"`, `"mpc"` or `"nonlinear"` (default: the config's
+/// `[controller] kind`, itself `"of-mpc"` by default). The nonlinear
+/// OF-MPC (eq 2 in the prediction, an extended Kalman filter, one
+/// real-time iteration a period) runs the fast backend only and has the
+/// OF-MPC of the same config as its fallback.
 #[pyclass(module = "amb._native")]
 pub struct Controller {
     /// A Python object may be shared between threads (PyO3 requires
     /// `Sync`); the controller is `Send`, and `&mut self` reaches it
     /// through `Mutex::get_mut` without locking.
-    inner: Mutex<LoopController>,
+    inner: Mutex<Box<dyn Control + Send>>,
+    kind: ControllerKind,
     r: DVector<f64>,
     y: DVector<f64>,
     u: DVector<f64>,
@@ -114,26 +123,61 @@ fn vector(name: &str, v: Vec<f64>, n: usize) -> PyResult<DVector<f64>> {
 #[pymethods]
 impl Controller {
     #[new]
-    #[pyo3(signature = (config=None, backend="fast"))]
-    fn new(py: Python<'_>, config: Option<&str>, backend: &str) -> PyResult<Self> {
-        let cfg = LoopConfig::from_toml(config)?;
+    #[pyo3(signature = (config=None, backend="fast", kind=None))]
+    fn new(
+        py: Python<'_>,
+        config: Option<&str>,
+        backend: &str,
+        kind: Option<&str>,
+    ) -> PyResult<Self> {
+        let mut cfg = LoopConfig::from_toml(config)?;
         if !matches!(backend, "fast" | "clarabel") {
             return Err(PyValueError::new_err(format!(
                 "backend {backend:?}: expected \"fast\" or \"clarabel\""
             )));
         }
-        let inner = py.detach(|| -> PyResult<LoopController> {
+        if let Some(k) = kind {
+            cfg.controller.kind = match k {
+                "of-mpc" => ControllerKind::OfMpc,
+                "mpc" => ControllerKind::Mpc,
+                "nonlinear" => ControllerKind::Nonlinear,
+                other => {
+                    return Err(PyValueError::new_err(format!(
+                        "kind {other:?}: expected \"of-mpc\", \"mpc\" or \"nonlinear\""
+                    )))
+                }
+            };
+        }
+        let kind = cfg.controller.kind;
+        if kind == ControllerKind::Nonlinear && backend != "fast" {
+            return Err(PyValueError::new_err(
+                "kind \"nonlinear\" runs its own active set: use backend=\"fast\"",
+            ));
+        }
+        let inner = py.detach(|| -> PyResult<Box<dyn Control + Send>> {
             let d = cfg.design()?;
             let backend: Box<dyn MpcBackend + Send> = if backend == "fast" {
                 Box::new(d.mpc.active_set_backend().map_err(value_err)?)
             } else {
                 Box::new(d.mpc.clarabel_backend().map_err(value_err)?)
             };
-            d.controller_with(backend).map_err(value_err)
+            let linear: LoopController = d.controller_with(backend).map_err(value_err)?;
+            if kind != ControllerKind::Nonlinear {
+                return Ok(Box::new(linear));
+            }
+            let p = &cfg.plant.params;
+            let model = OneDofPrediction::new(p, p.bias_current, None)
+                .and_then(|m| Rk4::new(m, cfg.controller.ts, 1))
+                .map_err(value_err)?;
+            let nl =
+                NonlinearOfMpc::from_spec(model, &cfg.controller, p.nominal_gap, Box::new(linear))
+                    .map_err(value_err)?;
+            Ok(Box::new(nl))
         })?;
         let dims = inner.dims();
         Ok(Self {
             inner: Mutex::new(inner),
+            kind,
             r: DVector::zeros(dims.ny),
             y: DVector::zeros(dims.ny),
             u: DVector::zeros(dims.nu),
@@ -212,7 +256,18 @@ impl Controller {
         self.u_max
     }
 
+    /// Which controller this is: "of-mpc", "mpc" or "nonlinear".
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.kind.name()
+    }
+
     fn __repr__(&self) -> String {
-        format!("Controller(ts={} s, u_max={} A)", self.ts, self.u_max)
+        format!(
+            "Controller(kind={}, ts={} s, u_max={} A)",
+            self.kind.name(),
+            self.ts,
+            self.u_max
+        )
     }
 }

@@ -68,8 +68,9 @@ def test_the_bound_binds_and_the_solve_reports_it():
     assert status["iterations"] >= 1
 
 
-def test_step_allocates_nothing_on_the_rust_side():
-    c = amb.Controller()
+@pytest.mark.parametrize("kind", ["of-mpc", "mpc", "nonlinear"])
+def test_step_allocates_nothing_on_the_rust_side(kind):
+    c = amb.Controller(kind=kind)
     for k in range(100):
         c.step(0.0, 1e-6 * math.sin(k))
     before = amb.rust_allocations()
@@ -97,3 +98,71 @@ def test_clarabel_backend_agrees_with_the_active_set():
         u_f, _ = fast.step(0.0, y)
         u_c, _ = ipm.step(0.0, y)
         assert abs(u_f - u_c) < 1e-5 * max(1.0, abs(u_f))
+
+
+def eq2_step(x, u, f, ts, substeps=8):
+    """One period of the rig with eq (2)'s force from Table 1 (both
+    magnets, a coil off when |u| exceeds the bias), by RK4 substeps, the
+    current and the load held: x = [q [m], v [m/s]]."""
+    mu0, n, s, q0, i0 = 4e-7 * math.pi, 142.0, 420e-6, 0.6e-3, 0.5
+    gain = mu0 * n**2 * s / 4.0 * math.cos(math.radians(22.5))
+    m = TABLE_1["m"]
+    i1, i2 = max(i0 + u, 0.0), max(i0 - u, 0.0)
+
+    def rhs(q, v):
+        fm = gain * (i1**2 / (q0 - q) ** 2 - i2**2 / (q0 + q) ** 2)
+        return v, (fm + f) / m
+
+    h = ts / substeps
+    q, v = x
+    for _ in range(substeps):
+        k1 = rhs(q, v)
+        k2 = rhs(q + h / 2 * k1[0], v + h / 2 * k1[1])
+        k3 = rhs(q + h / 2 * k2[0], v + h / 2 * k2[1])
+        k4 = rhs(q + h * k3[0], v + h * k3[1])
+        q += h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        v += h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+    return np.array([q, v])
+
+
+def hold_load(c, force, seconds=0.6):
+    """The closed loop on eq (2) with `force` ramped in over 0.05-0.15 s."""
+    x = np.zeros(2)
+    for k in range(int(seconds / TS)):
+        t = k * TS
+        f = force * min(max((t - 0.05) / 0.1, 0.0), 1.0)
+        u, status = c.step(0.0, x[0])
+        assert abs(u) <= U_MAX + 1e-12
+        x = eq2_step(x, u, f, TS)
+    return x, status
+
+
+def test_nonlinear_kind_holds_20_n_with_a_coil_off():
+    # 20 N needs about 1.5 A, three times the 0.5 A bias: one coil is off.
+    # The nonlinear OF-MPC's load estimate is the load (the issue: >= 99 %)
+    # and the position has no offset; the linear OF-MPC's estimate is the
+    # lumped disturbance of its linear model (the paper's Fig 7 at 20 N:
+    # 82.5 %), far from the load
+    nl = amb.Controller(kind="nonlinear")
+    assert nl.kind == "nonlinear" and "nonlinear" in repr(nl)
+    x, status = hold_load(nl, 20.0)
+    assert not status["fallback_used"]
+    assert abs(x[0]) < 0.1e-6, x
+    assert abs(nl.d_hat[0] / 20.0 - 1.0) < 0.01, nl.d_hat
+    lin = amb.Controller()
+    assert lin.kind == "of-mpc"
+    x, _ = hold_load(lin, 20.0, seconds=1.5)
+    assert abs(x[0]) < 0.1e-6, x
+    assert lin.d_hat[0] / 20.0 < 0.9, lin.d_hat
+
+
+def test_kind_comes_from_the_config_and_is_checked():
+    c = amb.Controller(config='[controller]\nkind = "nonlinear"\n')
+    assert c.kind == "nonlinear"
+    assert amb.Controller(config='[controller]\nkind = "nonlinear"\n', kind="mpc").kind == "mpc"
+    with pytest.raises(ValueError, match="kind"):
+        amb.Controller(kind="linear")
+    with pytest.raises(ValueError, match="backend"):
+        amb.Controller(kind="nonlinear", backend="clarabel")
+    with pytest.raises(ValueError, match="kind"):
+        amb.Controller(config='[controller]\nkind = "quadratic"\n')

@@ -125,7 +125,7 @@ pub fn run(
     let _deadline = Deadline::start(options.budget.seconds);
     let outcome = entry.run_on(
         cfg,
-        options.controller.unwrap_or(ControllerKind::OfMpc),
+        options.controller.unwrap_or(cfg.controller.kind),
         backend,
         options.runtime.unwrap_or_default(),
     )?;
@@ -173,7 +173,7 @@ pub fn reproduce(
     let dir = staged.path();
     let mut outcomes: Vec<(&'static Entry, _)> = Vec::new();
     for entry in registry::entries() {
-        let outcome = entry.run(cfg, ControllerKind::OfMpc, BackendKind::Fast)?;
+        let outcome = entry.run(cfg, cfg.controller.kind, BackendKind::Fast)?;
         outcome.write(entry, &dir.join(entry.name), cfg, false)?;
         if !json {
             emit(&format!("{}\n", outcome.summary()))?;
@@ -220,10 +220,11 @@ pub fn reproduce(
     ))
 }
 
-/// The loop analysis of `cfg`'s OF-MPC design on its plant
-/// ([`amb_analysis::one_dof::analyse`]).
+/// The loop analysis of `cfg`'s linear design on its plant
+/// ([`amb_analysis::one_dof::analyse`]): the `[controller] kind`'s
+/// formulation (for the nonlinear controller, its fallback's OF-MPC).
 pub fn loop_analysis(cfg: &RigConfig) -> Result<amb_analysis::one_dof::AnalysisReport, RigError> {
-    let design = crate::controller::design(cfg, ControllerKind::OfMpc)?;
+    let design = crate::controller::design(cfg, cfg.controller.kind)?;
     Ok(amb_analysis::one_dof::analyse(&cfg.plant, &design)?)
 }
 

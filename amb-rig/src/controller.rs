@@ -7,43 +7,15 @@ use std::collections::BTreeMap;
 
 use amb_core::nonlinear::Rk4;
 use amb_mpc::nonlinear::NonlinearOfMpc;
-use amb_mpc::{DesignArtefact, Formulation, OfMpcDesign, OfMpcSpec, OffsetFreeMpc};
+use amb_mpc::{DesignArtefact, OfMpcDesign, OfMpcSpec, OffsetFreeMpc};
 use amb_plants::one_dof::OneDofPrediction;
 
 use crate::config::RigConfig;
 use crate::error::RigError;
 
-/// Which controller a run uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ControllerKind {
-    /// The offset-free MPC (targets from eq 17, `d_hat` in the prediction).
-    OfMpc,
-    /// The paper's plain MPC of Fig. 5b (targets at the origin, no disturbance).
-    Mpc,
-    /// The nonlinear OF-MPC (Section 6's outlook): eq (2) in the prediction,
-    /// the extended Kalman filter, one real-time iteration a period, the
-    /// OF-MPC beside it as the fallback ([`nonlinear`]).
-    Nonlinear,
-}
-
-impl ControllerKind {
-    /// The library's formulation of the linear design (for the nonlinear
-    /// controller: that of its fallback, the OF-MPC).
-    pub fn formulation(self) -> Formulation {
-        match self {
-            Self::OfMpc | Self::Nonlinear => Formulation::OffsetFree,
-            Self::Mpc => Formulation::Plain,
-        }
-    }
-
-    /// The name used on the command line and in JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Nonlinear => "nonlinear",
-            _ => self.formulation().name(),
-        }
-    }
-}
+/// Which controller a run uses: `--controller`, else `[controller] kind`
+/// (the library's [`amb_mpc::ControllerKind`]).
+pub use amb_mpc::ControllerKind;
 
 /// Which MPC backend a run uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

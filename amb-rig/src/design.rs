@@ -3,17 +3,19 @@
 //! [`controller::design`]), and its text.
 
 use crate::config::RigConfig;
-use crate::controller::{self, ControllerKind};
+use crate::controller;
 use crate::error::RigError;
 
 pub use amb_analysis::design_report::{rows, DesignReport};
 
-/// The OF-MPC design of `cfg` at the sample time `ts` \[s\] (the config's
-/// `controller.ts` for `amb-rig design` without `--ts`) as its report.
+/// The linear design of `cfg` at the sample time `ts` \[s\] (the config's
+/// `controller.ts` for `amb-rig design` without `--ts`) as its report:
+/// that of `[controller] kind` (for the nonlinear controller, its
+/// fallback's OF-MPC).
 pub fn compute(cfg: &RigConfig, ts: f64) -> Result<DesignReport, RigError> {
     let mut cfg = cfg.clone();
     cfg.controller.ts = ts;
-    let d = controller::design(&cfg, ControllerKind::OfMpc)?;
+    let d = controller::design(&cfg, cfg.controller.kind)?;
     Ok(DesignReport::of(&d, cfg.controller.u_max)?)
 }
 

@@ -23,7 +23,12 @@ pub enum Format {
 
 /// Writes the artefact of `cfg` to `out` in `format` (atomically).
 pub fn export(cfg: &RigConfig, format: Format, out: &Path) -> Result<(), RigError> {
-    let a = artefact(cfg, ControllerKind::OfMpc)?;
+    if cfg.controller.kind == ControllerKind::Nonlinear {
+        return Err(RigError::Unsupported(
+            "[controller] kind = \"nonlinear\": the nonlinear OF-MPC is not an exportable design (the embedded run time and the C ABI run the linear OF-MPC); export with kind = \"of-mpc\" or \"mpc\"".into(),
+        ));
+    }
+    let a = artefact(cfg, cfg.controller.kind)?;
     match format {
         Format::Json => crate::io::write_text(out, &serde_json::to_string_pretty(&a)?),
         Format::Rust => crate::io::write_text(out, &a.to_rust()),

@@ -37,7 +37,7 @@ use serde_json::Value;
 
 use crate::budget::{Budget, Deadline};
 use crate::config::{ConfigError, RigConfig};
-use crate::controller::{BackendKind, ControllerKind};
+use crate::controller::BackendKind;
 use crate::entry::Entry;
 use crate::error::RigError;
 
@@ -242,7 +242,7 @@ fn run_scenario(
     });
     let _deadline = Deadline::start(remaining);
     let json = entry
-        .run(&run_cfg, ControllerKind::OfMpc, BackendKind::Fast)
+        .run(&run_cfg, run_cfg.controller.kind, BackendKind::Fast)
         .and_then(|o| o.json(entry))
         .map_err(|e| e.to_string())?;
     Ok(ScenarioMetrics {

@@ -36,7 +36,7 @@ pub struct NonlinearOfMpc<M> {
     estimator: ExtendedKalman<M>,
     target: NonlinearTarget<M>,
     rti: Rti<M>,
-    fallback: Box<dyn Control>,
+    fallback: Box<dyn Control + Send>,
     dims: Dims,
     ts: f64,
     u_last: DVector<f64>,
@@ -53,7 +53,7 @@ impl<M: DiscreteModel + Clone> NonlinearOfMpc<M> {
         mut model: M,
         estimator: KalmanSettings,
         spec: NonlinearMpcSpec,
-        fallback: Box<dyn Control>,
+        fallback: Box<dyn Control + Send>,
     ) -> Result<Self> {
         let dims = model.dims();
         spec.validate(dims)?;
@@ -97,7 +97,7 @@ impl<M: DiscreteModel + Clone> NonlinearOfMpc<M> {
         model: M,
         spec: &OfMpcSpec,
         max_abs_measurement: f64,
-        fallback: Box<dyn Control>,
+        fallback: Box<dyn Control + Send>,
     ) -> Result<Self> {
         let dims = model.dims();
         if spec.w.len() != dims.n_aug() {

@@ -47,8 +47,17 @@ impl NonlinearMpcSpec {
     /// The problem of the linear design's `spec` (its horizon, diagonal
     /// `Q` from `spec.q`, `R = r I`, `|u| <= u_max`) for a model of `dims`,
     /// with an active-set cap of 50 and 2 Newton and 2 Riccati steps a
-    /// period. Errors when `spec.q` does not have `nx` entries.
+    /// period. Errors when `spec.q` does not have `nx` entries or the spec has
+    /// harmonic states (the nonlinear model has the constant disturbance only).
     pub fn from_spec(spec: &OfMpcSpec, dims: Dims) -> Result<Self> {
+        if spec.harmonic.is_some() {
+            return Err(CoreError::InvalidParameter {
+                what: "harmonic disturbance states of the spec, for the nonlinear OF-MPC",
+                value: spec.harmonic.as_ref().map_or(0, |h| h.harmonics.len()) as f64,
+                rule: "the nonlinear OF-MPC models the constant input disturbance of eq (10) only: no harmonic section",
+            }
+            .into());
+        }
         if spec.q.len() != dims.nx {
             return Err(CoreError::InvalidParameter {
                 what: "number of state weights q for the nonlinear model",

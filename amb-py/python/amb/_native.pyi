@@ -50,12 +50,16 @@ def rust_allocations() -> int:
     """Heap allocations of the Rust side so far (a counting allocator)."""
 
 class Controller:
-    """The 1-DOF OF-MPC controller of a configuration.
+    """The 1-DOF controller of a configuration.
 
     ``backend``: ``"fast"`` (exact active set) or ``"clarabel"``.
+    ``kind``: ``"of-mpc"``, ``"mpc"`` or ``"nonlinear"`` (eq 2 in the
+    prediction, an extended Kalman filter, one real-time iteration a
+    period; fast backend only); default the config's ``[controller] kind``.
     """
 
-    def __init__(self, config: Optional[str] = None, backend: str = "fast") -> None: ...
+    def __init__(self, config: Optional[str] = None, backend: str = "fast",
+                 kind: Optional[str] = None) -> None: ...
     def step(self, r: Union[float, npt.ArrayLike],
              y: Union[float, npt.ArrayLike]) -> Tuple[float, dict[str, Any]]:
         """One period: reference and measurement [m] in (floats or arrays
@@ -76,6 +80,9 @@ class Controller:
     @property
     def u_max(self) -> float:
         """Current bound |u| <= u_max [A]."""
+    @property
+    def kind(self) -> str:
+        """``"of-mpc"``, ``"mpc"`` or ``"nonlinear"``."""
 
 def sweep(scenario: str, runs: int, seed: int = 0, config: Optional[str] = None,
           threads: int = 0) -> dict[str, Any]:

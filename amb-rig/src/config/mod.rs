@@ -57,6 +57,9 @@ pub struct RigConfig {
 }
 
 pub(crate) use error::{bad, core_to_config};
+
+/// The comment of `[controller] kind` in `amb-rig config`.
+const KIND_COMMENT: &str = "# \"of-mpc\" (the paper's), \"mpc\" (Fig 5b's plain MPC) or \"nonlinear\" (eq 2, Section 6): the 1-DOF scenarios' controller where --controller is not given (runs that name their own keep it; the rotor's designs are linear); design and analyse show the linear design (the nonlinear one's fallback), export refuses \"nonlinear\"\n";
 pub use error::{ConfigError, MAX_TS};
 
 impl RigConfig {
@@ -97,8 +100,18 @@ impl RigConfig {
                 if !out.ends_with("\n\n") {
                     out.push('\n');
                 }
+                if section == "controller" && self.controller.kind.is_default() {
+                    // the default kind is not serialised: shown here
+                    out.push_str(line);
+                    out.push('\n');
+                    out.push_str(KIND_COMMENT);
+                    out.push_str("kind = \"of-mpc\"\n");
+                    continue;
+                }
             } else if let Some((key, _)) = line.split_once(" = ") {
-                if let Some(l) = crate::limits::find(&section, key) {
+                if section == "controller" && key == "kind" {
+                    out.push_str(KIND_COMMENT);
+                } else if let Some(l) = crate::limits::find(&section, key) {
                     out.push_str(&format!("# {}: {}\n", l.range(), l.why));
                 } else if key == "form" {
                     out.push_str("# \"predictor\" (eq 13, the paper) or \"filter\"\n");
