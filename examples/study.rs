@@ -93,6 +93,7 @@ fn fig3(draw: &Draw) -> Result<StepFigures, Box<dyn std::error::Error>> {
         d_applied: Some(nominal.force_current_factor * I_D),
         rms_window: None,
         tone: None,
+        step: None,
     };
     Ok(StepFigures(evaluate(&samples, &level, 0.0)))
 }

@@ -2,7 +2,9 @@
 //! disturbance): settling time into the 5 um band (the paper's "null
 //! offset" time of Fig. 3), the steady offset and the mean disturbance
 //! estimate over the level's last 0.2 s (Figs 5, 7), the noise RMS of the
-//! measurement and of the estimate (Section 4.2), the largest command.
+//! measurement and of the estimate (Section 4.2), the largest command;
+//! for a level that starts with a reference step, its overshoot and its
+//! settling into 2 % of the step.
 
 /// One controller period of a 1-DOF trace (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,7 +52,22 @@ pub struct LevelSpec {
     /// A periodic disturbance whose amplitude in the displacement and the
     /// command to measure, if any.
     pub tone: Option<ToneSpec>,
+    /// The reference step the level starts with, if any (its overshoot
+    /// and 2 % settling are measured).
+    pub step: Option<ReferenceStep>,
 }
+
+/// A step of the reference from `from` to `to` \[m\] at a level's start.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceStep {
+    /// The reference before the step \[m\].
+    pub from: f64,
+    /// The reference after it \[m\] (the level's reference).
+    pub to: f64,
+}
+
+/// The settling band of a reference step: 2 % of its size.
+pub const STEP_SETTLING_FRACTION: f64 = 0.02;
 
 /// A tone to measure: its frequency and the window of the fit (long
 /// windows average the sensor noise at that frequency away, as `1 /
@@ -98,6 +115,16 @@ pub struct LevelMetrics {
     /// Amplitude of that component in the control current \[A\].
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub tone_current_a: Option<f64>,
+    /// Overshoot of the level's reference step, `max (q - to) sign(to -
+    /// from) / |to - from|` over the level, at least 0 \[-\] (0.1: 10 %).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub overshoot: Option<f64>,
+    /// For a level with a reference step (`Some`): the time from the step
+    /// until `q` stays within 2 % of the step of `to` \[s\], `None` (JSON
+    /// `null`) if it never does within the level (or the level was cut
+    /// short). `None` (absent in JSON) for a level without a step.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub step_settling_time_s: Option<Option<f64>>,
 }
 
 /// Settling band \[m\].
@@ -150,15 +177,30 @@ pub fn evaluate(samples: &[Sample], level: &LevelSpec, r: f64) -> LevelMetrics {
     let complete = inside
         .last()
         .is_some_and(|s| s.t >= level.end - 1.5 * dt - 1e-12);
-    let settling_time_s = if complete {
-        let last_out = inside.iter().rposition(|s| (s.q - r).abs() > SETTLING_BAND);
-        match last_out {
+    let settled_within = |band: f64| {
+        if !complete {
+            return None;
+        }
+        match inside.iter().rposition(|s| (s.q - r).abs() > band) {
             None => Some(0.0),
             Some(i) if i + 1 < inside.len() => Some(inside[i + 1].t - level.start),
             Some(_) => None,
         }
-    } else {
-        None
+    };
+    let settling_time_s = settled_within(SETTLING_BAND);
+    let (overshoot, step_settling_time_s) = match level.step {
+        Some(step) if step.to != step.from => {
+            let size = step.to - step.from;
+            let worst = inside
+                .iter()
+                .map(|s| (s.q - step.to) * size.signum() / size.abs())
+                .fold(0.0_f64, f64::max);
+            (
+                (!inside.is_empty()).then_some(worst),
+                Some(settled_within(STEP_SETTLING_FRACTION * size.abs())),
+            )
+        }
+        _ => (None, None),
     };
     let d_hat_n = mean(steady.iter().map(|s| s.d_hat));
     let (rms_measured_m, rms_estimated_m) = match level.rms_window {
@@ -187,5 +229,7 @@ pub fn evaluate(samples: &[Sample], level: &LevelSpec, r: f64) -> LevelMetrics {
         steady_control_current_a: mean(steady.iter().map(|s| s.u + s.i_d)),
         tone_displacement_m: tone(samples, level.tone, |s| s.q),
         tone_current_a: tone(samples, level.tone, |s| s.u),
+        overshoot,
+        step_settling_time_s,
     }
 }

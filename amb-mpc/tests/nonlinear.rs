@@ -8,7 +8,9 @@
 //!   to within 1 % with no offset, where the linear OF-MPC's estimate falls
 //!   short (printed beside);
 //! * a period allocates nothing, and a NaN measurement keeps the inputs
-//!   finite.
+//!   finite;
+//! * a landing step to 50 um above the backup bearing needs a longer
+//!   horizon than the paper's, a landing ramp does not.
 
 use amb_core::alloc_count::{allocations, CountingAllocator};
 use amb_core::nonlinear::{DiscreteModel, Rk4};
@@ -275,4 +277,81 @@ fn a_period_allocates_nothing_and_survives_nan() {
     let st = nl.step(&r, &DVector::from_element(1, f64::NAN), &mut u);
     assert!(st.measurement_rejected());
     assert!(u.iter().all(|v| v.is_finite() && v.abs() <= 5.0));
+}
+
+/// The deepest excursion \[m\] of the state-feedback nonlinear MPC (exact
+/// state, no load, `iterations` RTI iterations a period, horizon
+/// `horizon`) on the rig's eq (2) (RK4 in 20 substeps a period) when the
+/// reference goes from 0 to `to` \[m\] at `speed` \[m/s\] (`None`: a step),
+/// over 0.2 s; stops at the backup bearing (`-clearance`).
+fn excursion(horizon: usize, iterations: usize, to: f64, speed: Option<f64>) -> f64 {
+    let p = OneDofParams::default();
+    let clearance = OneDofConfig::default().clearance;
+    let s = OfMpcSpec {
+        horizon,
+        ..OfMpcSpec::default()
+    };
+    let mut m = model(&p);
+    let mut plant = Rk4::new(
+        OneDofPrediction::new(&p, p.bias_current, None).unwrap(),
+        s.ts,
+        20,
+    )
+    .unwrap();
+    let spec = NonlinearMpcSpec::from_spec(&s, m.dims()).unwrap();
+    let (z2, z1) = (DVector::zeros(2), DVector::zeros(1));
+    let lin = m.linearise(&z2, &z1, &z1).unwrap();
+    let ss = lin.state_space();
+    let p0 = amb_core::riccati::solve_dare(ss.a(), ss.b(), &spec.q, &spec.r)
+        .unwrap()
+        .p;
+    let (lo, hi) = (spec.u_min.clone(), spec.u_max.clone());
+    let mut rti = Rti::new(m.clone(), spec, &p0, &z1).unwrap();
+    let mut target = NonlinearTarget::new(m, 2, &z2, &z1);
+    let (mut x, mut next, d) = (DVector::zeros(2), DVector::zeros(2), DVector::zeros(1));
+    let mut deepest: f64 = 0.0;
+    for k in 0..1000 {
+        let t = k as f64 * s.ts;
+        let r = match speed {
+            Some(v) => (-v * t).max(to),
+            None => to,
+        };
+        let _ = target.solve(&DVector::from_element(1, r), &d, &lo, &hi);
+        rti.shift();
+        for _ in 0..iterations {
+            let _ = rti.iterate(&x, &d, target.x(), target.u());
+        }
+        let u = DVector::from_element(1, rti.inputs()[0]);
+        plant.step(&x, &u, &d, &mut next, None);
+        x.copy_from(&next);
+        deepest = deepest.min(x[0]);
+        if x[0] <= -clearance {
+            break;
+        }
+    }
+    deepest
+}
+
+/// Why `large-stroke` lands along a ramp: a reference *step* to 50 um
+/// above the backup bearing overshoots into the bearing with the paper's
+/// N = 12 (2.4 ms), even with the RTI iterated to convergence, because
+/// braking beyond the bias turns the near coil off and loses most of the
+/// gain (at q = -450 um about 86 %, from eq (2)), which neither the short
+/// horizon nor the terminal cost of the target's linearisation sees; a
+/// horizon of N = 50 (10 ms) sees it and lands; with N = 12 a 5 mm/s ramp
+/// lands with less than 5 um overshoot.
+#[test]
+fn a_landing_step_needs_the_long_horizon_a_ramp_does_not() {
+    let (to, clearance) = (-450e-6, OneDofConfig::default().clearance);
+    for iterations in [1, 5] {
+        let deepest = excursion(12, iterations, to, None);
+        assert!(deepest <= -clearance, "N = 12, {iterations} it: {deepest}");
+    }
+    let long = excursion(50, 1, to, None);
+    assert!(
+        long > -clearance && long > to - 0.1 * to.abs(),
+        "N = 50: {long}"
+    );
+    let ramp = excursion(12, 1, to, Some(5e-3));
+    assert!(ramp > to - 5e-6, "N = 12, ramp: {ramp}");
 }

@@ -22,7 +22,7 @@
 use std::fmt::Write;
 
 use crate::config::RigConfig;
-use crate::controller::BackendKind;
+use crate::controller::{BackendKind, ControllerKind};
 use crate::entry::{Entry, Kind};
 use crate::error::RigError;
 
@@ -43,6 +43,18 @@ mod unit {
     /// Per cubed decision variable of one Clarabel solve \[s\] (about 20
     /// iterations of a dense factorisation).
     pub const CLARABEL_N3: f64 = 10e-9;
+    /// Fixed cost of one nonlinear OF-MPC period (EKF, Newton target, the
+    /// linear fallback beside it) \[s\] (`BENCHMARKS.md`: about 3 us of
+    /// its 7 us at N = 12).
+    pub const NONLINEAR_PERIOD: f64 = 3e-6;
+    /// Per horizon step of a nonlinear period (one RK4 step with its
+    /// sensitivities in the rollout) \[s\].
+    pub const NONLINEAR_STEP: f64 = 150e-9;
+    /// Per squared decision variable of a nonlinear period (condensing) \[s\].
+    pub const NONLINEAR_N2: f64 = 10e-9;
+    /// Per cubed decision variable of a nonlinear period (the Cholesky
+    /// factor of the period's Hessian) \[s\].
+    pub const NONLINEAR_N3: f64 = 0.2e-9;
     /// Fixed cost of one design (Riccati, Kalman, targets) \[s\].
     pub const DESIGN: f64 = 2e-3;
     /// Per cubed decision variable of one design (condensing, factors) \[s\].
@@ -185,8 +197,13 @@ fn design_terms(e: &mut Estimate, what: &str, designs: f64, n: f64) {
     );
 }
 
-/// One 1-DOF closed-loop run of `duration` \[s\].
-fn one_dof_run(cfg: &RigConfig, duration: f64, backend: BackendKind) -> Estimate {
+/// One 1-DOF closed-loop run of `duration` \[s\] with controller `kind`.
+fn one_dof_run(
+    cfg: &RigConfig,
+    duration: f64,
+    backend: BackendKind,
+    kind: ControllerKind,
+) -> Estimate {
     let mut e = Estimate::default();
     let ts = cfg.controller.ts;
     let periods = (duration / ts).ceil();
@@ -198,15 +215,24 @@ fn one_dof_run(cfg: &RigConfig, duration: f64, backend: BackendKind) -> Estimate
         0.0,
     );
     let n = decision_variables(cfg, 1);
-    let per_period = match backend {
-        BackendKind::Fast => unit::PERIOD + unit::PERIOD_N2 * n * n,
-        BackendKind::Clarabel => unit::CLARABEL + unit::CLARABEL_N3 * n.powi(3),
+    let per_period = match (kind, backend) {
+        (ControllerKind::Nonlinear, _) => {
+            unit::NONLINEAR_PERIOD
+                + unit::NONLINEAR_STEP * n
+                + unit::NONLINEAR_N2 * n * n
+                + unit::NONLINEAR_N3 * n.powi(3)
+        }
+        (_, BackendKind::Fast) => unit::PERIOD + unit::PERIOD_N2 * n * n,
+        (_, BackendKind::Clarabel) => unit::CLARABEL + unit::CLARABEL_N3 * n.powi(3),
     };
     e.add(
         format!("{periods:.2e} controller periods"),
-        match backend {
-            BackendKind::Fast => "controller.ts, controller.horizon",
-            BackendKind::Clarabel => "controller.ts, controller.horizon, --backend clarabel",
+        match (kind, backend) {
+            (ControllerKind::Nonlinear, _) => {
+                "controller.ts, controller.horizon, the nonlinear controller"
+            }
+            (_, BackendKind::Fast) => "controller.ts, controller.horizon",
+            (_, BackendKind::Clarabel) => "controller.ts, controller.horizon, --backend clarabel",
         },
         periods * per_period,
         periods * unit::ONE_DOF_SAMPLE,
@@ -250,22 +276,30 @@ fn rotor_run(cfg: &RigConfig, duration: f64, rpm: f64) -> Estimate {
     e
 }
 
-/// The cost of running `entry` on `cfg` with `backend`.
+/// The cost of running `entry` on `cfg` with controller `kind` (where a
+/// run does not name its own) and `backend`.
 pub fn estimate(
     cfg: &RigConfig,
     entry: &Entry,
+    kind: ControllerKind,
     backend: BackendKind,
 ) -> Result<Estimate, RigError> {
     let mut e = Estimate::default();
     match entry.kind {
         Kind::Paper(p) => {
             for run in (p.build)(cfg)?.runs {
-                e.extend(one_dof_run(cfg, run.duration, backend));
+                let k = run.controller.unwrap_or(kind);
+                e.extend(one_dof_run(cfg, run.duration, backend, k));
             }
         }
         Kind::Faults => {
             for _ in 0..crate::faults::CASES {
-                e.extend(one_dof_run(cfg, crate::faults::DURATION, BackendKind::Fast));
+                e.extend(one_dof_run(
+                    cfg,
+                    crate::faults::DURATION,
+                    BackendKind::Fast,
+                    ControllerKind::OfMpc,
+                ));
             }
         }
         Kind::Tables => design_terms(&mut e, "Table 2-3", 2.0, decision_variables(cfg, 1)),

@@ -121,7 +121,13 @@ pub fn run(
         }
     }
     let backend = options.backend.unwrap_or(BackendKind::Fast);
-    budget::estimate(cfg, entry, backend)?.check(&options.budget)?;
+    budget::estimate(
+        cfg,
+        entry,
+        options.controller.unwrap_or(cfg.controller.kind),
+        backend,
+    )?
+    .check(&options.budget)?;
     let _deadline = Deadline::start(options.budget.seconds);
     let outcome = entry.run_on(
         cfg,
@@ -165,7 +171,7 @@ pub fn reproduce(
     let mut cost = budget::Estimate::default();
     for entry in registry::entries() {
         cost.terms
-            .extend(budget::estimate(cfg, entry, BackendKind::Fast)?.terms);
+            .extend(budget::estimate(cfg, entry, cfg.controller.kind, BackendKind::Fast)?.terms);
     }
     cost.check(budget)?;
     let _deadline = Deadline::start(budget.seconds);

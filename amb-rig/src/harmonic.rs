@@ -38,7 +38,8 @@ fn run(label: &str, design: OfMpcSpec) -> Result<RunSpec, RigError> {
         label: label.into(),
         controller: None,
         duration: DURATION,
-        reference: 0.0,
+        reference: Schedule::constant(0.0),
+        starts_landed: false,
         disturbance_current: Schedule::default(),
         external_force: Schedule::constant(0.0).with_tones(vec![Tone {
             start: START,
@@ -58,6 +59,7 @@ fn run(label: &str, design: OfMpcSpec) -> Result<RunSpec, RigError> {
                 f_hz: LOAD_HZ,
                 window: (FIT_FROM, DURATION),
             }),
+            step: None,
         }],
         bias_scheduled: false,
         design: Some(design),

@@ -52,7 +52,8 @@ pub fn scenario(cfg: &RigConfig) -> Result<Scenario, RigError> {
         label: "stepped sine".into(),
         controller: None,
         duration,
-        reference: 0.0,
+        reference: Schedule::constant(0.0),
+        starts_landed: false,
         disturbance_current: Schedule::constant(0.0).with_tones(tones)?,
         external_force: Schedule::steps(0.0, switches)?,
         bias: None,
@@ -67,6 +68,7 @@ pub fn scenario(cfg: &RigConfig) -> Result<Scenario, RigError> {
                 d_applied: None,
                 rms_window: None,
                 tone: None,
+                step: None,
             })
             .collect(),
         bias_scheduled: false,

@@ -64,6 +64,7 @@ pub mod faults;
 pub mod harmonic;
 pub mod ident;
 pub mod io;
+pub mod large_stroke;
 pub mod limits;
 pub mod metrics;
 pub mod nonlinear;

@@ -2,5 +2,5 @@
 //! [`amb_analysis::levels`].
 
 pub use amb_analysis::levels::{
-    evaluate, LevelMetrics, LevelSpec, ToneSpec, SETTLING_BAND, STEADY_WINDOW,
+    evaluate, LevelMetrics, LevelSpec, ReferenceStep, ToneSpec, SETTLING_BAND, STEADY_WINDOW,
 };

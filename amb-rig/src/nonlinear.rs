@@ -1,7 +1,8 @@
 //! The nonlinear OF-MPC on the 1-DOF rig (the paper's Section 6 outlook,
 //! [`amb_mpc::nonlinear`]): `fig7-nl`, Fig 7's load staircase run by the
-//! paper's OF-MPC and by the nonlinear one side by side, and `low-bias`,
-//! the same staircase on the rig biased at 0.15 A and 0.10 A.
+//! paper's OF-MPC and by the nonlinear one side by side, `low-bias`, the
+//! same staircase on the rig biased at 0.15 A and 0.10 A, and `fig3-nl`
+//! and `fig5-nl`, Figs 3 and 5 with both controllers.
 
 use std::fmt::Write;
 
@@ -11,7 +12,7 @@ use crate::config::RigConfig;
 use crate::controller::ControllerKind;
 use crate::entry::{Entry, Kind, PaperEntry};
 use crate::error::RigError;
-use crate::paper::load_staircase;
+use crate::paper::{bias_staircase_run, disturbance_current_run, load_staircase};
 use crate::scenario::{PlotLayout, Scenario};
 use crate::simulate::ScenarioReport;
 
@@ -37,6 +38,76 @@ fn fig7_nl(_cfg: &RigConfig) -> Result<Scenario, RigError> {
         plot: PlotLayout::LoadStaircase,
         overlay: None,
     })
+}
+
+/// Fig 3 (a 0.25 A disturbance-current step, noise-free and noisy) with
+/// each controller.
+fn fig3_nl(cfg: &RigConfig) -> Result<Scenario, RigError> {
+    let mut runs = Vec::new();
+    for &(name, kind) in &RUNS {
+        for (noise, duration) in [(false, 0.6), (true, 1.6)] {
+            let label = format!("{name} {}", if noise { "noisy" } else { "noise-free" });
+            let mut run = disturbance_current_run(&label, cfg, 0.25, duration, noise)?;
+            run.controller = Some(kind);
+            runs.push(run);
+        }
+    }
+    Ok(Scenario {
+        name: "fig3-nl",
+        description: ENTRIES[2].description,
+        runs,
+        plot: PlotLayout::Disturbance,
+        overlay: None,
+    })
+}
+
+/// Fig 5's bias staircase (the plant's bias 0.3-0.7 A, the designs at
+/// 0.5 A, a constant load) with each controller.
+fn fig5_nl(cfg: &RigConfig) -> Result<Scenario, RigError> {
+    let runs = RUNS
+        .iter()
+        .map(|&(name, kind)| bias_staircase_run(cfg, name, kind, false))
+        .collect::<Result<Vec<_>, RigError>>()?;
+    Ok(Scenario {
+        name: "fig5-nl",
+        description: ENTRIES[3].description,
+        runs,
+        plot: PlotLayout::BiasSweep,
+        overlay: None,
+    })
+}
+
+fn fig3_nl_claims(_cfg: &RigConfig, r: &ScenarioReport) -> String {
+    let find = |label: &str| r.levels.iter().find(|l| l.label == label);
+    let mut s = String::new();
+    for &(name, _) in &RUNS {
+        let nf = find(&format!("i_d = 0.25 A ({name} noise-free)"));
+        let noisy = find(&format!("i_d = 0.25 A ({name} noisy)"));
+        let _ = writeln!(
+            s,
+            "| fig3-nl: {name}: null offset after the 0.25 A step, d_hat / (k_i i_d), RMS sensor vs estimate | about 0.06 s, consistent, 1.12 vs 0.79 um (the paper's OF-MPC) | {} s, {}, {} vs {} um |",
+            nf.and_then(|l| l.settling_time_s).map_or("-".into(), |v| format!("{v:.3}")),
+            nf.and_then(|l| l.estimation_ratio).map_or("-".into(), |v| format!("{v:.4}")),
+            noisy.and_then(|l| l.rms_measured_m).map_or("-".into(), |v| format!("{:.2}", v * 1e6)),
+            noisy.and_then(|l| l.rms_estimated_m).map_or("-".into(), |v| format!("{:.2}", v * 1e6)),
+        );
+    }
+    s
+}
+
+fn fig5_nl_claims(_cfg: &RigConfig, r: &ScenarioReport) -> String {
+    let worst = |prefix: &str| {
+        r.levels
+            .iter()
+            .filter(|l| l.label.starts_with(prefix))
+            .filter_map(|l| l.steady_offset_m.map(f64::abs))
+            .fold(0.0, f64::max)
+    };
+    format!(
+        "| fig5-nl: largest offset over the plant's bias 0.3-0.7 A (designs at 0.5 A), nonlinear / linear OF-MPC | compensated (the paper's OF-MPC) | {:.3} / {:.3} um |\n",
+        worst("nonlinear:") * 1e6,
+        worst("of-mpc:") * 1e6
+    )
 }
 
 /// Plant biases of `low-bias` \[A\] (the paper's rig: 0.5 A).
@@ -155,7 +226,7 @@ fn claims(_cfg: &RigConfig, r: &ScenarioReport) -> String {
 }
 
 /// The nonlinear controller's scenarios of the 1-DOF rig.
-pub const ENTRIES: [Entry; 2] = [
+pub const ENTRIES: [Entry; 4] = [
     Entry {
         name: "fig7-nl",
         description: "Fig 7's load staircase (2-20 N) run by the paper's OF-MPC and by the nonlinear OF-MPC (eq 2 in the prediction, extended Kalman filter, one real-time iteration a period): load estimate and offset at every level",
@@ -171,6 +242,24 @@ pub const ENTRIES: [Entry; 2] = [
         kind: Kind::Paper(PaperEntry {
             build: low_bias,
             claims: low_bias_claims,
+            notes: None,
+        }),
+    },
+    Entry {
+        name: "fig3-nl",
+        description: "Fig 3's 0.25 A disturbance-current step (noise-free and noisy) run by the paper's OF-MPC and by the nonlinear OF-MPC: null-offset time, force estimate, noise RMS",
+        kind: Kind::Paper(PaperEntry {
+            build: fig3_nl,
+            claims: fig3_nl_claims,
+            notes: None,
+        }),
+    },
+    Entry {
+        name: "fig5-nl",
+        description: "Fig 5's bias staircase (plant bias 0.3-0.7 A, designs at 0.5 A, a constant load) run by the paper's OF-MPC and by the nonlinear OF-MPC: the offset at every bias",
+        kind: Kind::Paper(PaperEntry {
+            build: fig5_nl,
+            claims: fig5_nl_claims,
             notes: None,
         }),
     },

@@ -16,12 +16,15 @@ use crate::metrics::{LevelMetrics, LevelSpec};
 use crate::scenario::{Overlay, PlotLayout, RunSpec, Scenario};
 use crate::simulate::ScenarioReport;
 
-fn base(label: &str, duration: f64) -> RunSpec {
+/// A run of `duration` \[s\] with the reference at 0, no schedules, the sensor
+/// noise on and no levels.
+pub(crate) fn base(label: &str, duration: f64) -> RunSpec {
     RunSpec {
         label: label.into(),
         controller: None,
         duration,
-        reference: 0.0,
+        reference: Schedule::constant(0.0),
+        starts_landed: false,
         disturbance_current: Schedule::default(),
         external_force: Schedule::default(),
         bias: None,
@@ -33,7 +36,9 @@ fn base(label: &str, duration: f64) -> RunSpec {
     }
 }
 
-fn disturbance_current_run(
+/// Fig 3's run: a disturbance-current step of `i_d` \[A\] at 0.1 s, levels
+/// before and after (labelled with `label`).
+pub(crate) fn disturbance_current_run(
     label: &str,
     cfg: &RigConfig,
     i_d: f64,
@@ -52,6 +57,7 @@ fn disturbance_current_run(
             d_applied: None,
             rms_window: None,
             tone: None,
+            step: None,
         },
         LevelSpec {
             label: format!("i_d = {i_d} A ({label})"),
@@ -61,6 +67,7 @@ fn disturbance_current_run(
             d_applied: Some(k_i * i_d),
             rms_window: (noise && duration >= 1.6).then_some((0.6, 1.6)),
             tone: None,
+            step: None,
         },
     ];
     Ok(run)
@@ -121,7 +128,7 @@ fn fig4(cfg: &RigConfig) -> Result<Scenario, RigError> {
 
 /// The bias staircase of Fig. 5: 0.3 to 0.7 A in steps of 0.1 A every
 /// 0.5 s, the constant `scenarios.fig5_external_force`, one level per bias.
-fn bias_staircase_run(
+pub(crate) fn bias_staircase_run(
     cfg: &RigConfig,
     label: &str,
     kind: ControllerKind,
@@ -149,6 +156,7 @@ fn bias_staircase_run(
             d_applied: None,
             rms_window: None,
             tone: None,
+            step: None,
         })
         .collect();
     Ok(run)
@@ -232,6 +240,7 @@ pub(crate) fn load_staircase(label: &str, prefix: Option<&str>) -> Result<RunSpe
         d_applied: None,
         rms_window: None,
         tone: None,
+        step: None,
     });
     for (k, &f) in loads.iter().enumerate() {
         run.levels.push(LevelSpec {
@@ -241,6 +250,7 @@ pub(crate) fn load_staircase(label: &str, prefix: Option<&str>) -> Result<RunSpe
             d_applied: Some(f),
             rms_window: None,
             tone: None,
+            step: None,
         });
     }
     Ok(run)

@@ -65,10 +65,11 @@ const DESIGN_ENTRIES: [Entry; 2] = [
 ];
 
 /// Every scenario, in report order.
-pub static ALL: [&[Entry]; 6] = [
+pub static ALL: [&[Entry]; 7] = [
     &crate::paper::ENTRIES,
     &crate::harmonic::ENTRIES,
     &crate::nonlinear::ENTRIES,
+    &crate::large_stroke::ENTRIES,
     &DESIGN_ENTRIES,
     &crate::rotor::scenarios::ENTRIES,
     &crate::ident::ENTRIES,

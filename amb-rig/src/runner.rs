@@ -6,6 +6,7 @@
 use amb_core::closed_loop::{self, Observer, Period};
 use amb_core::traits::{Control, Plant, PlantStatus};
 use amb_plants::one_dof::{OneDofAmb, OneDofConfig};
+use amb_plants::Schedule;
 use nalgebra::DVector;
 
 use crate::error::RigError;
@@ -28,10 +29,26 @@ pub struct RunResult {
     pub real_time_factor: f64,
 }
 
+/// What drives a run besides the plant's own schedules.
+#[derive(Debug, Clone, Copy)]
+pub struct Drive<'a> {
+    /// The reference \[m\] over time, read at the start of each period.
+    pub reference: &'a Schedule,
+    /// Tell the controller the plant's bias current \[A\] before each
+    /// period (a bias-scheduled bank, [`crate::controller::bias_scheduled`]).
+    pub schedule_on_bias: bool,
+    /// The run starts landed on a backup bearing: the controller's
+    /// estimate is set to that state at rest (no load), and contacts until
+    /// the rotor first leaves the bearing are not a touchdown.
+    pub starts_landed: bool,
+}
+
 /// Records the run; a touchdown ends it.
 struct Recorder {
-    reference: f64,
+    reference: Schedule,
     schedule_on_bias: bool,
+    /// Still resting on the backup bearing it started on.
+    landed: bool,
     samples: Vec<Sample>,
     solve_times_ns: Vec<f64>,
     touchdown_at: Option<f64>,
@@ -42,7 +59,7 @@ struct Recorder {
 
 impl Observer<OneDofAmb> for Recorder {
     fn reference(&mut self, plant: &OneDofAmb, r: &mut DVector<f64>) -> Option<f64> {
-        r[0] = self.reference;
+        r[0] = self.reference.at(plant.time());
         self.schedule_on_bias.then(|| plant.state().bias_current)
     }
 
@@ -68,6 +85,13 @@ impl Observer<OneDofAmb> for Recorder {
     }
 
     fn stepped(&mut self, plant: &OneDofAmb, status: PlantStatus) -> bool {
+        if self.landed {
+            if status.touchdown {
+                // resting where it started: not a touchdown
+                return !(status.diverged || self.watch.expired(plant.time()));
+            }
+            self.landed = false;
+        }
         if status.touchdown {
             self.touchdown_at = Some(plant.time());
             self.events.touchdown(plant.time());
@@ -104,26 +128,44 @@ pub fn run_named<C: Control + ?Sized>(
     duration: f64,
     r: f64,
 ) -> Result<RunResult, RigError> {
-    run_scheduled(label, controller, plant_cfg, ts, duration, r, false)
+    run_scheduled(
+        label,
+        controller,
+        plant_cfg,
+        ts,
+        duration,
+        &Drive {
+            reference: &Schedule::constant(r),
+            schedule_on_bias: false,
+            starts_landed: false,
+        },
+    )
 }
 
-/// [`run_named`], telling the controller the plant's bias current \[A\]
-/// before each period when `schedule_on_bias` (a bias-scheduled bank,
-/// [`crate::controller::bias_scheduled`]).
+/// [`run_named`] driven by `drive`: the reference over time, the bias
+/// told to a scheduled controller, a start on the backup bearing.
 pub fn run_scheduled<C: Control + ?Sized>(
     label: &str,
     controller: &mut C,
     plant_cfg: OneDofConfig,
     ts: f64,
     duration: f64,
-    r: f64,
-    schedule_on_bias: bool,
+    drive: &Drive<'_>,
 ) -> Result<RunResult, RigError> {
+    let q0 = plant_cfg.initial_displacement;
     let mut plant = OneDofAmb::new(plant_cfg)?;
+    if drive.starts_landed {
+        // a landed start is a known state: at rest on the bearing
+        let dims = controller.dims();
+        let mut x_hat = DVector::zeros(dims.nx);
+        x_hat[0] = q0;
+        controller.reset(&x_hat, &DVector::zeros(dims.nd))?;
+    }
     let steps = (duration / ts).round() as usize;
     let mut rec = Recorder {
-        reference: r,
-        schedule_on_bias,
+        reference: drive.reference.clone(),
+        schedule_on_bias: drive.schedule_on_bias,
+        landed: drive.starts_landed,
         samples: Vec::with_capacity(steps),
         solve_times_ns: Vec::with_capacity(steps),
         touchdown_at: None,

@@ -17,8 +17,13 @@ pub struct RunSpec {
     pub controller: Option<ControllerKind>,
     /// Duration \[s\].
     pub duration: f64,
-    /// Reference \[m\].
-    pub reference: f64,
+    /// Reference \[m\] over time (constant in the paper's scenarios).
+    pub reference: Schedule,
+    /// The rotor starts at rest on the `-q` backup bearing (at `q =
+    /// -clearance`) instead of the configuration's `[plant]
+    /// initial_displacement`: its contacts until it first lifts off are
+    /// the landed state, not a touchdown.
+    pub starts_landed: bool,
     /// Disturbance current schedule \[A\].
     pub disturbance_current: Schedule,
     /// External force schedule \[N\].

@@ -6,7 +6,7 @@ use crate::config::RigConfig;
 use crate::controller::{self, BackendKind, ControllerKind, Runtime};
 use crate::error::RigError;
 use crate::metrics::{evaluate, LevelMetrics};
-use crate::runner::{run_scheduled, RunResult};
+use crate::runner::{run_scheduled, Drive, RunResult};
 use crate::scenario::{RunSpec, Scenario};
 
 /// Solve-time statistics \[us\].
@@ -122,14 +122,21 @@ pub fn simulate_on(
         if !spec.noise {
             plant.sensor.noise_rms = 0.0;
         }
+        if spec.starts_landed {
+            // on the stop (validation wants it strictly inside: 0.5 pm)
+            plant.initial_displacement = -plant.clearance * (1.0 - 1e-9);
+        }
         let result = run_scheduled(
             &format!("{}/{}", scenario.name, spec.label),
             &mut ctl,
             plant,
             cfg.controller.ts,
             spec.duration,
-            spec.reference,
-            spec.bias_scheduled,
+            &Drive {
+                reference: &spec.reference,
+                schedule_on_bias: spec.bias_scheduled,
+                starts_landed: spec.starts_landed,
+            },
         )?;
         let simulated = result.samples.len() as f64 * cfg.controller.ts;
         sim_time += simulated;
@@ -144,7 +151,12 @@ pub fn simulate_on(
         let metrics = spec
             .levels
             .iter()
-            .map(|l| evaluate(&result.samples, l, spec.reference))
+            // a level's reference: where its move goes, else the
+            // reference at its start
+            .map(|l| {
+                let r = l.step.map_or_else(|| spec.reference.at(l.start), |s| s.to);
+                evaluate(&result.samples, l, r)
+            })
             .collect();
         finished.push(FinishedRun {
             spec: spec.clone(),

@@ -380,7 +380,7 @@ pub fn sweep(
 ) -> Result<SweepReport, RigError> {
     let study = study(cfg, runs, seed)?;
     let workers = Study::threads(threads)?;
-    let mut estimate = crate::budget::estimate(cfg, entry, BackendKind::Fast)?;
+    let mut estimate = crate::budget::estimate(cfg, entry, cfg.controller.kind, BackendKind::Fast)?;
     for t in &mut estimate.terms {
         t.seconds *= runs as f64 / workers.min(runs) as f64;
         t.bytes *= workers.min(runs) as f64;

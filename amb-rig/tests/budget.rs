@@ -16,7 +16,10 @@ use proptest::test_runner::{Config, RngSeed};
 fn refusal(toml: &str, scenario: &str, backend: BackendKind, budget: Budget) -> String {
     let cfg = RigConfig::from_toml(toml).unwrap();
     let e = registry::find(scenario).unwrap();
-    match estimate(&cfg, e, backend).unwrap().check(&budget) {
+    match estimate(&cfg, e, ControllerKind::OfMpc, backend)
+        .unwrap()
+        .check(&budget)
+    {
         Err(RigError::Budget(m)) => m,
         other => panic!("{toml} {scenario}: {other:?}"),
     }
@@ -69,7 +72,11 @@ fn expensive_configurations_are_refused_before_they_start_naming_the_keys() {
 fn the_default_reproduction_is_far_inside_the_budget() {
     let cfg = RigConfig::default();
     let total: f64 = registry::entries()
-        .map(|e| estimate(&cfg, e, BackendKind::Fast).unwrap().seconds())
+        .map(|e| {
+            estimate(&cfg, e, ControllerKind::OfMpc, BackendKind::Fast)
+                .unwrap()
+                .seconds()
+        })
         .sum();
     // the whole reproduction takes about three seconds here
     assert!(total < 30.0, "{total} s");
@@ -111,10 +118,16 @@ fn calibrate() {
             "rotor-runup",
         ),
         ("[rotor.plant]\nsolver_iterations = 64\n", "rotor-load"),
+        ("", "fig7-nl"),
+        ("", "large-stroke"),
+        ("[controller]\nhorizon = 60\n", "fig7-nl"),
+        ("[controller]\nhorizon = 150\n", "fig3-nl"),
     ] {
         let cfg = RigConfig::from_toml(toml).unwrap();
         let e = registry::find(name).unwrap();
-        let est = estimate(&cfg, e, BackendKind::Fast).unwrap().seconds();
+        let est = estimate(&cfg, e, ControllerKind::OfMpc, BackendKind::Fast)
+            .unwrap()
+            .seconds();
         let t = Instant::now();
         e.run(&cfg, ControllerKind::OfMpc, BackendKind::Fast)
             .unwrap();
@@ -169,7 +182,7 @@ proptest! {
         let Ok(cfg) = RigConfig::from_toml(&toml) else { return Ok(()) };
         let e = registry::find(scenario).unwrap();
         let budget = Budget { seconds: FUZZ_BUDGET, ..Budget::default() };
-        let Ok(est) = estimate(&cfg, e, BackendKind::Fast) else { return Ok(()) };
+        let Ok(est) = estimate(&cfg, e, ControllerKind::OfMpc, BackendKind::Fast) else { return Ok(()) };
         if est.check(&budget).is_err() {
             return Ok(());
         }

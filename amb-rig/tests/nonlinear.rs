@@ -130,3 +130,56 @@ fn low_bias_loads_are_held_and_estimated() {
         );
     }
 }
+
+/// `fig3-nl`: both controllers reach null offset after Fig 3's 0.25 A
+/// disturbance-current step; the nonlinear controller's force estimate is
+/// eq (2)'s force of that current at the centre, `Gamma cos(alpha) ((i0 +
+/// i_d)^2 - (i0 - i_d)^2) / q0^2` (computed here from Table 1), within
+/// 0.5 %. `fig5-nl`: at every plant bias 0.3-0.7 A the nonlinear
+/// controller, designed at 0.5 A, holds the load without offset.
+#[test]
+fn fig3_and_fig5_with_the_nonlinear_controller() {
+    let cfg = RigConfig::default();
+    let run = |i: usize| {
+        let Kind::Paper(p) = &ENTRIES[i].kind else {
+            panic!("a 1-DOF scenario")
+        };
+        let s = (p.build)(&cfg).unwrap();
+        simulate(&cfg, &s, ControllerKind::OfMpc, BackendKind::Fast)
+            .unwrap()
+            .0
+    };
+    let fig3 = run(2);
+    assert_eq!(ENTRIES[2].name, "fig3-nl");
+    assert!(fig3.touchdowns.is_empty());
+    let (mu0, n, s, q0, alpha) = (4e-7 * std::f64::consts::PI, 142.0, 420e-6, 0.6e-3, 22.5f64);
+    let gain = mu0 * n * n * s / 4.0 * alpha.to_radians().cos();
+    let (i0, i_d) = (0.5_f64, 0.25_f64);
+    let force = gain * ((i0 + i_d).powi(2) - (i0 - i_d).powi(2)) / (q0 * q0);
+    for (name, _) in RUNS {
+        let level = fig3
+            .levels
+            .iter()
+            .find(|l| l.label == format!("i_d = 0.25 A ({name} noise-free)"))
+            .unwrap();
+        let settled = level.settling_time_s.unwrap();
+        assert!(settled < 0.1, "{name}: {settled}");
+        assert!(level.steady_offset_m.unwrap().abs() < 0.1e-6, "{name}");
+        if name == "nonlinear" {
+            let d = level.d_hat_n.unwrap();
+            assert!((d / force - 1.0).abs() < 0.005, "{d} N vs eq (2) {force} N");
+        }
+    }
+    let fig5 = run(3);
+    assert_eq!(ENTRIES[3].name, "fig5-nl");
+    assert!(fig5.touchdowns.is_empty());
+    let offsets: Vec<f64> = fig5
+        .levels
+        .iter()
+        .filter(|l| l.label.starts_with("nonlinear:"))
+        .map(|l| l.steady_offset_m.unwrap())
+        .collect();
+    assert_eq!(offsets.len(), 5);
+    // with the sensor noise on (1.1 um RMS), the mean over 0.2 s
+    assert!(offsets.iter().all(|o| o.abs() < 0.1e-6), "{offsets:?}");
+}
