@@ -6,7 +6,7 @@
 //! the module binds the library crates.
 
 use amb_rig::config::RigConfig;
-use amb_rig::controller::{BackendKind, ControllerKind, Runtime};
+use amb_rig::controller::{BackendKind, Runtime};
 use amb_rig::registry::Outcome;
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -42,11 +42,12 @@ pub fn run(py: Python<'_>, scenario: &str, config: Option<&str>) -> PyResult<Py<
     let (json, outcome) = py
         .detach(|| -> Result<_, amb_rig::error::RigError> {
             let budget = amb_rig::budget::Budget::default();
-            amb_rig::budget::estimate(&cfg, entry, BackendKind::Fast)?.check(&budget)?;
+            // the config's [controller] kind, as on the CLI without --controller
+            let kind = cfg.controller.kind;
+            amb_rig::budget::estimate(&cfg, entry, kind, BackendKind::Fast)?.check(&budget)?;
             // a run that goes past the budget is stopped, as on the CLI
             let _deadline = amb_rig::budget::Deadline::start(budget.seconds);
-            let outcome =
-                entry.run_on(&cfg, ControllerKind::OfMpc, BackendKind::Fast, Runtime::Std)?;
+            let outcome = entry.run_on(&cfg, kind, BackendKind::Fast, Runtime::Std)?;
             Ok((outcome.json(entry)?, outcome))
         })
         .map_err(to_py_err)?;
