@@ -11,6 +11,7 @@ use amb_mpc::{HarmonicSpec, OfMpcSpec};
 use amb_plants::{Schedule, Tone};
 
 use crate::config::RigConfig;
+use crate::controller::ControllerKind;
 use crate::entry::{Entry, Kind, PaperEntry};
 use crate::error::RigError;
 use crate::metrics::{LevelSpec, ToneSpec};
@@ -36,7 +37,9 @@ const W_HARMONIC: f64 = 1.0;
 fn run(label: &str, design: OfMpcSpec) -> Result<RunSpec, RigError> {
     Ok(RunSpec {
         label: label.into(),
-        controller: None,
+        // the comparison is of the OF-MPC's disturbance models: both runs
+        // are the linear OF-MPC, whatever `[controller] kind` says
+        controller: Some(ControllerKind::OfMpc),
         duration: DURATION,
         reference: Schedule::constant(0.0),
         starts_landed: false,

@@ -1,6 +1,7 @@
 //! `[controller] kind` selects the controller where `--controller` is not
 //! given: a 1-DOF scenario run with `kind = "nonlinear"` is the run of
-//! `--controller nonlinear`, the flag overrides the key, `export` refuses
+//! `--controller nonlinear`, the flag overrides the key, a scenario whose
+//! runs name their controllers keeps them, `export` refuses
 //! the nonlinear kind, a bad value is refused naming the key, and the
 //! nonlinear kind with harmonic states is refused naming them.
 
@@ -56,6 +57,9 @@ fn the_key_selects_the_controller_and_the_flag_overrides_it() {
         "--json",
     ]));
     assert_eq!(overridden, default);
+    // a scenario whose runs name their controllers keeps them
+    let own = json(&amb_rig(&["run", "harmonic", "--config", nl, "--json"]));
+    assert_eq!(own, json(&amb_rig(&["run", "harmonic", "--json"])));
 }
 
 #[test]
