@@ -57,9 +57,11 @@ fn the_key_selects_the_controller_and_the_flag_overrides_it() {
         "--json",
     ]));
     assert_eq!(overridden, default);
-    // a scenario whose runs name their controllers keeps them
+    // a scenario whose runs name their controllers keeps them: the same
+    // figures (the top-level "controller" is the kind the command ran with)
     let own = json(&amb_rig(&["run", "harmonic", "--config", nl, "--json"]));
-    assert_eq!(own, json(&amb_rig(&["run", "harmonic", "--json"])));
+    let lin = json(&amb_rig(&["run", "harmonic", "--json"]));
+    assert_eq!(own["levels"], lin["levels"]);
 }
 
 #[test]
