@@ -27,7 +27,8 @@ pub const STEPS_M: [f64; 8] = [150e-6, 0.0, -150e-6, 0.0, 250e-6, 0.0, -250e-6, 
 pub const FIRST_STEP_S: f64 = 0.05;
 /// How long each step is held (its level) \[s\].
 pub const HOLD_S: f64 = 0.3;
-/// The landing approach ends this far above the backup bearing \[m\].
+/// The landing ends this far above the backup bearing \[m\] (a tenth of
+/// the clearance where that is less).
 pub const LANDING_MARGIN_M: f64 = 50e-6;
 /// The speed of the landing and lift-off ramps \[m/s\].
 pub const LANDING_SPEED: f64 = 5e-3;
@@ -89,7 +90,8 @@ fn ramp(from: f64, to: f64, start: f64, ts: f64) -> Result<(Schedule, f64), RigE
 
 fn landing_run(cfg: &RigConfig, name: &str, kind: ControllerKind) -> Result<RunSpec, RigError> {
     let label = label(name, PARTS[1]);
-    let to = -(cfg.plant.clearance - LANDING_MARGIN_M);
+    let c = cfg.plant.clearance;
+    let to = -(c - LANDING_MARGIN_M.min(0.1 * c));
     let (reference, arrives) = ramp(0.0, to, FIRST_STEP_S, cfg.controller.ts)?;
     let end = arrives + LANDED_HOLD_S;
     let mut run = base(&label, end);

@@ -12,7 +12,7 @@ use crate::config::RigConfig;
 use crate::controller::ControllerKind;
 use crate::entry::{Entry, Kind, PaperEntry};
 use crate::error::RigError;
-use crate::paper::{bias_staircase_run, disturbance_current_run, load_staircase};
+use crate::paper::{bias_staircase_run, disturbance_current_run, load_staircase, worst_offset};
 use crate::scenario::{PlotLayout, Scenario};
 use crate::simulate::ScenarioReport;
 
@@ -96,17 +96,10 @@ fn fig3_nl_claims(_cfg: &RigConfig, r: &ScenarioReport) -> String {
 }
 
 fn fig5_nl_claims(_cfg: &RigConfig, r: &ScenarioReport) -> String {
-    let worst = |prefix: &str| {
-        r.levels
-            .iter()
-            .filter(|l| l.label.starts_with(prefix))
-            .filter_map(|l| l.steady_offset_m.map(f64::abs))
-            .fold(0.0, f64::max)
-    };
     format!(
         "| fig5-nl: largest offset over the plant's bias 0.3-0.7 A (designs at 0.5 A), nonlinear / linear OF-MPC | compensated (the paper's OF-MPC) | {:.3} / {:.3} um |\n",
-        worst("nonlinear:") * 1e6,
-        worst("of-mpc:") * 1e6
+        worst_offset(r, "nonlinear:") * 1e6,
+        worst_offset(r, "of-mpc:") * 1e6
     )
 }
 

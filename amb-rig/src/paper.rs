@@ -305,14 +305,18 @@ fn fig4_claims(_cfg: &RigConfig, r: &ScenarioReport) -> String {
     )
 }
 
+/// The largest absolute steady offset \[m\] over the levels of `r` whose
+/// label starts with `prefix` (0 if none has one).
+pub(crate) fn worst_offset(r: &ScenarioReport, prefix: &str) -> f64 {
+    r.levels
+        .iter()
+        .filter(|l| l.label.starts_with(prefix))
+        .filter_map(|l| l.steady_offset_m.map(f64::abs))
+        .fold(0.0, f64::max)
+}
+
 fn fig5_claims(cfg: &RigConfig, r: &ScenarioReport) -> String {
-    let worst = |prefix: &str| {
-        r.levels
-            .iter()
-            .filter(|l| l.label.starts_with(prefix))
-            .filter_map(|l| l.steady_offset_m.map(f64::abs))
-            .fold(0.0, f64::max)
-    };
+    let worst = |prefix: &str| worst_offset(r, prefix);
     let mut s = String::new();
     let _ = writeln!(
         s,
