@@ -7,16 +7,24 @@ use amb_core::traits::{
 };
 use amb_core::{controller::PeriodStatus, CoreError, Dims, Result};
 use amb_embedded as emb;
+use emb::Real;
 use nalgebra::DVector;
 
 /// A 1-DOF design of the paper's shape (`nx = 2`, `nu = ny = 1`, N = 12)
 /// with `ND` disturbance states (`NA = 2 + ND`) on the embedded run time,
 /// as a [`Control`]: [`EmbeddedPaperControl`] (the paper's, `ND = 1`) or
 /// [`EmbeddedHarmonicControl`] (a constant state and one harmonic pair,
-/// `ND = 3`; [`Control::follow`] turns it at a measured frequency).
+/// `ND = 3`; [`Control::follow`] turns it at a measured frequency), in the
+/// run time's scalar `T`: `f64`, or `f32` as on a single-precision FPU
+/// ([`EmbeddedPaperControlF32`]; the design's numbers, the measurement and
+/// the reference rounded to `f32` once, the input and estimates read back
+/// exactly).
 #[derive(Debug, Clone)]
-pub struct EmbeddedOneDof<const ND: usize, const NA: usize> {
-    inner: emb::Controller<Box<emb::Design<2, ND, NA, 1, 1, 12>>, 2, ND, NA, 1, 1, 12>,
+pub struct EmbeddedOneDof<const ND: usize, const NA: usize, T: Real = f64> {
+    inner: emb::Controller<Box<emb::Design<2, ND, NA, 1, 1, 12, T>>, 2, ND, NA, 1, 1, 12, T>,
+    /// The design's period as exported \[s\] (in `f32` it would not be the
+    /// closed loop's).
+    ts: f64,
     x_hat: DVector<f64>,
     d_hat: DVector<f64>,
     u: DVector<f64>,
@@ -25,15 +33,18 @@ pub struct EmbeddedOneDof<const ND: usize, const NA: usize> {
 /// The paper's design on the embedded run time.
 pub type EmbeddedPaperControl = EmbeddedOneDof<1, 3>;
 
+/// The paper's design on the embedded run time in single precision.
+pub type EmbeddedPaperControlF32 = EmbeddedOneDof<1, 3, f32>;
+
 /// The paper's rig with one harmonic pair (e.g. the `harmonic`
 /// scenario's 120 Hz force state) on the embedded run time.
 pub type EmbeddedHarmonicControl = EmbeddedOneDof<3, 5>;
 
-impl<const ND: usize, const NA: usize> EmbeddedOneDof<ND, NA> {
+impl<const ND: usize, const NA: usize, T: Real> EmbeddedOneDof<ND, NA, T> {
     /// Loads the design from the bytes of
     /// [`DesignArtefact::to_bytes`](amb_mpc::DesignArtefact::to_bytes).
     pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
-        let design = emb::Design::<2, ND, NA, 1, 1, 12>::from_bytes(bytes).map_err(|e| {
+        let design = emb::Design::<2, ND, NA, 1, 1, 12, T>::from_bytes(bytes).map_err(|e| {
             CoreError::InvalidParameter {
                 what: "embedded design bytes (a 1-DOF shape: nx 2, nu 1, ny 1, N 12; nd as built)",
                 value: ND as f64,
@@ -45,6 +56,9 @@ impl<const ND: usize, const NA: usize> EmbeddedOneDof<ND, NA> {
                 },
             }
         })?;
+        // the period as exported, not rounded to T
+        let ts = design.ts.to_f64();
+        let ts = emb::Design::<2, ND, NA, 1, 1, 12>::from_bytes(bytes).map_or(ts, |d| d.ts);
         let inner =
             emb::Controller::new(Box::new(design)).map_err(|_| CoreError::InvalidParameter {
                 what: "embedded design",
@@ -53,6 +67,7 @@ impl<const ND: usize, const NA: usize> EmbeddedOneDof<ND, NA> {
             })?;
         Ok(Self {
             inner,
+            ts,
             x_hat: DVector::zeros(2),
             d_hat: DVector::zeros(ND),
             u: DVector::zeros(1),
@@ -60,9 +75,14 @@ impl<const ND: usize, const NA: usize> EmbeddedOneDof<ND, NA> {
     }
 
     fn publish(&mut self) {
-        self.x_hat.copy_from_slice(&self.inner.x_hat());
-        self.d_hat.copy_from_slice(&self.inner.d_hat());
-        self.u.copy_from_slice(&self.inner.last_input());
+        let wide = |dst: &mut DVector<f64>, src: &[T]| {
+            for (d, s) in dst.iter_mut().zip(src) {
+                *d = s.to_f64();
+            }
+        };
+        wide(&mut self.x_hat, &self.inner.x_hat());
+        wide(&mut self.d_hat, &self.inner.d_hat());
+        wide(&mut self.u, &self.inner.last_input());
     }
 }
 
@@ -110,9 +130,9 @@ fn one(v: &DVector<f64>, what: &'static str) -> Result<f64> {
     }
 }
 
-impl<const ND: usize, const NA: usize> Control for EmbeddedOneDof<ND, NA> {
+impl<const ND: usize, const NA: usize, T: Real> Control for EmbeddedOneDof<ND, NA, T> {
     fn sample_time(&self) -> Option<f64> {
-        Some(self.inner.design().ts)
+        Some(self.ts)
     }
 
     fn dims(&self) -> Dims {
@@ -130,8 +150,8 @@ impl<const ND: usize, const NA: usize> Control for EmbeddedOneDof<ND, NA> {
             r.len() == 1 && y.len() == 1 && u.len() == 1,
             "EmbeddedOneDof::step: r, y and u have length 1"
         );
-        let (out, status) = self.inner.step(&[r[0]], &[y[0]]);
-        u[0] = out[0];
+        let (out, status) = self.inner.step(&[T::from_f64(r[0])], &[T::from_f64(y[0])]);
+        u[0] = out[0].to_f64();
         self.publish();
         period_status(&status)
     }
@@ -152,7 +172,7 @@ impl<const ND: usize, const NA: usize> Control for EmbeddedOneDof<ND, NA> {
                 rule: "must be 2 finite values",
             });
         }
-        let mut d = [0.0; ND];
+        let mut d = [T::ZERO; ND];
         if d_hat.len() != ND || !d_hat.iter().all(|v| v.is_finite()) {
             return Err(CoreError::InvalidParameter {
                 what: "d_hat (its length is the design's nd)",
@@ -160,8 +180,11 @@ impl<const ND: usize, const NA: usize> Control for EmbeddedOneDof<ND, NA> {
                 rule: "must be nd finite values",
             });
         }
-        d.copy_from_slice(d_hat.as_slice());
-        self.inner.reset(&[x_hat[0], x_hat[1]], &d);
+        for (o, &v) in d.iter_mut().zip(d_hat.iter()) {
+            *o = T::from_f64(v);
+        }
+        let x = [T::from_f64(x_hat[0]), T::from_f64(x_hat[1])];
+        self.inner.reset(&x, &d);
         self.publish();
         Ok(())
     }
@@ -172,12 +195,12 @@ impl<const ND: usize, const NA: usize> Control for EmbeddedOneDof<ND, NA> {
 
     fn set_last_input(&mut self, u: &DVector<f64>) -> Result<()> {
         let v = one(u, "last input u")?;
-        self.inner.set_last_input(&[v]);
+        self.inner.set_last_input(&[T::from_f64(v)]);
         self.publish();
         Ok(())
     }
 
     fn follow(&mut self, f_hz: f64) -> bool {
-        self.inner.follow(f_hz)
+        self.inner.follow(T::from_f64(f_hz))
     }
 }

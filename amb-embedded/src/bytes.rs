@@ -17,6 +17,7 @@
 //! `DesignArtefact::to_bytes` writes it.
 
 use crate::design::{Design, Fused, Harmonics, Saturation};
+use crate::real::Real;
 
 /// The first four bytes.
 pub const MAGIC: [u8; 4] = *b"AMBD";
@@ -59,11 +60,12 @@ impl Reader<'_> {
         u32::from_le_bytes(self.take::<4>())
     }
 
-    fn f64(&mut self) -> f64 {
-        f64::from_le_bytes(self.take::<8>())
+    /// An `f64` of the layout, rounded to `T` (once).
+    fn f64<T: Real>(&mut self) -> T {
+        T::from_f64(f64::from_le_bytes(self.take::<8>()))
     }
 
-    fn mat<const R: usize, const C: usize>(&mut self, m: &mut [[f64; C]; R]) {
+    fn mat<T: Real, const R: usize, const C: usize>(&mut self, m: &mut [[T; C]; R]) {
         for row in m.iter_mut() {
             for v in row.iter_mut() {
                 *v = self.f64();
@@ -73,7 +75,7 @@ impl Reader<'_> {
 
     /// A row-major `R x C` matrix into its columns (`cols[j][i]` is row
     /// `i`, column `j`).
-    fn mat_by_columns<const R: usize, const C: usize>(&mut self, cols: &mut [[f64; R]; C]) {
+    fn mat_by_columns<T: Real, const R: usize, const C: usize>(&mut self, cols: &mut [[T; R]; C]) {
         for i in 0..R {
             for col in cols.iter_mut() {
                 if let Some(v) = col.get_mut(i) {
@@ -83,15 +85,15 @@ impl Reader<'_> {
         }
     }
 
-    fn vec<const N: usize>(&mut self, v: &mut [f64; N]) {
+    fn vec<T: Real, const N: usize>(&mut self, v: &mut [T; N]) {
         for x in v.iter_mut() {
             *x = self.f64();
         }
     }
 
-    fn fused<const NA: usize, const NU: usize, const NY: usize>(
+    fn fused<T: Real, const NA: usize, const NU: usize, const NY: usize>(
         &mut self,
-        f: &mut Fused<NA, NU, NY>,
+        f: &mut Fused<NA, NU, NY, T>,
     ) {
         self.mat(&mut f.zz);
         self.mat(&mut f.zu);
@@ -104,17 +106,17 @@ impl Reader<'_> {
     }
 }
 
-impl<const NA: usize, const NU: usize, const NY: usize> Fused<NA, NU, NY> {
+impl<const NA: usize, const NU: usize, const NY: usize, T: Real> Fused<NA, NU, NY, T> {
     /// All zeros.
     pub const ZERO: Self = Self {
-        zz: [[0.0; NA]; NA],
-        zu: [[0.0; NU]; NA],
-        zy: [[0.0; NY]; NA],
-        ze: [[0.0; NY]; NA],
-        ez: [[0.0; NA]; NY],
-        eu: [[0.0; NU]; NY],
-        ey: [[0.0; NY]; NY],
-        ee: [[0.0; NY]; NY],
+        zz: [[T::ZERO; NA]; NA],
+        zu: [[T::ZERO; NU]; NA],
+        zy: [[T::ZERO; NY]; NA],
+        ze: [[T::ZERO; NY]; NA],
+        ez: [[T::ZERO; NA]; NY],
+        eu: [[T::ZERO; NU]; NY],
+        ey: [[T::ZERO; NY]; NY],
+        ee: [[T::ZERO; NY]; NY],
     };
 }
 
@@ -125,33 +127,34 @@ impl<
         const NU: usize,
         const NY: usize,
         const NZ: usize,
-    > Design<NX, ND, NA, NU, NY, NZ>
+        T: Real,
+    > Design<NX, ND, NA, NU, NY, NZ, T>
 {
     /// All zeros (fill it in, or read one with [`from_bytes`](Self::from_bytes)).
     pub const ZERO: Self = Self {
-        ts: 0.0,
+        ts: T::ZERO,
         filter: false,
-        max_abs_measurement: f64::INFINITY,
+        max_abs_measurement: T::INFINITY,
         corrected: Fused::ZERO,
         open_loop: Fused::ZERO,
-        t_xr: [[0.0; NY]; NX],
-        t_xd: [[0.0; ND]; NX],
-        t_ur: [[0.0; NY]; NU],
-        t_ud: [[0.0; ND]; NU],
+        t_xr: [[T::ZERO; NY]; NX],
+        t_xd: [[T::ZERO; ND]; NX],
+        t_ur: [[T::ZERO; NY]; NU],
+        t_ud: [[T::ZERO; ND]; NU],
         least_squares: false,
         saturation: None,
-        u_min: [0.0; NU],
-        u_max: [0.0; NU],
-        a: [[0.0; NX]; NX],
-        b: [[0.0; NU]; NX],
-        bd: [[0.0; ND]; NX],
+        u_min: [T::ZERO; NU],
+        u_max: [T::ZERO; NU],
+        a: [[T::ZERO; NX]; NX],
+        b: [[T::ZERO; NU]; NX],
+        bd: [[T::ZERO; ND]; NX],
         disturbance_in_prediction: false,
-        hinv_f_cols: [[0.0; NZ]; NX],
-        hinv_f_c_cols: [[0.0; NZ]; NX],
-        h_inv: [[0.0; NZ]; NZ],
-        h: [[0.0; NZ]; NZ],
+        hinv_f_cols: [[T::ZERO; NZ]; NX],
+        hinv_f_c_cols: [[T::ZERO; NZ]; NX],
+        h_inv: [[T::ZERO; NZ]; NZ],
+        h: [[T::ZERO; NZ]; NZ],
         max_iterations: 0,
-        lq_gain: [[0.0; NX]; NU],
+        lq_gain: [[T::ZERO; NX]; NU],
         has_fallback: false,
         harmonics: None,
     };
@@ -209,12 +212,12 @@ impl<
         r.mat(&mut self.lq_gain);
         self.saturation = if bounded {
             let mut s = Saturation {
-                h_inv: [[0.0; NU]; NU],
-                h: [[0.0; NU]; NU],
-                g_t_qs: [[0.0; NY]; NU],
-                g_d: [[0.0; ND]; NY],
-                s_u: [[0.0; NU]; NX],
-                s_d: [[0.0; ND]; NX],
+                h_inv: [[T::ZERO; NU]; NU],
+                h: [[T::ZERO; NU]; NU],
+                g_t_qs: [[T::ZERO; NY]; NU],
+                g_d: [[T::ZERO; ND]; NY],
+                s_u: [[T::ZERO; NU]; NX],
+                s_d: [[T::ZERO; ND]; NX],
                 max_iterations: sat_iterations,
             };
             r.mat(&mut s.h_inv);
@@ -231,15 +234,15 @@ impl<
             let mut h = Harmonics {
                 fundamental_hz: r.f64(),
                 order: [0; ND],
-                rotation: [[0.0; 2]; ND],
-                t_xh: [[0.0; ND]; NX],
-                t_uh: [[0.0; ND]; NU],
-                bound_shift: [[0.0; ND]; NZ],
-                c_d: [[0.0; ND]; NY],
-                m_c_d: [[0.0; ND]; NA],
+                rotation: [[T::ZERO; 2]; ND],
+                t_xh: [[T::ZERO; ND]; NX],
+                t_uh: [[T::ZERO; ND]; NU],
+                bound_shift: [[T::ZERO; ND]; NZ],
+                c_d: [[T::ZERO; ND]; NY],
+                m_c_d: [[T::ZERO; ND]; NA],
             };
             for o in h.order.iter_mut() {
-                let v = r.f64();
+                let v: f64 = r.f64();
                 // an order is a small integer; anything else fails the check
                 *o = if (0.0..=16.0).contains(&v) && (v as u32) as f64 == v {
                     v as u32

@@ -6,6 +6,7 @@ use core::ops::Deref;
 use crate::design::{Design, DesignError, Fused};
 use crate::linalg::{finite, mul, mul_add, mul_sub};
 use crate::qp::{BoundState, BoxQp, QpOutcome, QpStatus};
+use crate::real::Real;
 use crate::status::{EstimatorStatus, Status, TargetStatus};
 
 /// The run-time state of one controller (5 kB for the paper's design, 60 kB
@@ -21,40 +22,42 @@ pub struct Controller<
     const NU: usize,
     const NY: usize,
     const NZ: usize,
+    T = f64,
 > {
     d: D,
     // estimator: w = [za; u; y; e], za = [x_hat; d_hat]
-    za: [f64; NA],
-    wu: [f64; NU],
-    wy: [f64; NY],
-    we: [f64; NY],
+    za: [T; NA],
+    wu: [T; NU],
+    wy: [T; NY],
+    we: [T; NY],
     pending_valid: bool,
     // harmonic states: the rotation [cos, sin] each pair turns by per
     // period, and the frequency followed (None: the design's)
-    rotation: [[f64; 2]; ND],
-    followed_hz: Option<f64>,
+    rotation: [[T; 2]; ND],
+    followed_hz: Option<T>,
     // targets
-    x_t: [f64; NX],
-    u_t: [f64; NU],
-    sat_qp: BoxQp<NU>,
+    x_t: [T; NX],
+    u_t: [T; NU],
+    sat_qp: BoxQp<NU, T>,
     // MPC
-    qp: BoxQp<NZ>,
-    z_u: [f64; NZ],
-    z: [f64; NZ],
-    lb: [f64; NZ],
-    ub: [f64; NZ],
-    u: [f64; NU],
+    qp: BoxQp<NZ, T>,
+    z_u: [T; NZ],
+    z: [T; NZ],
+    lb: [T; NZ],
+    ub: [T; NZ],
+    u: [T; NU],
 }
 
 impl<
-        D: Deref<Target = Design<NX, ND, NA, NU, NY, NZ>>,
+        D: Deref<Target = Design<NX, ND, NA, NU, NY, NZ, T>>,
         const NX: usize,
         const ND: usize,
         const NA: usize,
         const NU: usize,
         const NY: usize,
         const NZ: usize,
-    > Controller<D, NX, ND, NA, NU, NY, NZ>
+        T: Real,
+    > Controller<D, NX, ND, NA, NU, NY, NZ, T>
 {
     /// A controller at rest (zero estimate, targets and input) on
     /// `design`, which is checked first.
@@ -64,25 +67,25 @@ impl<
         // a design that passed its checks has a positive definite H (else
         // the solves fail and the fallback law runs)
         let _ = qp.prepare(&design.h, &design.h_inv);
-        let rotation = design.harmonics.map_or([[0.0; 2]; ND], |h| h.rotation);
+        let rotation = design.harmonics.map_or([[T::ZERO; 2]; ND], |h| h.rotation);
         Ok(Self {
             d: design,
-            za: [0.0; NA],
-            wu: [0.0; NU],
-            wy: [0.0; NY],
-            we: [0.0; NY],
+            za: [T::ZERO; NA],
+            wu: [T::ZERO; NU],
+            wy: [T::ZERO; NY],
+            we: [T::ZERO; NY],
             pending_valid: false,
             rotation,
             followed_hz: None,
-            x_t: [0.0; NX],
-            u_t: [0.0; NU],
+            x_t: [T::ZERO; NX],
+            u_t: [T::ZERO; NU],
             sat_qp: BoxQp::new(),
             qp,
-            z_u: [0.0; NZ],
-            z: [0.0; NZ],
-            lb: [0.0; NZ],
-            ub: [0.0; NZ],
-            u: [0.0; NU],
+            z_u: [T::ZERO; NZ],
+            z: [T::ZERO; NZ],
+            lb: [T::ZERO; NZ],
+            ub: [T::ZERO; NZ],
+            u: [T::ZERO; NU],
         })
     }
 
@@ -96,19 +99,19 @@ impl<
     /// The last period's QP data `(z_u, lb, ub)`: the unconstrained
     /// minimiser of the input sequence relative to `u_T` and its bounds
     /// (\[A\]), e.g. to log a period and solve it again offline.
-    pub fn last_qp_data(&self) -> (&[f64; NZ], &[f64; NZ], &[f64; NZ]) {
+    pub fn last_qp_data(&self) -> (&[T; NZ], &[T; NZ], &[T; NZ]) {
         (&self.z_u, &self.lb, &self.ub)
     }
 
     /// The design.
-    pub fn design(&self) -> &Design<NX, ND, NA, NU, NY, NZ> {
+    pub fn design(&self) -> &Design<NX, ND, NA, NU, NY, NZ, T> {
         &self.d
     }
 
     /// One period: the measurement `y` and the reference `r` (units of
     /// `y`, e.g. \[m\]) give the input `u(k)` (e.g. \[A\]) and the status.
     /// Never panics; a non-finite `y` or `r` is reported in the status.
-    pub fn step(&mut self, r: &[f64; NY], y: &[f64; NY]) -> ([f64; NU], Status) {
+    pub fn step(&mut self, r: &[T; NY], y: &[T; NY]) -> ([T; NU], Status) {
         let estimator = self.estimate(y);
         let target = self.targets(r);
         let solve = self.solve();
@@ -116,7 +119,7 @@ impl<
             solve.outcome,
             QpOutcome::Unconstrained | QpOutcome::Optimal | QpOutcome::IterationLimit
         );
-        let mut candidate = [0.0; NU];
+        let mut candidate = [T::ZERO; NU];
         if usable {
             for ((c, &ut), &dz) in candidate.iter_mut().zip(&self.u_t).zip(&self.z) {
                 *c = ut + dz;
@@ -145,8 +148,8 @@ impl<
 
     /// The estimate `x_hat` (the predictor's `x_hat(k|k-1)` or the filter's
     /// `x_hat(k|k)`).
-    pub fn x_hat(&self) -> [f64; NX] {
-        let mut x = [0.0; NX];
+    pub fn x_hat(&self) -> [T; NX] {
+        let mut x = [T::ZERO; NX];
         for (o, &v) in x.iter_mut().zip(&self.za) {
             *o = v;
         }
@@ -154,8 +157,8 @@ impl<
     }
 
     /// The disturbance estimate `d_hat`.
-    pub fn d_hat(&self) -> [f64; ND] {
-        let mut d = [0.0; ND];
+    pub fn d_hat(&self) -> [T; ND] {
+        let mut d = [T::ZERO; ND];
         for (o, &v) in d.iter_mut().zip(self.za.iter().skip(NX)) {
             *o = v;
         }
@@ -163,19 +166,19 @@ impl<
     }
 
     /// The input of the last period.
-    pub fn last_input(&self) -> [f64; NU] {
+    pub fn last_input(&self) -> [T; NU] {
         self.u
     }
 
     /// The targets `(x_T, u_T)` of the last period.
-    pub fn last_target(&self) -> ([f64; NX], [f64; NU]) {
+    pub fn last_target(&self) -> ([T; NX], [T; NU]) {
         (self.x_t, self.u_t)
     }
 
     /// Restarts the estimator at `(x_hat, d_hat)` (the next period predicts
     /// from it without a pending measurement). Returns `false` and changes
     /// nothing if a value is not finite.
-    pub fn reset(&mut self, x_hat: &[f64; NX], d_hat: &[f64; ND]) -> bool {
+    pub fn reset(&mut self, x_hat: &[T; NX], d_hat: &[T; ND]) -> bool {
         if !(finite(x_hat) && finite(d_hat)) {
             return false;
         }
@@ -193,25 +196,24 @@ impl<
     /// `sin`/`cos` per pair (libm), no allocation. Returns `false`, and
     /// changes nothing, for a design without harmonic states or an `f_hz`
     /// that is not finite and > 0 or puts a harmonic at or beyond Nyquist.
-    pub fn follow(&mut self, f_hz: f64) -> bool {
+    pub fn follow(&mut self, f_hz: T) -> bool {
         let Some(h) = &self.d.harmonics else {
             return false;
         };
-        if !(f_hz.is_finite() && f_hz > 0.0) {
+        if !(f_hz.is_finite() && f_hz > T::ZERO) {
             return false;
         }
         let ts = self.d.ts;
-        let tau = core::f64::consts::TAU;
         let beyond = h
             .order
             .iter()
-            .any(|&o| o > 0 && tau * f64::from(o) * f_hz * ts >= core::f64::consts::PI);
+            .any(|&o| o > 0 && T::TAU * T::from_u32(o) * f_hz * ts >= T::PI);
         if beyond {
             return false;
         }
         for (r, &o) in self.rotation.iter_mut().zip(&h.order) {
             if o > 0 {
-                let (s, c) = libm::sincos(tau * f64::from(o) * f_hz * ts);
+                let (s, c) = (T::TAU * T::from_u32(o) * f_hz * ts).sincos();
                 *r = [c, s];
             }
         }
@@ -222,14 +224,14 @@ impl<
     /// The frequency the oscillators follow \[Hz\]: the last accepted
     /// [`follow`](Self::follow), else the design's (`None` without
     /// harmonic states).
-    pub fn followed_hz(&self) -> Option<f64> {
+    pub fn followed_hz(&self) -> Option<T> {
         self.followed_hz
             .or(self.d.harmonics.map(|h| h.fundamental_hz))
     }
 
     /// Sets the input the estimator is told was applied last. Returns
     /// `false` and changes nothing if a value is not finite.
-    pub fn set_last_input(&mut self, u: &[f64; NU]) -> bool {
+    pub fn set_last_input(&mut self, u: &[T; NU]) -> bool {
         if !finite(u) {
             return false;
         }
@@ -237,7 +239,7 @@ impl<
         true
     }
 
-    fn estimate(&mut self, y: &[f64; NY]) -> EstimatorStatus {
+    fn estimate(&mut self, y: &[T; NY]) -> EstimatorStatus {
         let d = &*self.d;
         let fault = if !finite(y) {
             Some(EstimatorStatus::NonFinite)
@@ -248,9 +250,9 @@ impl<
         };
         let use_y = fault.is_none();
         let u_ok = finite(&self.u);
-        self.wu = if u_ok { self.u } else { [0.0; NU] };
+        self.wu = if u_ok { self.u } else { [T::ZERO; NU] };
         if d.filter && !self.pending_valid {
-            self.we = [0.0; NY];
+            self.we = [T::ZERO; NY];
         }
         if d.filter && use_y {
             self.wy = *y;
@@ -261,7 +263,7 @@ impl<
         } else {
             &d.open_loop
         };
-        let (mut z_next, mut e_next) = ([0.0; NA], [0.0; NY]);
+        let (mut z_next, mut e_next) = ([T::ZERO; NA], [T::ZERO; NY]);
         if d.filter {
             apply(
                 psi,
@@ -306,11 +308,11 @@ impl<
     /// `rotation` instead of the design's angle: `delta = (R - R_d) xi` on
     /// each pair of the last estimate, through `I - M C` and into the
     /// innovation in a corrected filter period.
-    fn rotate(&self, filter_corrected: bool, z_next: &mut [f64; NA], e_next: &mut [f64; NY]) {
+    fn rotate(&self, filter_corrected: bool, z_next: &mut [T; NA], e_next: &mut [T; NY]) {
         let Some(h) = &self.d.harmonics else {
             return;
         };
-        let mut delta = [0.0; ND];
+        let mut delta = [T::ZERO; ND];
         let mut any = false;
         let xi = self.za.iter().skip(NX);
         for (j, ((&o, (r, r0)), &xc)) in h
@@ -323,7 +325,7 @@ impl<
             if o == 0 {
                 continue;
             }
-            let xs = self.za.get(NX + j + 1).copied().unwrap_or(0.0);
+            let xs = self.za.get(NX + j + 1).copied().unwrap_or(T::ZERO);
             let (dc, ds) = (r[0] - r0[0], r[1] - r0[1]);
             if let Some(v) = delta.get_mut(j) {
                 *v = dc * xc - ds * xs;
@@ -331,7 +333,7 @@ impl<
             if let Some(v) = delta.get_mut(j + 1) {
                 *v = ds * xc + dc * xs;
             }
-            any |= dc != 0.0 || ds != 0.0;
+            any |= dc != T::ZERO || ds != T::ZERO;
         }
         if !any {
             return;
@@ -345,7 +347,7 @@ impl<
         }
     }
 
-    fn targets(&mut self, r: &[f64; NY]) -> TargetStatus {
+    fn targets(&mut self, r: &[T; NY]) -> TargetStatus {
         let d = &*self.d;
         let dh = self.d_hat();
         if !(finite(r) && finite(&dh)) {
@@ -372,11 +374,11 @@ impl<
                 // q = -G' Qs (r - G_d d); the unconstrained minimiser -H^-1 q
                 let mut resid = *r;
                 mul_sub(&s.g_d, &dh, &mut resid);
-                let mut q = [0.0; NU];
+                let mut q = [T::ZERO; NU];
                 mul_sub(&s.g_t_qs, &resid, &mut q);
-                let mut u_unc = [0.0; NU];
+                let mut u_unc = [T::ZERO; NU];
                 mul_sub(&s.h_inv, &q, &mut u_unc);
-                let mut u = [0.0; NU];
+                let mut u = [T::ZERO; NU];
                 let st = self.sat_qp.solve(
                     &s.h,
                     &s.h_inv,
@@ -401,7 +403,7 @@ impl<
         }
         if let Some(h) = &d.harmonics {
             // the periodic targets, after eq (17) and its bounds
-            let (mut xh, mut uh) = ([0.0; NX], [0.0; NU]);
+            let (mut xh, mut uh) = ([T::ZERO; NX], [T::ZERO; NU]);
             mul(&h.t_xh, &dh, &mut xh);
             mul(&h.t_uh, &dh, &mut uh);
             for (t, v) in self.x_t.iter_mut().zip(xh) {
@@ -429,7 +431,7 @@ impl<
         for (o, &t) in dx0.iter_mut().zip(&self.x_t) {
             *o -= t;
         }
-        let mut c = [0.0; NX];
+        let mut c = [T::ZERO; NX];
         mul(&d.a, &self.x_t, &mut c);
         mul_add(&d.b, &self.u_t, &mut c);
         if d.disturbance_in_prediction {
@@ -441,7 +443,7 @@ impl<
         // z_u = -(H^-1 F dx0 + H^-1 F_c c), summed column by column (in
         // wide steps over the horizon), into a local the compiler keeps in
         // registers
-        let mut z_u = [0.0; NZ];
+        let mut z_u = [T::ZERO; NZ];
         for ((f, fc), (&a, &b)) in d
             .hinv_f_cols
             .iter()
@@ -454,21 +456,21 @@ impl<
         }
         // the bounds u_min - u_T <= z <= u_max - u_T of every stage, in
         // locals the compiler keeps in registers
-        let (mut lb, mut ub) = ([0.0; NZ], [0.0; NZ]);
+        let (mut lb, mut ub) = ([T::ZERO; NZ], [T::ZERO; NZ]);
         for (lbs, ubs) in lb.chunks_exact_mut(NU).zip(ub.chunks_exact_mut(NU)) {
             for ((l, h), ((lo, hi), ut)) in lbs
                 .iter_mut()
                 .zip(ubs.iter_mut())
                 .zip(d.u_min.iter().zip(&d.u_max).zip(&self.u_t))
             {
-                *l = lo - ut;
-                *h = hi - ut;
+                *l = *lo - *ut;
+                *h = *hi - *ut;
             }
         }
         if let Some(h) = &d.harmonics {
             // the stages' bounds move with the periodic input targets:
             // -(S d_hat) + (u_min - u_T)
-            let mut shift = [0.0; NZ];
+            let mut shift = [T::ZERO; NZ];
             mul(&h.bound_shift, &dh, &mut shift);
             for ((l, u), s) in lb.iter_mut().zip(ub.iter_mut()).zip(shift) {
                 *l += -s;
@@ -504,7 +506,7 @@ impl<
     }
 
     /// The clipped LQ law into `u`; `false` if it is not finite.
-    fn lq(&self, u: &mut [f64; NU]) -> bool {
+    fn lq(&self, u: &mut [T; NU]) -> bool {
         let d = &*self.d;
         let mut dx = self.x_hat();
         for (o, &t) in dx.iter_mut().zip(&self.x_t) {
@@ -524,14 +526,14 @@ impl<
 
 /// `[z_next; e_next] = Psi [z; u; y; e]`, each output summed over the
 /// columns in order (as the `amb-estimators` kernel does).
-fn apply<const NA: usize, const NU: usize, const NY: usize>(
-    psi: &Fused<NA, NU, NY>,
-    z: &[f64; NA],
-    u: &[f64; NU],
-    y: &[f64; NY],
-    e: &[f64; NY],
-    z_next: &mut [f64; NA],
-    e_next: &mut [f64; NY],
+fn apply<T: Real, const NA: usize, const NU: usize, const NY: usize>(
+    psi: &Fused<NA, NU, NY, T>,
+    z: &[T; NA],
+    u: &[T; NU],
+    y: &[T; NY],
+    e: &[T; NY],
+    z_next: &mut [T; NA],
+    e_next: &mut [T; NY],
 ) {
     mul(&psi.zz, z, z_next);
     mul_add(&psi.zu, u, z_next);

@@ -94,16 +94,19 @@
 #![warn(missing_docs)]
 
 mod bytes;
+mod cast;
 mod controller;
 mod design;
 mod linalg;
 mod qp;
+mod real;
 mod status;
 
 pub use bytes::{LoadError, FORMAT_VERSION, MAGIC};
 pub use controller::Controller;
 pub use design::{Design, DesignError, Fused, Harmonics, Inline, Saturation};
 pub use qp::{BoundState, BoxQp, QpOutcome, QpStatus};
+pub use real::Real;
 pub use status::{EstimatorStatus, Status, TargetStatus};
 
 /// The paper's 1-DOF rig: 2 states, 1 disturbance, 1 input, 1 output,

@@ -1,16 +1,18 @@
 //! Fixed-size matrix helpers without index panics: matrices are arrays of
 //! rows, products run over iterators.
 
+use crate::real::Real;
+
 /// `out += m x` (row by row, columns in order).
 #[inline]
-pub(crate) fn mul_add<const R: usize, const C: usize>(
-    m: &[[f64; C]; R],
-    x: &[f64; C],
-    out: &mut [f64; R],
+pub(crate) fn mul_add<T: Real, const R: usize, const C: usize>(
+    m: &[[T; C]; R],
+    x: &[T; C],
+    out: &mut [T; R],
 ) {
     for (o, row) in out.iter_mut().zip(m) {
         let mut acc = *o;
-        for (a, b) in row.iter().zip(x) {
+        for (&a, &b) in row.iter().zip(x) {
             acc += a * b;
         }
         *o = acc;
@@ -19,25 +21,25 @@ pub(crate) fn mul_add<const R: usize, const C: usize>(
 
 /// `out = m x`.
 #[inline]
-pub(crate) fn mul<const R: usize, const C: usize>(
-    m: &[[f64; C]; R],
-    x: &[f64; C],
-    out: &mut [f64; R],
+pub(crate) fn mul<T: Real, const R: usize, const C: usize>(
+    m: &[[T; C]; R],
+    x: &[T; C],
+    out: &mut [T; R],
 ) {
-    *out = [0.0; R];
+    *out = [T::ZERO; R];
     mul_add(m, x, out);
 }
 
 /// `out -= m x`.
 #[inline]
-pub(crate) fn mul_sub<const R: usize, const C: usize>(
-    m: &[[f64; C]; R],
-    x: &[f64; C],
-    out: &mut [f64; R],
+pub(crate) fn mul_sub<T: Real, const R: usize, const C: usize>(
+    m: &[[T; C]; R],
+    x: &[T; C],
+    out: &mut [T; R],
 ) {
     for (o, row) in out.iter_mut().zip(m) {
-        let mut acc = 0.0;
-        for (a, b) in row.iter().zip(x) {
+        let mut acc = T::ZERO;
+        for (&a, &b) in row.iter().zip(x) {
             acc += a * b;
         }
         *o -= acc;
@@ -46,6 +48,6 @@ pub(crate) fn mul_sub<const R: usize, const C: usize>(
 
 /// Whether every entry is finite.
 #[inline]
-pub(crate) fn finite<const N: usize>(v: &[f64; N]) -> bool {
+pub(crate) fn finite<T: Real, const N: usize>(v: &[T; N]) -> bool {
     v.iter().all(|x| x.is_finite())
 }

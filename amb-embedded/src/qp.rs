@@ -36,6 +36,8 @@
 //! With `H` positive definite the method ends at the exact optimum; the
 //! iteration cap bounds the run time.
 
+use crate::real::Real;
+
 /// How a solve ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum QpOutcome {
@@ -81,34 +83,31 @@ const fn status(outcome: QpOutcome, iterations: u32) -> QpStatus {
     }
 }
 
-/// Multipliers this small against the largest one are rounding noise.
-const RELEASE_TOLERANCE: f64 = 1e-14;
-
 /// The scratch of an `N`-variable box QP (no heap): the working set, its
 /// index lists, the factorised block and four vectors.
 #[derive(Debug, Clone)]
-pub struct BoxQp<const N: usize> {
+pub struct BoxQp<const N: usize, T = f64> {
     /// The working set as the side of the bound each variable is fixed
     /// at: `1` lower, `-1` upper, `0` free (a multiplier times it is the
     /// multiplier's wrong-signed part).
-    side: [f64; N],
+    side: [T; N],
     /// Indices of the fixed variables (the first `b`).
     fixed: [usize; N],
     /// Indices of the free variables (the first `N - b`).
     free: [usize; N],
     /// The factorised block (`L` below the diagonal).
-    block: [[f64; N]; N],
+    block: [[T; N]; N],
     /// `D` of the block's `L D L'`.
-    diag: [f64; N],
+    diag: [T; N],
     /// The block's right-hand side, then its solution.
-    sol: [f64; N],
+    sol: [T; N],
     /// The working set's minimiser.
-    cand: [f64; N],
+    cand: [T; N],
     /// The bound multipliers at the candidate (zero on the free variables).
-    mu: [f64; N],
+    mu: [T; N],
     /// `H[:, B] (v_B - z_u[B])`, the fixed variables' part of the gradient,
     /// kept up to date from one working set to the next when `gfix_valid`.
-    gfix: [f64; N],
+    gfix: [T; N],
     gfix_valid: bool,
     /// `L D L'` of `W` in index order and of `H` in reverse index order
     /// (row `r` is variable `N - 1 - r`), from [`BoxQp::prepare`]: the
@@ -116,7 +115,7 @@ pub struct BoxQp<const N: usize> {
     /// first inputs of the horizon at their bounds) or whose free
     /// variables are a trailing run is their leading block, with nothing
     /// to gather or factorise.
-    prefix: Option<Prefix<N>>,
+    prefix: Option<Prefix<N, T>>,
     /// Whether `prefix` belongs to this solve's `H` and `W`, once
     /// `prefix_checked`.
     prefix_matches: bool,
@@ -125,17 +124,17 @@ pub struct BoxQp<const N: usize> {
 
 /// See `BoxQp::prefix`.
 #[derive(Debug, Clone)]
-struct Prefix<const N: usize> {
-    w_l: [[f64; N]; N],
-    w_d: [f64; N],
-    h_l: [[f64; N]; N],
-    h_d: [f64; N],
+struct Prefix<const N: usize, T> {
+    w_l: [[T; N]; N],
+    w_d: [T; N],
+    h_l: [[T; N]; N],
+    h_d: [T; N],
     /// The diagonals of the `H` and `W` they were made from.
-    h_diag: [f64; N],
-    w_diag: [f64; N],
+    h_diag: [T; N],
+    w_diag: [T; N],
 }
 
-impl<const N: usize> Default for BoxQp<N> {
+impl<const N: usize, T: Real> Default for BoxQp<N, T> {
     fn default() -> Self {
         Self::new()
     }
@@ -144,59 +143,59 @@ impl<const N: usize> Default for BoxQp<N> {
 /// The data of one solve: `H`, `W = H^-1`, the unconstrained minimiser
 /// and the bounds.
 #[derive(Clone, Copy)]
-struct Data<'a, const N: usize> {
-    h: &'a [[f64; N]; N],
-    w: &'a [[f64; N]; N],
-    z_u: &'a [f64; N],
-    lb: &'a [f64; N],
-    ub: &'a [f64; N],
+struct Data<'a, const N: usize, T> {
+    h: &'a [[T; N]; N],
+    w: &'a [[T; N]; N],
+    z_u: &'a [T; N],
+    lb: &'a [T; N],
+    ub: &'a [T; N],
 }
 
 /// Entry `i` (`NaN` out of range, which fails the solve's finite checks).
 #[inline(always)]
-fn at<const N: usize>(v: &[f64; N], i: usize) -> f64 {
-    v.get(i).copied().unwrap_or(f64::NAN)
+fn at<T: Real, const N: usize>(v: &[T; N], i: usize) -> T {
+    v.get(i).copied().unwrap_or(T::NAN)
 }
 
 /// `y += a x`.
 #[inline(always)]
-fn axpy<const N: usize>(y: &mut [f64; N], a: f64, x: &[f64; N]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
+fn axpy<T: Real, const N: usize>(y: &mut [T; N], a: T, x: &[T; N]) {
+    for (yi, &xi) in y.iter_mut().zip(x) {
         *yi += a * xi;
     }
 }
 
 #[inline(always)]
-fn all_finite(v: &[f64]) -> bool {
+fn all_finite<T: Real>(v: &[T]) -> bool {
     // no early exit: the compiler checks the vector in wide steps
     v.iter().fold(true, |ok, x| ok & x.is_finite())
 }
 
 /// The value of a variable on `side` of its bounds, or `free` if it is free.
 #[inline(always)]
-fn at_side(side: f64, l: f64, u: f64, free: f64) -> f64 {
-    if side > 0.0 {
+fn at_side<T: Real>(side: T, l: T, u: T, free: T) -> T {
+    if side > T::ZERO {
         l
-    } else if side < 0.0 {
+    } else if side < T::ZERO {
         u
     } else {
         free
     }
 }
 
-impl<const N: usize> BoxQp<N> {
+impl<const N: usize, T: Real> BoxQp<N, T> {
     /// Empty scratch.
     pub const fn new() -> Self {
         Self {
-            side: [0.0; N],
+            side: [T::ZERO; N],
             fixed: [0; N],
             free: [0; N],
-            block: [[0.0; N]; N],
-            diag: [0.0; N],
-            sol: [0.0; N],
-            cand: [0.0; N],
-            mu: [0.0; N],
-            gfix: [0.0; N],
+            block: [[T::ZERO; N]; N],
+            diag: [T::ZERO; N],
+            sol: [T::ZERO; N],
+            cand: [T::ZERO; N],
+            mu: [T::ZERO; N],
+            gfix: [T::ZERO; N],
             gfix_valid: false,
             prefix: None,
             prefix_matches: false,
@@ -213,25 +212,25 @@ impl<const N: usize> BoxQp<N> {
     /// without it) if either is not positive definite or not finite.
     /// [`solve`](Self::solve) uses the factors only for the `h` and `w` they
     /// were made from (it compares the diagonals).
-    pub fn prepare(&mut self, h: &[[f64; N]; N], w: &[[f64; N]; N]) -> bool {
+    pub fn prepare(&mut self, h: &[[T; N]; N], w: &[[T; N]; N]) -> bool {
         let mut p = Prefix {
             w_l: *w,
-            w_d: [0.0; N],
-            h_l: [[0.0; N]; N],
-            h_d: [0.0; N],
-            h_diag: [0.0; N],
-            w_diag: [0.0; N],
+            w_d: [T::ZERO; N],
+            h_l: [[T::ZERO; N]; N],
+            h_d: [T::ZERO; N],
+            h_diag: [T::ZERO; N],
+            w_diag: [T::ZERO; N],
         };
         for (r, row) in p.h_l.iter_mut().enumerate() {
             for (c, x) in row.iter_mut().enumerate() {
                 // variable N - 1 - r against N - 1 - c
                 let src = h.get(N - 1 - r).map(|hr| at(hr, N - 1 - c));
-                *x = src.unwrap_or(f64::NAN);
+                *x = src.unwrap_or(T::NAN);
             }
         }
         for (i, (hd, wd)) in p.h_diag.iter_mut().zip(&mut p.w_diag).enumerate() {
-            *hd = h.get(i).map_or(f64::NAN, |r| at(r, i));
-            *wd = w.get(i).map_or(f64::NAN, |r| at(r, i));
+            *hd = h.get(i).map_or(T::NAN, |r| at(r, i));
+            *wd = w.get(i).map_or(T::NAN, |r| at(r, i));
         }
         let ok = ldl_factor(&mut p.w_l, &mut p.w_d, N) && ldl_factor(&mut p.h_l, &mut p.h_d, N);
         self.prefix = ok.then_some(p);
@@ -242,9 +241,9 @@ impl<const N: usize> BoxQp<N> {
     /// unconstrained solve).
     pub fn active_set(&self) -> [BoundState; N] {
         self.side.map(|s| {
-            if s > 0.0 {
+            if s > T::ZERO {
                 BoundState::Lower
-            } else if s < 0.0 {
+            } else if s < T::ZERO {
                 BoundState::Upper
             } else {
                 BoundState::Free
@@ -260,13 +259,13 @@ impl<const N: usize> BoxQp<N> {
     #[inline(never)]
     pub fn solve(
         &mut self,
-        h: &[[f64; N]; N],
-        w: &[[f64; N]; N],
-        z_u: &[f64; N],
-        lb: &[f64; N],
-        ub: &[f64; N],
+        h: &[[T; N]; N],
+        w: &[[T; N]; N],
+        z_u: &[T; N],
+        lb: &[T; N],
+        ub: &[T; N],
         max_iterations: u32,
-        z: &mut [f64; N],
+        z: &mut [T; N],
     ) -> QpStatus {
         // `l <= u` is false for a NaN bound
         let ordered = lb.iter().zip(ub).fold(true, |ok, (l, u)| ok & (l <= u));
@@ -284,7 +283,7 @@ impl<const N: usize> BoxQp<N> {
             } else {
                 zu
             };
-            *s = f64::from(u8::from(below)) - f64::from(u8::from(above));
+            *s = T::from_u32(u32::from(below)) - T::from_u32(u32::from(above));
             free += usize::from(!(below | above));
         }
         if free == N {
@@ -304,7 +303,7 @@ impl<const N: usize> BoxQp<N> {
             // iteration is the `H` route with no free block, in whole
             // vectors and without index lists
             it = 1;
-            let mut g = [0.0; N];
+            let mut g = [T::ZERO; N];
             for ((hj, &zj), &zu) in h.iter().zip(z.iter()).zip(z_u) {
                 axpy(&mut g, zj - zu, hj);
             }
@@ -350,7 +349,7 @@ impl<const N: usize> BoxQp<N> {
     /// sign; `false` if there is none (the working set's minimiser is the
     /// optimum).
     #[inline(always)]
-    fn release_worst(&mut self, p: &Data<'_, N>, z: &[f64; N]) -> bool {
+    fn release_worst(&mut self, p: &Data<'_, N, T>, z: &[T; N]) -> bool {
         match self.worst_multiplier() {
             Some(i) => {
                 self.release(i, p, z);
@@ -363,10 +362,10 @@ impl<const N: usize> BoxQp<N> {
     /// Frees variable `i` (which stays at its bound for now), and removes
     /// it from the fixed part of the gradient.
     #[inline(always)]
-    fn release(&mut self, i: usize, p: &Data<'_, N>, z: &[f64; N]) {
+    fn release(&mut self, i: usize, p: &Data<'_, N, T>, z: &[T; N]) {
         let Data { h, z_u, .. } = *p;
         if let Some(s) = self.side.get_mut(i) {
-            *s = 0.0;
+            *s = T::ZERO;
         }
         if let (true, Some(hi)) = (self.gfix_valid, h.get(i)) {
             axpy(&mut self.gfix, at(z_u, i) - at(z, i), hi);
@@ -378,10 +377,10 @@ impl<const N: usize> BoxQp<N> {
     /// bound, or `None` when the whole step was taken (`z` is the
     /// candidate).
     #[inline(always)]
-    fn step(&self, p: &Data<'_, N>, z: &mut [f64; N]) -> Option<(usize, f64)> {
+    fn step(&self, p: &Data<'_, N, T>, z: &mut [T; N]) -> Option<(usize, T)> {
         let Data { lb, ub, .. } = *p;
-        let mut alpha = 1.0f64;
-        let mut blocking: Option<(usize, f64)> = None;
+        let mut alpha = T::ONE;
+        let mut blocking: Option<(usize, T)> = None;
         for (i, ((((&c, &zi), &l), &u), &s)) in self
             .cand
             .iter()
@@ -391,27 +390,27 @@ impl<const N: usize> BoxQp<N> {
             .zip(&self.side)
             .enumerate()
         {
-            if s != 0.0 {
+            if s != T::ZERO {
                 continue;
             }
             // a free variable is inside its bounds, so `c - zi` is nonzero
             // where `c` is outside them
             let (a, side) = if c < l {
-                ((l - zi) / (c - zi), 1.0)
+                ((l - zi) / (c - zi), T::ONE)
             } else if c > u {
-                ((u - zi) / (c - zi), -1.0)
+                ((u - zi) / (c - zi), -T::ONE)
             } else {
                 continue;
             };
             if a < alpha {
-                alpha = a.max(0.0);
+                alpha = a.max(T::ZERO);
                 blocking = Some((i, side));
             }
         }
         for ((((zi, &c), &l), &u), &s) in
             z.iter_mut().zip(&self.cand).zip(lb).zip(ub).zip(&self.side)
         {
-            if s == 0.0 {
+            if s == T::ZERO {
                 *zi = if blocking.is_some() {
                     (*zi + alpha * (c - *zi)).max(l).min(u)
                 } else {
@@ -425,12 +424,12 @@ impl<const N: usize> BoxQp<N> {
     /// Whether the prefix factors are this solve's (compared once per
     /// solve, when first wanted).
     #[inline(always)]
-    fn prefix_usable(&mut self, p: &Data<'_, N>) -> bool {
+    fn prefix_usable(&mut self, p: &Data<'_, N, T>) -> bool {
         let Data { h, w, .. } = *p;
         if !self.prefix_checked {
             self.prefix_checked = true;
             self.prefix_matches = self.prefix.as_ref().is_some_and(|f| {
-                let same = |m: &[[f64; N]; N], d: &[f64; N]| {
+                let same = |m: &[[T; N]; N], d: &[T; N]| {
                     m.iter()
                         .zip(d)
                         .enumerate()
@@ -449,14 +448,14 @@ impl<const N: usize> BoxQp<N> {
         // the largest wrong-signed part and the largest multiplier, in whole
         // vectors (the values are finite: plain comparisons); at the lower
         // bound (side 1), mu > 0 means the objective falls upwards
-        let (mut worst, mut scale) = (0.0f64, 0.0f64);
+        let (mut worst, mut scale) = (T::ZERO, T::ZERO);
         for (&m, &s) in self.mu.iter().zip(&self.side) {
             let v = s * m;
             worst = if v > worst { v } else { worst };
             let a = m.abs();
             scale = if a > scale { a } else { scale };
         }
-        if worst > RELEASE_TOLERANCE * (1.0 + scale) {
+        if worst > T::RELEASE_TOLERANCE * (T::ONE + scale) {
             // the first variable with it
             self.mu
                 .iter()
@@ -472,7 +471,7 @@ impl<const N: usize> BoxQp<N> {
     /// `None` if the factorised block is not positive definite or a number
     /// is not finite.
     #[inline(always)]
-    fn candidate(&mut self, p: &Data<'_, N>) -> Option<usize> {
+    fn candidate(&mut self, p: &Data<'_, N, T>) -> Option<usize> {
         let Data { z_u, lb, ub, .. } = *p;
         // every variable at its bound (fixed) or at z_u (free, for now),
         // in one pass of whole vectors
@@ -495,7 +494,7 @@ impl<const N: usize> BoxQp<N> {
             if let Some(slot) = self.free.get_mut(k) {
                 *slot = i;
             }
-            let is_free = s == 0.0;
+            let is_free = s == T::ZERO;
             b += usize::from(!is_free);
             k += usize::from(is_free);
         }
@@ -512,7 +511,7 @@ impl<const N: usize> BoxQp<N> {
 
     /// `W_BB mu = z_u[B] - v_B`, then `cand_F = (z_u - W[:, B] mu)_F`.
     #[inline(always)]
-    fn w_route(&mut self, p: &Data<'_, N>, b: usize) -> bool {
+    fn w_route(&mut self, p: &Data<'_, N, T>, b: usize) -> bool {
         let Data { w, z_u, .. } = *p;
         for (s, &ir) in self.sol.iter_mut().zip(&self.fixed).take(b) {
             *s = at(z_u, ir) - at(&self.cand, ir);
@@ -538,7 +537,7 @@ impl<const N: usize> BoxQp<N> {
         }
         // accumulated in a local: it stays in registers
         let mut t = *z_u;
-        self.mu = [0.0; N];
+        self.mu = [T::ZERO; N];
         for (&j, &m) in self.fixed.iter().zip(&self.sol).take(b) {
             let (Some(wj), Some(mj)) = (w.get(j), self.mu.get_mut(j)) else {
                 return false;
@@ -547,7 +546,7 @@ impl<const N: usize> BoxQp<N> {
             *mj = m;
         }
         for ((c, &t), &s) in self.cand.iter_mut().zip(&t).zip(&self.side) {
-            if s == 0.0 {
+            if s == T::ZERO {
                 *c = t;
             }
         }
@@ -559,11 +558,11 @@ impl<const N: usize> BoxQp<N> {
     /// the variables are fixed here, so `H delta_B` runs over every row of
     /// `H` (`delta` is zero on the free ones) without an index list.
     #[inline(always)]
-    fn h_route(&mut self, p: &Data<'_, N>, k: usize) -> bool {
+    fn h_route(&mut self, p: &Data<'_, N, T>, k: usize) -> bool {
         let Data { h, z_u, .. } = *p;
         if !self.gfix_valid {
             // accumulated in a local: it stays in registers
-            let mut g = [0.0; N];
+            let mut g = [T::ZERO; N];
             for ((hj, &c), &zu) in h.iter().zip(&self.cand).zip(z_u) {
                 axpy(&mut g, c - zu, hj);
             }
@@ -608,7 +607,7 @@ impl<const N: usize> BoxQp<N> {
             axpy(&mut g, x, hj);
         }
         for ((m, &gi), &s) in self.mu.iter_mut().zip(&g).zip(&self.side) {
-            *m = if s == 0.0 { 0.0 } else { -gi };
+            *m = if s == T::ZERO { T::ZERO } else { -gi };
         }
         true
     }
@@ -618,7 +617,7 @@ impl<const N: usize> BoxQp<N> {
 /// the diagonal read) as `L D L'` in place (`L` below the diagonal, `D`
 /// into `diag`); `false` if the block is not positive definite.
 #[inline(always)]
-fn ldl_factor<const N: usize>(a: &mut [[f64; N]; N], diag: &mut [f64; N], m: usize) -> bool {
+fn ldl_factor<T: Real, const N: usize>(a: &mut [[T; N]; N], diag: &mut [T; N], m: usize) -> bool {
     for r in 0..m {
         let Some((done, rest)) = a.split_at_mut_checked(r) else {
             return false;
@@ -641,7 +640,7 @@ fn ldl_factor<const N: usize>(a: &mut [[f64; N]; N], diag: &mut [f64; N], m: usi
         for (&l, &dp) in row_r.iter().zip(diag.iter()).take(r) {
             d -= l * l * dp;
         }
-        if !(d > 0.0 && d.is_finite()) {
+        if !(d > T::ZERO && d.is_finite()) {
             return false;
         }
         if let Some(x) = diag.get_mut(r) {
@@ -654,7 +653,7 @@ fn ldl_factor<const N: usize>(a: &mut [[f64; N]; N], diag: &mut [f64; N], m: usi
 /// Solves `L D L' x = rhs` into `rhs` with the factors of the leading
 /// `m x m` block.
 #[inline(always)]
-fn ldl_solve<const N: usize>(a: &[[f64; N]; N], diag: &[f64; N], rhs: &mut [f64; N], m: usize) {
+fn ldl_solve<T: Real, const N: usize>(a: &[[T; N]; N], diag: &[T; N], rhs: &mut [T; N], m: usize) {
     // L y = rhs
     for (r, lr) in a.iter().enumerate().take(m) {
         let Some((head, tail)) = rhs.split_at_mut_checked(r) else {
@@ -663,18 +662,18 @@ fn ldl_solve<const N: usize>(a: &[[f64; N]; N], diag: &[f64; N], rhs: &mut [f64;
         let Some(x) = tail.first_mut() else {
             return;
         };
-        for (l, y) in lr.iter().zip(head.iter()) {
+        for (&l, &y) in lr.iter().zip(head.iter()) {
             *x -= l * y;
         }
     }
     // D z = y
-    for (x, d) in rhs.iter_mut().zip(diag.iter()).take(m) {
+    for (x, &d) in rhs.iter_mut().zip(diag.iter()).take(m) {
         *x /= d;
     }
     // L' x = z, by columns: x_r is final, then removed from the rows above
     for (r, lr) in a.iter().enumerate().take(m).rev() {
         let xr = at(rhs, r);
-        for (x, l) in rhs.iter_mut().zip(lr.iter()).take(r) {
+        for (x, &l) in rhs.iter_mut().zip(lr.iter()).take(r) {
             *x -= l * xr;
         }
     }

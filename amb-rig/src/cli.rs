@@ -107,7 +107,10 @@ pub fn run(
             entry.kind.name()
         )));
     }
-    if options.runtime == Some(Runtime::Embedded) && options.backend == Some(BackendKind::Clarabel)
+    if matches!(
+        options.runtime,
+        Some(Runtime::Embedded | Runtime::EmbeddedF32)
+    ) && options.backend == Some(BackendKind::Clarabel)
     {
         return Err(RigError::Unsupported(
             "--runtime embedded runs its own active set: drop --backend clarabel".into(),

@@ -46,6 +46,9 @@ pub enum Runtime {
     /// code a controller board runs (active set only; the paper's shape,
     /// N = 12).
     Embedded,
+    /// [`Embedded`](Self::Embedded) in single precision
+    /// (`amb_embedded::Design<.., f32>`, as on a single-precision FPU).
+    EmbeddedF32,
 }
 
 impl Runtime {
@@ -54,6 +57,7 @@ impl Runtime {
         match self {
             Self::Std => "std",
             Self::Embedded => "embedded",
+            Self::EmbeddedF32 => "embedded-f32",
         }
     }
 }
@@ -147,7 +151,7 @@ pub fn build_control(
     }
     match runtime {
         Runtime::Std => Ok(Box::new(build(cfg, kind, backend)?)),
-        Runtime::Embedded => {
+        Runtime::Embedded | Runtime::EmbeddedF32 => {
             if backend != BackendKind::Fast {
                 return Err(RigError::Unsupported(
                     "--runtime embedded runs its own active set: drop --backend clarabel".into(),
@@ -161,14 +165,21 @@ pub fn build_control(
             }
             let a = artefact(cfg, kind)?;
             let bytes = a.to_bytes();
-            match a.dims.nd {
-                1 => Ok(Box::new(amb::deploy::EmbeddedPaperControl::from_bytes(
+            match (a.dims.nd, runtime) {
+                (1, Runtime::EmbeddedF32) => Ok(Box::new(
+                    amb::deploy::EmbeddedPaperControlF32::from_bytes(&bytes)?,
+                )),
+                (_, Runtime::EmbeddedF32) => Err(RigError::Unsupported(format!(
+                    "--runtime embedded-f32 is built for the paper's rig with one constant disturbance state (nd 1); this design has nd {}",
+                    a.dims.nd
+                ))),
+                (1, _) => Ok(Box::new(amb::deploy::EmbeddedPaperControl::from_bytes(
                     &bytes,
                 )?)),
-                3 => Ok(Box::new(amb::deploy::EmbeddedHarmonicControl::from_bytes(
+                (3, _) => Ok(Box::new(amb::deploy::EmbeddedHarmonicControl::from_bytes(
                     &bytes,
                 )?)),
-                nd => Err(RigError::Unsupported(format!(
+                (nd, _) => Err(RigError::Unsupported(format!(
                     "--runtime embedded is built for the paper's rig with one constant disturbance state, or with one harmonic pair besides (nd 1 or 3); this design has nd {nd}"
                 ))),
             }

@@ -17,6 +17,9 @@ pub enum Format {
     Json,
     /// Rust source: `pub static DESIGN: amb_embedded::Design<..>`.
     Rust,
+    /// Rust source in single precision:
+    /// `pub static DESIGN: amb_embedded::Design<.., f32>`.
+    RustF32,
     /// The byte layout of `amb-embedded`.
     Bin,
 }
@@ -32,6 +35,7 @@ pub fn export(cfg: &RigConfig, format: Format, out: &Path) -> Result<(), RigErro
     match format {
         Format::Json => crate::io::write_text(out, &serde_json::to_string_pretty(&a)?),
         Format::Rust => crate::io::write_text(out, &a.to_rust()),
+        Format::RustF32 => crate::io::write_text(out, &a.to_rust_f32()),
         Format::Bin => crate::io::atomic(out, |tmp| {
             std::fs::write(tmp, a.to_bytes()).map_err(|e| crate::io::io_err(tmp, e))
         }),

@@ -46,6 +46,9 @@ enum RuntimeArg {
     Std,
     /// The exported design on the no_std run time (amb-embedded).
     Embedded,
+    /// The same in single precision (the f32 run time of a
+    /// single-precision FPU, e.g. a Cortex-M4F).
+    EmbeddedF32,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -54,6 +57,9 @@ enum ExportFormat {
     Json,
     /// Rust source: `pub static DESIGN: amb_embedded::Design<..>`.
     Rust,
+    /// Rust source in single precision, for a single-precision FPU:
+    /// `pub static DESIGN: amb_embedded::Design<.., f32>`.
+    RustF32,
     /// The byte layout of amb_embedded::Design::from_bytes.
     Bin,
 }
@@ -398,6 +404,7 @@ fn main() -> ExitCode {
             let format = match format {
                 ExportFormat::Json => amb_rig::export::Format::Json,
                 ExportFormat::Rust => amb_rig::export::Format::Rust,
+                ExportFormat::RustF32 => amb_rig::export::Format::RustF32,
                 ExportFormat::Bin => amb_rig::export::Format::Bin,
             };
             amb_rig::export::export(&cfg, format, &out)?;
@@ -462,6 +469,7 @@ fn main() -> ExitCode {
                 runtime: runtime.map(|r| match r {
                     RuntimeArg::Std => amb_rig::controller::Runtime::Std,
                     RuntimeArg::Embedded => amb_rig::controller::Runtime::Embedded,
+                    RuntimeArg::EmbeddedF32 => amb_rig::controller::Runtime::EmbeddedF32,
                 }),
                 timing,
                 force,

@@ -5,6 +5,7 @@
 
 use amb_rig::config::RigConfig;
 use amb_rig::controller::{BackendKind, ControllerKind, Runtime};
+use amb_rig::entry::Kind;
 use amb_rig::registry::{self, Outcome};
 
 fn inputs(name: &str, runtime: Runtime) -> Vec<Vec<f64>> {
@@ -53,15 +54,22 @@ fn figs_3_5_7_match_the_std_controller_period_by_period() {
 fn the_committed_exports_are_todays() {
     let a = amb_rig::export::artefact(&RigConfig::default(), ControllerKind::OfMpc).unwrap();
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../amb-embedded/tests/data");
-    let (bin, rs) = (
+    let (bin, rs, rs32) = (
         format!("{dir}/paper_design.bin"),
         format!("{dir}/paper_design.rs"),
+        format!("{dir}/paper_design_f32.rs"),
     );
     if std::env::var_os("AMB_WRITE_DOCS").is_some() {
         std::fs::create_dir_all(dir).unwrap();
         std::fs::write(&bin, a.to_bytes()).unwrap();
         std::fs::write(&rs, a.to_rust()).unwrap();
+        std::fs::write(&rs32, a.to_rust_f32()).unwrap();
     }
+    assert_eq!(
+        std::fs::read_to_string(&rs32).unwrap(),
+        a.to_rust_f32(),
+        "rerun with AMB_WRITE_DOCS=1"
+    );
     assert_eq!(
         std::fs::read(&bin).unwrap(),
         a.to_bytes(),
@@ -137,4 +145,91 @@ fn export_json_validates_and_reads_back() {
     let a = amb_rig::export::artefact(&RigConfig::default(), ControllerKind::OfMpc).unwrap();
     assert_eq!(back, a);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The f32 run time (a single-precision FPU) in closed loop: Figs 3, 5 and
+/// 7's figures within 1 % of the f64 run time's (the acceptance),
+/// and its input beside the f64 one's on the same measurements.
+#[test]
+fn figs_3_5_7_on_the_f32_run_time_are_within_1_percent_of_f64() {
+    use amb_rig::simulate::simulate_on;
+    let cfg = RigConfig::default();
+    for name in ["fig3", "fig5", "fig7"] {
+        let entry = registry::find(name).unwrap();
+        let Kind::Paper(p) = entry.kind else {
+            unreachable!()
+        };
+        let scenario = (p.build)(&cfg).unwrap();
+        let run = |rt| {
+            simulate_on(
+                &cfg,
+                &scenario,
+                ControllerKind::OfMpc,
+                BackendKind::Fast,
+                rt,
+            )
+            .unwrap()
+        };
+        let ((r64, runs64), (r32, _)) = (run(Runtime::Embedded), run(Runtime::EmbeddedF32));
+        assert!(r32.touchdowns.is_empty() && r32.divergences.is_empty());
+        let mut checked = 0;
+        for (a, b) in r64.levels.iter().zip(&r32.levels) {
+            assert_eq!(a.label, b.label);
+            // a figure within 1 %, or within an absolute floor where it is
+            // near zero: 0.01 um of offset, 0.01 N of estimate, 1 ms of
+            // settling
+            let close = |x: Option<f64>, y: Option<f64>, floor: f64| match (x, y) {
+                (Some(x), Some(y)) => (x - y).abs() <= (0.01 * x.abs()).max(floor),
+                (None, None) => true,
+                _ => false,
+            };
+            assert!(
+                close(a.steady_offset_m, b.steady_offset_m, 1e-8),
+                "{name} {}: offset {:?} vs {:?}",
+                a.label,
+                a.steady_offset_m,
+                b.steady_offset_m
+            );
+            assert!(
+                close(a.d_hat_n, b.d_hat_n, 1e-2),
+                "{name} {}: d_hat {:?} vs {:?}",
+                a.label,
+                a.d_hat_n,
+                b.d_hat_n
+            );
+            assert!(
+                close(a.settling_time_s, b.settling_time_s, 1e-3),
+                "{name} {}: settling {:?} vs {:?}",
+                a.label,
+                a.settling_time_s,
+                b.settling_time_s
+            );
+            checked += 1;
+        }
+        assert!(checked > 0);
+        // the f32 run time on the f64 loop's measurements, period by period
+        let bytes = amb_rig::export::artefact(&cfg, ControllerKind::OfMpc)
+            .unwrap()
+            .to_bytes();
+        let mut worst = 0.0f64;
+        let mut periods = 0;
+        // (fig5's plain-MPC runs are another design)
+        for fr in runs64.iter().filter(|r| r.controller == ControllerKind::OfMpc) {
+            let mut c = amb::deploy::EmbeddedPaperControlF32::from_bytes(&bytes).unwrap();
+            let (mut r, mut y, mut u) = (
+                nalgebra::DVector::zeros(1),
+                nalgebra::DVector::zeros(1),
+                nalgebra::DVector::zeros(1),
+            );
+            for s in &fr.result.samples {
+                r[0] = fr.spec.reference.at(s.t);
+                y[0] = s.y;
+                let _ = amb_core::traits::Control::step(&mut c, &r, &y, &mut u);
+                worst = worst.max((u[0] - s.u).abs());
+                periods += 1;
+            }
+        }
+        eprintln!("{name}: {periods} periods, largest |u_f32 - u_f64| = {worst:e} A");
+        assert!(worst <= 1e-4, "{name}: {worst}");
+    }
 }

@@ -1,0 +1,207 @@
+//! The paper's exported design on a Cortex-M under QEMU: replays the
+//! closed-loop trace of `data/trace.bin` (10,000 periods, then one period
+//! from each corner of the operating region), compares every input and
+//! iteration count with the x86 run time's in the same precision (`f64`,
+//! or `f32` with the `f32` feature), counts the instructions of each
+//! period with SysTick and measures the stack of a period by painting it.
+//! Prints one JSON line over semihosting and exits with QEMU's status 0 if
+//! every input is within the bounds of `precision.rs` and every iteration
+//! count equal, 1 otherwise.
+//!
+//! Instructions: under `qemu-system-arm -icount shift=0` every instruction
+//! advances the virtual clock by 1 ns, and SysTick on the core clock
+//! counts that clock's ticks. The count is calibrated at start-up on a
+//! run of 4,000 `nop`s (`ticks_per_instruction` in the output: the MPS2
+//! boards clock SysTick at 25 MHz, so `-icount shift=6`, 64 ns an
+//! instruction, gives 1.6 ticks each) and the overhead of reading SysTick
+//! twice is subtracted. QEMU counts
+//! instructions, not cycles: a period's time on silicon is its count times
+//! the core's cycles per instruction over the clock frequency.
+
+#![no_std]
+#![no_main]
+
+use core::fmt::Write as _;
+
+use amb_embedded::{Controller, Design, Real};
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m::peripheral::SYST;
+use cortex_m_rt::entry;
+use cortex_m_semihosting::{debug, hio};
+
+mod precision;
+mod stack;
+mod trace;
+
+use precision::S;
+
+/// The paper's design in the build's precision.
+type PaperDesign = Design<2, 1, 3, 1, 1, 12, S>;
+/// Its controller.
+type PaperController = Controller<&'static PaperDesign, 2, 1, 3, 1, 1, 12, S>;
+
+/// Periods of the trace (its header says how many; at most this).
+const MAX_PERIODS: usize = 10_000;
+
+/// The `nop`s of the calibration.
+const CALIBRATION_NOPS: u32 = 4000;
+
+/// Instruction counts of the trace's periods, in SysTick ticks (40 kB of
+/// RAM, outside the stack).
+static mut TICKS: [u32; MAX_PERIODS] = [0; MAX_PERIODS];
+
+#[entry]
+fn main() -> ! {
+    let ok = run().unwrap_or(false);
+    debug::exit(if ok {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
+    #[allow(clippy::empty_loop)]
+    loop {}
+}
+
+/// SysTick's down-counter, 24 bits.
+fn now() -> u32 {
+    SYST::get_current()
+}
+
+/// Ticks from `start` to `end` of the down-counter (one wrap at most).
+fn elapsed(start: u32, end: u32) -> u32 {
+    start.wrapping_sub(end) & 0x00FF_FFFF
+}
+
+/// What the replay found.
+#[derive(Default)]
+struct Findings {
+    /// Largest |u - u_x86| in the build's precision \[A\].
+    deviation: f64,
+    /// Largest |u - u_x86,f64| \[A\].
+    deviation_from_f64: f64,
+    /// Periods whose iteration count differs from the x86 run time's.
+    iteration_mismatches: u32,
+}
+
+impl Findings {
+    fn check(&mut self, u: S, iterations: u32, x86: &trace::X86) {
+        let (u_same, it_same) = precision::expected(x86);
+        let u = u.to_f64();
+        self.deviation = self.deviation.max(abs(u - u_same));
+        self.deviation_from_f64 = self.deviation_from_f64.max(abs(u - x86.u64));
+        self.iteration_mismatches += u32::from(f64::from(iterations) != it_same);
+    }
+}
+
+fn run() -> Option<bool> {
+    let mut out = hio::hstdout().ok()?;
+    let mut cp = cortex_m::Peripherals::take()?;
+    cp.SYST.set_clock_source(SystClkSource::Core);
+    cp.SYST.set_reload(0x00FF_FFFF);
+    cp.SYST.clear_current();
+    cp.SYST.enable_counter();
+
+    // calibration: the overhead of two reads, and a run of nops
+    let t0 = now();
+    let t1 = now();
+    let overhead = elapsed(t0, t1);
+    let t0 = now();
+    nops();
+    let t1 = now();
+    let ticks_per_instruction =
+        f64::from(elapsed(t0, t1).saturating_sub(overhead)) / f64::from(CALIBRATION_NOPS);
+    if ticks_per_instruction <= 0.0 {
+        return None;
+    }
+    let instructions = |ticks: u32| (f64::from(ticks) / ticks_per_instruction + 0.5) as u32;
+
+    let trace = trace::Trace::parse(trace::BYTES)?;
+    let mut ctl: PaperController = Controller::new(&precision::DESIGN).ok()?;
+    let painted = stack::paint();
+
+    // the closed loop
+    let ticks = unsafe { &mut *core::ptr::addr_of_mut!(TICKS) };
+    let mut found = Findings::default();
+    let mut n = 0usize;
+    for (p, slot) in trace.periods().zip(ticks.iter_mut()) {
+        let (r, y) = ([p.r as S], [p.y as S]);
+        let t0 = now();
+        let (u, st) = ctl.step(&r, &y);
+        let t1 = now();
+        *slot = elapsed(t0, t1).saturating_sub(overhead);
+        found.check(u[0], st.solve.iterations, &p.x86);
+        n += 1;
+    }
+    // the corners, each from a reset estimate and a last input of zero
+    let (mut corner_max, mut corner_max_iterations, mut worst_corner) = (0u32, 0u32, 0usize);
+    for (i, c) in trace.corners().enumerate() {
+        if !(ctl.reset(&[c.q as S, c.v as S], &[c.d as S]) && ctl.set_last_input(&[0.0])) {
+            return Some(false);
+        }
+        let (r, y) = ([c.r as S], [c.y as S]);
+        let t0 = now();
+        let (u, st) = ctl.step(&r, &y);
+        let t1 = now();
+        let count = elapsed(t0, t1).saturating_sub(overhead);
+        found.check(u[0], st.solve.iterations, &c.x86);
+        corner_max_iterations = corner_max_iterations.max(st.solve.iterations);
+        if count > corner_max {
+            (corner_max, worst_corner) = (count, i);
+        }
+    }
+    let stack_bytes = stack::used(painted);
+
+    let ticks = ticks.get_mut(..n)?;
+    ticks.sort_unstable();
+    let median = instructions(ticks.get(n / 2).copied().unwrap_or(0));
+    let max = instructions(ticks.last().copied().unwrap_or(0));
+    let ok = n == trace.period_count()
+        && found.deviation <= precision::MAX_DEVIATION_A
+        && found.deviation_from_f64 <= precision::MAX_DEVIATION_FROM_F64_A
+        && found.iteration_mismatches == 0;
+    writeln!(
+        out,
+        "{{\"scalar\":\"{}\",\"periods\":{n},\"corners\":{},\"max_deviation_a\":{:e},\
+         \"max_deviation_from_f64_a\":{:e},\"iteration_mismatches\":{},\
+         \"ticks_per_instruction\":{ticks_per_instruction:.4},\
+         \"instructions_median\":{median},\"instructions_max\":{max},\
+         \"corner_instructions_max\":{},\"corner_max_iterations\":{corner_max_iterations},\
+         \"worst_corner\":{worst_corner},\"step_stack_bytes\":{stack_bytes},\"ok\":{ok}}}",
+        precision::NAME,
+        trace.corner_count(),
+        found.deviation,
+        found.deviation_from_f64,
+        found.iteration_mismatches,
+        instructions(corner_max),
+    )
+    .ok()?;
+    Some(ok)
+}
+
+fn abs(x: f64) -> f64 {
+    if x.is_nan() {
+        f64::INFINITY
+    } else if x < 0.0 {
+        -x
+    } else {
+        x
+    }
+}
+
+/// [`CALIBRATION_NOPS`] `nop`s in a row (the calibration of the
+/// instruction count).
+#[inline(never)]
+fn nops() {
+    unsafe {
+        core::arch::asm!(".rept 4000", "nop", ".endr", options(nomem, nostack));
+    }
+}
+
+/// A panic (none is reachable in the run time, whose lints deny them)
+/// ends the emulation with a failure.
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    debug::exit(debug::EXIT_FAILURE);
+    #[allow(clippy::empty_loop)]
+    loop {}
+}
