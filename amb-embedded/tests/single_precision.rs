@@ -41,7 +41,12 @@ fn the_f32_source_is_the_f64_design_rounded_once() {
     );
     // and back: every f32 number is within half an f32 ulp of the f64 one
     let back = paper32::DESIGN.cast::<f64>();
-    for (a, b) in back.h.iter().flatten().zip(paper::DESIGN.h.iter().flatten()) {
+    for (a, b) in back
+        .h
+        .iter()
+        .flatten()
+        .zip(paper::DESIGN.h.iter().flatten())
+    {
         assert!((a - b).abs() <= b.abs() * f64::from(f32::EPSILON) / 2.0);
     }
 }
@@ -158,5 +163,8 @@ fn f32_inputs_within_1e4_a_of_f64_over_20000_seeded_periods() {
         "20,000 closed-loop periods: largest |u_f32 - u_f64| = {worst:e} A; 5,000 from the region ({saturated} constrained): {region_worst:e} A"
     );
     assert!(saturated > 200, "{saturated}");
-    assert!(worst <= 1e-4 && region_worst <= 1e-4, "{worst} {region_worst}");
+    assert!(
+        worst <= 1e-4 && region_worst <= 1e-4,
+        "{worst} {region_worst}"
+    );
 }

@@ -214,7 +214,10 @@ fn figs_3_5_7_on_the_f32_run_time_are_within_1_percent_of_f64() {
         let mut worst = 0.0f64;
         let mut periods = 0;
         // (fig5's plain-MPC runs are another design)
-        for fr in runs64.iter().filter(|r| r.controller == ControllerKind::OfMpc) {
+        for fr in runs64
+            .iter()
+            .filter(|r| r.controller == ControllerKind::OfMpc)
+        {
             let mut c = amb::deploy::EmbeddedPaperControlF32::from_bytes(&bytes).unwrap();
             let (mut r, mut y, mut u) = (
                 nalgebra::DVector::zeros(1),
