@@ -53,6 +53,21 @@
 //! | the paper's rig, N = 12 ([`PaperDesign`]) | 3,512 bytes | 5,272 bytes |
 //! | the rotor's centralised design, N = 12 (`Design<8, 4, 12, 4, 4, 48>`) | 54,856 bytes | 62,656 bytes |
 //!
+//! # Single precision
+//!
+//! Every type takes the scalar last, `f64` unless named: a
+//! `Design<NX, ND, NA, NU, NY, NZ, f32>` and its `Controller<.., f32>` run
+//! the same period in `f32` ([`Real`]), for parts whose FPU is single
+//! precision only (a Cortex-M4F emulates `f64` in software: 15.6k
+//! instructions a period instead of 742 under QEMU, `amb-firmware`). The
+//! design is made and exported in `f64` and rounded once:
+//! [`Design::from_bytes`] into an `f32` design, [`Design::cast`], or
+//! `amb-rig export --format rust-f32` for a `static`. Its inputs stay
+//! within 1.3e-5 A of the `f64` run time's on the paper's design (tests
+//! `single_precision` here, and Figs 3, 5 and 7 within 1 % in closed loop
+//! in amb-rig's `embedded_runtime`); `f32` halves the footprint (1,760 and
+//! 2,752 bytes for the paper's design and controller).
+//!
 //! # Harmonic disturbance states
 //!
 //! A design with oscillator pairs among its disturbance states (a rotor's
@@ -66,8 +81,11 @@
 //! # Building for a microcontroller
 //!
 //! The crate uses only `core` and one dependency, `libm` (pure Rust,
-//! `no_std`), for the sine and cosine of [`Controller::follow`]. Where the target is
-//! installed (`rustup target add thumbv7em-none-eabihf`):
+//! `no_std`), for the sine and cosine of [`Controller::follow`]. The
+//! `amb-firmware` crate of the repository runs the paper's design on
+//! QEMU's Cortex-M7 (`f64`) and Cortex-M4 (`f32`) boards and measures its
+//! flash, RAM, stack and instructions per period (its README). Where the
+//! target is installed (`rustup target add thumbv7em-none-eabihf`):
 //!
 //! ```text
 //! cargo build -p amb-embedded --release --target thumbv7em-none-eabihf
@@ -115,3 +133,9 @@ pub type PaperDesign = Design<2, 1, 3, 1, 1, 12>;
 
 /// The controller of a [`PaperDesign`] it borrows.
 pub type PaperController<'d> = Controller<&'d PaperDesign, 2, 1, 3, 1, 1, 12>;
+
+/// The paper's design in single precision.
+pub type PaperDesignF32 = Design<2, 1, 3, 1, 1, 12, f32>;
+
+/// The controller of a [`PaperDesignF32`] it borrows.
+pub type PaperControllerF32<'d> = Controller<&'d PaperDesignF32, 2, 1, 3, 1, 1, 12, f32>;

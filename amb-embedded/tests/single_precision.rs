@@ -21,10 +21,10 @@ mod paper32 {
     include!("data/paper_design_f32.rs");
 }
 
-use amb_embedded::{Controller, Design, EstimatorStatus, PaperController, PaperDesign, QpOutcome};
-
-type Design32 = Design<2, 1, 3, 1, 1, 12, f32>;
-type Controller32<'d> = Controller<&'d Design32, 2, 1, 3, 1, 1, 12, f32>;
+use amb_embedded::{
+    Controller, EstimatorStatus, PaperController, PaperControllerF32 as Controller32, PaperDesign,
+    PaperDesignF32 as Design32, QpOutcome,
+};
 
 const BYTES: &[u8] = include_bytes!("data/paper_design.bin");
 

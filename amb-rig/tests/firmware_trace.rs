@@ -18,7 +18,10 @@
 //! (the estimate, and a last input of zero) and runs one period.
 
 use amb::deploy::EmbeddedPaperControl;
-use amb::embedded::{Controller, Design, PaperController, PaperDesign};
+use amb::embedded::{
+    Controller, PaperController, PaperControllerF32 as Controller32, PaperDesign,
+    PaperDesignF32 as Design32,
+};
 use amb_plants::schedule::Schedule;
 use amb_rig::config::RigConfig;
 use amb_rig::controller::ControllerKind;
@@ -34,9 +37,6 @@ struct Trace {
     periods: Vec<[f64; 6]>,
     corners: Vec<[f64; 9]>,
 }
-
-type Design32 = Design<2, 1, 3, 1, 1, 12, f32>;
-type Controller32<'d> = Controller<&'d Design32, 2, 1, 3, 1, 1, 12, f32>;
 
 impl Trace {
     fn to_bytes(&self) -> Vec<u8> {
