@@ -159,14 +159,15 @@ fn run() -> Option<bool> {
         && found.deviation <= precision::MAX_DEVIATION_A
         && found.deviation_from_f64 <= precision::MAX_DEVIATION_FROM_F64_A
         && found.iteration_mismatches == 0;
-    writeln!(
+    write!(
         out,
         "{{\"scalar\":\"{}\",\"periods\":{n},\"corners\":{},\"max_deviation_a\":{:e},\
          \"max_deviation_from_f64_a\":{:e},\"iteration_mismatches\":{},\
          \"ticks_per_instruction\":{ticks_per_instruction:.4},\
          \"instructions_median\":{median},\"instructions_max\":{max},\
          \"corner_instructions_max\":{},\"corner_max_iterations\":{corner_max_iterations},\
-         \"worst_corner\":{worst_corner},\"step_stack_bytes\":{stack_bytes},\"ok\":{ok}}}",
+         \"worst_corner\":{worst_corner},\"step_stack_bytes\":{stack_bytes},\"ok\":{ok},\
+         \"instruction_histogram\":[",
         precision::NAME,
         trace.corner_count(),
         found.deviation,
@@ -175,7 +176,64 @@ fn run() -> Option<bool> {
         instructions(corner_max),
     )
     .ok()?;
+    histogram(&mut out, ticks, instructions).ok()?;
+    writeln!(out, "]}}").ok()?;
     Some(ok)
+}
+
+/// Most bins of the histogram printed.
+const MAX_BINS: u32 = 64;
+
+/// Every period's instruction count, as `[first count of the bin, periods]`
+/// pairs over the sorted `ticks`: one bin per distinct count when there
+/// are at most [`MAX_BINS`], else [`MAX_BINS`] bins of equal width.
+fn histogram(
+    out: &mut impl core::fmt::Write,
+    ticks: &[u32],
+    instructions: impl Fn(u32) -> u32,
+) -> core::fmt::Result {
+    let (Some(&lo), Some(&hi)) = (ticks.first(), ticks.last()) else {
+        return Ok(());
+    };
+    let (lo, hi) = (instructions(lo), instructions(hi));
+    let mut distinct = 0u32;
+    let mut last = None;
+    for &t in ticks {
+        let i = instructions(t);
+        distinct += u32::from(last != Some(i));
+        last = Some(i);
+    }
+    let width = if distinct <= MAX_BINS {
+        1
+    } else {
+        (hi - lo) / MAX_BINS + 1
+    };
+    let (mut bin, mut count, mut first) = (None::<u32>, 0u32, true);
+    for &t in ticks {
+        let b = (instructions(t) - lo) / width;
+        if bin != Some(b) {
+            if let Some(prev) = bin {
+                write!(
+                    out,
+                    "{}[{},{count}]",
+                    if first { "" } else { "," },
+                    lo + prev * width
+                )?;
+                first = false;
+            }
+            (bin, count) = (Some(b), 0);
+        }
+        count += 1;
+    }
+    if let Some(prev) = bin {
+        write!(
+            out,
+            "{}[{},{count}]",
+            if first { "" } else { "," },
+            lo + prev * width
+        )?;
+    }
+    Ok(())
 }
 
 fn abs(x: f64) -> f64 {
