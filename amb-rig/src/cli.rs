@@ -132,14 +132,17 @@ pub fn run(
     )?
     .check(&options.budget)?;
     let _deadline = Deadline::start(options.budget.seconds);
+    // --out is checked before the run
+    let staged = out
+        .map(|dir| output::Staged::new(dir, options.force))
+        .transpose()?;
     let outcome = entry.run_on(
         cfg,
         options.controller.unwrap_or(cfg.controller.kind),
         backend,
         options.runtime.unwrap_or_default(),
     )?;
-    if let Some(dir) = out {
-        let staged = output::Staged::new(dir, options.force)?;
+    if let Some(staged) = staged {
         outcome.write(entry, staged.path(), cfg, options.timing)?;
         staged.commit()?;
     }
@@ -244,9 +247,9 @@ pub fn analyse(
     json: bool,
     force: bool,
 ) -> Result<(), RigError> {
+    let staged = out.map(|dir| output::Staged::new(dir, force)).transpose()?;
     let a = loop_analysis(cfg)?;
-    if let Some(dir) = out {
-        let staged = output::Staged::new(dir, force)?;
+    if let Some(staged) = staged {
         output::bode::plot_analysis(staged.path(), &a)?;
         let text = serde_json::to_string_pretty(&a)?;
         output::write_text(&staged.path().join("analysis.json"), &text)?;
@@ -269,10 +272,10 @@ pub fn campbell(
     out: Option<&Path>,
     force: bool,
 ) -> Result<(), RigError> {
+    let staged = out.map(|dir| output::Staged::new(dir, force)).transpose()?;
     let report =
         amb_analysis::campbell::campbell(&cfg.rotor.plant.rotor, &cfg.rotor.flexible, options)?;
-    if let Some(dir) = out {
-        let staged = output::Staged::new(dir, force)?;
+    if let Some(staged) = staged {
         output::campbell::write(staged.path(), &report)?;
         staged.commit()?;
     }
@@ -309,6 +312,9 @@ pub fn sweep(
 ) -> Result<(), RigError> {
     let entry = registry::find(name)?;
     let started = std::time::Instant::now();
+    let staged = out
+        .map(|dir| output::Staged::new(dir, options.force))
+        .transpose()?;
     let report = crate::sweep::sweep(
         cfg,
         entry,
@@ -322,8 +328,7 @@ pub fn sweep(
         report.runs,
         started.elapsed().as_secs_f64()
     );
-    if let Some(dir) = out {
-        let staged = output::Staged::new(dir, options.force)?;
+    if let Some(staged) = staged {
         output::sweep::write(staged.path(), &report)?;
         staged.commit()?;
     }
@@ -344,11 +349,11 @@ pub fn replay(
     force: bool,
     json: bool,
 ) -> Result<(), RigError> {
+    let staged = output::Staged::new(out, force)?;
     let trace = crate::data::read_trace(data, &["u_a"])?;
     let mut kalman = crate::controller::design(cfg, ControllerKind::OfMpc)?.kalman;
     let replayed = amb_ident::replay(&mut kalman, cfg.controller.ts, &trace)
         .map_err(|e| crate::data::trace_err(data, e))?;
-    let staged = output::Staged::new(out, force)?;
     output::replay::write(staged.path(), &trace, &replayed)?;
     staged.commit()?;
     let s = &replayed.summary;
