@@ -120,6 +120,17 @@ pub fn replay<E: Estimator>(
     }
     // the last 0.2 s: round(0.2 / Ts) rows (1000 at 5 kHz)
     let n = ((LOAD_WINDOW_S / ts).round() as usize).clamp(1, out.d_hat.len());
+    let used = out.used[out.used.len() - n..]
+        .iter()
+        .filter(|&&u| u)
+        .count();
+    if used == 0 {
+        // a dead sensor: the estimate is the model's open-loop prediction
+        return Err(IdentError::Unidentifiable(format!(
+            "no measurement of the last {n} rows (the load estimate's {LOAD_WINDOW_S} s) was used: {} of the trace's {} were non-finite and {} beyond the air gap, so the estimate is a prediction without data",
+            s.measurements_non_finite, s.rows, s.measurements_out_of_range
+        )));
+    }
     let steady = &out.d_hat[out.d_hat.len() - n..];
     s.d_hat_final_n = out.d_hat[out.d_hat.len() - 1];
     s.load_estimate_n = steady.iter().sum::<f64>() / n as f64;

@@ -339,6 +339,36 @@ pub fn sweep(
     }
 }
 
+/// A recorded current this many times the design's bound is not one of
+/// this rig (the bound is 5 A; a trace holding 1e308 A gives a finite but
+/// meaningless estimate of 1e300 N).
+pub const REPLAY_INPUT_FACTOR: f64 = 100.0;
+
+/// Refuses a trace whose `u_a` exceeds [`REPLAY_INPUT_FACTOR`] times the
+/// design's current bound, naming the first such row (non-finite ones are
+/// the estimator's to reject, and counted).
+fn check_replayed_inputs(
+    cfg: &RigConfig,
+    data: &Path,
+    trace: &amb_ident::Trace,
+) -> Result<(), RigError> {
+    let bound = cfg.controller.u_max;
+    let limit = REPLAY_INPUT_FACTOR * bound;
+    let Some(u) = &trace.u else { return Ok(()) };
+    if let Some((k, v)) = u
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.is_finite() && v.abs() > limit)
+    {
+        return Err(RigError::Unsupported(format!(
+            "{}: u_a = {v:e} A at row {} is beyond {REPLAY_INPUT_FACTOR} times the design's current bound ({bound} A): not a current of this rig",
+            data.display(),
+            k + 2
+        )));
+    }
+    Ok(())
+}
+
 /// `amb-rig replay`: the design's estimator over the trace at `data`,
 /// written to `out` ([`amb_ident::replay()`]); prints the summary (JSON with
 /// `json`).
@@ -351,6 +381,7 @@ pub fn replay(
 ) -> Result<(), RigError> {
     let staged = output::Staged::new(out, force)?;
     let trace = crate::data::read_trace(data, &["u_a"])?;
+    check_replayed_inputs(cfg, data, &trace)?;
     let mut kalman = crate::controller::design(cfg, ControllerKind::OfMpc)?.kalman;
     let replayed = amb_ident::replay(&mut kalman, cfg.controller.ts, &trace)
         .map_err(|e| crate::data::trace_err(data, e))?;

@@ -200,3 +200,48 @@ fn unreadable_and_malformed_traces_say_so() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Issue 36: a dead sensor (every measurement of the load estimate's
+/// window rejected) and a current of 1e308 A were replayed to a result
+/// with exit 0 (a load of 0.0 N, and of -1.4e301 N); both are refused,
+/// naming why, and nothing is written.
+#[test]
+fn a_dead_sensor_or_an_impossible_current_is_refused() {
+    let dir = temp("dead");
+    let out = dir.join("out");
+    let trace = |y_dead_from: usize, big_u_at: Option<usize>| {
+        let mut text = String::from("t_s,y_m,u_a\n");
+        for k in 0..3000 {
+            let y = if k >= y_dead_from { "NaN" } else { "1e-6" };
+            let u = if big_u_at == Some(k) { "1e308" } else { "0.01" };
+            text.push_str(&format!("{:e},{y},{u}\n", k as f64 * 2e-4));
+        }
+        text
+    };
+    let e = refused(&write(&dir, "dead.csv", &trace(0, None)), &out);
+    assert!(
+        e.contains("no measurement of the last 1000 rows")
+            && e.contains("3000 of the trace's 3000"),
+        "{e}"
+    );
+    // dead for the last 0.3 s: the same
+    let e = refused(&write(&dir, "late.csv", &trace(1500, None)), &out);
+    assert!(e.contains("1500 of the trace's 3000"), "{e}");
+    let e = refused(&write(&dir, "big.csv", &trace(3000, Some(99))), &out);
+    assert!(
+        e.contains("u_a = 1e308 A at row 101") && e.contains("100 times"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    // one live measurement in the window is enough to replay
+    let r = amb_rig(&[
+        "replay",
+        "-q",
+        "--data",
+        &write(&dir, "live.csv", &trace(2999, None)),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
