@@ -53,6 +53,7 @@ impl<const ND: usize, const NA: usize, T: Real> EmbeddedOneDof<ND, NA, T> {
                     emb::LoadError::Version(_) => "have another layout version",
                     emb::LoadError::Sizes => "are of another shape",
                     emb::LoadError::Length => "have the wrong length",
+                    emb::LoadError::Checksum => "do not match their CRC-32 (corrupted)",
                 },
             }
         })?;

@@ -13,16 +13,20 @@
 //! `fundamental_hz`, `order` (`nd` numbers, each an integer), `rotation`
 //! (`nd x 2`), `t_xh t_uh bound_shift c_d m_c_d` ([`Harmonics`]). Version 1
 //! (before harmonic states) is read too. Every matrix is row-major (`hinv_f` and
-//! `hinv_f_c` are read into the columns the design holds). `amb-mpc`'s
-//! `DesignArtefact::to_bytes` writes it.
+//! `hinv_f_c` are read into the columns the design holds). From version 3
+//! on, a CRC-32 ([`crc32`](crate::crc32), IEEE) of every byte before it
+//! closes the layout, and a design whose bytes do not match it is refused
+//! ([`LoadError::Checksum`]): a corrupted byte anywhere is caught before
+//! the values are. Versions 1 and 2 (no checksum) are read too. `amb-mpc`'s
+//! `DesignArtefact::to_bytes` writes version 3.
 
 use crate::design::{Design, Fused, Harmonics, Saturation};
 use crate::real::Real;
 
 /// The first four bytes.
 pub const MAGIC: [u8; 4] = *b"AMBD";
-/// The layout version this crate reads.
-pub const FORMAT_VERSION: u32 = 2;
+/// The newest layout version this crate reads (and `amb-mpc` writes).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// Why bytes are not a design of this shape.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,6 +39,8 @@ pub enum LoadError {
     Sizes,
     /// Fewer bytes than the layout needs, or more.
     Length,
+    /// The bytes do not match their CRC-32 (version 3 on): corrupted.
+    Checksum,
 }
 
 struct Reader<'a> {
@@ -163,18 +169,33 @@ impl<
     /// to be a `static` rather than a stack value on a small board; the
     /// values are checked by [`Design::check`] when a controller starts).
     pub fn read_bytes(&mut self, bytes: &[u8]) -> Result<(), LoadError> {
-        let mut r = Reader {
-            bytes,
-            pos: 0,
-            short: false,
-        };
-        if r.take::<4>() != MAGIC {
+        if bytes.get(..4) != Some(&MAGIC[..]) {
             return Err(LoadError::Magic);
         }
-        let version = r.u32();
-        if version != FORMAT_VERSION && version != 1 {
+        let version = match bytes.get(4..8) {
+            Some(&[a, b, c, d]) => u32::from_le_bytes([a, b, c, d]),
+            _ => return Err(LoadError::Length),
+        };
+        if !(1..=FORMAT_VERSION).contains(&version) {
             return Err(LoadError::Version(version));
         }
+        // from version 3 on, the last four bytes are the CRC-32 of the rest
+        let bytes = if version >= 3 {
+            let Some((body, tail)) = bytes.split_last_chunk::<4>() else {
+                return Err(LoadError::Length);
+            };
+            if crate::crc::crc32(body) != u32::from_le_bytes(*tail) {
+                return Err(LoadError::Checksum);
+            }
+            body
+        } else {
+            bytes
+        };
+        let mut r = Reader {
+            bytes,
+            pos: 8,
+            short: false,
+        };
         let sizes = [r.u32(), r.u32(), r.u32(), r.u32(), r.u32()];
         let want = [NX, ND, NU, NY, NZ].map(|s| s as u32);
         if sizes != want {

@@ -166,7 +166,9 @@ pub enum DesignError {
     /// `NA != NX + ND`, or `NZ` is not a multiple of `NU`.
     Sizes,
     /// A number is not finite (`max_abs_measurement` may be infinite), or
-    /// `ts <= 0`, or `u_min > u_max`.
+    /// `ts <= 0`, or `max_abs_measurement <= 0` (every sample would be
+    /// rejected), or an input's bounds are empty or a point (`u_min >=
+    /// u_max`, as the std design refuses).
     Values,
     /// A harmonic pair whose order is outside 1..=16, or that starts at
     /// the last disturbance state (no room for its sine), or overlaps
@@ -193,7 +195,8 @@ impl<
         if NA != NX + ND || NU == 0 || NZ == 0 || !NZ.is_multiple_of(NU) {
             return Err(DesignError::Sizes);
         }
-        let mut ok = self.ts.is_finite() && self.ts > T::ZERO && !self.max_abs_measurement.is_nan();
+        // a measurement limit at or below zero would reject every sample
+        let mut ok = self.ts.is_finite() && self.ts > T::ZERO && self.max_abs_measurement > T::ZERO;
         let mut all = |v: &[T]| ok &= v.iter().all(|x| x.is_finite());
         for f in [&self.corrected, &self.open_loop] {
             f.zz.iter().for_each(|r| all(r));
@@ -260,11 +263,7 @@ impl<
         if !self.filter && !predictor_ok {
             return Err(DesignError::PredictorInnovation);
         }
-        let bounds = self
-            .u_min
-            .iter()
-            .zip(&self.u_max)
-            .all(|(l, u)| !l.is_nan() && !u.is_nan() && l <= u);
+        let bounds = self.u_min.iter().zip(&self.u_max).all(|(l, u)| l < u);
         if !(ok && bounds) {
             return Err(DesignError::Values);
         }

@@ -114,6 +114,7 @@
 mod bytes;
 mod cast;
 mod controller;
+mod crc;
 mod design;
 mod linalg;
 mod qp;
@@ -122,6 +123,7 @@ mod status;
 
 pub use bytes::{LoadError, FORMAT_VERSION, MAGIC};
 pub use controller::Controller;
+pub use crc::crc32;
 pub use design::{Design, DesignError, Fused, Harmonics, Inline, Saturation};
 pub use qp::{BoundState, BoxQp, QpOutcome, QpStatus};
 pub use real::Real;

@@ -41,14 +41,26 @@ fn bad_bytes_are_typed_errors() {
         PaperDesign::from_bytes(b"ABCD").unwrap_err(),
         LoadError::Magic
     );
+    // cut or lengthened: the CRC-32 no longer matches
     assert_eq!(
         PaperDesign::from_bytes(&BYTES[..100]).unwrap_err(),
-        LoadError::Length
+        LoadError::Checksum
     );
     let mut longer = BYTES.to_vec();
     longer.push(0);
     assert_eq!(
         PaperDesign::from_bytes(&longer).unwrap_err(),
+        LoadError::Checksum
+    );
+    // cut and closed by a matching CRC: too short for the layout
+    let mut cut = BYTES[..100].to_vec();
+    cut.extend_from_slice(&amb_embedded::crc32(&cut).to_le_bytes());
+    assert_eq!(
+        PaperDesign::from_bytes(&cut).unwrap_err(),
+        LoadError::Length
+    );
+    assert_eq!(
+        PaperDesign::from_bytes(&BYTES[..6]).unwrap_err(),
         LoadError::Length
     );
     let mut other = BYTES.to_vec();

@@ -35,6 +35,10 @@ use crate::targets::TargetKind;
 /// added the harmonic states.
 pub const ARTEFACT_SCHEMA_VERSION: u32 = 2;
 
+/// The layout version of [`DesignArtefact::to_bytes`]
+/// (`amb_embedded::FORMAT_VERSION`): 3 closes the bytes with a CRC-32.
+pub const BYTES_FORMAT_VERSION: u32 = 3;
+
 /// The model's sizes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -491,7 +495,8 @@ impl DesignArtefact {
     }
 
     /// The design as bytes for `amb_embedded::Design::from_bytes` (layout
-    /// version 1, little-endian).
+    /// [`BYTES_FORMAT_VERSION`], little-endian, closed by the CRC-32 of
+    /// every byte before it).
     pub fn to_bytes(&self) -> Vec<u8> {
         let d = self.dims;
         let (_, nz) = self.sizes();
@@ -502,7 +507,7 @@ impl DesignArtefact {
             .as_ref()
             .map_or(0, |s| s.max_iterations);
         for v in [
-            ARTEFACT_SCHEMA_VERSION,
+            BYTES_FORMAT_VERSION,
             d.nx as u32,
             d.nd as u32,
             d.nu as u32,
@@ -519,6 +524,8 @@ impl DesignArtefact {
                 out.extend_from_slice(&v.to_le_bytes());
             }
         }
+        let crc = crc32fast::hash(&out);
+        out.extend_from_slice(&crc.to_le_bytes());
         out
     }
 
