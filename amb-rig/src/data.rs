@@ -45,7 +45,10 @@ pub fn read_columns(
         path: path.to_path_buf(),
         message,
     };
-    let mut r = csv::Reader::from_path(path).map_err(|e| read_err(path, e))?;
+    let file = std::fs::File::open(path).map_err(|e| read_err(path, csv::Error::from(e)))?;
+    // bounded by what is read, not by the size the file system reports
+    // (a /proc file reports 0 bytes and never ends)
+    let mut r = csv::Reader::from_reader(std::io::Read::take(file, MAX_DATA_BYTES + 1));
     let header = r.headers().map_err(|e| read_err(path, e))?.clone();
     let index = |name: &str| header.iter().position(|h| h.trim() == name);
     let missing: Vec<&str> = required
@@ -57,7 +60,7 @@ pub fn read_columns(
         return Err(data(format!(
             "missing column(s) {} (the file has: {})",
             missing.join(", "),
-            header.iter().collect::<Vec<_>>().join(", ")
+            shown_header(&header)
         )));
     }
     let wanted: Vec<(&str, usize)> = required
@@ -72,6 +75,14 @@ pub fn read_columns(
     for (k, record) in r.records().enumerate() {
         let record = record.map_err(|e| read_err(path, e))?;
         let row = k + 2; // the header is row 1
+        if k >= MAX_DATA_ROWS || record.position().is_some_and(|p| p.byte() > MAX_DATA_BYTES) {
+            return Err(data(format!(
+                "more than {MAX_DATA_ROWS} rows or {} MiB: a trace is at most {MAX_DATA_ROWS} rows ({} s at 5 kHz) of at most {} MiB; split it",
+                MAX_DATA_BYTES >> 20,
+                MAX_DATA_ROWS / 5000,
+                MAX_DATA_BYTES >> 20
+            )));
+        }
         for &(name, i) in &wanted {
             let cell = record.get(i).unwrap_or("").trim();
             let v = if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
@@ -93,6 +104,37 @@ pub fn read_columns(
     }
     Ok(cols)
 }
+
+/// The header's column names for a message: at most 16 of them, each cut
+/// at 40 characters (a binary file's "header" can be its whole content).
+fn shown_header(header: &csv::StringRecord) -> String {
+    let mut names: Vec<String> = header
+        .iter()
+        .take(16)
+        .map(|h| {
+            let clean: String = h
+                .chars()
+                .map(|c| if c.is_control() { '?' } else { c })
+                .collect();
+            if clean.chars().count() > 40 {
+                format!("{}...", clean.chars().take(40).collect::<String>())
+            } else {
+                clean
+            }
+        })
+        .collect();
+    if header.len() > 16 {
+        names.push(format!("... ({} columns)", header.len()));
+    }
+    names.join(", ")
+}
+
+/// The most rows a data file may have (400 s at 5 kHz; a replay of them
+/// takes about 15 s and 400 MB here).
+pub const MAX_DATA_ROWS: usize = 2_000_000;
+
+/// The most bytes read from a data file (256 MiB).
+pub const MAX_DATA_BYTES: u64 = 256 << 20;
 
 /// The optional columns of a [`Trace`] a file may have.
 pub const TRACE_COLUMNS: [&str; 5] = ["u_a", "i_d_a", "i1_a", "i2_a", "f_ext_n"];

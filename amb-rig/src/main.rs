@@ -370,7 +370,21 @@ fn load(path: &Option<PathBuf>) -> Result<RigConfig, RigError> {
                     meta.len()
                 ))));
             }
-            let text = std::fs::read_to_string(p).map_err(input)?;
+            // bounded by what is read: a /proc file reports 0 bytes
+            let mut text = String::new();
+            std::io::Read::read_to_string(
+                &mut std::io::Read::take(
+                    std::fs::File::open(p).map_err(input)?,
+                    MAX_CONFIG_BYTES + 1,
+                ),
+                &mut text,
+            )
+            .map_err(input)?;
+            if text.len() as u64 > MAX_CONFIG_BYTES {
+                return Err(input(std::io::Error::other(
+                    "more than 1 MiB read: a configuration is at most 1 MiB",
+                )));
+            }
             Ok(RigConfig::from_toml(&text)?)
         }
     }

@@ -453,3 +453,21 @@ fn verbosity_seed_and_reproduce_json() {
     assert!(d.join("report.md").is_file());
     let _ = std::fs::remove_dir_all(&base);
 }
+
+/// Issue 36: the 1 MiB configuration cap is on what is read; a /proc
+/// file reports 0 bytes and (pagemap) reads without end, and a FIFO or a
+/// device is not a configuration.
+#[test]
+fn a_configuration_is_bounded_by_what_is_read() {
+    let started = std::time::Instant::now();
+    for path in ["/proc/self/pagemap", "/dev/zero", "/proc/self/mem"] {
+        let r = amb_rig(&["design", "--config", path]);
+        assert_eq!(r.status.code(), Some(1), "{path}");
+        assert!(
+            String::from_utf8_lossy(&r.stderr).contains(path),
+            "{}",
+            String::from_utf8_lossy(&r.stderr)
+        );
+    }
+    assert!(started.elapsed().as_secs() < 30);
+}

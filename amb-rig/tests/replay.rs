@@ -245,3 +245,29 @@ fn a_dead_sensor_or_an_impossible_current_is_refused() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 36: input files are bounded by what is read, not by the size
+/// the file system reports (a /proc file reports 0 bytes), and a binary
+/// file's "header" is not echoed whole.
+#[test]
+fn data_files_are_bounded_by_what_is_read() {
+    let dir = temp("bounded");
+    let out = dir.join("out");
+    let mut text = String::from("t_s,y_m,u_a\n");
+    for _ in 0..=amb_rig::data::MAX_DATA_ROWS {
+        text.push_str("0,0,0\n");
+    }
+    let e = refused(&write(&dir, "long.csv", &text), &out);
+    assert!(e.contains("more than 2000000 rows"), "{e}");
+    // a device that never ends: refused at the byte bound, its message short
+    let r = amb_rig(&[
+        "replay",
+        "--data",
+        "/dev/zero",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(1));
+    assert!(r.stderr.len() < 400, "{}", r.stderr.len());
+    let _ = std::fs::remove_dir_all(&dir);
+}
