@@ -44,7 +44,10 @@ impl CampbellOptions {
         v
     }
 
-    fn validate(&self) -> Result<(), AnalysisError> {
+    /// Checks the options against their ranges (the Campbell diagram
+    /// does too, before it starts): the bearing stiffness, the speeds and
+    /// the number of modes.
+    pub fn validate(&self) -> Result<(), AnalysisError> {
         let bad = |what: &str, rule: &str| AnalysisError::Invalid {
             what: what.to_string(),
             rule: rule.to_string(),
@@ -53,7 +56,7 @@ impl CampbellOptions {
             && (0.0..=MAX_BEARING_STIFFNESS).contains(&self.bearing_stiffness))
         {
             return Err(bad(
-                &format!("--bearing-stiffness {}", self.bearing_stiffness),
+                &format!("--bearing-stiffness {:e}", self.bearing_stiffness),
                 "must be finite, >= 0 and at most 1e11 N/m (a hundred times a stiff rolling-element bearing; beyond it the eigenproblem loses the rotor's modes to rounding)",
             ));
         }

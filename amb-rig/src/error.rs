@@ -26,6 +26,10 @@ pub enum RigError {
     /// it starts), or a run ran past the time budget (stopped).
     #[error("budget: {0}")]
     Budget(String),
+    /// A command-line value outside its range (`amb-rig` exits 2, as for
+    /// the usage errors the argument parser finds).
+    #[error("usage: {0}")]
+    Usage(String),
     /// A combination of options that is not offered.
     #[error("unsupported: {0}")]
     Unsupported(String),

@@ -451,6 +451,8 @@ fn main() -> ExitCode {
                 seconds: time_budget,
                 ..Budget::default()
             };
+            // a thread count beyond the bound is a usage error
+            amb_study::Study::threads(threads).map_err(|e| RigError::Usage(e.to_string()))?;
             amb_rig::cli::sweep(
                 &cfg,
                 &scenario,
@@ -523,6 +525,10 @@ fn main() -> ExitCode {
                 }),
                 modes,
             };
+            // the flags' ranges are usage errors
+            options
+                .validate()
+                .map_err(|e| RigError::Usage(e.to_string()))?;
             amb_rig::cli::campbell(&cfg, &options, json, out.as_deref(), force)
         }),
         Command::Analyse {
@@ -551,6 +557,10 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         // the reader of our output went away: nothing to report
         Err(RigError::ClosedPipe) => ExitCode::SUCCESS,
+        Err(e @ RigError::Usage(_)) => {
+            eprintln!("error: {e}\n\nFor more information, try '--help'.");
+            ExitCode::from(2)
+        }
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE

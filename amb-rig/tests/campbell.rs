@@ -107,9 +107,15 @@ fn bad_options_are_refused_naming_the_flag() {
             vec!["campbell", "--bearing-stiffness", "nan"],
             "--bearing-stiffness",
         ),
+        (
+            vec!["campbell", "--bearing-stiffness", "1e300"],
+            "--bearing-stiffness 1e300",
+        ),
+        (vec!["campbell", "--modes", "1000"], "--modes"),
     ] {
         let out = amb_rig(&args);
-        assert!(!out.status.success(), "{args:?}");
+        // a value out of its range is a usage error, as clap's are (issue 36)
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(flag), "{args:?}: {err}");
     }

@@ -227,3 +227,27 @@ fn a_thread_count_beyond_the_bound_is_refused_with_the_bound() {
         "{e}"
     );
 }
+
+/// Issue 36: a thread count beyond 4 per core is a usage error (exit 2),
+/// refused before any run, naming the bound.
+#[test]
+fn too_many_threads_is_a_usage_error() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_amb-rig"))
+        .args([
+            "sweep",
+            "--scenario",
+            "fig3",
+            "--runs",
+            "3000",
+            "--threads",
+            "3000",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--threads 3000") && err.contains("cores available"),
+        "{err}"
+    );
+}
