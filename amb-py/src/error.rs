@@ -21,6 +21,7 @@ pub fn to_py_err(e: amb_rig::error::RigError) -> PyErr {
         RigError::Config(_)
         | RigError::UnknownScenario(..)
         | RigError::Unsupported(_)
+        | RigError::Usage(_)
         | RigError::Budget(_)
         | RigError::Core(_)
         | RigError::Estimator(_)
