@@ -89,7 +89,7 @@ impl AugmentedModel {
             (true, true) => DisturbanceModel::General,
             (false, false) => {
                 return Err(CoreError::RankCondition {
-                    rank: eq12_rank(&plant),
+                    rank: eq12_rank(&plant)?,
                     required: nx + nd,
                     nd,
                     ny,
@@ -97,7 +97,7 @@ impl AugmentedModel {
             }
         };
         check_detectable("C, A", plant.c(), plant.a())?;
-        let r = eq12_rank(&plant);
+        let r = eq12_rank(&plant)?;
         if r != nx + nd {
             return Err(CoreError::RankCondition {
                 rank: r,
@@ -301,8 +301,9 @@ impl AugmentedModel {
 }
 
 /// Numerical rank of `[A - I, B_d; C, C_d]` (eq 12), with each column scaled
-/// to unit norm first so that the units of `x` and `d` do not matter.
-pub fn eq12_rank(plant: &DiscreteLti) -> usize {
+/// to unit norm first so that the units of `x` and `d` do not matter (an
+/// error for a non-finite model, [`rank`]).
+pub fn eq12_rank(plant: &DiscreteLti) -> Result<usize> {
     let Dims { nx, ny, nd, .. } = plant.dims();
     let mut m = DMatrix::<f64>::zeros(nx + ny, nx + nd);
     let mut a_minus_i = plant.a().clone();

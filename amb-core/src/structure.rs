@@ -164,15 +164,31 @@ pub fn check_detectable(pair: &'static str, c: &DMatrix<f64>, a: &DMatrix<f64>) 
 }
 
 /// Numerical rank of a real matrix: singular values above
-/// `rtol * max(shape) * sigma_max`.
-pub fn rank(m: &DMatrix<f64>, rtol: f64) -> usize {
+/// `rtol * max(shape) * sigma_max`. A non-finite entry or a `rtol` that is
+/// not finite and >= 0 is an [`CoreError::InvalidParameter`] (the SVD has
+/// no iteration cap and would not end on NaN).
+pub fn rank(m: &DMatrix<f64>, rtol: f64) -> Result<usize> {
+    if !(rtol.is_finite() && rtol >= 0.0) {
+        return Err(CoreError::InvalidParameter {
+            what: "rank tolerance rtol [-]",
+            value: rtol,
+            rule: "must be finite and >= 0",
+        });
+    }
+    if let Some(&bad) = m.iter().find(|v| !v.is_finite()) {
+        return Err(CoreError::InvalidParameter {
+            what: "matrix entry (rank)",
+            value: bad,
+            rule: "must be finite",
+        });
+    }
     if m.is_empty() {
-        return 0;
+        return Ok(0);
     }
     let sv = m.singular_values();
     let max = sv.max();
     let tol = rtol * (m.nrows().max(m.ncols()) as f64) * max;
-    sv.iter().filter(|&&s| s > tol && s > 0.0).count()
+    Ok(sv.iter().filter(|&&s| s > tol && s > 0.0).count())
 }
 
 #[cfg(test)]
@@ -215,8 +231,14 @@ mod tests {
 
     #[test]
     fn rank_of_simple_matrices() {
-        assert_eq!(rank(&dmatrix![1.0, 2.0; 2.0, 4.0], 1e-12), 1);
-        assert_eq!(rank(&DMatrix::identity(3, 3), 1e-12), 3);
-        assert_eq!(rank(&DMatrix::zeros(2, 2), 1e-12), 0);
+        assert_eq!(rank(&dmatrix![1.0, 2.0; 2.0, 4.0], 1e-12).unwrap(), 1);
+        assert_eq!(rank(&DMatrix::identity(3, 3), 1e-12).unwrap(), 3);
+        assert_eq!(rank(&DMatrix::zeros(2, 2), 1e-12).unwrap(), 0);
+        // issue 36: NaN and infinite entries are typed errors, not a hang
+        for bad in [f64::NAN, f64::INFINITY] {
+            let e = rank(&dmatrix![1.0, bad; 0.0, 1.0], 1e-12).unwrap_err();
+            assert!(matches!(e, CoreError::InvalidParameter { .. }), "{e}");
+        }
+        assert!(rank(&DMatrix::identity(2, 2), f64::NAN).is_err());
     }
 }
