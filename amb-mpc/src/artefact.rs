@@ -170,9 +170,14 @@ pub struct Provenance {
     pub plant: BTreeMap<String, f64>,
 }
 
-/// A whole controller design, ready to deploy.
+/// A whole controller design, ready to deploy. Read from JSON, it is
+/// checked ([`DesignArtefact::check`]) as it is read.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "crate::artefact_check::Unchecked")
+)]
 pub struct DesignArtefact {
     /// [`ARTEFACT_SCHEMA_VERSION`].
     pub schema_version: u32,

@@ -63,6 +63,10 @@ pub enum MpcError {
     /// clarabel refused the problem data.
     #[error("clarabel: {0}")]
     Clarabel(String),
+    /// A design artefact whose sizes or matrices do not agree (a tampered
+    /// or truncated design file).
+    #[error("design artefact: {0}")]
+    Artefact(String),
 }
 
 /// Result alias for `amb-mpc`.

@@ -59,6 +59,7 @@
 
 pub mod analysis;
 pub mod artefact;
+mod artefact_check;
 pub mod backend;
 pub mod builder;
 pub mod compose;

@@ -236,3 +236,37 @@ fn figs_3_5_7_on_the_f32_run_time_are_within_1_percent_of_f64() {
         assert!(worst <= 1e-4, "{name}: {worst}");
     }
 }
+
+/// Issue 36: a tampered design file (dimensions, a gain's length, the
+/// horizon) deserialised and then panicked in `to_bytes()` / `to_rust()`;
+/// it is refused as it is read, naming what disagrees.
+#[test]
+fn a_tampered_design_json_is_refused_as_it_is_read() {
+    use amb_mpc::artefact::DesignArtefact;
+    let a = amb_rig::export::artefact(&RigConfig::default(), ControllerKind::OfMpc).unwrap();
+    let json = serde_json::to_value(&a).unwrap();
+    let back: DesignArtefact = serde_json::from_value(json.clone()).unwrap();
+    assert_eq!(back.to_bytes(), a.to_bytes());
+    let tamper = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut v = json.clone();
+        f(&mut v);
+        serde_json::from_value::<DesignArtefact>(v)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
+    };
+    let e = tamper(&|v| v["dims"]["nx"] = 3.into());
+    assert!(e.contains("design artefact"), "{e}");
+    let e = tamper(&|v| v["lq_gain"] = serde_json::json!([1.0]));
+    assert!(e.contains("lq_gain has 1 entries"), "{e}");
+    let e = tamper(&|v| v["horizon"] = 20.into());
+    assert!(e.contains("qp.h_inv"), "{e}");
+    let e = tamper(&|v| v["horizon"] = 0.into());
+    assert!(e.contains("horizon 0"), "{e}");
+    let e = tamper(&|v| v["estimator"]["corrected"] = serde_json::json!([]));
+    assert!(e.contains("estimator.corrected"), "{e}");
+    let e = tamper(&|v| v["dims"]["nu"] = 1_000_000.into());
+    assert!(e.contains("dims"), "{e}");
+    let e = tamper(&|v| v["ts_s"] = (-1.0).into());
+    assert!(e.contains("ts_s"), "{e}");
+}
