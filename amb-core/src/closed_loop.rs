@@ -65,7 +65,8 @@ pub trait Observer<P: ?Sized> {
 }
 
 /// [`run`], after checking that the controller was designed for the
-/// period `ts` \[s\] it is stepped at (when it says: [`Control::sample_time`]):
+/// period `ts` \[s\] it is stepped at (when it says: [`Control::sample_time`])
+/// and has the plant's numbers of inputs and outputs ([`check_dims`]):
 /// a design discretised at another rate predicts the wrong plant, which is
 /// an error, not a run. A relative difference up to 1e-9 is rounding.
 #[track_caller]
@@ -82,7 +83,29 @@ where
     O: Observer<P> + ?Sized,
 {
     check_sample_time(controller, ts)?;
+    check_dims(plant, controller)?;
     Ok(run(plant, controller, ts, periods, observer))
+}
+
+/// Checks that `controller` has the plant's numbers of inputs and
+/// outputs ([`run`] panics where they differ; [`try_run`] returns this).
+pub fn check_dims<P: Plant + ?Sized, C: Control + ?Sized>(
+    plant: &P,
+    controller: &C,
+) -> crate::Result<()> {
+    let dims = controller.dims();
+    if dims.nu == plant.nu() && dims.ny == plant.ny() {
+        return Ok(());
+    }
+    Err(crate::CoreError::InvalidParameter {
+        what: "controller dims (nu, ny) against the plant's",
+        value: if dims.nu == plant.nu() {
+            dims.ny as f64
+        } else {
+            dims.nu as f64
+        },
+        rule: "the controller's nu and ny must be the plant's (Plant::nu, Plant::ny)",
+    })
 }
 
 /// Checks that `controller` was designed for the period `ts` \[s\] (or does

@@ -323,3 +323,75 @@ fn step_never_allocates_and_survives_nan_input() {
     assert_eq!(allocations() - before, 0);
     assert!(y[0].is_finite());
 }
+
+/// Issue 36: `Plant::step` on an empty input and `measure` into an empty
+/// vector panicked on an index; a missing input is rejected like a
+/// non-finite one (zero current, `input_rejected`), and an empty `y`
+/// receives nothing. The rotor plants take missing entries the same way.
+#[test]
+fn an_empty_input_or_output_is_no_panic() {
+    let empty = DVector::<f64>::zeros(0);
+    let mut y = DVector::<f64>::zeros(0);
+    let mut nl = OneDofAmb::new(OneDofConfig::default()).unwrap();
+    assert!(nl.step(&empty, 2e-4).input_rejected);
+    nl.measure(&mut y);
+    let mut lin = LinearOneDof::new(OneDofConfig::default()).unwrap();
+    assert!(lin.step(&empty, 2e-4).input_rejected);
+    lin.measure(&mut y);
+    assert!(nl.time() > 0.0 && lin.time() > 0.0);
+}
+
+/// Issue 36: `closed_loop::try_run` with a controller of other
+/// dimensions than the plant's is a typed error, not the assertion of
+/// `run`.
+#[test]
+fn try_run_refuses_a_controller_of_other_dimensions() {
+    struct TwoInputs(DVector<f64>, DVector<f64>, DVector<f64>);
+    impl amb_core::traits::Control for TwoInputs {
+        fn dims(&self) -> amb_core::Dims {
+            amb_core::Dims {
+                nx: 2,
+                nu: 2,
+                ny: 1,
+                nd: 1,
+            }
+        }
+        fn step(
+            &mut self,
+            _r: &DVector<f64>,
+            _y: &DVector<f64>,
+            _u: &mut DVector<f64>,
+        ) -> amb_core::controller::PeriodStatus {
+            unreachable!("refused before the first period")
+        }
+        fn x_hat(&self) -> &DVector<f64> {
+            &self.0
+        }
+        fn d_hat(&self) -> &DVector<f64> {
+            &self.1
+        }
+        fn last_input(&self) -> &DVector<f64> {
+            &self.2
+        }
+        fn reset(&mut self, _x: &DVector<f64>, _d: &DVector<f64>) -> amb_core::Result<()> {
+            Ok(())
+        }
+        fn set_last_input(&mut self, _u: &DVector<f64>) -> amb_core::Result<()> {
+            Ok(())
+        }
+    }
+    struct Nothing;
+    impl<P: Plant + ?Sized> amb_core::closed_loop::Observer<P> for Nothing {
+        fn reference(&mut self, _p: &P, _r: &mut DVector<f64>) -> Option<f64> {
+            None
+        }
+        fn period(&mut self, _p: &amb_core::closed_loop::Period<'_, P>) {}
+        fn stepped(&mut self, _p: &P, _s: amb_core::traits::PlantStatus) -> bool {
+            true
+        }
+    }
+    let mut plant = OneDofAmb::new(OneDofConfig::default()).unwrap();
+    let mut c = TwoInputs(DVector::zeros(2), DVector::zeros(1), DVector::zeros(2));
+    let e = amb_core::closed_loop::try_run(&mut plant, &mut c, 2e-4, 10, &mut Nothing).unwrap_err();
+    assert!(matches!(e, CoreError::InvalidParameter { .. }), "{e}");
+}

@@ -58,7 +58,8 @@ impl Plant for LinearOneDof {
     }
 
     fn step(&mut self, u: &DVector<f64>, dt: f64) -> PlantStatus {
-        let (ic, mut status) = held_input(u[0]);
+        // a missing entry is rejected like a non-finite one (zero current)
+        let (ic, mut status) = held_input(u.get(0).copied().unwrap_or(f64::NAN));
         let p = self.cfg.params;
         status.touchdown = for_each_period(dt, self.period, |h| {
             let mut touched = false;
@@ -90,7 +91,11 @@ impl Plant for LinearOneDof {
     }
 
     fn measure(&mut self, y: &mut DVector<f64>) {
-        y[0] = self.sensor.sample();
+        let v = self.sensor.sample();
+        // an empty `y` receives nothing (no panic in the public API)
+        if let Some(out) = y.get_mut(0) {
+            *out = v;
+        }
     }
 
     fn nominal_model(&self) -> Result<ContinuousLti> {

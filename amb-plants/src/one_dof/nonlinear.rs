@@ -198,7 +198,8 @@ impl Plant for OneDofAmb {
     }
 
     fn step(&mut self, u: &DVector<f64>, dt: f64) -> PlantStatus {
-        let (ic, mut status) = held_input(u[0]);
+        // a missing entry is rejected like a non-finite one (zero current)
+        let (ic, mut status) = held_input(u.get(0).copied().unwrap_or(f64::NAN));
         self.u_last = ic;
         status.touchdown = for_each_period(dt, self.period, |h| self.inner_step(ic, h));
         status.diverged = self.diverged;
@@ -214,7 +215,7 @@ impl Plant for OneDofAmb {
             .iter()
             .find(|f| t >= f.start && t < f.end)
             .map(|f| f.kind);
-        y[0] = match fault {
+        let value = match fault {
             None => {
                 self.last_good = sample;
                 sample
@@ -223,6 +224,10 @@ impl Plant for OneDofAmb {
             Some(SensorFaultKind::Stuck) => self.last_good,
             Some(SensorFaultKind::Spike(v)) => v,
         };
+        // an empty `y` receives nothing (no panic in the public API)
+        if let Some(out) = y.get_mut(0) {
+            *out = value;
+        }
     }
 
     fn nominal_model(&self) -> Result<ContinuousLti> {
