@@ -471,3 +471,27 @@ fn a_configuration_is_bounded_by_what_is_read() {
     }
     assert!(started.elapsed().as_secs() < 30);
 }
+
+/// Issue 36: a table given as an array (`[plant] params = [5.0]`) was
+/// read positionally (the array's number taken as the first field); a
+/// value that is not a table where the configuration has one is refused,
+/// naming the key.
+#[test]
+fn a_table_given_as_another_type_is_refused() {
+    for (text, key, kind) in [
+        ("[plant]\nparams = [5.0]\n", "plant.params", "not an array"),
+        ("[plant]\nparams = 5.0\n", "plant.params", "not a float"),
+        ("plant = [1, 2]\n", "plant", "not an array"),
+        (
+            "[plant]\ncurrent_loop = true\n",
+            "plant.current_loop",
+            "not a boolean",
+        ),
+    ] {
+        let e = RigConfig::from_toml(text).unwrap_err().to_string();
+        assert!(e.contains(key) && e.contains(kind), "{text}: {e}");
+    }
+    // inline tables are tables
+    let cfg = RigConfig::from_toml("[plant]\nparams = { mass = 3.5 }\n").unwrap();
+    assert_eq!(cfg.plant.params.mass, 3.5);
+}

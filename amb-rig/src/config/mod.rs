@@ -72,6 +72,7 @@ impl RigConfig {
         let parse = |e: &dyn std::fmt::Display| ConfigError::Parse(e.to_string());
         let user: toml::Table = text.parse().map_err(|e| parse(&e))?;
         let mut merged = toml::Table::try_from(RigConfig::default()).map_err(|e| parse(&e))?;
+        tables_stay_tables(&merged, &user, "")?;
         overlay(&mut merged, user);
         let cfg: RigConfig = toml::Value::Table(merged)
             .try_into()
@@ -259,6 +260,44 @@ impl RigConfig {
 
 /// Lays `user` over `base`: tables merge key by key, any other value
 /// (numbers, strings, arrays) replaces the default.
+/// Refuses a value of `user` that is not a table where the defaults have
+/// one (issue 36: `[plant] params = [5.0]` was read positionally, the
+/// array's first number taken as the first field), naming the key.
+fn tables_stay_tables(
+    base: &toml::Table,
+    user: &toml::Table,
+    prefix: &str,
+) -> Result<(), ConfigError> {
+    for (key, value) in user {
+        let path = if prefix.is_empty() {
+            key.clone()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        if let Some(toml::Value::Table(b)) = base.get(key) {
+            match value {
+                toml::Value::Table(u) => tables_stay_tables(b, u, &path)?,
+                other => {
+                    return Err(error::bad(
+                        &path,
+                        other.to_string(),
+                        &format!(
+                        "must be a table (a [{path}] section or {{ key = value, ... }}), not {} {}",
+                        if other.type_str().starts_with(['a', 'i']) {
+                            "an"
+                        } else {
+                            "a"
+                        },
+                        other.type_str()
+                    ),
+                    ))
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 fn overlay(base: &mut toml::Table, user: toml::Table) {
     for (key, value) in user {
         match (base.get_mut(&key), value) {
