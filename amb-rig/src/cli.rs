@@ -302,14 +302,17 @@ pub struct SweepOptions {
 }
 
 /// `amb-rig sweep`: the Monte Carlo runs of [`crate::sweep::sweep`],
-/// printed as a table of percentiles (or JSON) and written to `out`.
+/// printed as a table of percentiles (or JSON) and written to `out`;
+/// [`Verdict::Tripped`] (exit 3) when no run was valid (every draw out of
+/// its key's range, or every design failed): the sweep finished but
+/// measured nothing.
 pub fn sweep(
     cfg: &RigConfig,
     name: &str,
     options: SweepOptions,
     json: bool,
     out: Option<&Path>,
-) -> Result<(), RigError> {
+) -> Result<Verdict, RigError> {
     let entry = registry::find(name)?;
     let started = std::time::Instant::now();
     let staged = out
@@ -333,10 +336,19 @@ pub fn sweep(
         staged.commit()?;
     }
     if json {
-        emit_json(&serde_json::to_value(&report)?)
+        emit_json(&serde_json::to_value(&report)?)?;
     } else {
-        emit(&output::sweep::summary(&report))
+        emit(&output::sweep::summary(&report))?;
     }
+    if report.runs > 0 && report.invalid == report.runs {
+        tracing::warn!(
+            "no run of the sweep was valid ({} of {} invalid: see each run's reason); exit 3",
+            report.invalid,
+            report.runs
+        );
+        return Ok(Verdict::Tripped);
+    }
+    Ok(Verdict::Clean)
 }
 
 /// A recorded current this many times the design's bound is not one of

@@ -16,8 +16,9 @@ use clap::{Parser, Subcommand, ValueEnum};
     about = "The paper's 1-DOF AMB rig: design, simulate, reproduce",
     after_help = "Exit codes: 0 success; 1 error (bad configuration, design failure, I/O, \
                   over the time budget); \
-                  2 usage (unknown command, option or value); 3 `run` finished but a run \
-                  touched down or diverged (for `faults`: a survivable case did not recover)."
+                  2 usage (unknown command, option or value, or a value out of its range); \
+                  3 `run` finished but a run touched down or diverged (for `faults`: a \
+                  survivable case did not recover), or `sweep` finished with no valid run."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -466,6 +467,9 @@ fn main() -> ExitCode {
                 json,
                 out.as_deref(),
             )
+            .map(|v| {
+                tripped = v == amb_rig::cli::Verdict::Tripped;
+            })
         }),
         Command::List { json } => amb_rig::cli::list(json),
         Command::Run {

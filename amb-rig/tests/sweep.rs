@@ -251,3 +251,46 @@ fn too_many_threads_is_a_usage_error() {
         "{err}"
     );
 }
+
+/// Issue 36: a sweep none of whose runs was valid exited 0; it finishes
+/// (the report is written) and exits 3, as a run that tripped does. With
+/// a 400 % sigma on the mass, seed 8 draws two negative masses.
+#[test]
+fn a_sweep_without_a_valid_run_exits_3() {
+    let dir = std::env::temp_dir().join(format!("amb-sweep-invalid-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("sweep.toml");
+    std::fs::write(
+        &cfg,
+        "[sweep]\n\"plant.params.mass\" = { distribution = \"normal\", percent = 400.0 }\n",
+    )
+    .unwrap();
+    let run = |seed: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_amb-rig"))
+            .args([
+                "sweep",
+                "--scenario",
+                "fig3",
+                "--runs",
+                "2",
+                "--seed",
+                seed,
+                "--json",
+            ])
+            .arg("--config")
+            .arg(&cfg)
+            .output()
+            .unwrap()
+    };
+    let all_invalid = run("8");
+    let v: serde_json::Value = serde_json::from_slice(&all_invalid.stdout).unwrap();
+    assert_eq!(v["invalid"], 2, "{v}");
+    assert_eq!(all_invalid.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&all_invalid.stderr).contains("no run of the sweep was valid"));
+    // one valid run is a result
+    let some_valid = run("2");
+    let v: serde_json::Value = serde_json::from_slice(&some_valid.stdout).unwrap();
+    assert_eq!(v["invalid"], 1, "{v}");
+    assert!(some_valid.status.success());
+    let _ = std::fs::remove_dir_all(&dir);
+}
