@@ -130,10 +130,10 @@ pub const CONTROLLER: &[Limit] = &[
     pos("ts", 0.0, MAX_TS, "s", "controller period, a multiple of the plant period; at most 10 ms so that the open-loop pole (58 rad/s on the rig) is sampled well (the paper: 0.2 ms)"),
     lim("horizon", 1.0, 1000.0, "-", "prediction horizon N: the condensed QP has N nu variables and costs O(N^2) memory and up to O(N^3) per solve (the paper: 12)"),
     lim("q", 0.0, 1e15, "per state^2", "diagonal state weights [q, v], >= 0 (the paper: 5e6, 0.1)"),
-    pos("r", 0.0, 1e15, "1/A^2", "input weight R > 0 (the paper: 1)"),
+    lim("r", 1e-30, 1e15, "1/A^2", "input weight R, at least 1e-30 (a subnormal weight underflows the Riccati iteration; the paper: 1)"),
     pos("u_max", 0.0, 1e3, "A", "input bound |u| <= u_max (the paper: 5 A)"),
     lim("w", 0.0, 1e12, "per state^2", "process-noise variances [q, v, d] of the Kalman filter, >= 0"),
-    pos("v", 0.0, 1.0, "m^2", "measurement-noise variance, > 0 (the paper: 4e-10)"),
+    lim("v", 1e-30, 1.0, "m^2", "measurement-noise variance, at least 1e-30 (a subnormal variance underflows the Riccati iteration; the paper: 4e-10)"),
 ];
 
 /// `[controller.harmonic]` ([`HarmonicSpec`](amb_mpc::HarmonicSpec)).

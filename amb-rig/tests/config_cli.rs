@@ -495,3 +495,16 @@ fn a_table_given_as_another_type_is_refused() {
     let cfg = RigConfig::from_toml("[plant]\nparams = { mass = 3.5 }\n").unwrap();
     assert_eq!(cfg.plant.params.mass, 3.5);
 }
+
+/// Issue 36: a subnormal input weight or measurement variance gave
+/// "Riccati doubling iteration did not converge"; the range names the key.
+#[test]
+fn subnormal_weights_are_refused_naming_the_key() {
+    for (text, key) in [
+        ("[controller]\nv = 1e-310\n", "controller.v"),
+        ("[controller]\nr = 1e-310\n", "controller.r"),
+    ] {
+        let e = RigConfig::from_toml(text).unwrap_err().to_string();
+        assert!(e.contains(key) && e.contains("1e-30"), "{text}: {e}");
+    }
+}
