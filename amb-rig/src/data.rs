@@ -99,6 +99,14 @@ pub fn read_columns(
             }
         }
     }
+    // a file cut at the byte bound would end in a partial row: refused
+    if r.position().byte() > MAX_DATA_BYTES {
+        return Err(data(format!(
+            "more than {} MiB: a trace is at most {} MiB; split it",
+            MAX_DATA_BYTES >> 20,
+            MAX_DATA_BYTES >> 20
+        )));
+    }
     if cols.values().next().is_none_or(Vec::is_empty) {
         return Err(data("no data rows".into()));
     }
