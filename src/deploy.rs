@@ -44,7 +44,7 @@ impl<const ND: usize, const NA: usize, T: Real> EmbeddedOneDof<ND, NA, T> {
     /// Loads the design from the bytes of
     /// [`DesignArtefact::to_bytes`](amb_mpc::DesignArtefact::to_bytes).
     pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
-        let design = emb::Design::<2, ND, NA, 1, 1, 12, T>::from_bytes(bytes).map_err(|e| {
+        let exported = emb::Design::<2, ND, NA, 1, 1, 12>::from_bytes(bytes).map_err(|e| {
             CoreError::InvalidParameter {
                 what: "embedded design bytes (a 1-DOF shape: nx 2, nu 1, ny 1, N 12; nd as built)",
                 value: ND as f64,
@@ -57,9 +57,10 @@ impl<const ND: usize, const NA: usize, T: Real> EmbeddedOneDof<ND, NA, T> {
                 },
             }
         })?;
-        // the period as exported, not rounded to T
-        let ts = design.ts.to_f64();
-        let ts = emb::Design::<2, ND, NA, 1, 1, 12>::from_bytes(bytes).map_or(ts, |d| d.ts);
+        // read once in f64: the period as exported (not rounded to T), and
+        // the design rounded to T once, as `from_bytes` into T rounds it
+        let ts = exported.ts;
+        let design = exported.cast::<T>();
         let inner =
             emb::Controller::new(Box::new(design)).map_err(|_| CoreError::InvalidParameter {
                 what: "embedded design",

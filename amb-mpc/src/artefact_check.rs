@@ -4,9 +4,10 @@
 //! tampered file used to deserialise and then panic in `to_bytes`), and
 //! [`DesignArtefact::check`] checks one built by hand.
 
+use crate::artefact::{ArtefactDims, DesignArtefact, ARTEFACT_SCHEMA_VERSION};
+#[cfg(feature = "serde")]
 use crate::artefact::{
-    ArtefactDims, DesignArtefact, EstimatorArtefact, HarmonicArtefact, ModelArtefact, Provenance,
-    QpArtefact, TargetArtefact, ARTEFACT_SCHEMA_VERSION,
+    EstimatorArtefact, HarmonicArtefact, ModelArtefact, Provenance, QpArtefact, TargetArtefact,
 };
 use crate::error::{MpcError, Result};
 
