@@ -119,6 +119,7 @@ mod design;
 mod linalg;
 mod qp;
 mod real;
+pub mod safety;
 mod status;
 
 pub use bytes::{LoadError, FORMAT_VERSION, MAGIC};
