@@ -30,9 +30,11 @@ pub fn controller() -> EmbeddedPaperControl {
 /// The rig with a 10 N load from 0.1 s (noise as configured by default,
 /// seeded).
 pub fn plant() -> OneDofAmb {
-    let mut cfg = OneDofConfig::default();
-    cfg.external_force = Schedule::step_at(0.1, 0.0, 10.0).unwrap();
-    OneDofAmb::new(cfg).unwrap()
+    OneDofAmb::new(OneDofConfig {
+        external_force: Schedule::step_at(0.1, 0.0, 10.0).unwrap(),
+        ..OneDofConfig::default()
+    })
+    .unwrap()
 }
 
 pub fn plant_config() -> OneDofConfig {
