@@ -3,6 +3,13 @@
 //! buffer's 0.5 s and the event log. A perfectly tracking "plant" (the
 //! measurement is the reference handed out, or what a test says) drives it.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::indexing_slicing,
+    // a test's panics are its failures
+    clippy::panic
+)]
+
 use amb_embedded::safety::{
     Command, EventKind, Fault, SafetyConfig, SafetyState, SensorSample, Supervisor,
 };
