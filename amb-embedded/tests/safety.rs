@@ -283,7 +283,8 @@ fn faults_while_landed_do_not_trip() {
 #[test]
 fn the_configuration_is_checked_naming_the_field() {
     let good = SafetyConfig::<1>::for_rig(CLEARANCE, 5.0, TS);
-    let cases: [(fn(&mut SafetyConfig<1>), &str); 6] = [
+    type Breaker = fn(&mut SafetyConfig<1>);
+    let cases: [(Breaker, &str); 6] = [
         (|c| c.ts = 0.0, "ts [s]"),
         (|c| c.land_speed = f64::NAN, "land_speed [m/s]"),
         (|c| c.max_abs_current = -1.0, "max_abs_current [A]"),
