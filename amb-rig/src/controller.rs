@@ -163,27 +163,40 @@ pub fn build_control(
                     cfg.controller.horizon
                 )));
             }
-            let a = artefact(cfg, kind)?;
-            let bytes = a.to_bytes();
-            match (a.dims.nd, runtime) {
-                (1, Runtime::EmbeddedF32) => Ok(Box::new(
-                    amb::deploy::EmbeddedPaperControlF32::from_bytes(&bytes)?,
-                )),
-                (_, Runtime::EmbeddedF32) => Err(RigError::Unsupported(format!(
-                    "--runtime embedded-f32 is built for the paper's rig with one constant disturbance state (nd 1); this design has nd {}",
-                    a.dims.nd
-                ))),
-                (1, _) => Ok(Box::new(amb::deploy::EmbeddedPaperControl::from_bytes(
-                    &bytes,
-                )?)),
-                (3, _) => Ok(Box::new(amb::deploy::EmbeddedHarmonicControl::from_bytes(
-                    &bytes,
-                )?)),
-                (nd, _) => Err(RigError::Unsupported(format!(
-                    "--runtime embedded is built for the paper's rig with one constant disturbance state, or with one harmonic pair besides (nd 1 or 3); this design has nd {nd}"
-                ))),
-            }
+            embedded(&artefact(cfg, kind)?, runtime)
         }
+    }
+}
+
+/// The exported design `a` on the embedded run time (`runtime`: f64 or
+/// f32) as a [`Control`]: the paper's rig with one constant disturbance
+/// state (nd 1), or with one harmonic pair besides (nd 3, f64 only), at
+/// N = 12.
+pub fn embedded(a: &DesignArtefact, runtime: Runtime) -> Result<Box<dyn Control>, RigError> {
+    if a.dims.nx != 2 || a.dims.nu != 1 || a.dims.ny != 1 || a.horizon != 12 {
+        return Err(RigError::Unsupported(format!(
+            "the embedded run time is built for the 1-DOF rig at N = 12 (nx 2, nu 1, ny 1); this design has nx {}, nu {}, ny {}, N {}",
+            a.dims.nx, a.dims.nu, a.dims.ny, a.horizon
+        )));
+    }
+    let bytes = a.to_bytes();
+    match (a.dims.nd, runtime) {
+        (1, Runtime::EmbeddedF32) => Ok(Box::new(
+            amb::deploy::EmbeddedPaperControlF32::from_bytes(&bytes)?,
+        )),
+        (_, Runtime::EmbeddedF32) => Err(RigError::Unsupported(format!(
+            "--runtime embedded-f32 is built for the paper's rig with one constant disturbance state (nd 1); this design has nd {}",
+            a.dims.nd
+        ))),
+        (1, _) => Ok(Box::new(amb::deploy::EmbeddedPaperControl::from_bytes(
+            &bytes,
+        )?)),
+        (3, _) => Ok(Box::new(amb::deploy::EmbeddedHarmonicControl::from_bytes(
+            &bytes,
+        )?)),
+        (nd, _) => Err(RigError::Unsupported(format!(
+            "--runtime embedded is built for the paper's rig with one constant disturbance state, or with one harmonic pair besides (nd 1 or 3); this design has nd {nd}"
+        ))),
     }
 }
 

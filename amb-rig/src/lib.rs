@@ -74,5 +74,7 @@ pub mod registry;
 pub mod rotor;
 pub mod runner;
 pub mod scenario;
+pub mod sil;
 pub mod simulate;
+pub mod sil_commands;
 pub mod sweep;

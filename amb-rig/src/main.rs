@@ -76,6 +76,87 @@ enum Controller {
     Nonlinear,
 }
 
+/// How a real-time loop waits (sil, plant-server, rt).
+#[derive(clap::Args, Clone, Copy)]
+struct ClockArgs {
+    /// Spin on the clock for this many microseconds before each deadline
+    /// (after sleeping to it): less jitter, a busy core. 0: sleep only
+    /// (clock_nanosleep to the absolute deadline).
+    #[arg(long, default_value = "0", value_parser = clap::value_parser!(u32).range(0..=1000))]
+    spin_us: u32,
+    /// Do not ask for SCHED_FIFO and mlockall (they are asked for by
+    /// default, with a warning where refused).
+    #[arg(long)]
+    no_realtime: bool,
+}
+
+/// The controller loop's options (sil, rt).
+#[derive(clap::Args, Clone, Copy)]
+struct ControllerArgs {
+    /// Each period's deadline after its sample's time, in microseconds.
+    #[arg(long, default_value = "10", value_parser = clap::value_parser!(u32).range(0..=1000))]
+    phase_us: u32,
+    /// How long a period waits for its sample after its deadline, in
+    /// microseconds (then it is stale: the controller predicts).
+    #[arg(long, default_value = "100", value_parser = clap::value_parser!(u32).range(0..=1000))]
+    sample_wait_us: u32,
+    /// Start on the backup bearing: the safety layer levitates (a
+    /// reference ramp from rest) instead of starting levitated.
+    #[arg(long)]
+    lift_off: bool,
+    /// Land over the last periods of the run (a reference ramp to rest).
+    #[arg(long)]
+    land_at_end: bool,
+}
+
+/// The plant server's options (sil, plant-server).
+#[derive(clap::Args, Clone, Copy)]
+struct ServerArgs {
+    /// Periods without a command after which the plant server takes the
+    /// controller as lost (currents zero: the rotor drops onto its backup
+    /// bearing).
+    #[arg(long, default_value = "25", value_parser = clap::value_parser!(u32).range(1..=100000))]
+    controller_timeout: u32,
+}
+
+fn loop_settings(
+    clock: &ClockArgs,
+    controller: Option<&ControllerArgs>,
+    server: Option<&ServerArgs>,
+) -> Result<amb_rig::sil::LoopSettings, RigError> {
+    let mut s = amb_rig::sil::LoopSettings {
+        wait: if clock.spin_us == 0 {
+            amb_rt::clock::WaitMode::Sleep
+        } else {
+            amb_rt::clock::WaitMode::Hybrid {
+                spin_ns: i64::from(clock.spin_us) * 1000,
+            }
+        },
+        realtime: !clock.no_realtime,
+        ..amb_rig::sil::LoopSettings::default()
+    };
+    if let Some(c) = controller {
+        if c.phase_us + c.sample_wait_us >= 200 {
+            return Err(RigError::Usage(format!(
+                "--phase-us {} + --sample-wait-us {} must stay below the 200 us period",
+                c.phase_us, c.sample_wait_us
+            )));
+        }
+        s.phase_s = f64::from(c.phase_us) * 1e-6;
+        s.sample_wait_s = f64::from(c.sample_wait_us) * 1e-6;
+        s.start = if c.lift_off {
+            amb_rt::Start::LiftOff
+        } else {
+            amb_rt::Start::Levitated
+        };
+        s.land_at_end = c.land_at_end;
+    }
+    if let Some(v) = server {
+        s.controller_timeout_periods = v.controller_timeout;
+    }
+    Ok(s)
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Print the design of the configuration (the one every scenario
@@ -285,6 +366,107 @@ enum Command {
         #[arg(long)]
         force: bool,
         /// Print the summary as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Software in the loop on this machine: the plant server and the
+    /// real-time loop (the exported design on amb-embedded, the safety
+    /// layer) in two threads over UDP loopback, then the same run in
+    /// process; prints the timing, every packet's fate and the scenario's
+    /// levels against the simulation.
+    Sil {
+        /// A 1-DOF scenario (fig3, fig4, fig7, ...).
+        #[arg(long, default_value = "fig7")]
+        scenario: String,
+        /// The scenario's run, by label (default: its first).
+        #[arg(long)]
+        run: Option<String>,
+        /// Seconds of plant time (default: the run's).
+        #[arg(long, allow_hyphen_values = true)]
+        duration: Option<f64>,
+        /// Configuration file (TOML).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        #[command(flatten)]
+        clock: ClockArgs,
+        #[command(flatten)]
+        control: ControllerArgs,
+        #[command(flatten)]
+        server: ServerArgs,
+        /// Write timing.json, periods.csv, plant.csv, pre_fault.csv,
+        /// timing.png and sil.png here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write into a non-empty --out folder that is not an earlier
+        /// amb-rig output.
+        #[arg(long)]
+        force: bool,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a 1-DOF scenario's plant behind a UDP socket, paced by the wall
+    /// clock, for `amb-rig rt` (or any controller speaking
+    /// docs/sil-packet.md).
+    PlantServer {
+        /// A 1-DOF scenario.
+        #[arg(long)]
+        scenario: String,
+        /// The scenario's run, by label (default: its first).
+        #[arg(long)]
+        run: Option<String>,
+        /// Where to listen, e.g. 127.0.0.1:5005.
+        #[arg(long)]
+        listen: std::net::SocketAddr,
+        /// Seconds of plant time (default: the run's).
+        #[arg(long, allow_hyphen_values = true)]
+        duration: Option<f64>,
+        /// Configuration file (TOML).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        #[command(flatten)]
+        clock: ClockArgs,
+        #[command(flatten)]
+        server: ServerArgs,
+        /// The plant starts at rest on its backup bearing (for `rt
+        /// --lift-off`).
+        #[arg(long)]
+        start_landed: bool,
+        /// Write server.json and plant.csv here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run an exported design on the real-time loop against a plant server.
+    Rt {
+        /// The plant server's address, e.g. 127.0.0.1:5005.
+        #[arg(long)]
+        connect: std::net::SocketAddr,
+        /// The design (JSON of `amb-rig export --format json`).
+        #[arg(long)]
+        design: PathBuf,
+        /// Seconds to run.
+        #[arg(long, allow_hyphen_values = true)]
+        duration: f64,
+        /// Configuration file (TOML): the rig's clearance for the safety
+        /// layer.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        #[command(flatten)]
+        clock: ClockArgs,
+        #[command(flatten)]
+        control: ControllerArgs,
+        /// Write timing.json, periods.csv, pre_fault.csv and timing.png
+        /// here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write into a non-empty --out folder that is not an earlier
+        /// amb-rig output.
+        #[arg(long)]
+        force: bool,
+        /// Print one JSON object.
         #[arg(long)]
         json: bool,
     },
@@ -541,6 +723,79 @@ fn main() -> ExitCode {
             json,
             force,
         } => load(&config).and_then(|cfg| amb_rig::cli::analyse(&cfg, out.as_deref(), json, force)),
+        Command::Sil {
+            scenario,
+            run,
+            duration,
+            config,
+            clock,
+            control,
+            server,
+            out,
+            force,
+            json,
+        } => load(&config).and_then(|cfg| {
+            amb_rig::sil_commands::sil(
+                &cfg,
+                &scenario,
+                run.as_deref(),
+                duration,
+                &loop_settings(&clock, Some(&control), Some(&server))?,
+                out.as_deref(),
+                force,
+                json,
+            )
+            .map(|v| tripped = v == amb_rig::cli::Verdict::Tripped)
+        }),
+        Command::PlantServer {
+            scenario,
+            run,
+            listen,
+            duration,
+            config,
+            clock,
+            server,
+            start_landed,
+            out,
+            json,
+        } => load(&config).and_then(|cfg| {
+            let mut settings = loop_settings(&clock, None, Some(&server))?;
+            settings.plant_starts_landed = start_landed;
+            amb_rig::sil_commands::plant_server(
+                &cfg,
+                &scenario,
+                run.as_deref(),
+                duration,
+                listen,
+                &settings,
+                out.as_deref(),
+                json,
+            )
+            .map(|v| tripped = v == amb_rig::cli::Verdict::Tripped)
+        }),
+        Command::Rt {
+            connect,
+            design,
+            duration,
+            config,
+            clock,
+            control,
+            out,
+            force,
+            json,
+        } => load(&config).and_then(|cfg| {
+            amb_rig::sil_commands::rt(
+                &cfg,
+                connect,
+                &design,
+                duration,
+                &loop_settings(&clock, Some(&control), None)?,
+                out.as_deref(),
+                force,
+                json,
+            )
+            .map(|v| tripped = v == amb_rig::cli::Verdict::Tripped)
+        }),
         Command::Reproduce {
             out,
             config,

@@ -59,6 +59,39 @@ pub struct FinishedRun {
     pub metrics: Vec<LevelMetrics>,
 }
 
+/// The configuration of one run: `cfg` with the run's own design and
+/// plant parameters, when it has them.
+pub fn run_config<'a>(cfg: &'a RigConfig, spec: &RunSpec) -> std::borrow::Cow<'a, RigConfig> {
+    if spec.design.is_none() && spec.params.is_none() {
+        return std::borrow::Cow::Borrowed(cfg);
+    }
+    let mut c = cfg.clone();
+    if let Some(design) = &spec.design {
+        c.controller = design.clone();
+    }
+    if let Some(params) = spec.params {
+        c.plant.params = params;
+    }
+    std::borrow::Cow::Owned(c)
+}
+
+/// The plant of one run (`cfg` from [`run_config`]): its disturbance,
+/// load and bias schedules, its noise, its landed start.
+pub fn plant_config(cfg: &RigConfig, spec: &RunSpec) -> amb_plants::one_dof::OneDofConfig {
+    let mut plant = cfg.one_dof_config();
+    plant.disturbance_current = spec.disturbance_current.clone();
+    plant.external_force = spec.external_force.clone();
+    plant.bias_schedule = spec.bias.clone();
+    if !spec.noise {
+        plant.sensor.noise_rms = 0.0;
+    }
+    if spec.starts_landed {
+        // on the stop (validation wants it strictly inside: 0.5 pm)
+        plant.initial_displacement = -plant.clearance * (1.0 - 1e-9);
+    }
+    plant
+}
+
 /// Runs every run of `scenario` on the std controller.
 pub fn simulate(
     cfg: &RigConfig,
@@ -84,20 +117,8 @@ pub fn simulate_on(
     let mut divergences = Vec::new();
     for spec in &scenario.runs {
         let k = spec.controller.unwrap_or(kind);
-        let own;
-        let cfg = if spec.design.is_some() || spec.params.is_some() {
-            let mut c = cfg.clone();
-            if let Some(design) = &spec.design {
-                c.controller = design.clone();
-            }
-            if let Some(params) = spec.params {
-                c.plant.params = params;
-            }
-            own = c;
-            &own
-        } else {
-            cfg
-        };
+        let own = run_config(cfg, spec);
+        let cfg = own.as_ref();
         let mut ctl: Box<dyn amb_core::traits::Control> = if spec.bias_scheduled {
             if k == ControllerKind::Nonlinear {
                 return Err(RigError::Unsupported(format!(
@@ -115,17 +136,7 @@ pub fn simulate_on(
         } else {
             controller::build_control(cfg, k, backend, runtime)?
         };
-        let mut plant = cfg.one_dof_config();
-        plant.disturbance_current = spec.disturbance_current.clone();
-        plant.external_force = spec.external_force.clone();
-        plant.bias_schedule = spec.bias.clone();
-        if !spec.noise {
-            plant.sensor.noise_rms = 0.0;
-        }
-        if spec.starts_landed {
-            // on the stop (validation wants it strictly inside: 0.5 pm)
-            plant.initial_displacement = -plant.clearance * (1.0 - 1e-9);
-        }
+        let plant = plant_config(cfg, spec);
         let result = run_scheduled(
             &format!("{}/{}", scenario.name, spec.label),
             &mut ctl,

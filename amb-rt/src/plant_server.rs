@@ -57,8 +57,6 @@ pub struct ServerPeriod<'a> {
     pub diagnostics: &'a [f64],
     /// The command answering this period's measurement arrived in time.
     pub on_time: bool,
-    /// The step ended in contact with a backup bearing.
-    pub touchdown: bool,
 }
 
 /// What the plant server counted.
@@ -103,7 +101,7 @@ pub fn bind(listen: SocketAddr) -> Result<UdpSocket, LinkError> {
 /// Runs `plant` behind `socket`: waits for a controller's hello, then
 /// one period every `ts` of wall time. `reference(t, r)` writes the set
 /// point \[m\] at plant time `t` \[s\]; `speed(t)` the speed \[rad/s\] (NaN:
-/// none); `record` sees every period stepped.
+/// none); `record` sees every period with the plant before it steps.
 pub fn serve<P, R, S, F>(
     socket: &UdpSocket,
     plant: &mut P,
@@ -116,7 +114,7 @@ where
     P: Plant + ?Sized,
     R: FnMut(f64, &mut [f64]),
     S: FnMut(f64) -> f64,
-    F: FnMut(&ServerPeriod<'_>),
+    F: FnMut(&ServerPeriod<'_>, &P),
 {
     let (ny, nu) = (plant.ny(), plant.nu());
     if ny > MAX_IO || nu > MAX_IO || 1 + 2 * ny > MAX_WORDS {
@@ -222,7 +220,18 @@ where
             } else {
                 report.held += 1;
             }
-            let t = plant.time();
+            record(
+                &ServerPeriod {
+                    k,
+                    t: plant.time(),
+                    y: y_sent.get(..ny).unwrap_or(&[]),
+                    r: r_sent.get(..ny).unwrap_or(&[]),
+                    u: u.as_slice(),
+                    diagnostics: diag.get(..n_diag).unwrap_or(&[]),
+                    on_time,
+                },
+                plant,
+            );
             let status = plant.step(&u, options.ts);
             touchdown = status.touchdown;
             if touchdown {
@@ -230,16 +239,6 @@ where
                 report.first_touchdown_at.get_or_insert(plant.time());
             }
             report.periods += 1;
-            record(&ServerPeriod {
-                k,
-                t,
-                y: y_sent.get(..ny).unwrap_or(&[]),
-                r: r_sent.get(..ny).unwrap_or(&[]),
-                u: u.as_slice(),
-                diagnostics: diag.get(..n_diag).unwrap_or(&[]),
-                on_time,
-                touchdown,
-            });
             if status.diverged {
                 break;
             }

@@ -99,7 +99,7 @@ fn udp_loopback_equals_the_simulation_when_on_time() {
                 controller_timeout_periods: 50,
                 linger_s: 0.1,
             },
-            |p| u.push((p.u[0], p.on_time)),
+            |p, _| u.push((p.u[0], p.on_time)),
         )
         .unwrap();
         (report, u)

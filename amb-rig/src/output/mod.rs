@@ -7,6 +7,7 @@ pub(crate) mod figure;
 pub mod plot;
 pub mod replay;
 pub mod report;
+pub mod sil;
 pub mod staged;
 pub mod sweep;
 pub mod tables;
