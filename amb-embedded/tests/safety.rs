@@ -29,6 +29,7 @@ fn sample(k: u64, y: f64) -> SensorSample<1> {
         y: [y],
         speed: f64::NAN,
         r_cmd: [0.0],
+        link_lost: false,
     }
 }
 
@@ -169,6 +170,19 @@ fn a_stale_measurement_cuts_the_current_in_the_period_it_is_detected() {
         from: SafetyState::Fault,
         to: SafetyState::Idle
     }));
+}
+
+#[test]
+fn a_lost_link_cuts_the_current_in_its_period() {
+    let (mut s, k) = levitated();
+    let mut smp = sample(k, 0.0);
+    smp.link_lost = true;
+    let plan = s.plan(&smp);
+    assert!(!plan.step_controller);
+    assert_eq!(s.output(&smp, &plan, &[1.0], false), [0.0]);
+    assert_eq!(s.fault(), Some(Fault::LinkLost));
+    assert_eq!(s.state(), SafetyState::Fault);
+    assert_eq!(s.buffer().frozen_at(), Some(k as f64 * TS));
 }
 
 #[test]

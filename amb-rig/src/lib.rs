@@ -75,6 +75,6 @@ pub mod rotor;
 pub mod runner;
 pub mod scenario;
 pub mod sil;
-pub mod simulate;
 pub mod sil_commands;
+pub mod simulate;
 pub mod sweep;

@@ -117,6 +117,32 @@ struct ServerArgs {
     /// bearing).
     #[arg(long, default_value = "25", value_parser = clap::value_parser!(u32).range(1..=100000))]
     controller_timeout: u32,
+    /// Probability that the plant server does not send a measurement (a
+    /// lost packet), 0 to 0.5.
+    #[arg(long, default_value = "0", value_parser = parse_loss)]
+    loss: f64,
+    /// A burst of lost measurements every this many periods.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    burst_every: Option<u64>,
+    /// Measurements lost in each burst (with --burst-every; default 10).
+    #[arg(long, requires = "burst_every")]
+    burst_len: Option<u64>,
+    /// One measurement in this many is sent with a corrupted byte (0:
+    /// none).
+    #[arg(long, default_value = "0")]
+    corrupt_every: u64,
+}
+
+fn parse_loss(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number (a probability, e.g. 0.01)"))?;
+    if !(0.0..=0.5).contains(&v) {
+        return Err(format!(
+            "the loss probability must be within 0 to 0.5, got {s}"
+        ));
+    }
+    Ok(v)
 }
 
 fn loop_settings(
@@ -152,7 +178,21 @@ fn loop_settings(
         s.land_at_end = c.land_at_end;
     }
     if let Some(v) = server {
+        let burst_every = v.burst_every.unwrap_or(0);
+        let burst_len = v.burst_len.unwrap_or(10);
+        if burst_every > 0 && (burst_len == 0 || burst_len >= burst_every) {
+            return Err(RigError::Usage(format!(
+                "--burst-len {burst_len} must be at least 1 and below --burst-every {burst_every}"
+            )));
+        }
         s.controller_timeout_periods = v.controller_timeout;
+        s.faults = amb_rt::plant_server::LinkFaults {
+            loss_probability: v.loss,
+            burst_every,
+            burst_len: if burst_every > 0 { burst_len } else { 0 },
+            corrupt_every: v.corrupt_every,
+            seed: 0x5EED,
+        };
     }
     Ok(s)
 }

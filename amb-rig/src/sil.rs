@@ -118,6 +118,8 @@ pub struct LoopSettings {
     /// The plant starts at rest on its backup bearing (instead of the
     /// run's start).
     pub plant_starts_landed: bool,
+    /// Faults the plant server injects into its measurements.
+    pub faults: amb_rt::plant_server::LinkFaults,
 }
 
 impl Default for LoopSettings {
@@ -131,6 +133,7 @@ impl Default for LoopSettings {
             land_at_end: false,
             controller_timeout_periods: 25,
             plant_starts_landed: false,
+            faults: amb_rt::plant_server::LinkFaults::default(),
         }
     }
 }
@@ -180,6 +183,7 @@ pub fn serve(
             start_timeout_s: 30.0,
             controller_timeout_periods: settings.controller_timeout_periods,
             linger_s: 0.2,
+            faults: settings.faults,
         },
         |p, plant: &OneDofAmb| {
             let s = plant.state();
@@ -221,7 +225,11 @@ pub struct RtOutcome {
 
 /// The supervisor of a rig with `plant`'s clearance, the design's current
 /// bound `u_max` \[A\] and period `ts` \[s\].
-pub fn supervisor(plant: &OneDofConfig, u_max: f64, ts: f64) -> Result<Box<RigSupervisor>, RigError> {
+pub fn supervisor(
+    plant: &OneDofConfig,
+    u_max: f64,
+    ts: f64,
+) -> Result<Box<RigSupervisor>, RigError> {
     let cfg = SafetyConfig::for_rig(plant.clearance, u_max, ts);
     RigSupervisor::new(cfg)
         .map(Box::new)
@@ -331,9 +339,11 @@ pub fn sil(run: SilRun, settings: &LoopSettings) -> Result<SilOutcome, RigError>
     let a = crate::controller::artefact(&run.cfg, ControllerKind::OfMpc)?;
     let mut ctl = crate::controller::embedded(&a, Runtime::Embedded)?;
     let ts = run.cfg.controller.ts;
-    let socket = plant_server::bind("127.0.0.1:0".parse().map_err(|_| {
-        RigError::Unsupported("loopback address".into())
-    })?)
+    let socket = plant_server::bind(
+        "127.0.0.1:0"
+            .parse()
+            .map_err(|_| RigError::Unsupported("loopback address".into()))?,
+    )
     .map_err(|e| RigError::Unsupported(format!("plant server: {e}")))?;
     let peer = socket
         .local_addr()
@@ -346,7 +356,15 @@ pub fn sil(run: SilRun, settings: &LoopSettings) -> Result<SilOutcome, RigError>
         .spawn(move || serve(&server_run, &socket, &server_settings))
         .map_err(|e| RigError::Unsupported(format!("plant server thread: {e}")))?;
     let mut sup = supervisor(&run.plant, run.cfg.controller.u_max, ts)?;
-    let rt_out = rt(&mut *ctl, peer, ts, run.spec.duration, &mut sup, settings, None);
+    let rt_out = rt(
+        &mut *ctl,
+        peer,
+        ts,
+        run.spec.duration,
+        &mut sup,
+        settings,
+        None,
+    );
     let server = server
         .join()
         .map_err(|_| RigError::Unsupported("the plant server thread panicked".into()))??;
@@ -373,7 +391,9 @@ pub fn sil(run: SilRun, settings: &LoopSettings) -> Result<SilOutcome, RigError>
         .iter()
         .zip(sim.metrics.clone())
         .map(|(l, m)| {
-            let r = l.step.map_or_else(|| run.spec.reference.at(l.start), |s| s.to);
+            let r = l
+                .step
+                .map_or_else(|| run.spec.reference.at(l.start), |s| s.to);
             compare(&l.label, evaluate(&server.samples, l, r), m)
         })
         .collect();
@@ -419,4 +439,3 @@ pub fn safety_json(r: &LoopReport) -> serde_json::Value {
         "events": r.events.iter().map(|(t, e)| serde_json::json!({"t_s": t, "event": e})).collect::<Vec<_>>(),
     })
 }
-

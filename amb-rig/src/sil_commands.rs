@@ -42,7 +42,8 @@ fn timing_text(s: &mut String, rt: &RtOutcome) {
         s,
         "  safety: {}{}, drops {}{}",
         r.final_state.name(),
-        r.fault.map_or(String::new(), |f| format!(" after fault {}", f.name())),
+        r.fault
+            .map_or(String::new(), |f| format!(" ({})", f.name())),
         r.drops,
         r.frozen_at.map_or(String::new(), |t| format!(
             ", pre-fault buffer frozen at {t:.4} s"
@@ -108,7 +109,10 @@ pub fn sil(
     let value = sil::json(&o)?;
     if let Some(staged) = staged {
         let dir = staged.path();
-        crate::io::write_text(&dir.join("timing.json"), &serde_json::to_string_pretty(&value)?)?;
+        crate::io::write_text(
+            &dir.join("timing.json"),
+            &serde_json::to_string_pretty(&value)?,
+        )?;
         output::sil::write_loop(dir, &o.rt.report, o.run.cfg.controller.ts)?;
         output::sil::write_plant(dir, &o.server.samples)?;
         output::sil::write_comparison(dir, &o.server.samples, &o.simulation, &title)?;
@@ -122,7 +126,10 @@ pub fn sil(
     let mut s = format!("{title}\n");
     timing_text(&mut s, &o.rt);
     server_text(&mut s, &o.server);
-    let _ = writeln!(s, "  the scenario's levels against the in-process simulation:");
+    let _ = writeln!(
+        s,
+        "  the scenario's levels against the in-process simulation:"
+    );
     for l in &o.levels {
         let _ = writeln!(
             s,
@@ -166,7 +173,10 @@ pub fn plant_server(
     });
     if let Some(staged) = staged {
         let dir = staged.path();
-        crate::io::write_text(&dir.join("server.json"), &serde_json::to_string_pretty(&value)?)?;
+        crate::io::write_text(
+            &dir.join("server.json"),
+            &serde_json::to_string_pretty(&value)?,
+        )?;
         output::sil::write_plant(dir, &o.samples)?;
         staged.commit()?;
     }
@@ -222,7 +232,11 @@ pub fn rt(
     let a = read_design(design)?;
     let mut ctl = crate::controller::embedded(&a, Runtime::Embedded)?;
     let ts = a.ts_s;
-    let u_max = a.u_max.iter().chain(&a.u_min).fold(0.0, |m: f64, &v| m.max(v.abs()));
+    let u_max = a
+        .u_max
+        .iter()
+        .chain(&a.u_min)
+        .fold(0.0, |m: f64, &v| m.max(v.abs()));
     let mut sup = sil::supervisor(&cfg.one_dof_config(), u_max, ts)?;
     let o = sil::rt(&mut *ctl, connect, ts, duration, &mut sup, settings, None)?;
     let value = serde_json::json!({
@@ -236,7 +250,10 @@ pub fn rt(
     });
     if let Some(staged) = staged {
         let dir = staged.path();
-        crate::io::write_text(&dir.join("timing.json"), &serde_json::to_string_pretty(&value)?)?;
+        crate::io::write_text(
+            &dir.join("timing.json"),
+            &serde_json::to_string_pretty(&value)?,
+        )?;
         output::sil::write_loop(dir, &o.report, ts)?;
         staged.commit()?;
     }

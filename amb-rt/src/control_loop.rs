@@ -345,6 +345,7 @@ where
             y: [0.0; NY],
             speed: sample.speed,
             r_cmd: [0.0; NY],
+            link_lost: sample.link_lost,
         };
         for ((dy, dr), (&sy, &sr)) in
             s.y.iter_mut()

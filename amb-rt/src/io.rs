@@ -25,6 +25,9 @@ pub struct Sample {
     pub r: [f64; MAX_IO],
     /// The plant's flags ([`crate::packet::FLAG_TOUCHDOWN`], ...).
     pub flags: u16,
+    /// The link found its peer gone (the plant's socket refused a
+    /// packet): the safety layer's `LinkLost`.
+    pub link_lost: bool,
 }
 
 impl Sample {
@@ -40,6 +43,7 @@ impl Sample {
             y: [f64::NAN; MAX_IO],
             r: [0.0; MAX_IO],
             flags: 0,
+            link_lost: false,
         }
     }
 }
@@ -64,6 +68,8 @@ pub struct LinkCounters {
     pub sent: u64,
     /// Sends the socket refused.
     pub send_errors: u64,
+    /// Times the peer's socket was found closed (a refused datagram).
+    pub refused: u64,
 }
 
 /// One period's exchange with the plant.

@@ -37,6 +37,50 @@ pub struct ServerOptions {
     /// Plant time to go on after the controller was lost \[s\] (the rotor
     /// falls and comes to rest), then the server ends.
     pub linger_s: f64,
+    /// Faults injected into the measurements sent (none by default).
+    pub faults: LinkFaults,
+}
+
+/// Faults the plant server injects into its measurements, to test a
+/// controller's handling of a bad link.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LinkFaults {
+    /// Probability that a measurement is not sent (independent per
+    /// period, seeded) \[-\].
+    pub loss_probability: f64,
+    /// A burst of lost measurements starts every this many periods (0:
+    /// none).
+    pub burst_every: u64,
+    /// Measurements lost in a burst.
+    pub burst_len: u64,
+    /// One measurement in this many is sent with a corrupted byte (0:
+    /// none).
+    pub corrupt_every: u64,
+    /// Seed of the random losses.
+    pub seed: u64,
+}
+
+impl LinkFaults {
+    /// Whether the measurement of period `j` is lost; `rng` is the
+    /// SplitMix64 state.
+    fn lost(&self, j: u64, rng: &mut u64) -> bool {
+        let burst =
+            self.burst_every > 0 && j >= self.burst_every && j % self.burst_every < self.burst_len;
+        if self.loss_probability <= 0.0 {
+            return burst;
+        }
+        *rng = rng.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *rng;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        let u = (z >> 11) as f64 / (1u64 << 53) as f64;
+        burst || u < self.loss_probability
+    }
+
+    fn corrupt(&self, j: u64) -> bool {
+        self.corrupt_every > 0 && j % self.corrupt_every == self.corrupt_every / 2
+    }
 }
 
 /// One period as the plant server applied it.
@@ -79,6 +123,10 @@ pub struct ServerReport {
     pub malformed: u64,
     /// Measurements sent.
     pub sent: u64,
+    /// Measurements not sent ([`LinkFaults`]).
+    pub injected_losses: u64,
+    /// Measurements sent corrupted ([`LinkFaults`]).
+    pub injected_corruptions: u64,
     /// Commands flagged as sent in the controller's fault state.
     pub fault_commands: u64,
     /// Plant time the controller was taken as lost \[s\].
@@ -144,6 +192,7 @@ where
     let wall = now_ns();
     let t0 = now_ns() + ts_ns;
     let mut touchdown = false;
+    let mut rng = options.faults.seed;
     for j in 0..=options.periods {
         wait_until(t0 + j as i64 * ts_ns, options.wait);
         let mut on_time = false;
@@ -273,6 +322,17 @@ where
         );
         p.t_send_ns = now_ns();
         let n = p.encode(&mut tx);
+        if options.faults.lost(j, &mut rng) {
+            report.injected_losses += 1;
+            continue;
+        }
+        if options.faults.corrupt(j) {
+            // one payload byte: the CRC no longer matches
+            if let Some(b) = tx.get_mut(crate::packet::HEADER_LEN + 3) {
+                *b ^= 0x5A;
+            }
+            report.injected_corruptions += 1;
+        }
         // an unreachable controller is the timeout's business
         if socket.send_to(tx.get(..n).unwrap_or(&[]), peer).is_ok() {
             report.sent += 1;

@@ -56,6 +56,8 @@ pub struct UdpLink {
     first_seq: u32,
     /// The newest sample not yet handed to a period.
     pending: Option<Sample>,
+    /// A send was refused: the next read reports the link lost.
+    peer_gone: bool,
 }
 
 impl UdpLink {
@@ -83,6 +85,7 @@ impl UdpLink {
             command_seq: 0,
             first_seq: 0,
             pending: None,
+            peer_gone: false,
         })
     }
 
@@ -94,8 +97,15 @@ impl UdpLink {
             let n = match self.socket.recv(&mut self.rx) {
                 Ok(n) => n,
                 Err(e) if e.kind() == ErrorKind::WouldBlock => return Ok(got),
-                // an ICMP "port unreachable" of an earlier send
-                Err(e) if e.kind() == ErrorKind::ConnectionRefused => continue,
+                // an ICMP "port unreachable" of an earlier send: the
+                // plant's socket is closed
+                Err(e) if e.kind() == ErrorKind::ConnectionRefused => {
+                    self.counters.refused += 1;
+                    if self.pending.is_some() || self.last_seq.is_some() {
+                        out.link_lost = true;
+                    }
+                    continue;
+                }
                 Err(e) if e.kind() == ErrorKind::Interrupted => continue,
                 Err(e) => return Err(e.into()),
             };
@@ -186,6 +196,7 @@ impl PeriodIo for UdpLink {
 
     fn read(&mut self, k: u64, wait_until_ns: i64, out: &mut Sample) {
         out.fresh = false;
+        out.link_lost = false;
         let r_keep = out.r;
         if let Some(p) = self.pending.take() {
             *out = p;
@@ -197,6 +208,10 @@ impl PeriodIo for UdpLink {
                 break;
             }
             std::hint::spin_loop();
+        }
+        if self.peer_gone {
+            out.link_lost = true;
+            self.peer_gone = false;
         }
         if k == 0 && out.fresh {
             // period 0's sample numbers the periods
@@ -226,6 +241,12 @@ impl PeriodIo for UdpLink {
         let n = p.encode(&mut self.tx);
         match self.socket.send(self.tx.get(..n).unwrap_or(&[])) {
             Ok(_) => self.counters.sent += 1,
+            Err(e) if e.kind() == ErrorKind::ConnectionRefused => {
+                // the next read reports it (the loop's period is over)
+                self.counters.refused += 1;
+                self.counters.send_errors += 1;
+                self.peer_gone = true;
+            }
             Err(_) => self.counters.send_errors += 1,
         }
     }

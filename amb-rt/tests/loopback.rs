@@ -98,6 +98,7 @@ fn udp_loopback_equals_the_simulation_when_on_time() {
                 start_timeout_s: 10.0,
                 controller_timeout_periods: 50,
                 linger_s: 0.1,
+                faults: Default::default(),
             },
             |p, _| u.push((p.u[0], p.on_time)),
         )

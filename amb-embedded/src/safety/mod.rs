@@ -30,6 +30,7 @@
 //! | [`Fault::SolverFallbacks`] | the MPC solve gave no input for [`SafetyConfig::fallback_streak`] periods in a row (the LQ fallback or the held input was applied) | land |
 //! | [`Fault::Overcurrent`] | a commanded current not finite or above [`SafetyConfig::max_abs_current`] | currents to zero, in that period |
 //! | [`Fault::SpeedLost`] | no finite speed for [`SafetyConfig::speed_timeout_periods`] periods (0: no speed signal expected) | land |
+//! | [`Fault::LinkLost`] | the link reports its peer gone ([`SensorSample::link_lost`]; over UDP on one host: the plant's socket refused a packet) | currents to zero, in that period |
 
 mod buffer;
 mod config;

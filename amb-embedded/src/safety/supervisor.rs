@@ -49,6 +49,9 @@ pub enum Fault {
     Overcurrent,
     /// No finite speed for `speed_timeout_periods`.
     SpeedLost,
+    /// The link reports its peer gone (e.g. the I/O process died: the
+    /// socket was refused), in the period it says so.
+    LinkLost,
 }
 
 /// What a fault makes the supervisor do.
@@ -65,9 +68,10 @@ impl Fault {
     pub fn action(self) -> FaultAction {
         match self {
             Self::SolverFallbacks | Self::SpeedLost => FaultAction::Land,
-            Self::StaleMeasurement | Self::MeasurementOutOfRange | Self::Overcurrent => {
-                FaultAction::ZeroCurrent
-            }
+            Self::StaleMeasurement
+            | Self::MeasurementOutOfRange
+            | Self::Overcurrent
+            | Self::LinkLost => FaultAction::ZeroCurrent,
         }
     }
 
@@ -79,6 +83,7 @@ impl Fault {
             Self::SolverFallbacks => "solver-fallbacks",
             Self::Overcurrent => "overcurrent",
             Self::SpeedLost => "speed-lost",
+            Self::LinkLost => "link-lost",
         }
     }
 }
@@ -107,6 +112,8 @@ pub struct SensorSample<const NY: usize> {
     pub speed: f64,
     /// The commanded (operator's) position \[m\].
     pub r_cmd: [f64; NY],
+    /// The link says its peer is gone ([`Fault::LinkLost`]).
+    pub link_lost: bool,
 }
 
 /// What the loop does in this period, from [`Supervisor::plan`].
@@ -350,6 +357,9 @@ impl<const NY: usize, const NU: usize, const CAP: usize, const EV: usize>
         } else {
             self.no_speed.saturating_add(1)
         };
+        if s.link_lost {
+            self.trip(s.t, Fault::LinkLost);
+        }
         if self.stale >= self.cfg.stale_periods {
             self.trip(s.t, Fault::StaleMeasurement);
         }

@@ -45,8 +45,17 @@ pub fn write_loop(dir: &Path, report: &LoopReport, ts: f64) -> Result<(), RigErr
     write_csv(
         &dir.join("periods.csv"),
         &[
-            "k", "t_s", "fresh", "y_m", "r_m", "u_a", "d_hat_n", "state", "jitter_us",
-            "compute_us", "latency_us",
+            "k",
+            "t_s",
+            "fresh",
+            "y_m",
+            "r_m",
+            "u_a",
+            "d_hat_n",
+            "state",
+            "jitter_us",
+            "compute_us",
+            "latency_us",
         ],
         report.records.iter().map(|r| {
             vec![
@@ -138,7 +147,9 @@ pub fn write_plant(dir: &Path, samples: &[Sample]) -> Result<(), RigError> {
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
     write_csv(
         &dir.join("plant.csv"),
-        &["t_s", "q_m", "y_m", "u_a", "q_hat_m", "d_hat_n", "f_ext_n", "i1_a", "i2_a"],
+        &[
+            "t_s", "q_m", "y_m", "u_a", "q_hat_m", "d_hat_n", "f_ext_n", "i1_a", "i2_a",
+        ],
         samples.iter().map(|s| {
             [s.t, s.q, s.y, s.u, s.q_hat, s.d_hat, s.f_ext, s.i1, s.i2]
                 .into_iter()
@@ -150,7 +161,12 @@ pub fn write_plant(dir: &Path, samples: &[Sample]) -> Result<(), RigError> {
 
 /// Writes `sil.png`: SIL against the simulation (load estimate and
 /// displacement).
-pub fn write_comparison(dir: &Path, sil: &[Sample], sim: &[Sample], title: &str) -> Result<(), RigError> {
+pub fn write_comparison(
+    dir: &Path,
+    sil: &[Sample],
+    sim: &[Sample],
+    title: &str,
+) -> Result<(), RigError> {
     let pts = |s: &[Sample], f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
         s.iter().map(|x| (x.t, f(x))).collect()
     };
