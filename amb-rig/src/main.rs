@@ -475,6 +475,10 @@ enum Command {
         /// Write server.json and plant.csv here.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Write into a non-empty --out folder that is not an earlier
+        /// amb-rig output.
+        #[arg(long)]
+        force: bool,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -777,13 +781,17 @@ fn main() -> ExitCode {
         } => load(&config).and_then(|cfg| {
             amb_rig::sil_commands::sil(
                 &cfg,
-                &scenario,
-                run.as_deref(),
-                duration,
+                amb_rig::sil_commands::RunPick {
+                    scenario: &scenario,
+                    run: run.as_deref(),
+                    duration,
+                },
                 &loop_settings(&clock, Some(&control), Some(&server))?,
-                out.as_deref(),
-                force,
-                json,
+                amb_rig::sil_commands::Output {
+                    out: out.as_deref(),
+                    force,
+                    json,
+                },
             )
             .map(|v| tripped = v == amb_rig::cli::Verdict::Tripped)
         }),
@@ -797,19 +805,25 @@ fn main() -> ExitCode {
             server,
             start_landed,
             out,
+            force,
             json,
         } => load(&config).and_then(|cfg| {
             let mut settings = loop_settings(&clock, None, Some(&server))?;
             settings.plant_starts_landed = start_landed;
             amb_rig::sil_commands::plant_server(
                 &cfg,
-                &scenario,
-                run.as_deref(),
-                duration,
+                amb_rig::sil_commands::RunPick {
+                    scenario: &scenario,
+                    run: run.as_deref(),
+                    duration,
+                },
                 listen,
                 &settings,
-                out.as_deref(),
-                json,
+                amb_rig::sil_commands::Output {
+                    out: out.as_deref(),
+                    force,
+                    json,
+                },
             )
             .map(|v| tripped = v == amb_rig::cli::Verdict::Tripped)
         }),
@@ -830,9 +844,11 @@ fn main() -> ExitCode {
                 &design,
                 duration,
                 &loop_settings(&clock, Some(&control), None)?,
-                out.as_deref(),
-                force,
-                json,
+                amb_rig::sil_commands::Output {
+                    out: out.as_deref(),
+                    force,
+                    json,
+                },
             )
             .map(|v| tripped = v == amb_rig::cli::Verdict::Tripped)
         }),

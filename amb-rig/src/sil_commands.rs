@@ -87,18 +87,41 @@ fn verdict(rt: Option<&RtOutcome>, server: Option<&ServerOutcome>) -> Verdict {
     }
 }
 
+/// Which run of which scenario, for how long.
+#[derive(Debug, Clone, Copy)]
+pub struct RunPick<'a> {
+    /// A 1-DOF scenario's name.
+    pub scenario: &'a str,
+    /// The run's label (its first when `None`).
+    pub run: Option<&'a str>,
+    /// Plant time \[s\] (the run's when `None`).
+    pub duration: Option<f64>,
+}
+
+/// Where and how a command writes its results.
+#[derive(Debug, Clone, Copy)]
+pub struct Output<'a> {
+    /// The output folder, if any.
+    pub out: Option<&'a Path>,
+    /// Write into a non-empty folder that is not an earlier output.
+    pub force: bool,
+    /// Print one JSON object.
+    pub json: bool,
+}
+
 /// `amb-rig sil`: both sides on loopback and the in-process comparison.
-#[allow(clippy::too_many_arguments)]
 pub fn sil(
     cfg: &RigConfig,
-    scenario: &str,
-    run: Option<&str>,
-    duration: Option<f64>,
+    pick: RunPick<'_>,
     settings: &LoopSettings,
-    out: Option<&Path>,
-    force: bool,
-    json: bool,
+    output: Output<'_>,
 ) -> Result<Verdict, RigError> {
+    let Output { out, force, json } = output;
+    let RunPick {
+        scenario,
+        run,
+        duration,
+    } = pick;
     let staged = out.map(|o| output::Staged::new(o, force)).transpose()?;
     let picked = sil::select(cfg, scenario, run, duration)?;
     let title = format!(
@@ -145,16 +168,14 @@ pub fn sil(
 /// `amb-rig plant-server`.
 pub fn plant_server(
     cfg: &RigConfig,
-    scenario: &str,
-    run: Option<&str>,
-    duration: Option<f64>,
+    pick: RunPick<'_>,
     listen: SocketAddr,
     settings: &LoopSettings,
-    out: Option<&Path>,
-    json: bool,
+    output: Output<'_>,
 ) -> Result<Verdict, RigError> {
-    let staged = out.map(|o| output::Staged::new(o, false)).transpose()?;
-    let picked = sil::select(cfg, scenario, run, duration)?;
+    let Output { out, force, json } = output;
+    let staged = out.map(|o| output::Staged::new(o, force)).transpose()?;
+    let picked = sil::select(cfg, pick.scenario, pick.run, pick.duration)?;
     let socket = amb_rt::plant_server::bind(listen)
         .map_err(|e| RigError::Unsupported(format!("plant server on {listen}: {e}")))?;
     tracing::info!(
@@ -212,17 +233,15 @@ pub fn read_design(path: &Path) -> Result<amb_mpc::DesignArtefact, RigError> {
 }
 
 /// `amb-rig rt`.
-#[allow(clippy::too_many_arguments)]
 pub fn rt(
     cfg: &RigConfig,
     connect: SocketAddr,
     design: &Path,
     duration: f64,
     settings: &LoopSettings,
-    out: Option<&Path>,
-    force: bool,
-    json: bool,
+    output: Output<'_>,
 ) -> Result<Verdict, RigError> {
+    let Output { out, force, json } = output;
     if !(duration.is_finite() && duration > 0.0 && duration <= 3600.0) {
         return Err(RigError::Usage(format!(
             "--duration must be > 0 s and at most 3600 s, got {duration}"
