@@ -18,7 +18,7 @@ RUSTDOCFLAGS="${RUSTDOCFLAGS:-} --html-in-header $root/docs/katex-header.html"
 export RUSTDOCFLAGS
 # dependency order; the features are those the workspace builds with
 for crate in amb-core amb-embedded amb-plants:serde amb-estimators:serde amb-study:serde,rayon \
-  amb-mpc:serde amb-rotor:serde amb-analysis:serde amb-ident:serde amb amb-figure amb-rig; do
+  amb-mpc:serde amb-rotor:serde amb-analysis:serde amb-ident:serde amb amb-figure amb-rt:serde amb-rig; do
   name=${crate%%:*}
   if [ "$name" = "$crate" ]; then
     cargo doc -p "$name" --no-deps "$@"
