@@ -52,6 +52,9 @@ mod _native {
     use crate::rig::scenarios;
     #[cfg(feature = "rig")]
     #[pymodule_export]
+    use crate::rig::sil;
+    #[cfg(feature = "rig")]
+    #[pymodule_export]
     use crate::rig::sweep;
     #[cfg(feature = "rig")]
     #[pymodule_export]

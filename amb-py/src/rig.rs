@@ -172,6 +172,82 @@ pub fn with_keys(overrides: &Bound<'_, PyDict>, config: Option<&str>) -> PyResul
     Ok(text)
 }
 
+/// Runs run `run` (its first when `None`) of the 1-DOF scenario
+/// `scenario` over software in the loop on UDP loopback (`amb-rig sil`:
+/// the plant server and the real-time loop in two threads) for
+/// `duration` seconds (the run's when `None`), and returns the object of
+/// `amb-rig sil --json` (timing, link and server counters, the safety
+/// layer's end state, the levels against the in-process simulation) plus
+/// `periods`: the loop's per-period columns as numpy arrays.
+#[pyfunction]
+#[pyo3(signature = (scenario="fig7", run=None, duration=None, loss=0.0, config=None, realtime=true))]
+pub fn sil(
+    py: Python<'_>,
+    scenario: &str,
+    run: Option<&str>,
+    duration: Option<f64>,
+    loss: f64,
+    config: Option<&str>,
+    realtime: bool,
+) -> PyResult<Py<PyAny>> {
+    let cfg = self::config(config)?;
+    if !(0.0..=0.5).contains(&loss) {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "loss must be a probability within 0 to 0.5, got {loss}"
+        )));
+    }
+    let settings = amb_rig::sil::LoopSettings {
+        realtime,
+        faults: amb_rt::plant_server::LinkFaults {
+            loss_probability: loss,
+            seed: 0x5EED,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let (json, outcome) = py
+        .detach(|| -> Result<_, amb_rig::error::RigError> {
+            let pick = amb_rig::sil::select(&cfg, scenario, run, duration)?;
+            let o = amb_rig::sil::sil(pick, &settings)?;
+            Ok((amb_rig::sil::json(&o)?, o))
+        })
+        .map_err(to_py_err)?;
+    let out = to_py(py, &json)?;
+    let t0 = outcome
+        .rt
+        .report
+        .records
+        .first()
+        .map_or(0, |r| r.deadline_ns);
+    let periods = columns(
+        py,
+        &[
+            "t_s",
+            "fresh",
+            "y_m",
+            "r_m",
+            "u_a",
+            "d_hat_n",
+            "jitter_us",
+            "compute_us",
+        ],
+        outcome.rt.report.records.iter().map(|r| {
+            [
+                (r.deadline_ns - t0) as f64 * 1e-9,
+                f64::from(u8::from(r.fresh)),
+                r.y[0],
+                r.r[0],
+                r.u[0],
+                r.d_hat0,
+                (r.woke_ns - r.deadline_ns) as f64 * 1e-3,
+                (r.done_ns - r.read_ns) as f64 * 1e-3,
+            ]
+        }),
+    )?;
+    out.bind(py).set_item("periods", periods)?;
+    Ok(out)
+}
+
 /// The scenario names, in the order of `amb-rig list`.
 #[pyfunction]
 pub fn scenarios() -> Vec<&'static str> {

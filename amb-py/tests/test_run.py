@@ -43,3 +43,21 @@ def test_fig3_result_and_traces():
 
 def test_scenarios_list():
     assert {"fig3", "fig5", "fig7", "rotor-runup"} <= set(amb.scenarios())
+
+
+def test_sil_over_loopback():
+    """amb.sil: the SIL run's statistics, every period accounted for, and
+    the load staircase's first levels against the in-process simulation."""
+    res = amb.sil("fig7", duration=1.0)
+    timing = res["timing"]
+    assert timing["periods"] == 5000
+    assert timing["fresh"] + timing["stale"] == 5000
+    server = res["server"]
+    assert server["on_time"] + server["held"] == server["periods"]
+    assert res["safety"]["fault"] is None
+    assert res["levels"], "the levels within the first second"
+    for level in res["levels"]:
+        assert level["max_relative_difference"] <= 0.05
+    p = res["periods"]
+    assert p["u_a"].shape == (5000,)
+    assert np.all(np.isfinite(p["u_a"]))

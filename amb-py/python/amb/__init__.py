@@ -35,6 +35,7 @@ from ._native import (
     run,
     rust_allocations,
     scenarios,
+    sil,
     study,
 )
 from .distributed import scan, sweep, to_parquet
@@ -51,6 +52,7 @@ __all__ = [
     "rust_allocations",
     "scan",
     "scenarios",
+    "sil",
     "study",
     "sweep",
     "to_parquet",

@@ -40,6 +40,12 @@ def run(scenario: str, config: Optional[str] = None) -> dict[str, Any]:
     """Runs a scenario: the object of ``amb-rig run NAME --json`` plus
     ``traces`` (per run, the trace columns as arrays, SI units)."""
 
+def sil(scenario: str = "fig7", run: Optional[str] = None,
+        duration: Optional[float] = None, loss: float = 0.0,
+        config: Optional[str] = None, realtime: bool = True) -> dict[str, Any]:
+    """Software in the loop on UDP loopback (``amb-rig sil --json``) plus
+    ``periods``: the loop's per-period columns as arrays."""
+
 def export(config: Optional[str] = None) -> dict[str, Any]:
     """The design artefact (``amb-rig export``, docs/design.schema.json)."""
 
