@@ -125,6 +125,36 @@ pub struct LevelMetrics {
     /// short). `None` (absent in JSON) for a level without a step.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub step_settling_time_s: Option<Option<f64>>,
+    /// Why the level has no figures: its run diverged or touched down
+    /// before the level ended (e.g. `"diverged at t = 0.0002 s"`); every
+    /// figure is then `None`. Absent from JSON for a level that ran.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub ended: Option<String>,
+}
+
+impl LevelMetrics {
+    /// The level's figures withdrawn: only the label, the disturbance
+    /// applied and `reason` (see [`LevelMetrics::ended`]).
+    pub fn withdrawn(&self, reason: String) -> Self {
+        Self {
+            label: self.label.clone(),
+            settling_time_s: None,
+            steady_offset_m: None,
+            peak_displacement_m: None,
+            d_hat_n: None,
+            d_applied_n: self.d_applied_n,
+            estimation_ratio: None,
+            rms_measured_m: None,
+            rms_estimated_m: None,
+            max_abs_u_a: None,
+            steady_control_current_a: None,
+            tone_displacement_m: None,
+            tone_current_a: None,
+            overshoot: None,
+            step_settling_time_s: self.step_settling_time_s.map(|_| None),
+            ended: Some(reason),
+        }
+    }
 }
 
 /// Settling band \[m\].
@@ -231,5 +261,6 @@ pub fn evaluate(samples: &[Sample], level: &LevelSpec, r: f64) -> LevelMetrics {
         tone_current_a: tone(samples, level.tone, |s| s.u),
         overshoot,
         step_settling_time_s,
+        ended: None,
     }
 }

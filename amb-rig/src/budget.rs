@@ -169,12 +169,17 @@ impl Estimate {
 }
 
 fn seconds(s: f64) -> String {
-    if s < 120.0 {
+    if s < 1e-3 {
+        format!("{s:.2e} s")
+    } else if s < 1.0 {
+        // a 0.01 s budget is not "0.0 s"
+        format!("{s:.3} s")
+    } else if s < 120.0 {
         format!("{s:.1} s")
     } else if s < 7200.0 {
         format!("{:.0} min", s / 60.0)
     } else {
-        format!("{:.1e} h", s / 3600.0)
+        format!("{:.1} h", s / 3600.0)
     }
 }
 

@@ -97,3 +97,18 @@ pub fn csv_err(path: &Path, source: csv::Error) -> RigError {
         source,
     }
 }
+
+/// One number of a CSV file, in one form everywhere: the shortest text
+/// that reads back to the same `f64`, as a plain decimal for magnitudes
+/// in `[1e-4, 1e7)` and zero (`0`, `-0.0005`, `1234.5`), else in
+/// scientific form (`1.25e-6`); `NaN`, `inf`, `-inf` for the others.
+pub fn csv_number(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if !v.is_finite() || (1e-4..1e7).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}

@@ -886,6 +886,11 @@ fn main() -> ExitCode {
 fn design(cfg: &RigConfig, ts: Option<f64>, json: bool) -> Result<(), RigError> {
     use amb_rig::output::tables::{is_paper_config, Tables};
     let ts = ts.unwrap_or(cfg.controller.ts);
+    // --ts goes through the configuration's checks (a multiple of the
+    // plant period), as controller.ts in a file does
+    let mut checked = cfg.clone();
+    checked.controller.ts = ts;
+    checked.validate()?;
     if json {
         return amb_rig::cli::emit_json(&amb_rig::output::tables::design_json(cfg, ts)?);
     }

@@ -159,6 +159,13 @@ pub fn simulate_on(
         if let Some(t) = result.diverged_at {
             divergences.push((spec.label.clone(), t));
         }
+        // a run that diverged has no figure to show; one that touched
+        // down has none for the levels it did not finish
+        let ended = match (result.diverged_at, result.touchdown_at) {
+            (Some(t), _) => Some((f64::NEG_INFINITY, format!("diverged at t = {t:.4} s"))),
+            (None, Some(t)) => Some((t, format!("touchdown at t = {t:.4} s"))),
+            (None, None) => None,
+        };
         let metrics = spec
             .levels
             .iter()
@@ -166,7 +173,11 @@ pub fn simulate_on(
             // reference at its start
             .map(|l| {
                 let r = l.step.map_or_else(|| spec.reference.at(l.start), |s| s.to);
-                evaluate(&result.samples, l, r)
+                let m = evaluate(&result.samples, l, r);
+                match &ended {
+                    Some((t, why)) if *t < l.end - 1e-12 => m.withdrawn(why.clone()),
+                    _ => m,
+                }
             })
             .collect();
         finished.push(FinishedRun {

@@ -198,3 +198,19 @@ proptest! {
         prop_assert!(wall < FUZZ_BUDGET + 2.0, "{toml}: {wall} s");
     }
 }
+
+#[test]
+fn a_small_budget_is_printed_with_its_digits() {
+    // issue 35: "--time-budget 0.01" printed "estimated 0.0 s (budget 0.0 s)"
+    let m = refusal(
+        "",
+        "fig7",
+        BackendKind::Fast,
+        Budget {
+            seconds: 0.01,
+            ..Budget::default()
+        },
+    );
+    assert!(m.contains("budget 0.010 s"), "{m}");
+    assert!(!m.contains("0.0 s"), "{m}");
+}

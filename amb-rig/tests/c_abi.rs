@@ -16,6 +16,9 @@ fn capi() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../amb-capi")
 }
 
+/// Builds the library into its own workspace's `target` folder, named on
+/// the command line: wherever `CARGO_TARGET_DIR` points the workspace's
+/// build (a shared target folder), the library is found.
 fn build_library() -> PathBuf {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
@@ -27,7 +30,10 @@ fn build_library() -> PathBuf {
             "--manifest-path",
         ])
         .arg(capi().join("Cargo.toml"))
+        .arg("--target-dir")
+        .arg(capi().join("target"))
         .env_remove("RUSTFLAGS")
+        .env_remove("CARGO_TARGET_DIR")
         .output()
         .expect("run cargo");
     assert!(

@@ -85,6 +85,30 @@ fn bad_sample_times_are_clear_errors() {
     }
 }
 
+#[test]
+fn a_sample_time_off_the_plant_period_is_refused_alike_on_the_line_and_in_a_file() {
+    // 125 us is not a multiple of the 50 us plant period (20 kHz)
+    let out = amb_rig(&["design", "--ts", "0.000125"]);
+    assert!(!out.status.success(), "--ts 0.000125 accepted");
+    let line = String::from_utf8_lossy(&out.stderr).to_string();
+    let dir = std::env::temp_dir().join(format!("amb-ts-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("ts.toml");
+    std::fs::write(&cfg, "[controller]\nts = 0.000125\n").unwrap();
+    let out = amb_rig(&["design", "--config", cfg.to_str().unwrap()]);
+    assert!(!out.status.success(), "controller.ts = 0.000125 accepted");
+    let file = String::from_utf8_lossy(&out.stderr).to_string();
+    for err in [&line, &file] {
+        assert!(err.contains("controller.ts"), "{err}");
+        assert!(
+            err.contains("plant period") && err.contains("50 us"),
+            "{err}"
+        );
+    }
+    // and a multiple of it is accepted either way (the paper's 1 ms)
+    assert!(amb_rig(&["design", "--ts", "0.001"]).status.success());
+}
+
 /// `P` of the discrete Riccati equation (eq 18) for `A`, `B` (2 states, 1
 /// input) and `Q = diag(q)`, `R = r`, by iterating the Riccati difference
 /// equation from `P = Q` to its fixed point: independent of the library's

@@ -49,6 +49,26 @@ fn runs_report_the_divergence() {
     let json = out.json(entry).unwrap();
     assert_eq!(json["divergences"].as_array().unwrap().len(), 2, "{json}");
     assert!(out.tripped());
+    // issue 35: no figure of a diverged run (it printed "peak 0.00 um"
+    // and zero offsets); each level says why, the JSON figures are null
+    for level in json["levels"].as_array().unwrap() {
+        let why = level["ended"].as_str().unwrap_or_else(|| panic!("{level}"));
+        assert!(why.starts_with("diverged at t = "), "{why}");
+        for key in [
+            "peak_displacement_m",
+            "steady_offset_m",
+            "settling_time_s",
+            "d_hat_n",
+        ] {
+            assert!(level[key].is_null(), "{key}: {level}");
+        }
+    }
+    let text = out.summary();
+    assert!(
+        text.contains("diverged at t = ") && text.contains("no figures"),
+        "{text}"
+    );
+    assert!(!text.contains("| 0.00 |"), "{text}");
 }
 
 #[test]

@@ -202,7 +202,10 @@ impl RigConfig {
             return Err(bad(
                 "controller.ts",
                 c.ts.to_string(),
-                "must be an integer multiple of the plant period 1/plant.current_loop.rate_hz",
+                &format!(
+                    "must be an integer multiple of the plant period 1/plant.current_loop.rate_hz = {} us",
+                    1e6 / self.plant.current_loop.rate_hz
+                ),
             ));
         }
         let max_n = amb_mpc::MpcSettings::MAX_DECISION_VARIABLES;

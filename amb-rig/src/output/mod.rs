@@ -84,6 +84,16 @@ pub fn levels_table(report: &ScenarioReport) -> String {
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
     for l in &report.levels {
+        if let Some(why) = &l.ended {
+            // no figure in place of a figure of a run that did not finish
+            let _ = writeln!(
+                s,
+                "| {} | {why}: no figures | | | | {} | | | | | |",
+                l.label,
+                fmt_opt(l.d_applied_n, 1.0, 3)
+            );
+            continue;
+        }
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",

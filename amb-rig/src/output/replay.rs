@@ -35,7 +35,7 @@ pub fn write(dir: &Path, trace: &Trace, r: &Replayed) -> Result<(), RigError> {
                 trace.t[k], trace.y[k], uk, r.q_hat[k], r.v_hat[k], r.d_hat[k],
             ]
             .iter()
-            .map(|v| format!("{v:e}"))
+            .map(|&v| crate::io::csv_number(v))
             .collect();
             row.push(u8::from(r.used[k]).to_string());
             w.write_record(&row).map_err(|e| csv_err(tmp, e))?;

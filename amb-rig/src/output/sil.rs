@@ -30,11 +30,7 @@ where
 }
 
 fn num(v: f64) -> String {
-    if v == 0.0 {
-        "0".into()
-    } else {
-        format!("{v:e}")
-    }
+    crate::io::csv_number(v)
 }
 
 /// Writes `periods.csv`, `pre_fault.csv` and `timing.png` of a loop.

@@ -102,14 +102,14 @@ pub fn write(dir: &Path, report: &SweepReport) -> Result<(), RigError> {
         w.write_record(&header).map_err(|e| csv_err(tmp, e))?;
         for r in &report.records {
             let mut row = vec![r.index.to_string()];
-            row.extend(r.values.iter().map(|v| format!("{v:e}")));
+            row.extend(r.values.iter().map(|&v| crate::io::csv_number(v)));
             row.push(r.outcome.clone());
             row.extend(report.metrics.iter().map(|m| {
                 r.metrics
                     .get(&m.name)
                     .copied()
                     .flatten()
-                    .map_or(String::new(), |v| format!("{v:e}"))
+                    .map_or(String::new(), crate::io::csv_number)
             }));
             w.write_record(&row).map_err(|e| csv_err(tmp, e))?;
         }

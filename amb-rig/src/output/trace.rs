@@ -38,7 +38,7 @@ fn write_csv_to(path: &Path, samples: &[Sample]) -> Result<(), RigError> {
     let mut w = csv::Writer::from_path(path).map_err(err)?;
     w.write_record(HEADER).map_err(err)?;
     for s in samples {
-        w.write_record(row(s).map(|v| format!("{v:e}")))
+        w.write_record(row(s).map(crate::io::csv_number))
             .map_err(err)?;
     }
     w.flush().map_err(|e| crate::io::io_err(path, e))

@@ -77,7 +77,7 @@ fn write_csv_to(path: &Path, samples: &[RotorSample]) -> Result<(), RigError> {
     w.write_record(HEADER).map_err(|e| csv_err(path, e))?;
     for s in samples {
         let v = row(s);
-        let mut cells: Vec<String> = v[..22].iter().map(|x| format!("{x:e}")).collect();
+        let mut cells: Vec<String> = v[..22].iter().map(|&x| crate::io::csv_number(x)).collect();
         cells.push(u8::from(s.contact[0]).to_string());
         cells.push(u8::from(s.contact[1]).to_string());
         cells.push(s.grid_index.to_string());
