@@ -18,7 +18,9 @@ use clap::{Parser, Subcommand, ValueEnum};
                   over the time budget); \
                   2 usage (unknown command, option or value, or a value out of its range); \
                   3 `run` finished but a run touched down or diverged (for `faults`: a \
-                  survivable case did not recover), or `sweep` finished with no valid run."
+                  survivable case did not recover; its expected touchdowns exit 0), `sweep` \
+                  finished with no valid run, or `sil`, `rt` or `plant-server` ended in a \
+                  safety fault or a touchdown."
 )]
 struct Cli {
     #[command(subcommand)]
