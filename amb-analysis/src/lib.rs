@@ -47,6 +47,7 @@
 #![warn(missing_docs)]
 
 pub mod campbell;
+pub mod certify;
 pub mod design_report;
 pub mod error;
 pub mod flexible_stability;
