@@ -1,9 +1,10 @@
 //! The certificate of the embedded box QP's iteration count (issue 31):
-//! the paper's design over a region of its parameters, validated against
-//! the embedded run time's own `BoxQp` at seeded random parameters and at
-//! the region's vertices.
+//! the paper's design (N = 12, |u| <= 5 A and <= 1 A) over a region of its
+//! parameters, checked against the embedded run time's own `BoxQp` at
+//! seeded random parameters: no count above the certificate, each equal to
+//! that of the pieces containing it, the worst parameter's the worst.
 
-use amb::analysis::certify::{certify, CertifyOptions, Region};
+use amb::analysis::certify::{certify, Certificate, CertifyOptions, Region};
 use amb::embedded::BoxQp;
 use amb::mpc::{Formulation, OfMpcSpec};
 use amb_plants::one_dof::OneDofParams;
@@ -22,86 +23,136 @@ fn design(u_max: f64) -> amb::mpc::OfMpcDesign {
         .unwrap()
 }
 
-fn arr(m: &nalgebra::DMatrix<f64>) -> [[f64; 12]; 12] {
-    let mut a = [[0.0; 12]; 12];
-    for (i, row) in a.iter_mut().enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v = m[(i, j)];
-        }
+fn region(q: f64, v: f64, d: f64, r: f64) -> Region {
+    Region {
+        names: vec![],
+        lower: vec![-q, -v, -d, -r],
+        upper: vec![q, v, d, r],
     }
-    a
 }
 
-fn vec12(v: &DVector<f64>) -> [f64; 12] {
-    let mut a = [0.0; 12];
-    for (x, y) in a.iter_mut().zip(v.iter()) {
-        *x = *y;
+fn a12(m: &nalgebra::DMatrix<f64>) -> [[f64; 12]; 12] {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
+}
+
+fn v12(v: &DVector<f64>) -> [f64; 12] {
+    std::array::from_fn(|i| v[i])
+}
+
+/// The run time's count at `theta`.
+fn run_time(cert: &Certificate, qp: &mut BoxQp<12>, theta: &DVector<f64>) -> u32 {
+    let (zu, lb, ub) = cert.qp_at(theta);
+    let mut z = [0.0; 12];
+    qp.solve(
+        &a12(&cert.qp.h),
+        &a12(&cert.qp.w),
+        &v12(&zu),
+        &v12(&lb),
+        &v12(&ub),
+        cert.qp.max_iterations,
+        &mut z,
+    )
+    .iterations
+}
+
+fn check(u_max: f64, reg: Region, samples: usize) -> Certificate {
+    let d = design(u_max);
+    let cert = certify(
+        &d,
+        &reg,
+        &CertifyOptions {
+            time_limit_s: 600.0,
+            max_iterations: 48,
+        },
+    )
+    .unwrap();
+    let mut qp = BoxQp::<12>::new();
+    let mut rng = StdRng::seed_from_u64(31);
+    let (mut worst, mut n) = (0, 0);
+    while n < samples {
+        let theta = DVector::from_iterator(
+            4,
+            (0..4).map(|k| rng.random_range(reg.lower[k]..reg.upper[k])),
+        );
+        if !cert.in_region(&theta) {
+            continue;
+        }
+        n += 1;
+        let it = run_time(&cert, &mut qp, &theta);
+        worst = worst.max(it);
+        let pieces = cert.pieces_at(&theta);
+        assert!(!pieces.is_empty(), "{theta} in no piece");
+        let bound = pieces.iter().map(|p| p.iterations).max().unwrap();
+        assert!(
+            it <= bound,
+            "{theta}: {it} iterations above the certificate's {bound}"
+        );
+        if pieces.len() == 1 {
+            assert_eq!(
+                it, bound,
+                "{theta}: the one piece containing it says {bound}"
+            );
+        }
     }
-    a
+    // the worst parameter reproduces the worst count, and sampling finds
+    // it: no gap between the bound and the method here
+    let w = DVector::from_column_slice(&cert.worst_parameter);
+    assert_eq!(run_time(&cert, &mut qp, &w), cert.max_iterations);
+    assert_eq!(worst, cert.max_iterations, "sampled worst {worst}");
+    assert!(cert.seconds < 600.0);
+    cert
 }
 
 #[test]
-fn explore() {
-    for (u_max, region) in [
-        (
-            5.0,
-            Region {
-                names: vec![],
-                lower: vec![-4.5e-4, -0.2, -30.0, -2.5e-4],
-                upper: vec![4.5e-4, 0.2, 30.0, 2.5e-4],
-            },
-        ),
-        (
-            1.0,
-            Region {
-                names: vec![],
-                lower: vec![-4.5e-4, -0.2, -30.0, -2.5e-4],
-                upper: vec![4.5e-4, 0.2, 30.0, 2.5e-4],
-            },
-        ),
-    ] {
-        let d = design(u_max);
-        let cert = certify(
-            &d,
-            &region,
-            &CertifyOptions {
-                time_limit_s: 300.0,
-                max_iterations: 48,
-            },
-        )
-        .unwrap();
-        eprintln!(
-            "u_max {u_max}: max {} exact {} pieces {} nodes {} lps {} avoided {} in {:.1} s; hist {:?}; worst {:?}",
-            cert.max_iterations, cert.exact, cert.pieces.len(), cert.nodes, cert.lps, cert.lps_avoided, cert.seconds, cert.histogram, cert.worst_parameter
-        );
-        let h = arr(&cert.qp.h);
-        let w = arr(&cert.qp.w);
-        let mut qp = BoxQp::<12>::new();
-        let mut rng = StdRng::seed_from_u64(1);
-        let (mut worst, mut outside, mut mismatch, mut n) = (0, 0, 0, 0);
-        while n < 20000 {
-            let theta = DVector::from_iterator(
-                4,
-                (0..4).map(|k| rng.random_range(region.lower[k]..region.upper[k])),
-            );
-            if !cert.in_region(&theta) {
-                continue;
-            }
-            n += 1;
-            let (zu, lb, ub) = cert.qp_at(&theta);
-            let mut z = [0.0; 12];
-            let st = qp.solve(&h, &w, &vec12(&zu), &vec12(&lb), &vec12(&ub), 48, &mut z);
-            worst = worst.max(st.iterations);
-            match cert.iterations_at(&theta) {
-                None => outside += 1,
-                Some(c) if c < st.iterations => panic!(
-                    "{theta:?}: {} iterations above the bound {c}",
-                    st.iterations
-                ),
-                Some(c) if c != st.iterations => mismatch += 1,
-                _ => {}
-            }
-        }
-        eprintln!("sampled worst {worst}, outside {outside}, mismatch {mismatch}");
-    }
+fn the_papers_design_at_5_a_is_certified_and_the_run_time_agrees() {
+    // the default region of amb-rig certify: 90 % of the clearance,
+    // 0.2 m/s, k_i u_max, half the clearance
+    let cert = check(5.0, region(4.5e-4, 0.2, 68.25, 2.5e-4), 50_000);
+    assert!(
+        cert.max_iterations >= 1,
+        "some bound is reached in this region"
+    );
+}
+
+#[test]
+fn the_papers_design_at_1_a_is_certified_and_the_run_time_agrees() {
+    let cert = check(1.0, region(4.5e-4, 0.2, 13.65, 2.5e-4), 50_000);
+    assert!(cert.max_iterations >= 1);
+}
+
+#[test]
+fn a_region_where_no_bound_is_reached_is_one_exact_unconstrained_piece() {
+    let cert = check(5.0, region(1e-4, 0.02, 10.0, 1e-4), 2_000);
+    assert_eq!(cert.max_iterations, 0);
+    assert!(cert.exact);
+    assert_eq!(cert.pieces.len(), 1);
+}
+
+#[test]
+fn a_bad_region_is_refused_naming_it() {
+    let d = design(5.0);
+    let e = certify(
+        &d,
+        &Region {
+            names: vec![],
+            lower: vec![0.0, 0.0, 0.0],
+            upper: vec![1.0, 1.0, 1.0],
+        },
+        &CertifyOptions {
+            time_limit_s: 10.0,
+            max_iterations: 48,
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("region"), "{e}");
+    let e = certify(
+        &d,
+        &region(1e-4, -0.02, 10.0, 1e-4),
+        &CertifyOptions {
+            time_limit_s: 10.0,
+            max_iterations: 48,
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("lower < upper"), "{e}");
 }

@@ -461,3 +461,65 @@ pub fn identify(cfg: &RigConfig, data: &Path, json: bool) -> Result<(), RigError
     ));
     emit(&text)
 }
+
+/// `amb-rig certify`: the certificate of the configuration's design over
+/// `region` (the default region of the configuration with `--region`'s
+/// ranges), checked at `validate` seeded random parameters and on the
+/// region's edges.
+pub fn certify(
+    cfg: &RigConfig,
+    region: Option<&str>,
+    validate: u64,
+    time_limit_s: f64,
+    out: Option<&Path>,
+    force: bool,
+    json: bool,
+) -> Result<(), RigError> {
+    let staged = out.map(|o| output::Staged::new(o, force)).transpose()?;
+    let region =
+        crate::certify::parse_region(region.unwrap_or(""), crate::certify::default_region(cfg))?;
+    let cert = crate::certify::run(cfg, &region, time_limit_s)?;
+    let validation = (validate > 0)
+        .then(|| crate::certify::validate(&cert, validate, 50, cfg.plant.sensor.seed))
+        .transpose()?;
+    let report = crate::certify::report(&cert, validation);
+    if let Some(staged) = staged {
+        output::certify::write(staged.path(), &cert, &report, 0, 1)?;
+        staged.commit()?;
+    }
+    if json {
+        return emit_json(&serde_json::to_value(&report)?);
+    }
+    let mut s = format!(
+        "certified over {} pieces in {:.1} s ({} branches, {} LPs): at most {} iterations of the box QP (cap {}){}\n",
+        report.pieces,
+        report.seconds,
+        report.nodes,
+        report.lps,
+        report.max_iterations,
+        report.iteration_cap,
+        if report.exact {
+            ", exact: the pieces partition the region"
+        } else {
+            ", a proven bound: some pieces overlap where a partial step had two candidate blockers"
+        }
+    );
+    for (k, name) in report.region.names.iter().enumerate() {
+        s.push_str(&format!(
+            "  {name:<12} [{:.4e}, {:.4e}]   worst at {:.4e}\n",
+            report.region.lower[k], report.region.upper[k], report.worst_parameter[k]
+        ));
+    }
+    s.push_str("  and the input target within its bounds\n");
+    s.push_str(&format!(
+        "  pieces per iteration count: {:?}\n",
+        report.histogram
+    ));
+    if let Some(v) = report.validation {
+        s.push_str(&format!(
+            "  checked on the embedded BoxQp at {} random parameters and {} on the region's edges: worst {}, above the bound {}, one-piece mismatches {}, over-covered {}, in no piece {}; {} at the worst parameter\n",
+            v.random, v.boundary, v.worst_sampled, v.above_bound, v.single_piece_mismatch, v.over_covered, v.in_no_piece, v.at_worst_parameter
+        ));
+    }
+    emit(&s)
+}

@@ -50,6 +50,7 @@
 #![warn(missing_docs)]
 
 pub mod budget;
+pub mod certify;
 pub mod cli;
 pub mod config;
 pub mod controller;

@@ -411,6 +411,38 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Certify the iteration count of the embedded box QP (the exported
+    /// design's active set) over a region of its parameters: every
+    /// working-set path on polyhedra of [q_hat, v_hat, d_hat, r], checked
+    /// against the run time at random parameters and on the region's
+    /// edges.
+    Certify {
+        /// Configuration file (TOML).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Ranges replacing the default region's, e.g.
+        /// `q_hat=-4e-4:4e-4,v_hat=-0.1:0.1,d_hat=-20:20,r=-2e-4:2e-4`
+        /// (defaults: 90 % of the clearance, 0.2 m/s, k_i u_max, half the
+        /// clearance; always with the input target within its bounds).
+        #[arg(long)]
+        region: Option<String>,
+        /// Random parameters to check on the run time (0: none).
+        #[arg(long, default_value = "100000", value_parser = clap::value_parser!(u64).range(0..=100_000_000))]
+        validate: u64,
+        /// Longest the certification may take, in seconds.
+        #[arg(long, value_parser = parse_budget, default_value = "600", allow_hyphen_values = true)]
+        time_budget: f64,
+        /// Write certificate.json, pieces.csv and certify.png here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write into a non-empty --out folder that is not an earlier
+        /// amb-rig output.
+        #[arg(long)]
+        force: bool,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
     /// Software in the loop on this machine: the plant server and the
     /// real-time loop (the exported design on amb-embedded, the safety
     /// layer) in two threads over UDP loopback, then the same run in
@@ -769,6 +801,25 @@ fn main() -> ExitCode {
             json,
             force,
         } => load(&config).and_then(|cfg| amb_rig::cli::analyse(&cfg, out.as_deref(), json, force)),
+        Command::Certify {
+            config,
+            region,
+            validate,
+            time_budget,
+            out,
+            force,
+            json,
+        } => load(&config).and_then(|cfg| {
+            amb_rig::cli::certify(
+                &cfg,
+                region.as_deref(),
+                validate,
+                time_budget,
+                out.as_deref(),
+                force,
+                json,
+            )
+        }),
         Command::Sil {
             scenario,
             run,

@@ -216,6 +216,8 @@ pub fn certify(
     options: &CertifyOptions,
 ) -> Result<Certificate, AnalysisError> {
     let start = Instant::now();
+    let dims = design.mpc.problem().dims();
+    region.check(dims.nx + dims.nd + dims.ny)?;
     let steps: Vec<f64> = region
         .lower
         .iter()
@@ -224,7 +226,6 @@ pub fn certify(
         .collect();
     let qp = AffineQp::of_design(design, options.max_iterations, &steps)?;
     let p = qp.p();
-    region.check(p)?;
     let region = Region {
         names: qp.names.clone(),
         ..region.clone()

@@ -3,6 +3,7 @@
 
 pub mod bode;
 pub mod campbell;
+pub mod certify;
 pub(crate) mod figure;
 pub mod plot;
 pub mod replay;

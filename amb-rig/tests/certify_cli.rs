@@ -1,0 +1,67 @@
+//! `amb-rig certify` (issue 31): the JSON keys, the validation against the
+//! embedded BoxQp in the output, the region flag's refusals.
+
+use std::process::Command;
+
+fn rig(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_amb-rig"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn certify_json_has_the_keys_and_the_run_time_agrees() {
+    let out = rig(&["certify", "--json", "--validate", "5000"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "max_iterations",
+        "pieces",
+        "worst_parameter",
+        "region",
+        "seconds",
+        "exact",
+    ] {
+        assert!(!v[key].is_null(), "{key}: {v}");
+    }
+    assert_eq!(v["region"]["names"][0], "q_hat [m]");
+    // the default region: 90 % of the 0.5 mm clearance
+    assert!((v["region"]["upper"][0].as_f64().unwrap() - 4.5e-4).abs() < 1e-12);
+    let val = &v["validation"];
+    assert_eq!(val["random"], 5000);
+    assert_eq!(val["above_bound"], 0, "{val}");
+    assert_eq!(val["single_piece_mismatch"], 0, "{val}");
+    assert_eq!(val["at_worst_parameter"], v["max_iterations"]);
+    assert!(v["seconds"].as_f64().unwrap() < 600.0);
+}
+
+#[test]
+fn a_narrower_region_is_read_and_bad_ones_are_usage_errors() {
+    let out = rig(&[
+        "certify",
+        "--json",
+        "--validate",
+        "0",
+        "--region",
+        "v_hat=-0.02:0.02,q_hat=-1e-4:1e-4",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["region"]["upper"][1], 0.02);
+    assert!(v["validation"].is_null());
+    for bad in ["w=0:1", "q_hat=1:0", "q_hat=0", "q_hat=a:1", "d_hat=-inf:1"] {
+        let out = rig(&["certify", "--validate", "0", "--region", bad]);
+        assert_eq!(out.status.code(), Some(2), "--region {bad}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--region"), "{bad}: {err}");
+    }
+}
