@@ -156,3 +156,65 @@ fn a_bad_region_is_refused_naming_it() {
     .unwrap_err();
     assert!(e.to_string().contains("lower < upper"), "{e}");
 }
+
+/// The QP the certificate describes is the controller's: the std active
+/// set (amb-mpc, from the design's own target calculator) and the
+/// embedded BoxQp on the certificate's affine data give the same input.
+#[test]
+fn the_certified_qp_is_the_controllers() {
+    use amb_core::traits::{MpcBackend, Target, TargetSolver};
+    for u_max in [5.0, 1.0] {
+        let d = design(u_max);
+        let reg = region(4.5e-4, 0.2, 13.65 * u_max, 2.5e-4);
+        let cert = certify(
+            &d,
+            &reg,
+            &CertifyOptions {
+                time_limit_s: 600.0,
+                max_iterations: 48,
+            },
+        )
+        .unwrap();
+        let mut backend = d.mpc.active_set_backend().unwrap();
+        let mut targets = d.mpc.target_calculator().clone();
+        let mut qp = BoxQp::<12>::new();
+        let mut rng = StdRng::seed_from_u64(7);
+        let (mut n, mut constrained) = (0, 0);
+        while n < 2000 {
+            let theta = DVector::from_iterator(
+                4,
+                (0..4).map(|k| rng.random_range(reg.lower[k]..reg.upper[k])),
+            );
+            if !cert.in_region(&theta) {
+                continue;
+            }
+            n += 1;
+            let x_hat = theta.rows(0, 2).into_owned();
+            let d_hat = theta.rows(2, 1).into_owned();
+            let r = theta.rows(3, 1).into_owned();
+            let mut t = Target::zeros(2, 1);
+            let _ = targets.solve(&r, &d_hat, &mut t);
+            let mut u = DVector::zeros(1);
+            let _ = backend.solve(&x_hat, &d_hat, &t, &mut u);
+            let (zu, lb, ub) = cert.qp_at(&theta);
+            let mut z = [0.0; 12];
+            let st = qp.solve(
+                &a12(&cert.qp.h),
+                &a12(&cert.qp.w),
+                &v12(&zu),
+                &v12(&lb),
+                &v12(&ub),
+                48,
+                &mut z,
+            );
+            constrained += usize::from(st.iterations > 0);
+            let u_cert = cert.qp.u_target.at(&theta)[0] + z[0];
+            assert!(
+                (u[0] - u_cert).abs() < 1e-9,
+                "{theta}: {} vs {u_cert}",
+                u[0]
+            );
+        }
+        assert!(constrained > 100, "{constrained} constrained");
+    }
+}
