@@ -99,6 +99,16 @@ pub struct Validation {
     pub in_no_piece: u64,
     /// The run time's count at the certificate's worst parameter.
     pub at_worst_parameter: u32,
+    /// The largest count of the `f32` run time (the same QP rounded to
+    /// `f32` once, as `Design::cast` does) on the same points.
+    pub worst_sampled_f32: u32,
+    /// Points where the `f32` run time's count exceeded the certificate's
+    /// bound.
+    pub above_bound_f32: u64,
+    /// Points where the `f32` run time's count exceeded that of the
+    /// pieces containing the point (rounding near a piece's boundary),
+    /// while staying within the bound.
+    pub above_piece_f32: u64,
 }
 
 fn array(m: &DMatrix<f64>) -> [[f64; VALIDATED_N]; VALIDATED_N] {
@@ -135,27 +145,34 @@ pub fn validate(
         )));
     }
     let (h, w) = (array(&cert.qp.h), array(&cert.qp.w));
+    let f32s = |m: &[[f64; VALIDATED_N]; VALIDATED_N]| m.map(|row| row.map(|x| x as f32));
+    let (h32, w32) = (f32s(&h), f32s(&w));
     let mut qp = BoxQp::<VALIDATED_N>::new();
+    let mut qp32 = BoxQp::<VALIDATED_N, f32>::new();
     let mut v = Validation::default();
     let cap = cert.qp.max_iterations;
     let mut solve = |theta: &DVector<f64>| {
         let (zu, lb, ub) = cert.qp_at(theta);
+        let (zu, lb, ub) = (vector(&zu), vector(&lb), vector(&ub));
         let mut z = [0.0; VALIDATED_N];
-        qp.solve(
-            &h,
-            &w,
-            &vector(&zu),
-            &vector(&lb),
-            &vector(&ub),
-            cap,
-            &mut z,
-        )
-        .iterations
+        let it = qp.solve(&h, &w, &zu, &lb, &ub, cap, &mut z).iterations;
+        let r = |a: [f64; VALIDATED_N]| a.map(|x| x as f32);
+        let mut z32 = [0.0f32; VALIDATED_N];
+        let it32 = qp32
+            .solve(&h32, &w32, &r(zu), &r(lb), &r(ub), cap, &mut z32)
+            .iterations;
+        (it, it32)
     };
-    let check = |theta: &DVector<f64>, v: &mut Validation, it: u32| {
+    let check = |theta: &DVector<f64>, v: &mut Validation, (it, it32): (u32, u32)| {
         v.worst_sampled = v.worst_sampled.max(it);
+        v.worst_sampled_f32 = v.worst_sampled_f32.max(it32);
         let pieces = cert.pieces_at(theta);
         let bound = pieces.iter().map(|p| p.iterations).max();
+        if it32 > cert.max_iterations {
+            v.above_bound_f32 += 1;
+        } else if bound.is_some_and(|b| it32 > b) {
+            v.above_piece_f32 += 1;
+        }
         match (pieces.len(), bound) {
             (0, _) | (_, None) => v.in_no_piece += 1,
             (_, Some(b)) if it > b => v.above_bound += 1,
@@ -207,7 +224,7 @@ pub fn validate(
             }
         }
     }
-    v.at_worst_parameter = solve(&DVector::from_column_slice(&cert.worst_parameter));
+    v.at_worst_parameter = solve(&DVector::from_column_slice(&cert.worst_parameter)).0;
     Ok(v)
 }
 

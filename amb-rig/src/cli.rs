@@ -517,8 +517,8 @@ pub fn certify(
     ));
     if let Some(v) = report.validation {
         s.push_str(&format!(
-            "  checked on the embedded BoxQp at {} random parameters and {} on the region's edges: worst {}, above the bound {}, one-piece mismatches {}, over-covered {}, in no piece {}; {} at the worst parameter\n",
-            v.random, v.boundary, v.worst_sampled, v.above_bound, v.single_piece_mismatch, v.over_covered, v.in_no_piece, v.at_worst_parameter
+            "  checked on the embedded BoxQp at {} random parameters and {} on the region's edges: worst {}, above the bound {}, one-piece mismatches {}, over-covered {}, in no piece {}; {} at the worst parameter; in f32: worst {}, above the bound {} (above their piece's count: {})\n",
+            v.random, v.boundary, v.worst_sampled, v.above_bound, v.single_piece_mismatch, v.over_covered, v.in_no_piece, v.at_worst_parameter, v.worst_sampled_f32, v.above_bound_f32, v.above_piece_f32
         ));
     }
     emit(&s)

@@ -37,6 +37,7 @@ fn certify_json_has_the_keys_and_the_run_time_agrees() {
     assert_eq!(val["above_bound"], 0, "{val}");
     assert_eq!(val["single_piece_mismatch"], 0, "{val}");
     assert_eq!(val["at_worst_parameter"], v["max_iterations"]);
+    assert_eq!(val["above_bound_f32"], 0, "{val}");
     assert!(v["seconds"].as_f64().unwrap() < 600.0);
 }
 
@@ -63,5 +64,31 @@ fn a_narrower_region_is_read_and_bad_ones_are_usage_errors() {
         assert_eq!(out.status.code(), Some(2), "--region {bad}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains("--region"), "{bad}: {err}");
+    }
+}
+
+/// The acceptance's validation: 10^6 seeded random parameters of the
+/// default region (the paper's design at 5 A; 10^5 at 1 A to keep the
+/// suite's time) and the region's vertices and edges, on the f64 and the
+/// f32 run time.
+#[test]
+fn a_million_parameters_never_exceed_the_certificate() {
+    for (u_max, samples) in [(5.0, 1_000_000), (1.0, 100_000)] {
+        let mut cfg = amb_rig::config::RigConfig::default();
+        cfg.controller.u_max = u_max;
+        let region = amb_rig::certify::default_region(&cfg);
+        let cert = amb_rig::certify::run(&cfg, &region, 600.0).unwrap();
+        let v = amb_rig::certify::validate(&cert, samples, 50, 2026).unwrap();
+        assert_eq!(v.random, samples);
+        assert!(v.boundary > 900, "{v:?}");
+        assert_eq!(v.above_bound, 0, "{u_max} A: {v:?}");
+        assert_eq!(v.single_piece_mismatch, 0, "{u_max} A: {v:?}");
+        assert_eq!(v.in_no_piece, 0, "{u_max} A: {v:?}");
+        assert_eq!(v.above_bound_f32, 0, "{u_max} A: {v:?}");
+        assert_eq!(v.at_worst_parameter, cert.max_iterations);
+        assert_eq!(
+            v.worst_sampled, cert.max_iterations,
+            "{u_max} A: a gap {v:?}"
+        );
     }
 }
