@@ -129,21 +129,26 @@ def main():
             failed |= r["qemu_exit"] != 0 or not r["ok"]
             row = {"board": board, "opt_level": opt, **r, **footprint(release)}
             clock = BOARDS[board][3]
-            for key in ("instructions_median", "instructions_max", "corner_instructions_max"):
+            for key in ("instructions_median", "instructions_max", "corner_instructions_max",
+                        "certified_instructions_max"):
                 row[key.replace("instructions", "us") + "_at_part"] = row[key] * a.cpi / clock * 1e6
             rows.append(row)
     print()
     print(f"| build | flash: code + design (B) | RAM: state (B) | stack of a period (B) | "
           f"instructions per period: median / max (trace) / worst corner | "
-          f"time at the part's clock, CPI {a.cpi:g}: median / worst corner |")
-    print("|---|---|---|---|---|---|")
+          f"box QP over the certificate's pieces: instructions, max (iterations, bound) | "
+          f"time at the part's clock, CPI {a.cpi:g}: median / worst corner / certified QP |")
+    print("|---|---|---|---|---|---|---|")
     for r in rows:
         cpu, _, _, clock, part = BOARDS[r["board"]]
         print(f"| {r['scalar']} on {cpu} (QEMU {BOARDS[r['board']][1]}), opt-level {r['opt_level']} "
               f"| {r['code_bytes']:,} + {r['design_bytes']:,} | {r['ram_bytes']:,} "
               f"| {r['step_stack_bytes']:,} | {r['instructions_median']:,} / {r['instructions_max']:,} / "
               f"{r['corner_instructions_max']:,} ({r['corner_max_iterations']} iterations) "
-              f"| {r['us_median_at_part']:.2f} / {r['corner_us_max_at_part']:.2f} us at {clock / 1e6:.0f} MHz ({part}) |")
+              f"| {r['certified_instructions_max']:,} ({r['certified_max_iterations']}, bound {r['certified_bound']}; "
+              f"{r['certified_points']} points) "
+              f"| {r['us_median_at_part']:.2f} / {r['corner_us_max_at_part']:.2f} / "
+              f"{r['certified_us_max_at_part']:.2f} us at {clock / 1e6:.0f} MHz ({part}) |")
     if a.json:
         with open(a.json, "w") as f:
             json.dump(rows, f, indent=1)

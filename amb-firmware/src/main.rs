@@ -23,7 +23,7 @@
 
 use core::fmt::Write as _;
 
-use amb_embedded::{Controller, Design, Real};
+use amb_embedded::{BoxQp, Controller, Design, Real};
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::SYST;
 use cortex_m_rt::entry;
@@ -150,6 +150,31 @@ fn run() -> Option<bool> {
         }
     }
     let stack_bytes = stack::used(painted);
+    // the certificate's pieces: the bare box QP at each point's
+    // data, its count within the certificate's bound and equal to x86's
+    let mut qp = BoxQp::<{ trace::NZ }, S>::new();
+    let d = &precision::DESIGN;
+    // the factors the controller makes at start-up (Controller::new)
+    if !qp.prepare(&d.h, &d.h_inv) {
+        return Some(false);
+    }
+    let (mut certified_max, mut certified_max_iterations, mut certified_bound) = (0u32, 0u32, 0u32);
+    let mut over_bound = 0u32;
+    for c in trace.certified() {
+        let cast = |a: [f64; trace::NZ]| a.map(|x| x as S);
+        let (zu, lb, ub) = (cast(c.z_u), cast(c.lb), cast(c.ub));
+        let mut z = [0.0 as S; trace::NZ];
+        let t0 = now();
+        let st = qp.solve(&d.h, &d.h_inv, &zu, &lb, &ub, d.max_iterations, &mut z);
+        let t1 = now();
+        let count = elapsed(t0, t1).saturating_sub(overhead);
+        certified_max = certified_max.max(count);
+        certified_max_iterations = certified_max_iterations.max(st.iterations);
+        certified_bound = certified_bound.max(c.bound as u32);
+        over_bound += u32::from(f64::from(st.iterations) > c.bound);
+        let same = precision::x86_iterations(&c);
+        found.iteration_mismatches += u32::from(f64::from(st.iterations) != same);
+    }
 
     let ticks = ticks.get_mut(..n)?;
     ticks.sort_unstable();
@@ -158,7 +183,9 @@ fn run() -> Option<bool> {
     let ok = n == trace.period_count()
         && found.deviation <= precision::MAX_DEVIATION_A
         && found.deviation_from_f64 <= precision::MAX_DEVIATION_FROM_F64_A
-        && found.iteration_mismatches == 0;
+        && found.iteration_mismatches == 0
+        && over_bound == 0
+        && trace.certified_count() > 0;
     write!(
         out,
         "{{\"scalar\":\"{}\",\"periods\":{n},\"corners\":{},\"max_deviation_a\":{:e},\
@@ -166,7 +193,9 @@ fn run() -> Option<bool> {
          \"ticks_per_instruction\":{ticks_per_instruction:.4},\
          \"instructions_median\":{median},\"instructions_max\":{max},\
          \"corner_instructions_max\":{},\"corner_max_iterations\":{corner_max_iterations},\
-         \"worst_corner\":{worst_corner},\"step_stack_bytes\":{stack_bytes},\"ok\":{ok},\
+         \"worst_corner\":{worst_corner},\"certified_points\":{},\"certified_bound\":{certified_bound},\
+         \"certified_max_iterations\":{certified_max_iterations},\"certified_over_bound\":{over_bound},\
+         \"certified_instructions_max\":{},\"step_stack_bytes\":{stack_bytes},\"ok\":{ok},\
          \"instruction_histogram\":[",
         precision::NAME,
         trace.corner_count(),
@@ -174,6 +203,8 @@ fn run() -> Option<bool> {
         found.deviation_from_f64,
         found.iteration_mismatches,
         instructions(corner_max),
+        trace.certified_count(),
+        instructions(certified_max),
     )
     .ok()?;
     histogram(&mut out, ticks, instructions).ok()?;

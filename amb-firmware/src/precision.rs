@@ -59,3 +59,13 @@ pub fn expected(x: &X86) -> (f64, f64) {
         (x.u64, x.iterations64)
     }
 }
+
+/// The x86 `BoxQp`'s iteration count of a certified point in this
+/// precision.
+pub fn x86_iterations(c: &crate::trace::Certified) -> f64 {
+    if cfg!(feature = "f32") {
+        c.iterations32
+    } else {
+        c.iterations64
+    }
+}

@@ -10,12 +10,17 @@
 //! (`AMB_WRITE_DOCS=1` rewrites it) and that its inputs, replayed on a
 //! fresh x86 controller, give back the closed loop's inputs.
 //!
-//! Layout (little-endian): `"AMBT"`, `u32` version 1, `u32` periods `P`,
-//! `u32` corners `C`; `P` records of six `f64` (`r` \[m\], `y` \[m\], `u`
-//! \[A\] and iterations in `f64`, `u` \[A\] and iterations in `f32`); `C`
-//! records of nine `f64` (`q`, `v`, `d` of the reset estimate \[m, m/s,
-//! N\], `r`, `y`, then as a period's). Each corner resets one controller
-//! (the estimate, and a last input of zero) and runs one period.
+//! Layout (little-endian): `"AMBT"`, `u32` version 2, `u32` periods `P`,
+//! `u32` corners `C`, `u32` certified points `K`; `P` records of six `f64`
+//! (`r` \[m\], `y` \[m\], `u` \[A\] and iterations in `f64`, `u` \[A\] and
+//! iterations in `f32`); `C` records of nine `f64` (`q`, `v`, `d` of the
+//! reset estimate \[m, m/s, N\], `r`, `y`, then as a period's); `K`
+//! records of 39 `f64` (the box QP's `z_u`, `lb`, `ub` \[A\] at the
+//! certificate's worst parameter, then inside each of its pieces; the
+//! certificate's bound, and the x86
+//! `BoxQp`'s iterations in `f64` and in `f32`). Each corner resets one
+//! controller (the estimate, and a last input of zero) and runs one
+//! period; each certified point is one bare `BoxQp` solve.
 
 use amb::deploy::EmbeddedPaperControl;
 use amb::embedded::{
@@ -36,16 +41,26 @@ const PATH: &str = concat!(
 struct Trace {
     periods: Vec<[f64; 6]>,
     corners: Vec<[f64; 9]>,
+    certified: Vec<[f64; 39]>,
 }
 
 impl Trace {
     fn to_bytes(&self) -> Vec<u8> {
         let mut b = b"AMBT".to_vec();
-        for n in [1, self.periods.len() as u32, self.corners.len() as u32] {
+        for n in [
+            2,
+            self.periods.len() as u32,
+            self.corners.len() as u32,
+            self.certified.len() as u32,
+        ] {
             b.extend_from_slice(&n.to_le_bytes());
         }
         let (p, c) = (self.periods.iter(), self.corners.iter());
-        for x in p.flatten().chain(c.flatten()) {
+        for x in p
+            .flatten()
+            .chain(c.flatten())
+            .chain(self.certified.iter().flatten())
+        {
             b.extend_from_slice(&x.to_le_bytes());
         }
         b
@@ -153,7 +168,69 @@ fn make() -> Trace {
             ]
         })
         .collect();
-    Trace { periods, corners }
+    // the certificate's pieces (amb-rig certify on the default region):
+    // the worst parameter, then a parameter deep inside every piece (one
+    // path of working sets each: the firmware measures every path once)
+    let cert = amb_rig::certify::run(&cfg, &amb_rig::certify::default_region(&cfg), 600.0).unwrap();
+    let mut points: Vec<nalgebra::DVector<f64>> = cert
+        .pieces
+        .iter()
+        .map(|p| cert.region.unscale(&p.witness))
+        .collect();
+    points.insert(
+        0,
+        nalgebra::DVector::from_column_slice(&cert.worst_parameter),
+    );
+    let mut qp = amb::embedded::BoxQp::<12>::new();
+    let mut qp32 = amb::embedded::BoxQp::<12, f32>::new();
+    // prepared as the controller prepares its QP
+    assert!(qp.prepare(&design.h, &design.h_inv) && qp32.prepare(&design32.h, &design32.h_inv));
+    let certified = points
+        .iter()
+        .map(|theta| {
+            let (zu, lb, ub) = cert.qp_at(theta);
+            let a = |v: &nalgebra::DVector<f64>| -> [f64; 12] { std::array::from_fn(|i| v[i]) };
+            let (zu, lb, ub) = (a(&zu), a(&lb), a(&ub));
+            let mut z = [0.0; 12];
+            let it = qp
+                .solve(
+                    &design.h,
+                    &design.h_inv,
+                    &zu,
+                    &lb,
+                    &ub,
+                    design.max_iterations,
+                    &mut z,
+                )
+                .iterations;
+            let r = |v: [f64; 12]| v.map(|x| x as f32);
+            let mut z32 = [0.0f32; 12];
+            let it32 = qp32
+                .solve(
+                    &design32.h,
+                    &design32.h_inv,
+                    &r(zu),
+                    &r(lb),
+                    &r(ub),
+                    design32.max_iterations,
+                    &mut z32,
+                )
+                .iterations;
+            let mut rec = [0.0; 39];
+            rec[..12].copy_from_slice(&zu);
+            rec[12..24].copy_from_slice(&lb);
+            rec[24..36].copy_from_slice(&ub);
+            rec[36] = f64::from(cert.max_iterations);
+            rec[37] = f64::from(it);
+            rec[38] = f64::from(it32);
+            rec
+        })
+        .collect();
+    Trace {
+        periods,
+        corners,
+        certified,
+    }
 }
 
 #[test]
@@ -174,6 +251,13 @@ fn the_committed_trace_is_todays_and_replays_the_closed_loop() {
         t.corners.len()
     );
     assert!(worst >= 2.0, "the corners should saturate the horizon");
+    // every certified point within the bound on x86, in f64 and f32, and
+    // the worst parameter at it
+    assert!(t.certified.len() > 1);
+    for c in &t.certified {
+        assert!(c[37] <= c[36] && c[38] <= c[36], "{:?}", &c[36..]);
+    }
+    assert_eq!(t.certified[0][37], t.certified[0][36]);
     // the target for single precision
     assert!(du <= 1e-4, "{du}");
     let bytes = t.to_bytes();

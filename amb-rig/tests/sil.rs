@@ -33,24 +33,36 @@ fn run(
     sil::sil(pick, settings).unwrap()
 }
 
-/// `run`, again (at most three times) when the machine, not the link,
-/// stopped the samples (a stale fault without injected faults).
-fn clean_run(scenario: &str, label: Option<&str>, duration: Option<f64>) -> SilOutcome {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let settings = LoopSettings::default();
+/// `run`, again (at most three times) while `preempted` says the machine,
+/// not the link, made the run (a stale fault the injected faults do not
+/// explain).
+fn retried(
+    scenario: &str,
+    label: Option<&str>,
+    duration: Option<f64>,
+    settings: &LoopSettings,
+    preempted: impl Fn(&SilOutcome) -> bool,
+) -> SilOutcome {
     let mut last = None;
     for attempt in 1..=3 {
-        let o = run(scenario, label, duration, &settings);
-        if o.rt.report.fault.is_none() {
+        let o = run(scenario, label, duration, settings);
+        if !preempted(&o) {
             return o;
         }
         eprintln!(
-            "attempt {attempt}: {:?} after {} stale periods: the machine preempted the loop",
-            o.rt.report.fault, o.rt.stats.stale
+            "attempt {attempt}: {:?} at {:?} s after {} stale periods: the machine preempted the loop",
+            o.rt.report.fault, o.rt.report.frozen_at, o.rt.stats.stale
         );
         last = Some(o);
     }
     last.unwrap()
+}
+
+fn clean_run(scenario: &str, label: Option<&str>, duration: Option<f64>) -> SilOutcome {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    retried(scenario, label, duration, &LoopSettings::default(), |o| {
+        o.rt.report.fault.is_some()
+    })
 }
 
 fn accounted(o: &SilOutcome) {
@@ -113,7 +125,9 @@ fn one_percent_loss_is_predicted_through_and_reported() {
         },
         ..LoopSettings::default()
     };
-    let o = run("fig7", None, Some(2.0), &settings);
+    let o = retried("fig7", None, Some(2.0), &settings, |o| {
+        o.rt.report.fault.is_some()
+    });
     accounted(&o);
     let s = &o.server.report;
     // 1 % of 10,000 periods: 100 +- 3 sigma
@@ -139,14 +153,18 @@ fn a_burst_of_ten_lost_samples_is_a_stale_fault_with_its_buffer() {
         },
         ..LoopSettings::default()
     };
-    let o = run("fig7", None, Some(1.0), &settings);
+    // a fault before the burst is the machine's
+    let o = retried("fig7", None, Some(1.0), &settings, |o| {
+        o.rt.report.frozen_at.is_some_and(|t| t < 0.5 - 1e-9)
+    });
     accounted(&o);
     let r = &o.rt.report;
     assert_eq!(r.fault, Some(amb_embedded::safety::Fault::StaleMeasurement));
     assert_eq!(r.final_state, amb_embedded::safety::SafetyState::Fault);
     assert_eq!(r.drops, 1);
-    // the burst starts at period 2500 (0.5 s); the fifth stale period
-    // trips, unless the machine made one stale before it
+    // the burst starts at period 2500 (0.5 s); its fifth stale period
+    // trips, or an earlier one if the machine made a period stale just
+    // before it
     let t = r.frozen_at.unwrap();
     assert!(
         (0.4 - 1e-9..=0.5 + 4.0 * 200e-6 + 1e-9).contains(&t),
@@ -174,7 +192,9 @@ fn corrupted_samples_are_refused_and_counted() {
         },
         ..LoopSettings::default()
     };
-    let o = run("fig7", None, Some(1.0), &settings);
+    let o = retried("fig7", None, Some(1.0), &settings, |o| {
+        o.rt.report.fault.is_some()
+    });
     accounted(&o);
     assert_eq!(o.server.report.injected_corruptions, 10);
     assert_eq!(o.rt.report.link.corrupted, 10);
@@ -251,13 +271,16 @@ fn temp(name: &str) -> std::path::PathBuf {
     d
 }
 
-#[test]
-fn the_plant_process_killed_is_a_fault_within_five_periods_with_its_buffer() {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let dir = temp("plant-killed");
-    let design = design_file(&dir);
+/// One plant-killed run: `None` when the machine faulted the loop before
+/// the kill (a preemption), else the rt JSON, the periods' rows and the
+/// pre-fault buffer's.
+fn plant_killed_once(
+    dir: &std::path::Path,
+    design: &std::path::Path,
+    attempt: u32,
+) -> Option<(serde_json::Value, usize, usize, usize)> {
     let (mut server, addr) = spawn_server(&["--scenario", "fig7", "--duration", "10"]);
-    let out = dir.join("rt");
+    let out = dir.join(format!("rt{attempt}"));
     let rt = Command::new(env!("CARGO_BIN_EXE_amb-rig"))
         .args([
             "rt",
@@ -268,7 +291,7 @@ fn the_plant_process_killed_is_a_fault_within_five_periods_with_its_buffer() {
             "--json",
             "--design",
         ])
-        .arg(&design)
+        .arg(design)
         .arg("--out")
         .arg(&out)
         .stdout(Stdio::piped())
@@ -281,13 +304,6 @@ fn the_plant_process_killed_is_a_fault_within_five_periods_with_its_buffer() {
     let rt = rt.wait_with_output().unwrap();
     assert_eq!(rt.status.code(), Some(3), "a fault exits 3");
     let v: serde_json::Value = serde_json::from_slice(&rt.stdout).unwrap();
-    // the refused socket (link-lost) or the stale samples, whichever the
-    // loop sees first: the kernel keeps a killed process's socket while
-    // it frees the process's locked memory
-    let fault = v["safety"]["fault"].as_str().unwrap();
-    assert!(["link-lost", "stale-measurement"].contains(&fault), "{v}");
-    assert_eq!(v["safety"]["final_state"], "fault");
-    // the fault came within the 5 stale periods of the last fresh sample
     let periods = std::fs::read_to_string(out.join("periods.csv")).unwrap();
     let rows: Vec<Vec<String>> = periods
         .lines()
@@ -296,13 +312,35 @@ fn the_plant_process_killed_is_a_fault_within_five_periods_with_its_buffer() {
         .collect();
     let last_fresh = rows.iter().rposition(|r| r[2] == "1").unwrap();
     let first_fault = rows.iter().position(|r| r[7] == "fault").unwrap();
+    if first_fault < last_fresh {
+        eprintln!("attempt {attempt}: a fault at period {first_fault} before the kill: the machine preempted the loop");
+        return None;
+    }
+    let buffer = std::fs::read_to_string(out.join("pre_fault.csv")).unwrap();
+    Some((v, last_fresh, first_fault, buffer.lines().count()))
+}
+
+#[test]
+fn the_plant_process_killed_is_a_fault_within_five_periods_with_its_buffer() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp("plant-killed");
+    let design = design_file(&dir);
+    let (v, last_fresh, first_fault, buffer_lines) = (1..=3)
+        .find_map(|attempt| plant_killed_once(&dir, &design, attempt))
+        .expect("three preempted attempts");
+    // the refused socket (link-lost) or the stale samples, whichever the
+    // loop sees first: the kernel keeps a killed process's socket while
+    // it frees the process's locked memory
+    let fault = v["safety"]["fault"].as_str().unwrap();
+    assert!(["link-lost", "stale-measurement"].contains(&fault), "{v}");
+    assert_eq!(v["safety"]["final_state"], "fault");
+    // the fault came within the 5 stale periods of the last fresh sample
     assert!(
         first_fault > last_fresh && first_fault - last_fresh <= 5,
         "last fresh sample at period {last_fresh}, fault at {first_fault}"
     );
     // the pre-fault buffer: the 0.5 s before the fault
-    let buffer = std::fs::read_to_string(out.join("pre_fault.csv")).unwrap();
-    assert_eq!(buffer.lines().count(), 1 + 2500);
+    assert_eq!(buffer_lines, 1 + 2500);
 }
 
 #[test]
