@@ -466,15 +466,45 @@ pub fn identify(cfg: &RigConfig, data: &Path, json: bool) -> Result<(), RigError
 /// `region` (the default region of the configuration with `--region`'s
 /// ranges), checked at `validate` seeded random parameters and on the
 /// region's edges.
+#[allow(clippy::too_many_arguments)]
 pub fn certify(
     cfg: &RigConfig,
     region: Option<&str>,
+    axes: Option<&str>,
     validate: u64,
     time_limit_s: f64,
     out: Option<&Path>,
     force: bool,
     json: bool,
 ) -> Result<(), RigError> {
+    let names = ["q_hat", "v_hat", "d_hat", "r"];
+    let (x, y) = match axes {
+        None => (0, 1),
+        Some(text) => {
+            let pick = |n: &str| {
+                names.iter().position(|&m| m == n.trim()).ok_or_else(|| {
+                    RigError::Usage(format!(
+                        "--plot-axes: '{n}' is not a parameter ({})",
+                        names.join(", ")
+                    ))
+                })
+            };
+            match text.split_once(',') {
+                Some((a, b)) if pick(a)? != pick(b)? => (pick(a)?, pick(b)?),
+                _ => {
+                    return Err(RigError::Usage(format!(
+                        "--plot-axes {text}: two different parameters X,Y ({})",
+                        names.join(", ")
+                    )))
+                }
+            }
+        }
+    };
+    if axes.is_some() && out.is_none() {
+        return Err(RigError::Usage(
+            "--plot-axes chooses the axes of certify.png: it needs --out".into(),
+        ));
+    }
     let staged = out.map(|o| output::Staged::new(o, force)).transpose()?;
     let region =
         crate::certify::parse_region(region.unwrap_or(""), crate::certify::default_region(cfg))?;
@@ -484,7 +514,7 @@ pub fn certify(
         .transpose()?;
     let report = crate::certify::report(&cert, validation);
     if let Some(staged) = staged {
-        output::certify::write(staged.path(), &cert, &report, 0, 1)?;
+        output::certify::write(staged.path(), &cert, &report, x, y)?;
         staged.commit()?;
     }
     if json {

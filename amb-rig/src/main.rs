@@ -426,6 +426,11 @@ enum Command {
         /// clearance; always with the input target within its bounds).
         #[arg(long)]
         region: Option<String>,
+        /// The two parameters over which certify.png maps the count, the
+        /// others at the region's centre (default: q_hat,v_hat; needs
+        /// --out).
+        #[arg(long)]
+        plot_axes: Option<String>,
         /// Random parameters to check on the run time (0: none).
         #[arg(long, default_value = "100000", value_parser = clap::value_parser!(u64).range(0..=100_000_000))]
         validate: u64,
@@ -804,6 +809,7 @@ fn main() -> ExitCode {
         Command::Certify {
             config,
             region,
+            plot_axes,
             validate,
             time_budget,
             out,
@@ -813,6 +819,7 @@ fn main() -> ExitCode {
             amb_rig::cli::certify(
                 &cfg,
                 region.as_deref(),
+                plot_axes.as_deref(),
                 validate,
                 time_budget,
                 out.as_deref(),

@@ -67,6 +67,52 @@ fn a_narrower_region_is_read_and_bad_ones_are_usage_errors() {
     }
 }
 
+#[test]
+fn the_out_folder_holds_the_pieces_and_the_chosen_map() {
+    let dir = std::env::temp_dir().join(format!("amb-certify-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = rig(&[
+        "certify",
+        "--validate",
+        "0",
+        "--plot-axes",
+        "d_hat,r",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let pieces = std::fs::read_to_string(dir.join("pieces.csv")).unwrap();
+    let header = pieces.lines().next().unwrap();
+    assert!(header.contains("final_working_set"), "{header}");
+    // one row per piece, each working set one letter per decision variable
+    let rows: Vec<&str> = pieces.lines().skip(1).collect();
+    assert!(!rows.is_empty());
+    for r in &rows {
+        let set = r.split(',').nth(4).unwrap();
+        assert_eq!(set.len(), 12, "{r}");
+    }
+    assert!(dir.join("certify.png").exists() && dir.join("certificate.json").exists());
+    for bad in ["d_hat", "d_hat,d_hat", "x,r"] {
+        let out = rig(&[
+            "certify",
+            "--validate",
+            "0",
+            "--plot-axes",
+            bad,
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(2), "--plot-axes {bad}");
+    }
+    // without --out the flag would do nothing: refused
+    let out = rig(&["certify", "--validate", "0", "--plot-axes", "d_hat,r"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
 /// The acceptance's validation: 10^6 seeded random parameters of the
 /// default region (the paper's design at 5 A; 10^5 at 1 A to keep the
 /// suite's time) and the region's vertices and edges, on the f64 and the

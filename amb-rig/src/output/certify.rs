@@ -1,7 +1,8 @@
 //! What `amb-rig certify --out DIR` writes: `certificate.json` (the
-//! report), `pieces.csv` (each piece's count, outcome, exactness and
-//! witness) and `certify.png` (and `.svg`): the certified iteration count
-//! over two parameters with the others at the region's centre.
+//! report), `pieces.csv` (each piece's count, outcome, exactness, number
+//! of halfspaces, final working set and a parameter inside it) and
+//! `certify.png` (and `.svg`): the certified iteration count over two
+//! parameters with the others at the region's centre.
 
 use std::path::Path;
 
@@ -38,6 +39,7 @@ pub fn write(
             "outcome".into(),
             "exact".into(),
             "halfspaces".into(),
+            "final_working_set".into(),
         ];
         header.extend(cert.region.names.iter().map(|n| format!("witness {n}")));
         w.write_record(&header).map_err(|e| csv_err(tmp, e))?;
@@ -52,6 +54,16 @@ pub fn write(
                 .to_string(),
                 u8::from(p.exact).to_string(),
                 p.rows.len().to_string(),
+                // per decision variable: L at its lower bound, U at its
+                // upper, - free
+                p.working_set
+                    .iter()
+                    .map(|&s| match s {
+                        1 => 'L',
+                        -1 => 'U',
+                        _ => '-',
+                    })
+                    .collect(),
             ];
             row.extend(
                 cert.region
