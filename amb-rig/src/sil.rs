@@ -23,6 +23,10 @@ use crate::metrics::{evaluate, LevelMetrics};
 use crate::runner::Sample;
 use crate::scenario::{RunSpec, Scenario};
 
+/// Longest SIL or real-time run \[s\]: the loop keeps every period's
+/// record (about 270 bytes; 600 s at 5 kHz is about 820 MB).
+pub const MAX_DURATION_S: f64 = 600.0;
+
 /// Periods of the pre-fault buffer: 0.5 s at the paper's 5 kHz.
 pub const PRE_FAULT_PERIODS: usize = 2500;
 
@@ -79,9 +83,9 @@ pub fn select(
     }
     let mut spec = spec.clone();
     if let Some(d) = duration {
-        if !(d.is_finite() && d > 0.0 && d <= 3600.0) {
+        if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION_S) {
             return Err(RigError::Usage(format!(
-                "--duration must be > 0 s and at most 3600 s, got {d}"
+                "--duration must be > 0 s and at most {MAX_DURATION_S} s (the loop keeps every period's record, about 270 bytes each), got {d}"
             )));
         }
         spec.duration = d;

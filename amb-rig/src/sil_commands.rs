@@ -242,9 +242,9 @@ pub fn rt(
     output: Output<'_>,
 ) -> Result<Verdict, RigError> {
     let Output { out, force, json } = output;
-    if !(duration.is_finite() && duration > 0.0 && duration <= 3600.0) {
+    if !(duration.is_finite() && duration > 0.0 && duration <= crate::sil::MAX_DURATION_S) {
         return Err(RigError::Usage(format!(
-            "--duration must be > 0 s and at most 3600 s, got {duration}"
+            "--duration must be > 0 s and at most {} s (the loop keeps every period's record, about 270 bytes each), got {duration}", crate::sil::MAX_DURATION_S
         )));
     }
     let staged = out.map(|o| output::Staged::new(o, force)).transpose()?;
