@@ -9,7 +9,7 @@ use std::net::{SocketAddr, UdpSocket};
 use amb_core::traits::Control;
 use amb_embedded::safety::{SafetyConfig, Supervisor};
 use amb_plants::one_dof::{OneDofAmb, OneDofConfig};
-use amb_rt::clock::{realtime_setup, RealtimeSetup, WaitMode};
+use amb_rt::clock::{realtime_restore, realtime_setup, RealtimeSetup, WaitMode};
 use amb_rt::plant_server::{self, ServerOptions, ServerReport};
 use amb_rt::stats::TimingStats;
 use amb_rt::{control_loop, Clock, LoopOptions, LoopReport, Start, UdpLink};
@@ -207,8 +207,9 @@ pub fn serve(
                 i0: s.bias_current,
             });
         },
-    )
-    .map_err(|e| RigError::Unsupported(format!("plant server: {e}")))?;
+    );
+    realtime_restore(&realtime);
+    let report = report.map_err(|e| RigError::Unsupported(format!("plant server: {e}")))?;
     Ok(ServerOutcome {
         report,
         samples,
@@ -256,8 +257,13 @@ pub fn rt(
     } else {
         RealtimeSetup::default()
     };
-    let mut link = UdpLink::connect(peer, 1, 1)
-        .map_err(|e| RigError::Unsupported(format!("controller link: {e}")))?;
+    let mut link = match UdpLink::connect(peer, 1, 1) {
+        Ok(l) => l,
+        Err(e) => {
+            realtime_restore(&realtime);
+            return Err(RigError::Unsupported(format!("controller link: {e}")));
+        }
+    };
     let options = LoopOptions {
         ts,
         periods: (duration / ts).round() as u64,
@@ -270,8 +276,9 @@ pub fn rt(
         schedule_on_speed: false,
         allocation_counter,
     };
-    let report = control_loop::run(controller, &mut link, supervisor, &options)
-        .map_err(|e| RigError::Unsupported(format!("real-time loop: {e}")))?;
+    let report = control_loop::run(controller, &mut link, supervisor, &options);
+    realtime_restore(&realtime);
+    let report = report.map_err(|e| RigError::Unsupported(format!("real-time loop: {e}")))?;
     let stats = TimingStats::of(&report.records, ts);
     Ok(RtOutcome {
         report,

@@ -110,3 +110,18 @@ pub fn realtime_setup(priority: i32) -> RealtimeSetup {
     }
     out
 }
+
+/// Undoes [`realtime_setup`] for the calling thread: back to the normal
+/// scheduler, and the process's memory unlocked (a library call inside a
+/// longer-lived process, e.g. Python, must not leave it real-time).
+pub fn realtime_restore(setup: &RealtimeSetup) {
+    if setup.sched_fifo.is_some() {
+        let param = libc::sched_param { sched_priority: 0 };
+        // SAFETY: a valid sched_param for the calling thread (pid 0).
+        unsafe { libc::sched_setscheduler(0, libc::SCHED_OTHER, &param) };
+    }
+    if setup.memory_locked {
+        // SAFETY: takes no arguments.
+        unsafe { libc::munlockall() };
+    }
+}
