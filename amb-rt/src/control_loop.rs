@@ -15,6 +15,7 @@
 //! supervisor.output(u, status)           overcurrent, fallbacks, buffer
 //! io.write(u, estimate)                  (done - t_sample: the latency)
 //! log.push(record)                       wait-free; a full ring counts a drop
+//!                                        (on the virtual clock the loop waits)
 //! ```
 //!
 //! `t_0` is the first sample's time plus [`LoopOptions::phase_s`]: the loop
@@ -120,7 +121,8 @@ pub struct PeriodRecord {
 pub struct LoopReport {
     /// Every period's record, in order (as many as the ring delivered).
     pub records: Vec<PeriodRecord>,
-    /// Records the ring had no room for (the logging thread fell behind).
+    /// Records the ring had no room for (the logging thread fell behind;
+    /// never on the virtual clock, which waits for room).
     pub log_dropped: u64,
     /// Periods run.
     pub periods: u64,
@@ -429,8 +431,21 @@ where
         for (o, &v) in rec.u.iter_mut().zip(&out) {
             *o = v;
         }
-        if producer.push(rec).is_err() {
-            report.log_dropped += 1;
+        // wait-free against the clock: a full ring drops the record; in
+        // simulated time there is no deadline, so the loop waits for room
+        let mut pending = rec;
+        loop {
+            match producer.push(pending) {
+                Ok(()) => break,
+                Err(rtrb::PushError::Full(back)) if virtual_clock => {
+                    pending = back;
+                    std::thread::yield_now();
+                }
+                Err(_) => {
+                    report.log_dropped += 1;
+                    break;
+                }
+            }
         }
         report.periods += 1;
     }

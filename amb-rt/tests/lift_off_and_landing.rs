@@ -46,6 +46,11 @@ fn lifts_off_levitates_and_lands_at_a_bounded_speed() {
     // 0.5 mm ramp at 1 mm/s, the timeout, the arrival) at the end
     let periods = 10_000;
     let report = control_loop::run(&mut ctl, &mut io, &mut *sup, &options(periods, true)).unwrap();
+    // simulated time keeps every record (the loop waits for the logger)
+    assert_eq!(
+        (report.records.len(), report.log_dropped),
+        (periods as usize, 0)
+    );
     let states: Vec<SafetyState> = report.records.iter().map(|r| r.state).collect();
     let first = |s: SafetyState| states.iter().position(|&x| x == s);
     let levitated = first(SafetyState::Levitated).expect("levitated");
