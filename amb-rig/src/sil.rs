@@ -27,6 +27,28 @@ use crate::scenario::{RunSpec, Scenario};
 /// record (about 270 bytes; 600 s at 5 kHz is about 820 MB).
 pub const MAX_DURATION_S: f64 = 600.0;
 
+/// `d` \[s\] when it is a run's duration: > 0 and at most
+/// [`MAX_DURATION_S`].
+pub fn check_duration(d: f64) -> Result<f64, RigError> {
+    if d.is_finite() && d > 0.0 && d <= MAX_DURATION_S {
+        Ok(d)
+    } else {
+        Err(RigError::Usage(format!(
+            "--duration must be > 0 s and at most {MAX_DURATION_S} s (the loop keeps every period's record, about 270 bytes each), got {d}"
+        )))
+    }
+}
+
+/// `SCHED_FIFO` and `mlockall` for the calling thread when `wanted`
+/// (undo with [`realtime_restore`]); nothing otherwise.
+fn realtime_if(wanted: bool) -> RealtimeSetup {
+    if wanted {
+        realtime_setup(80)
+    } else {
+        RealtimeSetup::default()
+    }
+}
+
 /// Periods of the pre-fault buffer: 0.5 s at the paper's 5 kHz.
 pub const PRE_FAULT_PERIODS: usize = 2500;
 
@@ -83,12 +105,7 @@ pub fn select(
     }
     let mut spec = spec.clone();
     if let Some(d) = duration {
-        if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION_S) {
-            return Err(RigError::Usage(format!(
-                "--duration must be > 0 s and at most {MAX_DURATION_S} s (the loop keeps every period's record, about 270 bytes each), got {d}"
-            )));
-        }
-        spec.duration = d;
+        spec.duration = check_duration(d)?;
     }
     let run_cfg = crate::simulate::run_config(cfg, &spec).into_owned();
     let plant = crate::simulate::plant_config(&run_cfg, &spec);
@@ -160,11 +177,7 @@ pub fn serve(
     socket: &UdpSocket,
     settings: &LoopSettings,
 ) -> Result<ServerOutcome, RigError> {
-    let realtime = if settings.realtime {
-        realtime_setup(80)
-    } else {
-        RealtimeSetup::default()
-    };
+    let realtime = realtime_if(settings.realtime);
     let ts = run.cfg.controller.ts;
     let periods = (run.spec.duration / ts).round() as u64;
     let mut plant_cfg = run.plant.clone();
@@ -252,11 +265,7 @@ pub fn rt(
     settings: &LoopSettings,
     allocation_counter: Option<fn() -> usize>,
 ) -> Result<RtOutcome, RigError> {
-    let realtime = if settings.realtime {
-        realtime_setup(80)
-    } else {
-        RealtimeSetup::default()
-    };
+    let realtime = realtime_if(settings.realtime);
     let mut link = match UdpLink::connect(peer, 1, 1) {
         Ok(l) => l,
         Err(e) => {

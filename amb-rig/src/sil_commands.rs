@@ -136,7 +136,7 @@ pub fn sil(
             &dir.join("timing.json"),
             &serde_json::to_string_pretty(&value)?,
         )?;
-        output::sil::write_loop(dir, &o.rt.report, o.run.cfg.controller.ts)?;
+        output::sil::write_loop(dir, &o.rt.report, &o.rt.stats)?;
         output::sil::write_plant(dir, &o.server.samples)?;
         output::sil::write_comparison(dir, &o.server.samples, &o.simulation, &title)?;
         staged.commit()?;
@@ -242,11 +242,7 @@ pub fn rt(
     output: Output<'_>,
 ) -> Result<Verdict, RigError> {
     let Output { out, force, json } = output;
-    if !(duration.is_finite() && duration > 0.0 && duration <= crate::sil::MAX_DURATION_S) {
-        return Err(RigError::Usage(format!(
-            "--duration must be > 0 s and at most {} s (the loop keeps every period's record, about 270 bytes each), got {duration}", crate::sil::MAX_DURATION_S
-        )));
-    }
+    sil::check_duration(duration)?;
     let staged = out.map(|o| output::Staged::new(o, force)).transpose()?;
     let a = read_design(design)?;
     let mut ctl = crate::controller::embedded(&a, Runtime::Embedded)?;
@@ -273,7 +269,7 @@ pub fn rt(
             &dir.join("timing.json"),
             &serde_json::to_string_pretty(&value)?,
         )?;
-        output::sil::write_loop(dir, &o.report, ts)?;
+        output::sil::write_loop(dir, &o.report, &o.stats)?;
         staged.commit()?;
     }
     let v = verdict(Some(&o), None);

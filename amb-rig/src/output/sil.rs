@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use amb_rt::stats::JITTER_EDGES_US;
+use amb_rt::stats::{TimingStats, JITTER_EDGES_US};
 use amb_rt::{LoopReport, PeriodRecord};
 
 use super::figure::{self, Figure, Line, Panel, BLUE, GREY, ORANGE, RED};
@@ -34,7 +34,8 @@ fn num(v: f64) -> String {
 }
 
 /// Writes `periods.csv`, `pre_fault.csv` and `timing.png` of a loop.
-pub fn write_loop(dir: &Path, report: &LoopReport, ts: f64) -> Result<(), RigError> {
+/// `stats` are the report's ([`amb_rt::stats::TimingStats::of`]).
+pub fn write_loop(dir: &Path, report: &LoopReport, stats: &TimingStats) -> Result<(), RigError> {
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
     let t0 = report.records.first().map_or(0, |r| r.deadline_ns);
     let t = |r: &PeriodRecord| (r.deadline_ns - t0) as f64 * 1e-9;
@@ -81,7 +82,6 @@ pub fn write_loop(dir: &Path, report: &LoopReport, ts: f64) -> Result<(), RigErr
     let series = |f: &dyn Fn(&PeriodRecord) -> f64| -> Vec<(f64, f64)> {
         report.records.iter().map(|r| (t(r), f(r))).collect()
     };
-    let stats = amb_rt::stats::TimingStats::of(&report.records, ts);
     let hist: Vec<(f64, f64)> = JITTER_EDGES_US
         .iter()
         .zip(&stats.jitter_histogram)
@@ -132,7 +132,10 @@ pub fn write_loop(dir: &Path, report: &LoopReport, ts: f64) -> Result<(), RigErr
     figure::write(
         &dir.join("timing.png"),
         &Figure::stacked(
-            format!("real-time loop: {} periods at {} s", stats.periods, ts),
+            format!(
+                "real-time loop: {} periods at {} s",
+                stats.periods, stats.ts_s
+            ),
             panels,
         ),
     )
